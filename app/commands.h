@@ -1,0 +1,27 @@
+#pragma once
+// The subcommands' entry points. Each returns the process exit code and throws pebbledem::Error
+// for a user's mistake (main turns it into one line and exit code 1).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace pebbledem::app {
+
+struct Context {
+  std::vector<std::string> arguments;  // the command line as given
+  int threads = 0;                     // 0 on the command line: all cores; resolved in main
+  bool quiet = false;
+};
+
+struct DemoOptions {
+  std::filesystem::path output = "demo-out";
+  std::filesystem::path samples = PEBBLEDEM_SAMPLES_DIR;
+};
+
+int RunSimulate(const Context& ctx,
+                const std::filesystem::path& config,
+                const std::filesystem::path& run);
+int RunDemo(const Context& ctx, const DemoOptions& options);
+
+}  // namespace pebbledem::app

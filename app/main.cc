@@ -1,0 +1,138 @@
+// The `pebbledem` command: argument parsing, logging, progress and the wiring of stages.
+// No physics and no image processing live here (design.md, "app/").
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
+
+namespace {
+
+using pebbledem::app::Context;
+
+// Subcommands whose stage is not in this build yet: they parse their arguments (so --help shows
+// the real usage) and then say so, with exit code 2, rather than print a made-up result.
+int NotAvailable(const std::string& command, const std::string& stage) {
+  spdlog::error("`pebbledem {}` is not available in version {}: {} is not built yet",
+                command,
+                pebbledem::Version(),
+                stage);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "pebbledem: photographs of pebbles to multi-sphere clump libraries and DEM compression "
+      "tests (Liu, Liu & Bai 2024, and beyond)",
+      "pebbledem"};
+  app.require_subcommand(0, 1);
+  app.set_version_flag(
+      "--version",
+      fmt::format("pebbledem {} ({})", pebbledem::Version(), pebbledem::GitRevision()));
+
+  Context ctx;
+  ctx.arguments.assign(argv, argv + argc);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "Logging detail")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
+      ->capture_default_str();
+  app.add_option("--threads", ctx.threads, "Worker threads for parallel stages (0: all cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", ctx.quiet, "No progress display and only warnings and errors");
+
+  // process
+  std::filesystem::path photos, library_out;
+  auto* process =
+      app.add_subcommand("process", "Photo sets (front/left/top + pebble.toml) to a clump library");
+  process->add_option("PHOTOS", photos, "A photo-set folder, or a folder of them")->required();
+  process->add_option("-o,--output", library_out, "Clump library folder to write")->required();
+
+  // export
+  std::filesystem::path export_library, export_dir;
+  std::string export_format = "stl";
+  auto* exporter = app.add_subcommand("export", "Clump library to meshes (STL, OBJ, PLY, glTF)");
+  exporter->add_option("LIBRARY", export_library, "Clump library folder")->required();
+  exporter->add_option("--format", export_format, "Mesh format")
+      ->check(CLI::IsMember({"stl", "obj", "ply", "glb"}))
+      ->capture_default_str();
+  exporter->add_option("-o,--output", export_dir, "Folder for the meshes");
+
+  // simulate
+  std::filesystem::path sim_config, sim_run;
+  auto* simulate = app.add_subcommand(
+      "simulate", "Open-top box compression test on a clump library (paper, section 2.2)");
+  simulate->add_option("CONFIG", sim_config, "Run configuration (TOML)")->required();
+  simulate->add_option("-o,--output", sim_run, "Run folder to write")->required();
+
+  // calibrate
+  std::filesystem::path cal_config, cal_reference;
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "Sweep the friction coefficient against a laboratory pressure-strain curve");
+  calibrate->add_option("CONFIG", cal_config, "Run configuration (TOML)")->required();
+  calibrate->add_option("--reference", cal_reference, "Reference curve (CSV or eq. (5) TOML)");
+
+  // study
+  std::string study_key;
+  std::filesystem::path study_config;
+  auto* study = app.add_subcommand("study", "Runs of the compression test over one varied key");
+  study->add_option("KEY", study_key, "The varied key, e.g. size or material.friction")->required();
+  study->add_option("CONFIG", study_config, "Run configuration (TOML)")->required();
+
+  // report
+  std::filesystem::path report_dir;
+  auto* report =
+      app.add_subcommand("report", "Figures and report.html for a library, run or study");
+  report->add_option("DIR", report_dir, "A clump library, run or study folder")->required();
+
+  // demo
+  pebbledem::app::DemoOptions demo_options;
+  auto* demo = app.add_subcommand(
+      "demo", "Run the whole chain on the shipped samples and write the results to a folder");
+  demo->add_option("-o,--output", demo_options.output, "Output folder")->capture_default_str();
+  demo->add_option("--samples", demo_options.samples, "The samples folder")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
+  }
+
+  auto logger = spdlog::stderr_color_mt("pebbledem");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%^%l%$: %v");
+  spdlog::set_level(ctx.quiet ? spdlog::level::warn : spdlog::level::from_str(log_level));
+  if (log_level == "off") spdlog::set_level(spdlog::level::off);
+  if (ctx.threads > 0) omp_set_num_threads(ctx.threads);
+  ctx.threads = omp_get_max_threads();
+
+  try {
+    if (*simulate) return pebbledem::app::RunSimulate(ctx, sim_config, sim_run);
+    if (*demo) return pebbledem::app::RunDemo(ctx, demo_options);
+    if (*process) return NotAvailable("process", "the vision and clump-builder stage");
+    if (*exporter) return NotAvailable("export", "mesh export");
+    if (*calibrate) return NotAvailable("calibrate", "the friction calibration study");
+    if (*study) return NotAvailable("study", "the study runner");
+    if (*report) return NotAvailable("report", "the report stage");
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const pebbledem::Error& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,4 @@
+# Google Benchmark executables: built with the project, never run as tests. Run them by hand:
+#   build/release/bench/pebbledem_bench --benchmark_repetitions=5
+add_executable(pebbledem_bench contour_bench.cc)
+target_link_libraries(pebbledem_bench PRIVATE pebbledem::geometry benchmark::benchmark benchmark::benchmark_main pebbledem_warnings)

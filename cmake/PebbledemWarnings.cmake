@@ -1,0 +1,15 @@
+# Compiler warnings and sanitizers for the project's own targets (third-party headers are SYSTEM).
+add_library(pebbledem_warnings INTERFACE)
+target_compile_options(pebbledem_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wold-style-cast -Wconversion -Wno-sign-conversion
+  -Wnon-virtual-dtor -Woverloaded-virtual -Wcast-align -Wnull-dereference -Wdouble-promotion
+  -Wformat=2 -Wimplicit-fallthrough -Wmisleading-indentation -Wduplicated-cond -Wlogical-op)
+if(PEBBLEDEM_WERROR)
+  target_compile_options(pebbledem_warnings INTERFACE -Werror)
+endif()
+
+if(PEBBLEDEM_SANITIZE)
+  target_compile_options(pebbledem_warnings INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(pebbledem_warnings INTERFACE -fsanitize=address,undefined)
+endif()

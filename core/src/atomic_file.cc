@@ -1,0 +1,103 @@
+#include "pebbledem/core/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "pebbledem/core/error.h"
+
+namespace pebbledem {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A hidden name in the same folder (so the rename stays on one file system), unique per process
+// and call, keeping the extension for writers that pick the format from it.
+fs::path TempPathFor(const fs::path& final_path) {
+  static std::atomic<unsigned> counter{0};
+  const unsigned n = counter.fetch_add(1);
+  const std::string name = fmt::format(".{}.tmp-{}-{}{}",
+                                       final_path.stem().string(),
+                                       static_cast<long>(::getpid()),
+                                       n,
+                                       final_path.extension().string());
+  return final_path.parent_path() / name;
+}
+
+void EnsureParent(const fs::path& path) {
+  const fs::path parent = path.parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) {
+    throw Error::BadFile(parent.string(), "cannot create folder: " + ec.message());
+  }
+}
+
+void SyncFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;  // the rename below reports a missing file
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(fs::path final_path)
+    : final_path_(std::move(final_path)), temp_path_(TempPathFor(final_path_)) {
+  EnsureParent(final_path_);
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_path_, ec);  // best effort; nothing under the final name was touched
+  }
+}
+
+void AtomicFile::Commit() {
+  if (committed_) return;
+  if (!fs::exists(temp_path_)) {
+    throw Error::BadFile(final_path_.string(), "nothing was written to " + temp_path_.string());
+  }
+  SyncFile(temp_path_);
+  std::error_code ec;
+  fs::rename(temp_path_, final_path_, ec);
+  if (ec) {
+    throw Error::BadFile(final_path_.string(),
+                         "cannot move the finished file into place: " + ec.message());
+  }
+  committed_ = true;
+}
+
+void WriteFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  AtomicFile file(path);
+  {
+    std::ofstream out(file.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!out) {
+      throw Error::BadFile(path.string(),
+                           fmt::format("cannot open for writing: {}", std::strerror(errno)));
+    }
+    write(out);
+    out.flush();
+    if (!out) {
+      throw Error::BadFile(path.string(), "write failed (disk full?)");
+    }
+  }
+  file.Commit();
+}
+
+void WriteTextAtomically(const fs::path& path, std::string_view text) {
+  WriteFileAtomically(path, [text](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
+
+}  // namespace pebbledem

@@ -1,0 +1,297 @@
+#include "pebbledem/core/config.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "pebbledem/core/error.h"
+
+namespace pebbledem {
+namespace fs = std::filesystem;
+
+bool Range::Contains(double value) const {
+  if (!std::isfinite(value)) return false;
+  if (min && (min_inclusive ? value < *min : value <= *min)) return false;
+  if (max && (max_inclusive ? value > *max : value >= *max)) return false;
+  return true;
+}
+
+std::string Range::Describe() const {
+  if (min && max) {
+    return fmt::format(
+        "a number in {}{}, {}{}", min_inclusive ? "[" : "(", *min, *max, max_inclusive ? "]" : ")");
+  }
+  if (min) return fmt::format("a number {} {}", min_inclusive ? ">=" : ">", *min);
+  if (max) return fmt::format("a number {} {}", max_inclusive ? "<=" : "<", *max);
+  return "a finite number";
+}
+
+struct ConfigReader::Impl {
+  std::string source;
+  fs::path base_dir;
+  toml::table root;
+  toml::table used;
+  std::set<std::string> read_keys;
+
+  toml::node_view<const toml::node> Find(std::string_view key) const { return root.at_path(key); }
+
+  std::string Shown(toml::node_view<const toml::node> node) const {
+    std::ostringstream s;
+    s << node;
+    std::string text = s.str();
+    if (text.size() > 60) text = text.substr(0, 57) + "...";
+    return text;
+  }
+
+  [[noreturn]] void Bad(std::string_view key,
+                        toml::node_view<const toml::node> node,
+                        std::string_view expected) const {
+    throw Error::BadValue(source, key, Shown(node), expected);
+  }
+
+  // Records `value` under the dotted `key` in the table of values used.
+  template <typename T>
+  void Remember(std::string_view key, T&& value) {
+    read_keys.insert(std::string(key));
+    toml::table* table = &used;
+    std::string_view rest = key;
+    for (std::size_t dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+      const std::string part(rest.substr(0, dot));
+      auto [it, inserted] = table->emplace<toml::table>(part);
+      (void)inserted;
+      table = it->second.as_table();
+      if (table == nullptr) return;  // a scalar already stands there; keep the first
+      rest = rest.substr(dot + 1);
+    }
+    table->insert_or_assign(std::string(rest), std::forward<T>(value));
+  }
+
+  std::optional<double> ReadNumber(std::string_view key, const Range& range) const {
+    auto node = Find(key);
+    if (!node) return std::nullopt;
+    double value = 0.0;
+    if (auto i = node.value_exact<std::int64_t>()) {
+      value = static_cast<double>(*i);
+    } else if (auto d = node.value_exact<double>()) {
+      value = *d;
+    } else {
+      Bad(key, node, range.Describe());
+    }
+    if (!range.Contains(value)) Bad(key, node, range.Describe());
+    return value;
+  }
+
+  std::optional<std::string> ReadString(std::string_view key,
+                                        const std::vector<std::string>& choices) const {
+    auto node = Find(key);
+    if (!node) return std::nullopt;
+    auto s = node.value_exact<std::string>();
+    std::string expected = "a string";
+    if (!choices.empty()) {
+      expected = "one of";
+      for (std::size_t i = 0; i < choices.size(); ++i) {
+        expected += fmt::format("{}\"{}\"", i == 0 ? " " : ", ", choices[i]);
+      }
+    }
+    if (!s) Bad(key, node, expected);
+    if (!choices.empty()) {
+      bool ok = false;
+      for (const auto& c : choices) ok = ok || c == *s;
+      if (!ok) Bad(key, node, expected);
+    }
+    return s;
+  }
+
+  void CollectUnread(const toml::table& table,
+                     const std::string& prefix,
+                     std::vector<std::string>& out) const {
+    for (const auto& [k, v] : table) {
+      const std::string path =
+          prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (read_keys.count(path) != 0) continue;
+      if (const auto* sub = v.as_table()) {
+        CollectUnread(*sub, path, out);
+      } else {
+        out.push_back(path);
+      }
+    }
+  }
+};
+
+ConfigReader::ConfigReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ConfigReader::ConfigReader(ConfigReader&&) noexcept = default;
+ConfigReader& ConfigReader::operator=(ConfigReader&&) noexcept = default;
+ConfigReader::~ConfigReader() = default;
+
+ConfigReader ConfigReader::FromString(std::string_view text, std::string source) {
+  auto impl = std::make_unique<Impl>();
+  impl->source = std::move(source);
+  impl->base_dir = ".";
+  try {
+    impl->root = toml::parse(text, impl->source);
+  } catch (const toml::parse_error& e) {
+    throw Error::BadFile(impl->source,
+                         fmt::format("line {}, column {}: not valid TOML: {}",
+                                     e.source().begin.line,
+                                     e.source().begin.column,
+                                     e.description()));
+  }
+  return ConfigReader(std::move(impl));
+}
+
+ConfigReader ConfigReader::FromFile(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) {
+    throw Error::BadFile(file.string(), "no such file (expected a TOML file)");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error::BadFile(file.string(), "cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  ConfigReader reader = FromString(text.str(), file.string());
+  reader.impl_->base_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  return reader;
+}
+
+const std::string& ConfigReader::source() const {
+  return impl_->source;
+}
+const fs::path& ConfigReader::base_dir() const {
+  return impl_->base_dir;
+}
+
+bool ConfigReader::Has(std::string_view key) const {
+  return static_cast<bool>(impl_->Find(key));
+}
+
+double ConfigReader::Number(std::string_view key, double default_value, const Range& range) {
+  const double value = impl_->ReadNumber(key, range).value_or(default_value);
+  impl_->Remember(key, value);
+  return value;
+}
+
+double ConfigReader::RequiredNumber(std::string_view key, const Range& range) {
+  auto value = impl_->ReadNumber(key, range);
+  if (!value) throw Error::BadField(impl_->source, key, "missing: expected " + range.Describe());
+  impl_->Remember(key, *value);
+  return *value;
+}
+
+std::int64_t ConfigReader::Integer(std::string_view key,
+                                   std::int64_t default_value,
+                                   std::int64_t min,
+                                   std::int64_t max) {
+  auto node = impl_->Find(key);
+  std::int64_t value = default_value;
+  if (node) {
+    const std::string expected = fmt::format("an integer in [{}, {}]", min, max);
+    auto i = node.value_exact<std::int64_t>();
+    if (!i || *i < min || *i > max) impl_->Bad(key, node, expected);
+    value = *i;
+  }
+  impl_->Remember(key, value);
+  return value;
+}
+
+bool ConfigReader::Boolean(std::string_view key, bool default_value) {
+  auto node = impl_->Find(key);
+  bool value = default_value;
+  if (node) {
+    auto b = node.value_exact<bool>();
+    if (!b) impl_->Bad(key, node, "true or false");
+    value = *b;
+  }
+  impl_->Remember(key, value);
+  return value;
+}
+
+std::string ConfigReader::String(std::string_view key,
+                                 std::string_view default_value,
+                                 const std::vector<std::string>& choices) {
+  std::string value = impl_->ReadString(key, choices).value_or(std::string(default_value));
+  impl_->Remember(key, value);
+  return value;
+}
+
+std::string ConfigReader::RequiredString(std::string_view key,
+                                         const std::vector<std::string>& choices) {
+  auto value = impl_->ReadString(key, choices);
+  if (!value) throw Error::BadField(impl_->source, key, "missing: expected a string");
+  impl_->Remember(key, *value);
+  return *value;
+}
+
+std::vector<double> ConfigReader::NumberList(std::string_view key,
+                                             const std::vector<double>& default_value,
+                                             const Range& range) {
+  auto node = impl_->Find(key);
+  std::vector<double> values = default_value;
+  if (node) {
+    const std::string expected = "an array of numbers, each " + range.Describe();
+    const toml::array* array = node.as_array();
+    if (array == nullptr) impl_->Bad(key, node, expected);
+    values.clear();
+    for (const auto& element : *array) {
+      double v = 0.0;
+      if (auto i = element.value_exact<std::int64_t>()) {
+        v = static_cast<double>(*i);
+      } else if (auto d = element.value_exact<double>()) {
+        v = *d;
+      } else {
+        impl_->Bad(key, node, expected);
+      }
+      if (!range.Contains(v)) impl_->Bad(key, node, expected);
+      values.push_back(v);
+    }
+  }
+  toml::array remembered;
+  for (double v : values) remembered.push_back(v);
+  impl_->Remember(key, std::move(remembered));
+  return values;
+}
+
+fs::path ConfigReader::Path(std::string_view key, const fs::path& default_value) {
+  auto text = impl_->ReadString(key, {});
+  fs::path value = text ? fs::path(*text) : default_value;
+  if (value.is_relative() && text) value = (impl_->base_dir / value).lexically_normal();
+  // Recorded absolute, so the configuration as used stays valid wherever it is written.
+  impl_->Remember(key, fs::absolute(value).lexically_normal().string());
+  return value;
+}
+
+fs::path ConfigReader::RequiredPath(std::string_view key) {
+  auto text = impl_->ReadString(key, {});
+  if (!text) throw Error::BadField(impl_->source, key, "missing: expected a path");
+  fs::path value(*text);
+  if (value.is_relative()) value = (impl_->base_dir / value).lexically_normal();
+  impl_->Remember(key, fs::absolute(value).lexically_normal().string());
+  return value;
+}
+
+void ConfigReader::RejectUnknownKeys() const {
+  std::vector<std::string> unread;
+  impl_->CollectUnread(impl_->root, "", unread);
+  if (!unread.empty()) {
+    std::string others;
+    if (unread.size() > 1) others = fmt::format(" (and {} more)", unread.size() - 1);
+    throw Error::BadField(impl_->source,
+                          unread.front(),
+                          "unknown key" + others + ": check the spelling against the README");
+  }
+}
+
+std::string ConfigReader::EffectiveToml() const {
+  std::ostringstream s;
+  // 15 significant digits: 0.164 stays 0.164 rather than 0.16400000000000001.
+  s << toml::toml_formatter(
+           impl_->used,
+           toml::toml_formatter::default_flags | toml::format_flags::relaxed_float_precision)
+    << "\n";
+  return s.str();
+}
+
+}  // namespace pebbledem

@@ -1,0 +1,15 @@
+# pebbledem::clump: the clump template and its JSON reader/writer, shared by geometry and solver.
+# Eigen in the interface, a JSON library inside; nothing else (design.md, module table).
+add_library(pebbledem_clump STATIC src/clump/clump_io.cc)
+add_library(pebbledem::clump ALIAS pebbledem_clump)
+target_include_directories(pebbledem_clump PUBLIC include)
+target_link_libraries(pebbledem_clump
+  PUBLIC pebbledem::core Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+
+# pebbledem::geometry: contour fits (Ceres), clump building, validation (CGAL), meshes (assimp).
+add_library(pebbledem_geometry STATIC src/contour_polynomial.cc)
+add_library(pebbledem::geometry ALIAS pebbledem_geometry)
+target_include_directories(pebbledem_geometry PUBLIC include)
+target_link_libraries(pebbledem_geometry
+  PUBLIC pebbledem::clump pebbledem::core Eigen3::Eigen)

@@ -1,0 +1,85 @@
+#pragma once
+// pebbledem::clump: the small shared vocabulary between geometry (which writes clump templates)
+// and the solver (which reads them). Plain data plus the JSON reader and writer of the design's
+// "Clump library" contract. Depends on Eigen only in its interface.
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pebbledem::clump {
+
+inline constexpr int kClumpFormatVersion = 1;
+inline constexpr int kLibraryFormatVersion = 1;
+
+struct Sphere {
+  Eigen::Vector3d center;  // m, body frame (origin at the union's centroid, axes principal)
+  double radius = 0.0;     // m
+};
+
+struct DimensionsMm {
+  double length = 0.0;  // X, mm
+  double width = 0.0;   // Y, mm
+  double height = 0.0;  // Z, mm
+};
+
+struct Validation {
+  double silhouette_iou_front = 0.0;         // X-Z view, intersection over union, [0, 1]
+  double silhouette_iou_left = 0.0;          // Y-Z view
+  double silhouette_iou_top = 0.0;           // X-Y view
+  double volume_error_vs_visual_hull = 0.0;  // (V_clump - V_hull) / V_hull
+};
+
+// A rigid multi-sphere template. Mass properties are those of the union of the spheres (never
+// the sum), divided by density so any density can be applied: m = rho * volume_m3,
+// I_k = rho * inertia_over_density_m5[k] about the body axes.
+struct ClumpTemplate {
+  std::string id;
+  std::string builder;  // which method made it, e.g. "three-view", "mesh-import", "sphere"
+  DimensionsMm dimensions_mm;
+  std::vector<Sphere> spheres;
+  double volume_m3 = 0.0;
+  Eigen::Vector3d inertia_over_density_m5 = Eigen::Vector3d::Zero();
+  std::optional<Validation> validation;
+
+  // Radius of the smallest sphere about the body origin that holds every sphere, m.
+  double BoundingRadius() const;
+};
+
+// A single sphere of radius r as a clump of one, with its exact mass properties.
+ClumpTemplate MakeSingleSphere(const std::string& id, double radius_m);
+
+// Reads one clump JSON. Throws pebbledem::Error naming the file, the field and what was
+// expected for any missing or malformed field, or for values that break the contract (a
+// non-positive radius or volume, an inertia that violates the triangle inequality).
+ClumpTemplate ReadClump(const std::filesystem::path& file);
+// Writes one clump JSON atomically.
+void WriteClump(const std::filesystem::path& file, const ClumpTemplate& clump);
+
+struct LibraryLoadFailure {
+  std::filesystem::path file;
+  std::string message;
+};
+
+struct Library {
+  std::filesystem::path folder;
+  std::string source;  // where the templates came from (free text, e.g. "photos: samples/...")
+  std::vector<ClumpTemplate> clumps;
+  std::vector<std::filesystem::path> files;  // relative path of each clump's JSON, as listed
+  std::vector<LibraryLoadFailure> failures;  // entries that could not be read (a batch goes on)
+};
+
+// Reads `folder/library.json` and every clump it lists. A bad clump file is recorded in
+// `failures` and the others are still read; a missing or malformed library.json throws.
+Library ReadLibrary(const std::filesystem::path& folder);
+// Writes each clump as `<id>.json` and then library.json, each atomically. The library index is
+// written last, so an interrupted write never lists a clump file that is not complete.
+void WriteLibrary(const std::filesystem::path& folder,
+                  const std::string& source,
+                  const std::vector<ClumpTemplate>& clumps);
+
+}  // namespace pebbledem::clump

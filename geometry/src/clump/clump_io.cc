@@ -1,0 +1,240 @@
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "pebbledem/clump/clump.h"
+#include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::clump {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+double ClumpTemplate::BoundingRadius() const {
+  double r = 0.0;
+  for (const Sphere& s : spheres) r = std::max(r, s.center.norm() + s.radius);
+  return r;
+}
+
+ClumpTemplate MakeSingleSphere(const std::string& id, double radius_m) {
+  ClumpTemplate c;
+  c.id = id;
+  c.builder = "sphere";
+  const double d_mm = 2000.0 * radius_m;
+  c.dimensions_mm = {d_mm, d_mm, d_mm};
+  c.spheres.push_back({Eigen::Vector3d::Zero(), radius_m});
+  c.volume_m3 = 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
+  c.inertia_over_density_m5 = Eigen::Vector3d::Constant(0.4 * c.volume_m3 * radius_m * radius_m);
+  return c;
+}
+
+namespace {
+
+Json ParseJsonFile(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error::BadFile(file.string(), "cannot be read (expected a JSON file)");
+  try {
+    return Json::parse(in);
+  } catch (const Json::parse_error& e) {
+    throw Error::BadFile(file.string(), fmt::format("not valid JSON: {}", e.what()));
+  }
+}
+
+const Json& Field(const Json& j,
+                  const char* key,
+                  const fs::path& file,
+                  const std::string& name,
+                  const char* expected) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw Error::BadField(file.string(), name, fmt::format("missing: expected {}", expected));
+  }
+  return j.at(key);
+}
+
+const Json& Field(const Json& j, const char* key, const fs::path& file, const char* expected) {
+  return Field(j, key, file, key, expected);
+}
+
+// A number field; `name` is the dotted path used in messages.
+double Number(
+    const Json& j, const char* key, const fs::path& file, bool positive, const std::string& name) {
+  const char* expected = positive ? "a number > 0" : "a finite number";
+  const Json& v = Field(j, key, file, name, expected);
+  if (!v.is_number()) throw Error::BadValue(file.string(), name, v.dump(), expected);
+  const double x = v.get<double>();
+  if (!std::isfinite(x) || (positive && x <= 0.0)) {
+    throw Error::BadValue(file.string(), name, v.dump(), expected);
+  }
+  return x;
+}
+
+int FormatVersion(const Json& j, const fs::path& file, int newest) {
+  const Json& version = Field(j, "format_version", file, "an integer");
+  if (!version.is_number_integer() || version.get<int>() < 1 || version.get<int>() > newest) {
+    throw Error::BadValue(file.string(),
+                          "format_version",
+                          version.dump(),
+                          fmt::format("an integer in [1, {}]", newest));
+  }
+  return version.get<int>();
+}
+
+}  // namespace
+
+ClumpTemplate ReadClump(const fs::path& file) {
+  const Json j = ParseJsonFile(file);
+  const std::string src = file.string();
+  FormatVersion(j, file, kClumpFormatVersion);
+  ClumpTemplate c;
+  const Json& id = Field(j, "id", file, "a string");
+  if (!id.is_string() || id.get<std::string>().empty()) {
+    throw Error::BadValue(src, "id", id.dump(), "a non-empty string");
+  }
+  c.id = id.get<std::string>();
+  const Json& builder = Field(j, "builder", file, "a string");
+  if (!builder.is_string()) throw Error::BadValue(src, "builder", builder.dump(), "a string");
+  c.builder = builder.get<std::string>();
+
+  const Json& dims = Field(j, "dimensions_mm", file, "an object {length, width, height}");
+  c.dimensions_mm.length = Number(dims, "length", file, true, "dimensions_mm.length");
+  c.dimensions_mm.width = Number(dims, "width", file, true, "dimensions_mm.width");
+  c.dimensions_mm.height = Number(dims, "height", file, true, "dimensions_mm.height");
+
+  const Json& spheres = Field(j, "spheres", file, "an array of [x, y, z, r] in metres");
+  if (!spheres.is_array() || spheres.empty()) {
+    throw Error::BadValue(src, "spheres", spheres.dump(), "a non-empty array of [x, y, z, r]");
+  }
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    const Json& s = spheres[i];
+    const std::string name = fmt::format("spheres[{}]", i);
+    bool ok = s.is_array() && s.size() == 4;
+    for (std::size_t k = 0; ok && k < 4; ++k) {
+      ok = s[k].is_number() && std::isfinite(s[k].get<double>());
+    }
+    if (!ok) throw Error::BadValue(src, name, s.dump(), "[x, y, z, r], four finite numbers (m)");
+    if (s[3].get<double>() <= 0.0) throw Error::BadValue(src, name, s.dump(), "a radius r > 0");
+    c.spheres.push_back(
+        {Eigen::Vector3d(s[0].get<double>(), s[1].get<double>(), s[2].get<double>()),
+         s[3].get<double>()});
+  }
+
+  c.volume_m3 = Number(j, "volume_m3", file, true, "volume_m3");
+  const char* kInertiaExpected = "an array of three numbers > 0";
+  const Json& inertia = Field(j, "inertia_over_density_m5", file, kInertiaExpected);
+  if (!inertia.is_array() || inertia.size() != 3) {
+    throw Error::BadValue(src, "inertia_over_density_m5", inertia.dump(), kInertiaExpected);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Json& v = inertia[static_cast<std::size_t>(k)];
+    if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>())) {
+      throw Error::BadValue(src, "inertia_over_density_m5", inertia.dump(), kInertiaExpected);
+    }
+    c.inertia_over_density_m5[k] = v.get<double>();
+  }
+  const Eigen::Vector3d& I = c.inertia_over_density_m5;
+  const double slack = 1e-9 * I.sum();
+  if (I[0] + I[1] < I[2] - slack || I[1] + I[2] < I[0] - slack || I[0] + I[2] < I[1] - slack) {
+    throw Error::BadValue(src,
+                          "inertia_over_density_m5",
+                          inertia.dump(),
+                          "principal moments that satisfy the triangle inequality (I1 + I2 >= I3)");
+  }
+
+  if (j.contains("validation")) {
+    const Json& v = j.at("validation");
+    Validation val;
+    const Json& iou = Field(v, "silhouette_iou", file, "validation.silhouette_iou", "an object");
+    val.silhouette_iou_front = Number(iou, "front", file, false, "validation.silhouette_iou.front");
+    val.silhouette_iou_left = Number(iou, "left", file, false, "validation.silhouette_iou.left");
+    val.silhouette_iou_top = Number(iou, "top", file, false, "validation.silhouette_iou.top");
+    val.volume_error_vs_visual_hull = Number(
+        v, "volume_error_vs_visual_hull", file, false, "validation.volume_error_vs_visual_hull");
+    c.validation = val;
+  }
+  return c;
+}
+
+void WriteClump(const fs::path& file, const ClumpTemplate& c) {
+  Json j;
+  j["format_version"] = kClumpFormatVersion;
+  j["id"] = c.id;
+  j["builder"] = c.builder;
+  j["dimensions_mm"] = {{"length", c.dimensions_mm.length},
+                        {"width", c.dimensions_mm.width},
+                        {"height", c.dimensions_mm.height}};
+  Json spheres = Json::array();
+  for (const Sphere& s : c.spheres) {
+    spheres.push_back({s.center.x(), s.center.y(), s.center.z(), s.radius});
+  }
+  j["spheres"] = std::move(spheres);
+  j["volume_m3"] = c.volume_m3;
+  j["inertia_over_density_m5"] = {
+      c.inertia_over_density_m5[0], c.inertia_over_density_m5[1], c.inertia_over_density_m5[2]};
+  if (c.validation) {
+    const Validation& v = *c.validation;
+    j["validation"] = {{"silhouette_iou",
+                        {{"front", v.silhouette_iou_front},
+                         {"left", v.silhouette_iou_left},
+                         {"top", v.silhouette_iou_top}}},
+                       {"volume_error_vs_visual_hull", v.volume_error_vs_visual_hull}};
+  }
+  WriteTextAtomically(file, j.dump(2) + "\n");
+}
+
+Library ReadLibrary(const fs::path& folder) {
+  const fs::path index = folder / "library.json";
+  const std::string src = index.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(index, ec)) {
+    throw Error::BadFile(src, "no such file (expected a clump library folder with library.json)");
+  }
+  const Json j = ParseJsonFile(index);
+  FormatVersion(j, index, kLibraryFormatVersion);
+  const Json& list = Field(j, "clumps", index, "an array of relative paths");
+  if (!list.is_array()) {
+    throw Error::BadValue(src, "clumps", list.dump(), "an array of relative paths");
+  }
+  Library lib;
+  lib.folder = folder;
+  if (j.contains("source") && j["source"].is_string()) lib.source = j["source"].get<std::string>();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_string()) {
+      throw Error::BadValue(
+          src, fmt::format("clumps[{}]", i), list[i].dump(), "a relative path (string)");
+    }
+    const fs::path rel = list[i].get<std::string>();
+    try {
+      lib.clumps.push_back(ReadClump(folder / rel));
+      lib.files.push_back(rel);
+    } catch (const Error& e) {
+      lib.failures.push_back({folder / rel, e.what()});
+    }
+  }
+  if (lib.clumps.empty()) {
+    std::string why = lib.failures.empty() ? "lists no clumps" : "no clump could be read";
+    if (!lib.failures.empty()) why += " (first: " + lib.failures.front().message + ")";
+    throw Error::BadField(src, "clumps", why);
+  }
+  return lib;
+}
+
+void WriteLibrary(const fs::path& folder,
+                  const std::string& source,
+                  const std::vector<ClumpTemplate>& clumps) {
+  Json index;
+  index["format_version"] = kLibraryFormatVersion;
+  index["source"] = source;
+  Json list = Json::array();
+  for (const ClumpTemplate& c : clumps) {
+    const std::string name = c.id + ".json";
+    WriteClump(folder / name, c);
+    list.push_back(name);
+  }
+  index["clumps"] = std::move(list);
+  WriteTextAtomically(folder / "library.json", index.dump(2) + "\n");
+}
+
+}  // namespace pebbledem::clump

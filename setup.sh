@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# pebbledem's one setup script.
+#
+#   ./setup.sh            install the Debian 12 packages that are missing (nothing if all are there)
+#   ./setup.sh build      ... then configure and build the release preset
+#   ./setup.sh demo       ... then run the main job on the shipped samples (pebbledem demo)
+#   ./setup.sh test       ... then run the whole test suite (release), and the fast tests under
+#                         ASan+UBSan (asan preset)
+#
+# Idempotent: packages already installed are not touched, builds are incremental.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libopencv-dev libeigen3-dev libceres-dev libcgal-dev libassimp-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  clang-format
+)
+
+install_missing() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$p")
+    fi
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "setup: all ${#packages[@]} Debian packages present"
+    return
+  fi
+  local sudo=()
+  if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+  echo "setup: installing ${missing[*]}"
+  "${sudo[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+build() {  # build PRESET
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "$(nproc)"
+}
+
+mode=${1:-deps}
+case "$mode" in
+  deps)
+    install_missing
+    ;;
+  build)
+    install_missing
+    build release
+    ;;
+  demo)
+    install_missing
+    build release
+    build/release/app/pebbledem --version
+    build/release/app/pebbledem demo -o "${PEBBLEDEM_DEMO_OUT:-demo-out}"
+    ;;
+  test)
+    install_missing
+    build release
+    ctest --preset release
+    build asan
+    ctest --preset asan
+    ;;
+  *)
+    echo "usage: ./setup.sh [deps|build|demo|test]" >&2
+    exit 1
+    ;;
+esac

@@ -1,0 +1,56 @@
+#pragma once
+// Closed-form relations of the linear spring-dashpot contact (Cundall & Strack 1979), one pure
+// function per formula. Used to choose time steps, to turn a restitution into a damping ratio,
+// and by the tests as the independent answers the integrator is checked against.
+
+#include <cmath>
+#include <numbers>
+
+namespace pebbledem::solver {
+
+// Effective mass of a two-body contact, m1 m2 / (m1 + m2). A wall is m2 = infinity: pass
+// std::numeric_limits<double>::infinity() and get m1.
+inline double EffectiveMass(double m1, double m2) {
+  if (std::isinf(m2)) return m1;
+  if (std::isinf(m1)) return m2;
+  return m1 * m2 / (m1 + m2);
+}
+
+// Duration of one undamped linear-spring contact: half a period, pi sqrt(m_eff / k).
+inline double ContactDuration(double m_eff, double k) {
+  return std::numbers::pi * std::sqrt(m_eff / k);
+}
+
+// Duration with viscous damping ratio zeta (< 1): pi / (omega_0 sqrt(1 - zeta^2)).
+inline double DampedContactDuration(double m_eff, double k, double zeta) {
+  return ContactDuration(m_eff, k) / std::sqrt(1.0 - zeta * zeta);
+}
+
+// Coefficient of restitution of a linear spring-dashpot with damping ratio zeta (ratio of
+// critical, 0 <= zeta < 1): e = exp(-pi zeta / sqrt(1 - zeta^2)). Valid while the dashpot force
+// is kept even when it makes the total force attractive (the textbook oscillator).
+inline double RestitutionFromDampingRatio(double zeta) {
+  return std::exp(-std::numbers::pi * zeta / std::sqrt(1.0 - zeta * zeta));
+}
+
+// Inverse of RestitutionFromDampingRatio: zeta = -ln e / sqrt(pi^2 + ln^2 e), for 0 < e <= 1.
+inline double DampingRatioFromRestitution(double e) {
+  const double l = std::log(e);
+  return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+}
+
+// Restitution of a normal impact under PFC-style local damping alpha alone (no viscous damping):
+// the force is reduced by alpha |F| while the body approaches and raised by it while it leaves,
+// so the spring is stiffer in (1 + alpha) loading than in unloading (1 - alpha) and
+// e = sqrt((1 - alpha) / (1 + alpha)).
+inline double RestitutionFromLocalDamping(double alpha) {
+  return std::sqrt((1.0 - alpha) / (1.0 + alpha));
+}
+
+// Critical time step of the explicit central-difference scheme for one spring: 2 / omega with
+// omega = sqrt(k / m). DEM practice uses a fraction of sqrt(m / k); see the solver options.
+inline double CriticalTimeStep(double mass, double stiffness) {
+  return 2.0 * std::sqrt(mass / stiffness);
+}
+
+}  // namespace pebbledem::solver

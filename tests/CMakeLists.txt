@@ -1,0 +1,79 @@
+include(GoogleTest)
+
+# pebbledem_add_test(<name> MODULE <module> [SLOW] SOURCES ... LIBS ...)
+# One GoogleTest executable; each test case becomes a ctest test labelled `fast` or `slow` and
+# with its module, with a TIMEOUT so a hung test fails instead of stalling CI.
+function(pebbledem_add_test name)
+  cmake_parse_arguments(ARG "SLOW" "MODULE;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  set(speed fast)
+  set(timeout 60)
+  if(ARG_SLOW)
+    set(speed slow)
+    set(timeout 1800)
+  endif()
+  if(ARG_TIMEOUT)
+    set(timeout ${ARG_TIMEOUT})
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main pebbledem_warnings)
+  target_compile_definitions(${name} PRIVATE
+    PEBBLEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${speed};${ARG_MODULE}" TIMEOUT ${timeout})
+endfunction()
+
+pebbledem_add_test(core_test MODULE core
+  SOURCES core/atomic_file_test.cc core/config_test.cc core/progress_test.cc core/metadata_test.cc
+  LIBS pebbledem::core nlohmann_json::nlohmann_json)
+pebbledem_add_test(clump_test MODULE clump
+  SOURCES clump/clump_io_test.cc
+  LIBS pebbledem::clump)
+pebbledem_add_test(geometry_test MODULE geometry
+  SOURCES geometry/contour_polynomial_test.cc
+  LIBS pebbledem::geometry)
+pebbledem_add_test(vision_test MODULE vision
+  SOURCES vision/photo_set_test.cc
+  LIBS pebbledem::vision)
+pebbledem_add_test(solver_test MODULE solver
+  SOURCES solver/contact_law_test.cc solver/compression_config_test.cc
+  LIBS pebbledem::solver)
+
+# The command as a user runs it: --help, exit codes, error lines, no partial output.
+add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 60)
+
+# The design's module table on the built binaries: a program linking only pebbledem::solver
+# pulls in no image or mesh library. The vision probe is the negative control: the same check
+# must flag OpenCV there, or the check itself is broken.
+add_executable(solver_link_probe linkage/solver_link_probe.cc)
+target_link_libraries(solver_link_probe PRIVATE pebbledem::solver)
+add_executable(vision_link_probe linkage/vision_link_probe.cc)
+target_link_libraries(vision_link_probe PRIVATE pebbledem::vision opencv_core)
+set(_forbidden "opencv|ceres|cgal|assimp|gmp|mpfr")
+add_test(NAME linkage.solver_links_no_image_or_mesh_library
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/linkage/check_linkage.sh" $<TARGET_FILE:solver_link_probe> "${_forbidden}")
+add_test(NAME linkage.check_flags_opencv_in_vision_probe
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/linkage/check_linkage.sh" $<TARGET_FILE:vision_link_probe> "${_forbidden}")
+set_tests_properties(linkage.check_flags_opencv_in_vision_probe PROPERTIES WILL_FAIL TRUE)
+# The configure-time rule (cmake/PebbledemLinkRules.cmake) on a small project that breaks it.
+add_test(NAME linkage.cmake_rule_rejects_forbidden_link
+  COMMAND "${CMAKE_COMMAND}" -S "${CMAKE_CURRENT_SOURCE_DIR}/linkage/rule_fixture"
+          -B "${CMAKE_CURRENT_BINARY_DIR}/rule_fixture" -G Ninja
+          "-DPEBBLEDEM_CMAKE_DIR=${PROJECT_SOURCE_DIR}/cmake")
+set_tests_properties(linkage.cmake_rule_rejects_forbidden_link PROPERTIES
+  PASS_REGULAR_EXPRESSION "Link rule broken: probe_solver -> probe_bridge -> fake_opencv_core")
+set_tests_properties(
+  linkage.solver_links_no_image_or_mesh_library
+  linkage.check_flags_opencv_in_vision_probe
+  linkage.cmake_rule_rejects_forbidden_link
+  PROPERTIES LABELS "fast;linkage" TIMEOUT 60)
+
+# Formatting is part of the build's contract (.clang-format at the top).
+find_program(PEBBLEDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(PEBBLEDEM_CLANG_FORMAT)
+  add_test(NAME lint.clang_format
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/lint/check_format.sh" "${PEBBLEDEM_CLANG_FORMAT}" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(lint.clang_format PROPERTIES LABELS "fast;lint" TIMEOUT 120)
+endif()

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The `pebbledem` command as a user meets it: help, version, exit codes, one-line errors and no
+# partial output. Usage: cli_test.sh PATH/TO/pebbledem
+set -uo pipefail
+bin=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then
+    passes=$((passes + 1))
+  else
+    echo "FAILED: $name" >&2
+    failures=$((failures + 1))
+  fi
+}
+
+run() {  # run ARGS...: sets rc, out, err
+  out=$("$bin" "$@" 2>"$work/stderr") && rc=0 || rc=$?
+  err=$(cat "$work/stderr")
+}
+
+run --help
+check "--help exits 0" test "$rc" -eq 0
+top_help=$out
+for sub in process export simulate calibrate study report demo; do
+  check "--help lists $sub" grep -q "$sub" <<<"$top_help"
+  run "$sub" --help
+  check "$sub --help exits 0" test "$rc" -eq 0
+  check "$sub --help prints usage" grep -qi "usage" <<<"$out"
+done
+run --version
+check "--version exits 0" test "$rc" -eq 0
+check "--version names the program" grep -q "^pebbledem [0-9]" <<<"$out"
+
+# Stages not built yet say so with exit code 2 and print no result.
+mkdir -p "$work/photos"
+run process "$work/photos" -o "$work/lib"
+check "process not built: exit 2" test "$rc" -eq 2
+check "process not built: says so" grep -q "not available" <<<"$err"
+check "process not built: writes nothing" test ! -e "$work/lib"
+
+# A negative stiffness: one line naming file and key, exit 1, nothing written.
+cat >"$work/bad.toml" <<TOML
+library = "$(dirname "$0")/../../samples/library"
+[material]
+kn_N_per_m = -4.8e6
+TOML
+run simulate "$work/bad.toml" -o "$work/run"
+check "bad value: exit 1" test "$rc" -eq 1
+check "bad value: one line" test "$(printf '%s\n' "$err" | wc -l)" -eq 1
+check "bad value: names file and key" grep -q "bad.toml: material.kn_N_per_m = -4800000.0: expected a number > 0" <<<"$err"
+check "bad value: no output folder" test ! -e "$work/run"
+
+# A missing file: exit 1, the file named.
+run simulate "$work/missing.toml" -o "$work/run"
+check "missing file: exit 1" test "$rc" -eq 1
+check "missing file: named" grep -q "missing.toml: no such file" <<<"$err"
+check "missing file: no output folder" test ! -e "$work/run"
+
+# A bad command-line value: exit 1 with CLI11's message.
+run --threads -3 demo -o "$work/demo"
+check "bad --threads: exit 1" test "$rc" -eq 1
+
+# The demo smoke: reads the shipped samples and writes its folder.
+run --quiet demo -o "$work/demo"
+check "demo exits 0" test "$rc" -eq 0
+check "demo wrote metadata" grep -q '"command": "demo"' "$work/demo/metadata.json"
+check "demo wrote the config as used" grep -q "kn_N_per_m = 4.8e+06" "$work/demo/config.toml"
+check "demo summarised both sample clumps" test "$(wc -l <"$work/demo/library_summary.csv")" -eq 3
+check "demo left no temporary file" test -z "$(find "$work/demo" -name '.*tmp*')"
+
+echo "$passes passed, $failures failed"
+test "$failures" -eq 0

@@ -1,0 +1,142 @@
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "pebbledem/clump/clump.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::clump {
+namespace {
+
+using testing::TempDir;
+using testing::WriteFile;
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+ClumpTemplate Dumbbell() {
+  ClumpTemplate c = MakeSingleSphere("d", 0.004);
+  c.id = "dumbbell";
+  c.builder = "test";
+  c.spheres = {{Eigen::Vector3d(-0.004, 0, 0), 0.004}, {Eigen::Vector3d(0.004, 0, 0), 0.004}};
+  c.volume_m3 *= 2.0;
+  c.validation = Validation{0.91, 0.92, 0.93, -0.04};
+  return c;
+}
+
+TEST(SingleSphere, HasTheClosedFormMassProperties) {
+  const double r = 0.01;
+  const ClumpTemplate s = MakeSingleSphere("s", r);
+  const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(r, 3);
+  EXPECT_NEAR(s.volume_m3, v, 1e-18);
+  // Solid sphere: I = 2/5 m r^2, divided by density: 2/5 V r^2 = 8/15 pi r^5.
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(
+        s.inertia_over_density_m5[k], 8.0 / 15.0 * std::numbers::pi * std::pow(r, 5), 1e-22);
+  }
+  EXPECT_DOUBLE_EQ(s.BoundingRadius(), r);
+}
+
+TEST(ClumpJson, RoundTripsEveryField) {
+  TempDir dir;
+  const ClumpTemplate c = Dumbbell();
+  WriteClump(dir / "dumbbell.json", c);
+  const ClumpTemplate back = ReadClump(dir / "dumbbell.json");
+  EXPECT_EQ(back.id, "dumbbell");
+  EXPECT_EQ(back.builder, "test");
+  ASSERT_EQ(back.spheres.size(), 2u);
+  EXPECT_EQ(back.spheres[1].center, c.spheres[1].center);
+  EXPECT_EQ(back.spheres[1].radius, c.spheres[1].radius);
+  EXPECT_EQ(back.volume_m3, c.volume_m3);
+  EXPECT_EQ(back.inertia_over_density_m5, c.inertia_over_density_m5);
+  EXPECT_DOUBLE_EQ(back.dimensions_mm.length, 8.0);
+  ASSERT_TRUE(back.validation.has_value());
+  EXPECT_DOUBLE_EQ(back.validation->silhouette_iou_left, 0.92);
+  EXPECT_DOUBLE_EQ(back.validation->volume_error_vs_visual_hull, -0.04);
+  EXPECT_DOUBLE_EQ(back.BoundingRadius(), 0.008);
+}
+
+TEST(ClumpJson, ShippedDumbbellMatchesTheParallelAxisTheorem) {
+  const ClumpTemplate c =
+      ReadClump(std::filesystem::path(PEBBLEDEM_SAMPLES_DIR) / "library" / "dumbbell-20mm.json");
+  // Two touching spheres of r = 5 mm at x = -r, +r: the union is the sum exactly.
+  const double r = 0.005;
+  const double v1 = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(c.volume_m3 / (2 * v1), 1.0, 1e-12);
+  EXPECT_NEAR(c.inertia_over_density_m5[0] / (2 * 0.4 * v1 * r * r), 1.0, 1e-12);
+  EXPECT_NEAR(c.inertia_over_density_m5[1] / (2 * (0.4 * v1 * r * r + v1 * r * r)), 1.0, 1e-12);
+  EXPECT_NEAR(c.inertia_over_density_m5[2] / (2 * (0.4 * v1 * r * r + v1 * r * r)), 1.0, 1e-12);
+}
+
+TEST(ClumpJson, BadFieldsAreNamed) {
+  TempDir dir;
+  const auto f = dir / "c.json";
+  const std::string good_tail =
+      R"("dimensions_mm":{"length":1,"width":1,"height":1},"spheres":[[0,0,0,0.01]],)"
+      R"("volume_m3":4e-6,"inertia_over_density_m5":[1e-10,1e-10,1e-10]})";
+  WriteFile(f, R"({"format_version":1,"builder":"x",)" + good_tail);
+  EXPECT_EQ(ErrorOf([&] { ReadClump(f); }), f.string() + ": id: missing: expected a string");
+
+  WriteFile(f,
+            R"({"format_version":1,"id":"a","builder":"x",)"
+            R"("dimensions_mm":{"length":1,"width":1,"height":1},"spheres":[[0,0,0,-0.01]],)"
+            R"("volume_m3":4e-6,"inertia_over_density_m5":[1e-10,1e-10,1e-10]})");
+  EXPECT_EQ(ErrorOf([&] { ReadClump(f); }),
+            f.string() + ": spheres[0] = [0,0,0,-0.01]: expected a radius r > 0");
+
+  WriteFile(f,
+            R"({"format_version":1,"id":"a","builder":"x",)"
+            R"("dimensions_mm":{"length":1,"width":1,"height":1},"spheres":[[0,0,0,0.01]],)"
+            R"("volume_m3":4e-6,"inertia_over_density_m5":[1e-10,1e-10,3e-10]})");
+  EXPECT_NE(ErrorOf([&] { ReadClump(f); }).find("inertia_over_density_m5"), std::string::npos);
+
+  WriteFile(f, R"({"format_version":9,"id":"a"})");
+  EXPECT_EQ(ErrorOf([&] { ReadClump(f); }),
+            f.string() + ": format_version = 9: expected an integer in [1, 1]");
+
+  WriteFile(f, R"({"format_version":1,)");
+  EXPECT_NE(ErrorOf([&] { ReadClump(f); }).find(f.string() + ": not valid JSON"),
+            std::string::npos);
+}
+
+TEST(ClumpLibrary, WritesAndReadsBack) {
+  TempDir dir;
+  WriteLibrary(dir.path(), "test", {Dumbbell(), MakeSingleSphere("ball", 0.003)});
+  const Library lib = ReadLibrary(dir.path());
+  ASSERT_EQ(lib.clumps.size(), 2u);
+  EXPECT_EQ(lib.clumps[1].id, "ball");
+  EXPECT_EQ(lib.files[0], "dumbbell.json");
+  EXPECT_EQ(lib.source, "test");
+  EXPECT_TRUE(lib.failures.empty());
+}
+
+TEST(ClumpLibrary, BatchGoesOnPastOneBadClump) {
+  TempDir dir;
+  WriteLibrary(dir.path(), "test", {Dumbbell(), MakeSingleSphere("ball", 0.003)});
+  WriteFile(dir / "dumbbell.json", "{ broken");
+  const Library lib = ReadLibrary(dir.path());
+  ASSERT_EQ(lib.clumps.size(), 1u);
+  EXPECT_EQ(lib.clumps[0].id, "ball");
+  ASSERT_EQ(lib.failures.size(), 1u);
+  EXPECT_EQ(lib.failures[0].file, dir / "dumbbell.json");
+  EXPECT_NE(lib.failures[0].message.find("not valid JSON"), std::string::npos);
+}
+
+TEST(ClumpLibrary, MissingIndexIsAClearError) {
+  TempDir dir;
+  EXPECT_EQ(ErrorOf([&] { ReadLibrary(dir.path()); }),
+            (dir / "library.json").string() +
+                ": no such file (expected a clump library folder with library.json)");
+}
+
+}  // namespace
+}  // namespace pebbledem::clump

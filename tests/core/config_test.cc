@@ -1,0 +1,117 @@
+#include "pebbledem/core/config.h"
+
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem {
+namespace {
+
+// Runs `f` and returns the pebbledem::Error message it throws ("" if none).
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigReader, ReadsTypedValuesAndFillsDefaults) {
+  auto c = ConfigReader::FromString(
+      "seed = 7\n[material]\nkn_N_per_m = 4.8e6\nfriction = 0.37\n[plate]\nspeed_mm_per_min = "
+      "200\n",
+      "run.toml");
+  EXPECT_EQ(c.Integer("seed", 1), 7);
+  EXPECT_DOUBLE_EQ(c.Number("material.kn_N_per_m", 1.0, Range::Positive()), 4.8e6);
+  EXPECT_DOUBLE_EQ(c.Number("material.friction", 0.5), 0.37);
+  // An integer in the file is accepted where a number is expected.
+  EXPECT_DOUBLE_EQ(c.Number("plate.speed_mm_per_min", 1.0), 200.0);
+  EXPECT_DOUBLE_EQ(c.Number("material.density_kg_m3", 2777.0), 2777.0);
+  EXPECT_EQ(c.String("specimen.draw", "uniform", {"uniform"}), "uniform");
+  EXPECT_TRUE(c.Boolean("output.vtk", true));
+  EXPECT_NO_THROW(c.RejectUnknownKeys());
+}
+
+TEST(ConfigReader, OutOfRangeValueNamesFileKeyValueAndBound) {
+  auto c = ConfigReader::FromString("[material]\nkn_N_per_m = -4.8e6\n", "run.toml");
+  EXPECT_EQ(ErrorOf([&] { c.Number("material.kn_N_per_m", 1.0, Range::Positive()); }),
+            "run.toml: material.kn_N_per_m = -4800000.0: expected a number > 0");
+}
+
+TEST(ConfigReader, WrongTypeNamesExpectedType) {
+  auto c = ConfigReader::FromString("friction = \"high\"\nflag = 1\nn = 2.5\n", "f.toml");
+  EXPECT_EQ(ErrorOf([&] { c.Number("friction", 0.3, Range::Closed(0, 1)); }),
+            "f.toml: friction = 'high': expected a number in [0, 1]");
+  EXPECT_EQ(ErrorOf([&] { c.Boolean("flag", false); }), "f.toml: flag = 1: expected true or false");
+  EXPECT_EQ(ErrorOf([&] { c.Integer("n", 1, 0, 10); }),
+            "f.toml: n = 2.5: expected an integer in [0, 10]");
+}
+
+TEST(ConfigReader, ChoicesAreListedInTheMessage) {
+  auto c = ConfigReader::FromString("draw = \"gaussian\"\n", "f.toml");
+  EXPECT_EQ(ErrorOf([&] {
+              c.String("draw", "uniform", {"uniform", "table"});
+            }),
+            "f.toml: draw = 'gaussian': expected one of \"uniform\", \"table\"");
+}
+
+TEST(ConfigReader, MissingRequiredKeyIsNamed) {
+  auto c = ConfigReader::FromString("", "f.toml");
+  EXPECT_EQ(ErrorOf([&] { c.RequiredPath("library"); }),
+            "f.toml: library: missing: expected a path");
+}
+
+TEST(ConfigReader, MissingFileIsNamed) {
+  EXPECT_EQ(ErrorOf([] { ConfigReader::FromFile("/nonexistent/run.toml"); }),
+            "/nonexistent/run.toml: no such file (expected a TOML file)");
+}
+
+TEST(ConfigReader, SyntaxErrorGivesLine) {
+  const std::string msg =
+      ErrorOf([] { ConfigReader::FromString("a = 1\nb = = 2\n", "broken.toml"); });
+  EXPECT_NE(msg.find("broken.toml: line 2"), std::string::npos) << msg;
+}
+
+TEST(ConfigReader, UnknownKeyIsRejected) {
+  auto c = ConfigReader::FromString("[material]\nfriction = 0.3\nfricton = 0.4\n", "f.toml");
+  c.Number("material.friction", 0.37);
+  EXPECT_EQ(ErrorOf([&] { c.RejectUnknownKeys(); }),
+            "f.toml: material.fricton: unknown key: check the spelling against the README");
+}
+
+TEST(ConfigReader, EffectiveTomlRoundTripsEveryValueRead) {
+  auto c = ConfigReader::FromString("[material]\nfriction = 0.3\n", "f.toml");
+  c.Number("material.friction", 0.37);
+  c.Number("material.kn_N_per_m", 4.8e6);
+  c.Integer("seed", 11);
+  c.NumberList("study.ratios", {1.0, 1.1, 1.3, 1.5});
+  c.String("specimen.draw", "uniform");
+  auto again = ConfigReader::FromString(c.EffectiveToml(), "effective.toml");
+  EXPECT_DOUBLE_EQ(again.Number("material.friction", 0.0), 0.3);
+  EXPECT_DOUBLE_EQ(again.Number("material.kn_N_per_m", 0.0), 4.8e6);
+  EXPECT_EQ(again.Integer("seed", 0), 11);
+  EXPECT_EQ(again.NumberList("study.ratios", {}), (std::vector<double>{1.0, 1.1, 1.3, 1.5}));
+  EXPECT_EQ(again.String("specimen.draw", ""), "uniform");
+  EXPECT_NO_THROW(again.RejectUnknownKeys());
+}
+
+TEST(ConfigReader, RelativePathsResolveAgainstTheFilesFolder) {
+  testing::TempDir dir;
+  testing::WriteFile(dir / "cfg" / "run.toml", "library = \"../lib\"\n");
+  auto c = ConfigReader::FromFile(dir / "cfg" / "run.toml");
+  EXPECT_EQ(c.RequiredPath("library"), dir / "lib");
+}
+
+TEST(Range, DescribesItsBounds) {
+  EXPECT_EQ(Range::Positive().Describe(), "a number > 0");
+  EXPECT_EQ(Range::HalfOpen(0, 1).Describe(), "a number in [0, 1)");
+  EXPECT_FALSE(Range::HalfOpen(0, 1).Contains(1.0));
+  EXPECT_TRUE(Range::HalfOpen(0, 1).Contains(0.0));
+  EXPECT_FALSE(Range::Any().Contains(std::numeric_limits<double>::quiet_NaN()));
+}
+
+}  // namespace
+}  // namespace pebbledem

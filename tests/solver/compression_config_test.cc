@@ -1,0 +1,65 @@
+#include "pebbledem/solver/compression_config.h"
+
+#include <gtest/gtest.h>
+
+#include "pebbledem/core/config.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::solver {
+namespace {
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CompressionConfig, DefaultsAreThePapersValues) {
+  auto c = ConfigReader::FromString("library = \"lib\"\n", "run.toml");
+  const CompressionTestOptions o = LoadCompressionTestOptions(c);
+  // reference/paper.md, section 2.2.
+  EXPECT_DOUBLE_EQ(o.container_length_m, 0.343);
+  EXPECT_DOUBLE_EQ(o.container_width_m, 0.236);
+  EXPECT_DOUBLE_EQ(o.container_height_m, 0.164);
+  EXPECT_DOUBLE_EQ(o.layer_thickness_m, 0.0885);
+  EXPECT_DOUBLE_EQ(o.plate_length_m, 0.1);
+  EXPECT_DOUBLE_EQ(o.plate_thickness_m, 0.01);
+  EXPECT_DOUBLE_EQ(o.plate_speed_mm_per_min, 200.0);
+  EXPECT_DOUBLE_EQ(o.kn_N_per_m, 4.8e6);
+  EXPECT_DOUBLE_EQ(o.ks_N_per_m, 2.4e7);
+  EXPECT_DOUBLE_EQ(o.friction, 0.37);
+  EXPECT_DOUBLE_EQ(o.local_damping, 0.7);
+  EXPECT_DOUBLE_EQ(o.density_kg_m3, 2777.0);
+  // 5 mm of penetration into the 88.5 mm layer.
+  EXPECT_NEAR(o.final_strain_percent, 100.0 * 5.0 / 88.5, 0.005);
+  EXPECT_EQ(o.library, std::filesystem::path("lib"));
+}
+
+TEST(CompressionConfig, NegativeStiffnessNamesFileAndKey) {
+  auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nkn_N_per_m = -1\n", "run.toml");
+  EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
+            "run.toml: material.kn_N_per_m = -1: expected a number > 0");
+}
+
+TEST(CompressionConfig, InconsistentGeometryIsRejected) {
+  auto c = ConfigReader::FromString("library = \"lib\"\n[plate]\nwidth_m = 0.3\n", "run.toml");
+  EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
+            "run.toml: plate.width_m = 0.3: expected < container.width_m = 0.236");
+  auto d =
+      ConfigReader::FromString("library = \"lib\"\n[material]\nlocal_damping = 1.0\n", "run.toml");
+  EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(d); }),
+            "run.toml: material.local_damping = 1.0: expected a number in [0, 1)");
+}
+
+TEST(CompressionConfig, UnknownKeyIsRejected) {
+  auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nfirction = 0.3\n", "run.toml");
+  EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
+            "run.toml: material.firction: unknown key: check the spelling against the README");
+}
+
+}  // namespace
+}  // namespace pebbledem::solver

@@ -1,0 +1,92 @@
+#include "pebbledem/solver/contact_law.h"
+
+#include <functional>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+namespace pebbledem::solver {
+namespace {
+
+struct Impact {
+  double duration;
+  double restitution;
+};
+
+// A second method for the closed forms: integrates m x'' = f(x, v) for the overlap x of a normal
+// impact (x = 0, v = v0 > 0 at first touch) with classical RK4 and a tiny step, until the
+// overlap returns to zero, and returns contact duration and -v_end / v0.
+Impact IntegrateImpact(double m,
+                       double k,
+                       double v0,
+                       const std::function<double(double, double)>& force) {
+  const double h = 1e-5 * ContactDuration(m, k);
+  double x = 0.0, v = v0, t = 0.0;
+  auto acc = [&](double xx, double vv) { return force(xx, vv) / m; };
+  for (;;) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double x_new = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double v_new = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (x_new < 0.0) {  // left contact within this step: interpolate the crossing
+      const double s = x / (x - x_new);
+      return {t + s * h, -(v + s * (v_new - v)) / v0};
+    }
+    x = x_new;
+    v = v_new;
+    t += h;
+  }
+}
+
+TEST(ContactLaw, UndampedSpringTakesHalfAPeriodAndRestoresEnergy) {
+  const double m = 0.01, k = 4.8e6;
+  const Impact r = IntegrateImpact(m, k, 0.5, [k](double x, double) { return -k * x; });
+  EXPECT_NEAR(r.duration / ContactDuration(m, k), 1.0, 1e-6);
+  EXPECT_NEAR(r.restitution, 1.0, 1e-6);
+}
+
+TEST(ContactLaw, RestitutionFromDampingRatioMatchesTheDampedOscillator) {
+  const double m = 0.02, k = 1e5;
+  for (double zeta : {0.05, 0.2, 0.5, 0.8}) {
+    const double c = 2.0 * zeta * std::sqrt(k * m);
+    const Impact r =
+        IntegrateImpact(m, k, 1.0, [k, c](double x, double v) { return -k * x - c * v; });
+    EXPECT_NEAR(r.restitution / RestitutionFromDampingRatio(zeta), 1.0, 1e-6) << zeta;
+    EXPECT_NEAR(r.duration / DampedContactDuration(m, k, zeta), 1.0, 1e-6) << zeta;
+  }
+}
+
+TEST(ContactLaw, DampingRatioInvertsRestitution) {
+  for (double e : {0.1, 0.42, 0.9, 1.0}) {
+    EXPECT_NEAR(RestitutionFromDampingRatio(DampingRatioFromRestitution(e)), e, 1e-12);
+  }
+  // A value quoted in the DEM literature: e = 0.5 needs zeta = 0.2155.
+  EXPECT_NEAR(DampingRatioFromRestitution(0.5), 0.2155, 1e-4);
+}
+
+TEST(ContactLaw, LocalDampingRestitutionMatchesIntegration) {
+  const double m = 0.01, k = 4.8e6;
+  for (double alpha : {0.1, 0.7, 0.9}) {
+    // PFC local damping on the contact force: F - alpha |F| sign(v).
+    const Impact r = IntegrateImpact(m, k, 0.3, [k, alpha](double x, double v) {
+      const double f = -k * x;
+      return f - alpha * std::abs(f) * (v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0));
+    });
+    EXPECT_NEAR(r.restitution / RestitutionFromLocalDamping(alpha), 1.0, 1e-4) << alpha;
+  }
+  EXPECT_NEAR(RestitutionFromLocalDamping(0.7), 0.420, 5e-4);  // the paper's alpha
+}
+
+TEST(ContactLaw, EffectiveMassOfAWallContactIsTheBodyMass) {
+  EXPECT_DOUBLE_EQ(EffectiveMass(2.0, std::numeric_limits<double>::infinity()), 2.0);
+  EXPECT_DOUBLE_EQ(EffectiveMass(2.0, 2.0), 1.0);
+}
+
+TEST(ContactLaw, CriticalStepIsTwoOverTheAngularFrequency) {
+  EXPECT_DOUBLE_EQ(CriticalTimeStep(1.0, 4.0), 1.0);
+}
+
+}  // namespace
+}  // namespace pebbledem::solver

@@ -1,0 +1,52 @@
+#pragma once
+// A photo set (design.md, "Photo set"): a folder per pebble with front.*, left.*, top.* (PNG or
+// JPEG) and pebble.toml giving the metric scale, either
+//   mm_per_pixel = 0.05                       (all views)
+//   [mm_per_pixel] front = .. left = .. top = ..
+// or the measured dimensions
+//   [dimensions] length_mm = .. width_mm = .. height_mm = ..
+// and an optional id (default: the folder name).
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pebbledem::vision {
+
+enum class View { kFront, kLeft, kTop };
+inline constexpr std::array<View, 3> kAllViews = {View::kFront, View::kLeft, View::kTop};
+
+std::string_view ToString(View view);  // "front", "left", "top"
+// Throws pebbledem::Error for any other name.
+View ViewFromString(std::string_view name);
+
+struct MeasuredDimensionsMm {
+  double length = 0.0;  // X
+  double width = 0.0;   // Y
+  double height = 0.0;  // Z
+};
+
+struct PhotoSet {
+  std::string id;
+  std::filesystem::path folder;
+  std::array<std::filesystem::path, 3> images;  // indexed by View
+  // Exactly one of the two scale descriptions is set.
+  std::optional<std::array<double, 3>> mm_per_pixel;  // indexed by View
+  std::optional<MeasuredDimensionsMm> dimensions_mm;
+
+  const std::filesystem::path& image(View view) const {
+    return images[static_cast<std::size_t>(view)];
+  }
+};
+
+// Reads `folder/pebble.toml` and finds the three images. Throws pebbledem::Error naming the file
+// and the key (or the missing image) on any mistake, and rejects unknown keys.
+PhotoSet LoadPhotoSet(const std::filesystem::path& folder);
+
+// Every sub-folder of `root` that holds a pebble.toml, sorted by name.
+std::vector<std::filesystem::path> FindPhotoSets(const std::filesystem::path& root);
+
+}  // namespace pebbledem::vision
