@@ -1,7 +1,10 @@
 # pebbledem::solver: the embedded rigid-clump DEM engine. Uses pebbledem::clump, Eigen, OpenMP;
 # never OpenCV, Ceres, CGAL or assimp (design.md, module table; checked in the top CMakeLists
 # and by tests/solver_linkage).
-add_library(pebbledem_solver STATIC src/compression_config.cc)
+add_library(pebbledem_solver STATIC
+  src/compression_config.cc
+  src/neighbor_grid.cc
+  src/scene.cc)
 add_library(pebbledem::solver ALIAS pebbledem_solver)
 target_include_directories(pebbledem_solver PUBLIC include)
 target_link_libraries(pebbledem_solver

@@ -2,7 +2,8 @@ include(GoogleTest)
 
 # pebbledem_add_test(<name> MODULE <module> [SLOW] SOURCES ... LIBS ...)
 # One GoogleTest executable; each test case becomes a ctest test labelled `fast` or `slow` and
-# with its module, with a TIMEOUT so a hung test fails instead of stalling CI.
+# with its module, with a TIMEOUT so a hung test fails instead of stalling CI. A file's tests
+# are all fast or all slow: put slow cases in their own *_slow_test.cc.
 function(pebbledem_add_test name)
   cmake_parse_arguments(ARG "SLOW" "MODULE;TIMEOUT" "SOURCES;LIBS" ${ARGN})
   set(speed fast)
@@ -19,9 +20,10 @@ function(pebbledem_add_test name)
   target_compile_definitions(${name} PRIVATE
     PEBBLEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
-  gtest_discover_tests(${name}
-    DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${speed};${ARG_MODULE}" TIMEOUT ${timeout})
+  # gtest_add_tests reads the TEST() cases from the sources at configure time, so the labels
+  # (a list) can be set with set_tests_properties.
+  gtest_add_tests(TARGET ${name} SOURCES ${ARG_SOURCES} TEST_LIST cases)
+  set_tests_properties(${cases} PROPERTIES LABELS "${speed};${ARG_MODULE}" TIMEOUT ${timeout})
 endfunction()
 
 pebbledem_add_test(core_test MODULE core
@@ -37,7 +39,7 @@ pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc
   LIBS pebbledem::vision)
 pebbledem_add_test(solver_test MODULE solver
-  SOURCES solver/contact_law_test.cc solver/compression_config_test.cc
+  SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
   LIBS pebbledem::solver)
 
 # The command as a user runs it: --help, exit codes, error lines, no partial output.

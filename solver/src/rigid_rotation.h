@@ -1,0 +1,65 @@
+#pragma once
+// Orientation update of a free rigid body over one step, by the symplectic splitting of
+// Dullweber, Leimkuhler & McLachlan (J. Chem. Phys. 107, 5840, 1997): the kinetic energy
+// H = sum_k L_k^2 / (2 I_k) is split into its three principal terms, each of which is an exact
+// rotation about one body axis, composed symmetrically (1/2, 2/2, 3, 2/2, 1/2). The world angular
+// momentum is unchanged by a free rotation; the body-frame components turn with the body. |L| is
+// kept exactly and the energy error stays bounded (no secular drift), which is what Euler's
+// equations for an asymmetric clump need.
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace pebbledem::solver::internal {
+
+// Rotates `q` (body to world) by the free motion over `h` seconds with world angular momentum
+// `angular_momentum_world` and principal moments `inertia` (body axes).
+inline void RotateFreeBody(Eigen::Quaterniond& q,
+                           const Eigen::Vector3d& angular_momentum_world,
+                           const Eigen::Vector3d& inertia,
+                           double h) {
+  Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
+  const bool isotropic = std::abs(inertia[0] - inertia[1]) <= 1e-12 * inertia[0] &&
+                         std::abs(inertia[0] - inertia[2]) <= 1e-12 * inertia[0];
+  if (isotropic) {
+    // A sphere's rotation is exact: one turn about L by |L| h / I.
+    const double l = l_body.norm();
+    if (l > 0.0) {
+      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(l * h / inertia[0], l_body / l));
+    }
+    q.normalize();
+    return;
+  }
+  auto sub_rotation = [&](int axis, double tau) {
+    const double phi = tau * l_body[axis] / inertia[axis];
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(phi, Eigen::Vector3d::Unit(axis)));
+    q = q * dq;
+    l_body = dq.conjugate() * l_body;
+  };
+  sub_rotation(0, 0.5 * h);
+  sub_rotation(1, 0.5 * h);
+  sub_rotation(2, h);
+  sub_rotation(1, 0.5 * h);
+  sub_rotation(0, 0.5 * h);
+  q.normalize();
+}
+
+// World angular velocity from world angular momentum: omega = R I^-1 R^T L.
+inline Eigen::Vector3d AngularVelocity(const Eigen::Quaterniond& q,
+                                       const Eigen::Vector3d& angular_momentum_world,
+                                       const Eigen::Vector3d& inertia) {
+  const Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
+  return q * l_body.cwiseQuotient(inertia);
+}
+
+// World angular momentum from world angular velocity: L = R I R^T omega.
+inline Eigen::Vector3d AngularMomentum(const Eigen::Quaterniond& q,
+                                       const Eigen::Vector3d& omega_world,
+                                       const Eigen::Vector3d& inertia) {
+  const Eigen::Vector3d w_body = q.conjugate() * omega_world;
+  return q * w_body.cwiseProduct(inertia);
+}
+
+}  // namespace pebbledem::solver::internal

@@ -1,0 +1,880 @@
+#include "pebbledem/solver/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "linear_contact.h"
+#include "neighbor_grid.h"
+#include "pebbledem/core/check.h"
+#include "rigid_rotation.h"
+
+namespace pebbledem::solver {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+void ContactProperties::Validate(std::string_view where) const {
+  auto bad = [&](std::string_view field, double value, std::string_view expected) {
+    throw Error::BadValue(where, field, fmt::format("{}", value), expected);
+  };
+  if (!(kn_N_per_m > 0.0) || !std::isfinite(kn_N_per_m))
+    bad("kn_N_per_m", kn_N_per_m, "a number > 0");
+  if (!(ks_N_per_m > 0.0) || !std::isfinite(ks_N_per_m))
+    bad("ks_N_per_m", ks_N_per_m, "a number > 0");
+  if (!(friction >= 0.0) || !std::isfinite(friction)) bad("friction", friction, "a number >= 0");
+  if (!(normal_damping_ratio >= 0.0 && normal_damping_ratio < 1.0)) {
+    bad("normal_damping_ratio", normal_damping_ratio, "a number in [0, 1)");
+  }
+  if (!(shear_damping_ratio >= 0.0 && shear_damping_ratio < 1.0)) {
+    bad("shear_damping_ratio", shear_damping_ratio, "a number in [0, 1)");
+  }
+}
+
+void SceneOptions::Validate() const {
+  const std::string_view where = "solver options";
+  auto bad = [&](std::string_view field, double value, std::string_view expected) {
+    throw Error::BadValue(where, field, fmt::format("{}", value), expected);
+  };
+  if (!gravity_m_s2.allFinite()) bad("gravity_m_s2", gravity_m_s2.norm(), "finite components");
+  if (!(density_kg_m3 > 0.0)) bad("density_kg_m3", density_kg_m3, "a number > 0");
+  contact.Validate("solver options: contact");
+  if (!(local_damping >= 0.0 && local_damping < 1.0)) {
+    bad("local_damping", local_damping, "a number in [0, 1)");
+  }
+  if (!(time_step_s >= 0.0)) bad("time_step_s", time_step_s, "0 (automatic) or a number > 0");
+  if (!(time_step_fraction > 0.0 && time_step_fraction <= 1.0)) {
+    bad("time_step_fraction", time_step_fraction, "a number in (0, 1]");
+  }
+  if (!(skin_fraction > 0.0 && skin_fraction <= 2.0)) {
+    bad("skin_fraction", skin_fraction, "a number in (0, 2]");
+  }
+  if (!(max_speed_m_s > 0.0)) bad("max_speed_m_s", max_speed_m_s, "a number > 0");
+  if (!(max_overlap_fraction > 0.0 && max_overlap_fraction <= 1.0)) {
+    bad("max_overlap_fraction", max_overlap_fraction, "a number in (0, 1]");
+  }
+  if (safety_snapshot_interval < 1) {
+    bad("safety_snapshot_interval", safety_snapshot_interval, "an integer >= 1");
+  }
+}
+
+namespace {
+
+struct Template {
+  int sphere_begin = 0;
+  int sphere_count = 0;
+  double volume_m3 = 0.0;
+  Vector3d inertia_over_density = Vector3d::Zero();
+  double bounding_radius = 0.0;
+};
+
+enum class WallKind { kPlane, kBox };
+
+struct Wall {
+  WallKind kind = WallKind::kPlane;
+  Vector3d point = Vector3d::Zero();    // a point of the plane, or the box centre
+  Vector3d normal = Vector3d::UnitZ();  // plane only
+  Vector3d half = Vector3d::Zero();     // box only
+  Vector3d velocity = Vector3d::Zero();
+  Vector3d moved_since_build = Vector3d::Zero();
+  internal::LinearLaw law;
+  WallLoad load;
+};
+
+// Closest approach of a sphere centre `p` to a wall: unit normal from the sphere towards the
+// wall and the gap (distance from centre to wall surface, negative when the centre is beyond it).
+struct WallGap {
+  Vector3d normal;
+  double distance;
+};
+
+WallGap GapToWall(const Wall& w, const Vector3d& p) {
+  if (w.kind == WallKind::kPlane) {
+    return {-w.normal, (p - w.point).dot(w.normal)};
+  }
+  const Vector3d lo = w.point - w.half;
+  const Vector3d hi = w.point + w.half;
+  const Vector3d q = p.cwiseMax(lo).cwiseMin(hi);
+  const Vector3d d = q - p;
+  const double dist = d.norm();
+  if (dist > 0.0) return {d / dist, dist};
+  // Centre inside the box: leave through the nearest face.
+  const Vector3d rel = p - w.point;
+  int axis = 0;
+  double depth = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double dk = w.half[k] - std::abs(rel[k]);
+    if (dk < depth) {
+      depth = dk;
+      axis = k;
+    }
+  }
+  Vector3d n = Vector3d::Zero();
+  n[axis] = rel[axis] >= 0.0 ? -1.0 : 1.0;
+  return {n, -depth};
+}
+
+internal::LinearLaw LawOf(const ContactProperties& c) {
+  return {c.kn_N_per_m, c.ks_N_per_m, c.friction, c.normal_damping_ratio, c.shear_damping_ratio};
+}
+
+double Sign(double x) {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+
+
+// Below this many items a loop runs on one thread: starting a parallel region costs more than
+// the work of a small scene.
+constexpr int kParallelMin = 2048;
+
+}  // namespace
+
+struct Scene::Impl {
+  SceneOptions options;
+  internal::LinearLaw law;
+  double dt = 0.0;
+  double time = 0.0;
+  std::int64_t steps = 0;
+
+  // Templates, stored once.
+  std::vector<Template> templates;
+  std::vector<Vector3d> template_offset;  // body frame, m
+  std::vector<double> template_radius;
+
+  // Clumps (structure of arrays). Velocities and angular momenta are at the half step.
+  std::vector<int> c_template;
+  std::vector<double> c_scale, c_mass, c_inv_mass;
+  std::vector<Vector3d> c_inertia;  // principal, body frame
+  std::vector<Vector3d> c_pos, c_vel, c_ang_mom;
+  std::vector<Quaterniond> c_q;
+  std::vector<Vector3d> c_omega;  // at the current time, from the angular momentum
+  std::vector<int> c_sphere_begin;
+
+  // Spheres: world positions are a scratch buffer rebuilt each step.
+  std::vector<Vector3d> s_pos, s_pos_at_build;
+  std::vector<double> s_radius;
+  std::vector<int> s_clump;
+
+  std::vector<Wall> walls;
+
+  // Verlet list of candidate contacts: a is a sphere, b a sphere (>= 0) or a wall (-1 - index).
+  std::vector<int> p_a, p_b;
+  std::vector<Vector3d> p_shear;                         // history: shear spring force on a
+  std::vector<Vector3d> p_force, p_point;                // this step: force on a, contact point
+  std::vector<double> p_overlap_fraction;                // this step, 0 if not in contact
+  std::vector<int> clump_contact_begin, clump_contacts;  // CSR: 2 * pair + (clump is b)
+  std::vector<int> wall_pairs;                           // pairs whose b is a wall
+  bool needs_rebuild = true;
+  double skin = 0.0;
+  internal::NeighborGrid grid;
+
+  // Energy bookkeeping.
+  EnergyReport energy;
+  StepStatistics stats;
+
+  // The last good state (clump kinematics, walls, time) for InstabilityError.
+  struct Snapshot {
+    std::vector<Vector3d> pos, vel, ang_mom;
+    std::vector<Quaterniond> q;
+    std::vector<Vector3d> wall_point;
+    double time = 0.0;
+    std::int64_t steps = -1;
+  } snapshot;
+
+  double MinSphereRadius() const {
+    double r = std::numeric_limits<double>::infinity();
+    for (double x : s_radius) r = std::min(r, x);
+    return r;
+  }
+
+  double MaxStiffness() const {
+    double k = std::max(law.kn, law.ks);
+    for (const Wall& w : walls) k = std::max({k, w.law.kn, w.law.ks});
+    return k;
+  }
+
+  void UpdateSpherePositions() {
+    const int n = static_cast<int>(c_pos.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    for (int c = 0; c < n; ++c) {
+      const Template& t = templates[static_cast<std::size_t>(c_template[c])];
+      const Eigen::Matrix3d rot = c_q[c].toRotationMatrix();
+      const int begin = c_sphere_begin[c];
+      for (int k = 0; k < t.sphere_count; ++k) {
+        s_pos[begin + k] = c_pos[c] + rot * (c_scale[c] * template_offset[t.sphere_begin + k]);
+      }
+      c_omega[c] = internal::AngularVelocity(c_q[c], c_ang_mom[c], c_inertia[c]);
+    }
+  }
+
+  bool RebuildDue() const {
+    if (needs_rebuild) return true;
+    double max_wall = 0.0;
+    for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
+    double max_sq = 0.0;
+    const int n = static_cast<int>(s_pos.size());
+#pragma omp parallel for reduction(max : max_sq) schedule(static) if (n > kParallelMin)
+    for (int i = 0; i < n; ++i)
+      max_sq = std::max(max_sq, (s_pos[i] - s_pos_at_build[i]).squaredNorm());
+    return std::sqrt(max_sq) + max_wall > 0.5 * skin;
+  }
+
+  void RebuildNeighbors() {
+    const int n = static_cast<int>(s_pos.size());
+    double r_max = 0.0;
+    for (double r : s_radius) r_max = std::max(r_max, r);
+    skin = options.skin_fraction * MinSphereRadius();
+
+    std::vector<int> new_a, new_b;
+    grid.Build(s_pos, 2.0 * r_max + skin);
+    grid.CandidatePairs(s_pos, s_radius, s_clump, skin, new_a, new_b);
+    // Wall candidates, after the sphere pairs of the same sphere in (a, b) order: walls have
+    // negative b, so append and sort each sphere's run.
+    std::vector<std::pair<int, int>> wall_candidates;
+    for (int i = 0; i < n; ++i) {
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        if (GapToWall(walls[w], s_pos[i]).distance < s_radius[i] + skin) {
+          wall_candidates.emplace_back(i, -1 - static_cast<int>(w));
+        }
+      }
+    }
+    // Merge sphere pairs (sorted by a, then b) with wall candidates (sorted by a, then b).
+    std::vector<int> a, b;
+    a.reserve(new_a.size() + wall_candidates.size());
+    b.reserve(a.capacity());
+    std::size_t i = 0, j = 0;
+    while (i < new_a.size() || j < wall_candidates.size()) {
+      const bool take_wall =
+          j < wall_candidates.size() &&
+          (i >= new_a.size() || wall_candidates[j].first < new_a[i] ||
+           (wall_candidates[j].first == new_a[i] && wall_candidates[j].second < new_b[i]));
+      if (take_wall) {
+        a.push_back(wall_candidates[j].first);
+        b.push_back(wall_candidates[j].second);
+        ++j;
+      } else {
+        a.push_back(new_a[i]);
+        b.push_back(new_b[i]);
+        ++i;
+      }
+    }
+
+    // Carry the shear history over by a merge walk of the old and new sorted lists.
+    std::vector<Vector3d> shear(a.size(), Vector3d::Zero());
+    std::size_t o = 0;
+    for (std::size_t k = 0; k < a.size() && o < p_a.size(); ++k) {
+      while (o < p_a.size() && (p_a[o] < a[k] || (p_a[o] == a[k] && p_b[o] < b[k]))) ++o;
+      if (o < p_a.size() && p_a[o] == a[k] && p_b[o] == b[k]) shear[k] = p_shear[o];
+    }
+    p_a = std::move(a);
+    p_b = std::move(b);
+    p_shear = std::move(shear);
+    p_force.assign(p_a.size(), Vector3d::Zero());
+    p_point.assign(p_a.size(), Vector3d::Zero());
+    p_overlap_fraction.assign(p_a.size(), 0.0);
+
+    // Per-clump contact lists (CSR), in pair order, so each clump sums in a fixed order.
+    const int nc = static_cast<int>(c_pos.size());
+    clump_contact_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
+    wall_pairs.clear();
+    for (std::size_t k = 0; k < p_a.size(); ++k) {
+      ++clump_contact_begin[static_cast<std::size_t>(s_clump[p_a[k]]) + 1];
+      if (p_b[k] >= 0) {
+        ++clump_contact_begin[static_cast<std::size_t>(s_clump[p_b[k]]) + 1];
+      } else {
+        wall_pairs.push_back(static_cast<int>(k));
+      }
+    }
+    std::partial_sum(
+        clump_contact_begin.begin(), clump_contact_begin.end(), clump_contact_begin.begin());
+    clump_contacts.assign(static_cast<std::size_t>(clump_contact_begin.back()), 0);
+    std::vector<int> fill(clump_contact_begin.begin(), clump_contact_begin.end() - 1);
+    for (std::size_t k = 0; k < p_a.size(); ++k) {
+      clump_contacts[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_clump[p_a[k]])]++)] =
+          2 * static_cast<int>(k);
+      if (p_b[k] >= 0) {
+        clump_contacts[static_cast<std::size_t>(
+            fill[static_cast<std::size_t>(s_clump[p_b[k]])]++)] = 2 * static_cast<int>(k) + 1;
+      }
+    }
+
+    s_pos_at_build = s_pos;
+    for (Wall& w : walls) w.moved_since_build.setZero();
+    needs_rebuild = false;
+    ++stats.neighbor_rebuilds;
+    stats.candidate_pairs = static_cast<std::int64_t>(p_a.size());
+  }
+
+  // Contact forces at the current positions; returns the step's elastic energy and adds the
+  // step's friction and viscous dissipation to the bookkeeping.
+  void ComputeContacts() {
+    const int np = static_cast<int>(p_a.size());
+    double elastic = 0.0, friction_loss = 0.0, viscous_loss = 0.0, max_overlap = 0.0;
+    int active = 0;
+#pragma omp parallel for schedule(static) if (np > kParallelMin) \
+    reduction(+ : elastic, friction_loss, viscous_loss, active) reduction(max : max_overlap)
+    for (int k = 0; k < np; ++k) {
+      const int a = p_a[k];
+      const int b = p_b[k];
+      const int ca = s_clump[a];
+      const Vector3d& pa = s_pos[a];
+      const double ra = s_radius[a];
+      Vector3d normal;
+      double overlap;
+      double m_eff;
+      double r_min;
+      const internal::LinearLaw* contact_law = &law;
+      Vector3d v_b_at_point = Vector3d::Zero();
+      int cb = -1;
+      if (b >= 0) {
+        const Vector3d d = s_pos[b] - pa;
+        const double dist = d.norm();
+        overlap = ra + s_radius[b] - dist;
+        if (overlap <= 0.0) {
+          p_shear[k].setZero();
+          p_force[k].setZero();
+          p_overlap_fraction[k] = 0.0;
+          continue;
+        }
+        normal = d / dist;
+        cb = s_clump[b];
+        m_eff = c_mass[ca] * c_mass[cb] / (c_mass[ca] + c_mass[cb]);
+        r_min = std::min(ra, s_radius[b]);
+      } else {
+        const Wall& w = walls[static_cast<std::size_t>(-1 - b)];
+        const WallGap gap = GapToWall(w, pa);
+        overlap = ra - gap.distance;
+        if (overlap <= 0.0) {
+          p_shear[k].setZero();
+          p_force[k].setZero();
+          p_overlap_fraction[k] = 0.0;
+          continue;
+        }
+        normal = gap.normal;
+        m_eff = c_mass[ca];
+        r_min = ra;
+        contact_law = &w.law;
+        v_b_at_point = w.velocity;
+      }
+      const Vector3d point = pa + (ra - 0.5 * overlap) * normal;
+      const Vector3d v_a_at_point = c_vel[ca] + c_omega[ca].cross(point - c_pos[ca]);
+      if (cb >= 0) v_b_at_point = c_vel[cb] + c_omega[cb].cross(point - c_pos[cb]);
+      const internal::ContactForce f = internal::LinearContactForce(
+          *contact_law, normal, overlap, v_a_at_point - v_b_at_point, m_eff, dt, p_shear[k]);
+      p_shear[k] = f.shear;
+      p_force[k] = f.force_on_a;
+      p_point[k] = point;
+      const double fraction = overlap / r_min;
+      p_overlap_fraction[k] = fraction;
+      max_overlap = std::max(max_overlap, fraction);
+      elastic += f.elastic_energy;
+      friction_loss += f.dissipated_friction;
+      viscous_loss += f.dissipated_viscous;
+      ++active;
+    }
+    energy.elastic = elastic;
+    energy.dissipated_friction += friction_loss;
+    energy.dissipated_viscous += viscous_loss;
+    stats.active_contacts = active;
+    stats.max_overlap_fraction = max_overlap;
+  }
+
+  void AccumulateWallLoads() {
+    for (Wall& w : walls) w.load = WallLoad{};
+    for (int k : wall_pairs) {
+      if (p_overlap_fraction[static_cast<std::size_t>(k)] <= 0.0) continue;
+      Wall& w = walls[static_cast<std::size_t>(-1 - p_b[static_cast<std::size_t>(k)])];
+      const Vector3d on_wall = -p_force[static_cast<std::size_t>(k)];
+      w.load.force += on_wall;
+      w.load.moment += (p_point[static_cast<std::size_t>(k)] - w.point).cross(on_wall);
+      ++w.load.contacts;
+    }
+  }
+
+  // Sums forces per clump, applies gravity and local damping, and advances velocities and
+  // positions (leapfrog); orientation by the free-body splitting.
+  void Integrate() {
+    const int nc = static_cast<int>(c_pos.size());
+    const double alpha = options.local_damping;
+    const Vector3d g = options.gravity_m_s2;
+    double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping_loss = 0.0;
+#pragma omp parallel for schedule(static) if (nc > kParallelMin) \
+    reduction(+ : kin_t, kin_r, potential, damping_loss)
+    for (int c = 0; c < nc; ++c) {
+      Vector3d force = c_mass[c] * g;
+      Vector3d torque = Vector3d::Zero();
+      for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
+           e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
+           ++e) {
+        const int entry = clump_contacts[static_cast<std::size_t>(e)];
+        const std::size_t k = static_cast<std::size_t>(entry >> 1);
+        const Vector3d f = (entry & 1) ? Vector3d(-p_force[k]) : p_force[k];
+        force += f;
+        torque += (p_point[k] - c_pos[c]).cross(f);
+      }
+      // PFC local damping, component by component, against the half-step velocity.
+      const Vector3d& v_old = c_vel[c];
+      const Vector3d omega_old = c_omega[c];
+      Vector3d damp_f, damp_t;
+      for (int i = 0; i < 3; ++i) {
+        damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
+        damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
+      }
+      const Vector3d v_new = v_old + dt * c_inv_mass[c] * (force + damp_f);
+      const Vector3d l_old = c_ang_mom[c];
+      const Vector3d l_new = l_old + dt * (torque + damp_t);
+      const Vector3d v_mid = 0.5 * (v_old + v_new);
+      const Vector3d l_mid = 0.5 * (l_old + l_new);
+      const Vector3d omega_mid = internal::AngularVelocity(c_q[c], l_mid, c_inertia[c]);
+      damping_loss -= (damp_f.dot(v_mid) + damp_t.dot(omega_mid)) * dt;
+      kin_t += 0.5 * c_mass[c] * v_mid.squaredNorm();
+      kin_r += 0.5 * l_mid.dot(omega_mid);
+      potential -= c_mass[c] * g.dot(c_pos[c]);
+
+      c_vel[c] = v_new;
+      c_ang_mom[c] = l_new;
+      c_pos[c] += dt * v_new;
+      internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
+    }
+    energy.kinetic_translational = kin_t;
+    energy.kinetic_rotational = kin_r;
+    energy.gravitational = potential;
+    energy.dissipated_local_damping += damping_loss;
+    for (Wall& w : walls) {
+      energy.work_by_walls -= w.load.force.dot(w.velocity) * dt;
+      const Vector3d move = dt * w.velocity;
+      w.point += move;
+      w.moved_since_build += move;
+    }
+  }
+
+  void TakeSnapshot() {
+    snapshot.pos = c_pos;
+    snapshot.vel = c_vel;
+    snapshot.ang_mom = c_ang_mom;
+    snapshot.q = c_q;
+    snapshot.wall_point.clear();
+    for (const Wall& w : walls) snapshot.wall_point.push_back(w.point);
+    snapshot.time = time;
+    snapshot.steps = steps;
+  }
+
+  [[noreturn]] void Fail(const std::string& what) {
+    const std::int64_t bad_step = steps;
+    if (snapshot.steps >= 0) {
+      c_pos = snapshot.pos;
+      c_vel = snapshot.vel;
+      c_ang_mom = snapshot.ang_mom;
+      c_q = snapshot.q;
+      for (std::size_t w = 0; w < walls.size(); ++w) walls[w].point = snapshot.wall_point[w];
+      time = snapshot.time;
+      steps = snapshot.steps;
+      needs_rebuild = true;
+      p_a.clear();
+      p_b.clear();
+      p_shear.clear();
+      UpdateSpherePositions();
+    }
+    throw InstabilityError(fmt::format("unstable at step {} (t = {:.6g} s): {}; the scene is back "
+                                       "at step {}, the last good state kept",
+                                       bad_step,
+                                       time,
+                                       what,
+                                       steps),
+                           steps);
+  }
+
+  // Checks the state after a step; throws InstabilityError naming the clump and the cause.
+  void CheckSafety() {
+    if (stats.max_overlap_fraction > options.max_overlap_fraction) {
+      for (std::size_t k = 0; k < p_a.size(); ++k) {
+        if (p_overlap_fraction[k] > options.max_overlap_fraction) {
+          const std::string other = p_b[k] >= 0 ? fmt::format("clump {}", s_clump[p_b[k]])
+                                                : fmt::format("wall {}", -1 - p_b[k]);
+          Fail(fmt::format(
+              "clump {} and {} overlap by {:.0f}% of the smaller radius (limit {:.0f}%); "
+              "likely cause: clumps inserted overlapping, a stiffness too low for the "
+              "load, or a time step too large",
+              s_clump[p_a[k]],
+              other,
+              100.0 * p_overlap_fraction[k],
+              100.0 * options.max_overlap_fraction));
+        }
+      }
+    }
+    const int nc = static_cast<int>(c_pos.size());
+    for (int c = 0; c < nc; ++c) {
+      if (!c_pos[c].allFinite() || !c_vel[c].allFinite() || !c_ang_mom[c].allFinite()) {
+        Fail(
+            fmt::format("clump {} has a non-finite position or velocity; likely cause: a time "
+                        "step too large for the stiffness",
+                        c));
+      }
+      const double speed = c_vel[c].norm();
+      if (speed > options.max_speed_m_s) {
+        Fail(
+            fmt::format("clump {} moves at {:.3g} m/s, above max_speed_m_s = {:.3g}; likely "
+                        "cause: a time step too large for the stiffness, or clumps inserted "
+                        "overlapping",
+                        c,
+                        speed,
+                        options.max_speed_m_s));
+      }
+    }
+  }
+};
+
+Scene::Scene(const SceneOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.Validate();
+  impl_->options = options;
+  impl_->law = LawOf(options.contact);
+}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+const SceneOptions& Scene::options() const {
+  return impl_->options;
+}
+
+int Scene::AddTemplate(const clump::ClumpTemplate& t) {
+  const std::string where = fmt::format("clump template '{}'", t.id);
+  if (t.spheres.empty())
+    throw Error::BadField(where, "spheres", "empty: expected at least one sphere");
+  if (!(t.volume_m3 > 0.0)) {
+    throw Error::BadValue(where, "volume_m3", fmt::format("{}", t.volume_m3), "a number > 0");
+  }
+  if (!(t.inertia_over_density_m5.minCoeff() > 0.0)) {
+    throw Error::BadField(where, "inertia_over_density_m5", "expected three numbers > 0");
+  }
+  Template tt;
+  tt.sphere_begin = static_cast<int>(impl_->template_offset.size());
+  tt.sphere_count = static_cast<int>(t.spheres.size());
+  tt.volume_m3 = t.volume_m3;
+  tt.inertia_over_density = t.inertia_over_density_m5;
+  tt.bounding_radius = t.BoundingRadius();
+  for (const clump::Sphere& s : t.spheres) {
+    if (!(s.radius > 0.0)) throw Error::BadField(where, "spheres", "expected radii > 0");
+    impl_->template_offset.push_back(s.center);
+    impl_->template_radius.push_back(s.radius);
+  }
+  impl_->templates.push_back(tt);
+  return static_cast<int>(impl_->templates.size()) - 1;
+}
+
+int Scene::AddClump(const ClumpInit& init) {
+  Impl& m = *impl_;
+  if (init.template_index < 0 || init.template_index >= static_cast<int>(m.templates.size())) {
+    throw Error(fmt::format("AddClump: template_index = {}: expected an index in [0, {})",
+                            init.template_index,
+                            m.templates.size()));
+  }
+  if (!(init.scale > 0.0)) {
+    throw Error(fmt::format("AddClump: scale = {}: expected a number > 0", init.scale));
+  }
+  const Template& t = m.templates[static_cast<std::size_t>(init.template_index)];
+  const double s = init.scale;
+  const double mass = m.options.density_kg_m3 * t.volume_m3 * s * s * s;
+  const Vector3d inertia = m.options.density_kg_m3 * t.inertia_over_density * std::pow(s, 5);
+  const int c = static_cast<int>(m.c_pos.size());
+  m.c_template.push_back(init.template_index);
+  m.c_scale.push_back(s);
+  m.c_mass.push_back(mass);
+  m.c_inv_mass.push_back(1.0 / mass);
+  m.c_inertia.push_back(inertia);
+  m.c_pos.push_back(init.position);
+  m.c_vel.push_back(init.velocity);
+  const Quaterniond q = init.orientation.normalized();
+  m.c_q.push_back(q);
+  m.c_ang_mom.push_back(internal::AngularMomentum(q, init.angular_velocity, inertia));
+  m.c_omega.push_back(init.angular_velocity);
+  m.c_sphere_begin.push_back(static_cast<int>(m.s_radius.size()));
+  const Eigen::Matrix3d rot = q.toRotationMatrix();
+  for (int k = 0; k < t.sphere_count; ++k) {
+    m.s_pos.push_back(init.position + rot * (s * m.template_offset[t.sphere_begin + k]));
+    m.s_radius.push_back(s * m.template_radius[t.sphere_begin + k]);
+    m.s_clump.push_back(c);
+  }
+  m.s_pos_at_build.resize(m.s_pos.size(), Vector3d::Zero());
+  m.needs_rebuild = true;
+  return c;
+}
+
+void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
+  Impl& m = *impl_;
+  const int nc = static_cast<int>(m.c_pos.size());
+  std::vector<char> remove(static_cast<std::size_t>(nc), 0);
+  for (int c : clump_indices) {
+    PEBBLEDEM_CHECK(c >= 0 && c < nc, "RemoveClumps: index out of range");
+    remove[static_cast<std::size_t>(c)] = 1;
+  }
+  // New sphere index of each old sphere (-1 if removed), in order.
+  std::vector<int> sphere_map(m.s_radius.size(), -1);
+  Impl next_state;  // only the per-clump and per-sphere arrays are used
+  int next_sphere = 0;
+  std::vector<int> clump_map(static_cast<std::size_t>(nc), -1);
+  for (int c = 0; c < nc; ++c) {
+    if (remove[static_cast<std::size_t>(c)]) continue;
+    const int nc_new = static_cast<int>(next_state.c_pos.size());
+    clump_map[static_cast<std::size_t>(c)] = nc_new;
+    next_state.c_template.push_back(m.c_template[c]);
+    next_state.c_scale.push_back(m.c_scale[c]);
+    next_state.c_mass.push_back(m.c_mass[c]);
+    next_state.c_inv_mass.push_back(m.c_inv_mass[c]);
+    next_state.c_inertia.push_back(m.c_inertia[c]);
+    next_state.c_pos.push_back(m.c_pos[c]);
+    next_state.c_vel.push_back(m.c_vel[c]);
+    next_state.c_ang_mom.push_back(m.c_ang_mom[c]);
+    next_state.c_q.push_back(m.c_q[c]);
+    next_state.c_omega.push_back(m.c_omega[c]);
+    next_state.c_sphere_begin.push_back(next_sphere);
+    const int count = m.templates[static_cast<std::size_t>(m.c_template[c])].sphere_count;
+    for (int k = 0; k < count; ++k) {
+      const int old = m.c_sphere_begin[c] + k;
+      sphere_map[static_cast<std::size_t>(old)] = next_sphere++;
+      next_state.s_pos.push_back(m.s_pos[old]);
+      next_state.s_radius.push_back(m.s_radius[old]);
+      next_state.s_clump.push_back(nc_new);
+    }
+  }
+  // Keep the contact history of the survivors (the renumbering keeps the list's order).
+  std::vector<int> a, b;
+  std::vector<Vector3d> shear;
+  for (std::size_t k = 0; k < m.p_a.size(); ++k) {
+    const int na = sphere_map[static_cast<std::size_t>(m.p_a[k])];
+    const int nb = m.p_b[k] >= 0 ? sphere_map[static_cast<std::size_t>(m.p_b[k])] : m.p_b[k];
+    if (na < 0 || (m.p_b[k] >= 0 && nb < 0)) continue;
+    a.push_back(na);
+    b.push_back(nb);
+    shear.push_back(m.p_shear[k]);
+  }
+  m.c_template = std::move(next_state.c_template);
+  m.c_scale = std::move(next_state.c_scale);
+  m.c_mass = std::move(next_state.c_mass);
+  m.c_inv_mass = std::move(next_state.c_inv_mass);
+  m.c_inertia = std::move(next_state.c_inertia);
+  m.c_pos = std::move(next_state.c_pos);
+  m.c_vel = std::move(next_state.c_vel);
+  m.c_ang_mom = std::move(next_state.c_ang_mom);
+  m.c_q = std::move(next_state.c_q);
+  m.c_omega = std::move(next_state.c_omega);
+  m.c_sphere_begin = std::move(next_state.c_sphere_begin);
+  m.s_pos = std::move(next_state.s_pos);
+  m.s_radius = std::move(next_state.s_radius);
+  m.s_clump = std::move(next_state.s_clump);
+  m.s_pos_at_build.assign(m.s_pos.size(), Vector3d::Zero());
+  m.p_a = std::move(a);
+  m.p_b = std::move(b);
+  m.p_shear = std::move(shear);
+  m.needs_rebuild = true;
+  m.snapshot.steps = -1;
+}
+
+int Scene::AddPlane(const Vector3d& point,
+                    const Vector3d& normal,
+                    const std::optional<ContactProperties>& contact) {
+  if (!(normal.norm() > 0.0) || !normal.allFinite() || !point.allFinite()) {
+    throw Error("AddPlane: normal: expected a finite non-zero vector");
+  }
+  Wall w;
+  w.kind = WallKind::kPlane;
+  w.point = point;
+  w.normal = normal.normalized();
+  const ContactProperties props = contact.value_or(impl_->options.contact);
+  props.Validate("wall contact");
+  w.law = LawOf(props);
+  impl_->walls.push_back(w);
+  impl_->needs_rebuild = true;
+  return static_cast<int>(impl_->walls.size()) - 1;
+}
+
+int Scene::AddBox(const Vector3d& center,
+                  const Vector3d& half_extents,
+                  const std::optional<ContactProperties>& contact) {
+  if (!(half_extents.minCoeff() > 0.0) || !center.allFinite()) {
+    throw Error("AddBox: half_extents: expected three numbers > 0");
+  }
+  Wall w;
+  w.kind = WallKind::kBox;
+  w.point = center;
+  w.half = half_extents;
+  const ContactProperties props = contact.value_or(impl_->options.contact);
+  props.Validate("wall contact");
+  w.law = LawOf(props);
+  impl_->walls.push_back(w);
+  impl_->needs_rebuild = true;
+  return static_cast<int>(impl_->walls.size()) - 1;
+}
+
+void Scene::SetWallVelocity(int wall, const Vector3d& velocity) {
+  PEBBLEDEM_CHECK(wall >= 0 && wall < num_walls(), "SetWallVelocity: no such wall");
+  impl_->walls[static_cast<std::size_t>(wall)].velocity = velocity;
+}
+
+Vector3d Scene::wall_position(int wall) const {
+  PEBBLEDEM_CHECK(wall >= 0 && wall < num_walls(), "wall_position: no such wall");
+  return impl_->walls[static_cast<std::size_t>(wall)].point;
+}
+
+double Scene::CriticalTimeStep() const {
+  const Impl& m = *impl_;
+  if (m.c_pos.empty()) throw Error("CriticalTimeStep: the scene holds no clump");
+  const double k = m.MaxStiffness();
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
+    const double r =
+        m.c_scale[c] * m.templates[static_cast<std::size_t>(m.c_template[c])].bounding_radius;
+    dt = std::min(dt, std::sqrt(m.c_mass[c] / k));
+    dt = std::min(dt, std::sqrt(m.c_inertia[c].minCoeff() / (k * r * r)));
+  }
+  return dt;
+}
+
+double Scene::time_step() const {
+  return impl_->dt;
+}
+
+void Scene::SetTimeStep(double dt_s) {
+  const double critical = CriticalTimeStep();
+  if (!(dt_s > 0.0) || dt_s > critical) {
+    throw Error::BadValue("solver",
+                          "time_step_s",
+                          fmt::format("{:.6g}", dt_s),
+                          fmt::format("a step in (0, {:.6g}] s, the critical step of this scene "
+                                      "(smallest clump, stiffest contact)",
+                                      critical));
+  }
+  impl_->dt = dt_s;
+}
+
+void Scene::Step(int n) {
+  Impl& m = *impl_;
+  if (m.c_pos.empty()) return;
+  if (m.dt <= 0.0) {
+    if (m.options.time_step_s > 0.0) {
+      SetTimeStep(m.options.time_step_s);
+    } else {
+      m.dt = m.options.time_step_fraction * CriticalTimeStep();
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (m.snapshot.steps < 0 || m.steps - m.snapshot.steps >= m.options.safety_snapshot_interval) {
+      m.TakeSnapshot();
+    }
+    m.UpdateSpherePositions();
+    if (m.RebuildDue()) m.RebuildNeighbors();
+    m.ComputeContacts();
+    m.AccumulateWallLoads();
+    m.Integrate();
+    m.time += m.dt;
+    ++m.steps;
+    ++m.stats.steps;
+    m.CheckSafety();
+  }
+}
+
+double Scene::time_s() const {
+  return impl_->time;
+}
+std::int64_t Scene::step_count() const {
+  return impl_->steps;
+}
+int Scene::num_clumps() const {
+  return static_cast<int>(impl_->c_pos.size());
+}
+int Scene::num_spheres() const {
+  return static_cast<int>(impl_->s_radius.size());
+}
+int Scene::num_templates() const {
+  return static_cast<int>(impl_->templates.size());
+}
+int Scene::num_walls() const {
+  return static_cast<int>(impl_->walls.size());
+}
+
+ClumpState Scene::clump(int index) const {
+  const Impl& m = *impl_;
+  PEBBLEDEM_CHECK(index >= 0 && index < num_clumps(), "clump: index out of range");
+  ClumpState s;
+  s.template_index = m.c_template[index];
+  s.scale = m.c_scale[index];
+  s.mass_kg = m.c_mass[index];
+  s.principal_inertia_kg_m2 = m.c_inertia[index];
+  s.position = m.c_pos[index];
+  s.orientation = m.c_q[index];
+  s.velocity = m.c_vel[index];
+  s.angular_momentum = m.c_ang_mom[index];
+  s.angular_velocity =
+      internal::AngularVelocity(m.c_q[index], m.c_ang_mom[index], m.c_inertia[index]);
+  return s;
+}
+
+std::vector<Eigen::Vector4d> Scene::SpherePositions() const {
+  const Impl& m = *impl_;
+  std::vector<Eigen::Vector4d> out;
+  out.reserve(m.s_radius.size());
+  for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
+    const Template& t = m.templates[static_cast<std::size_t>(m.c_template[c])];
+    const Eigen::Matrix3d rot = m.c_q[c].toRotationMatrix();
+    for (int k = 0; k < t.sphere_count; ++k) {
+      const Vector3d p = m.c_pos[c] + rot * (m.c_scale[c] * m.template_offset[t.sphere_begin + k]);
+      out.emplace_back(p.x(), p.y(), p.z(), m.c_scale[c] * m.template_radius[t.sphere_begin + k]);
+    }
+  }
+  return out;
+}
+
+const WallLoad& Scene::wall_load(int wall) const {
+  PEBBLEDEM_CHECK(wall >= 0 && wall < num_walls(), "wall_load: no such wall");
+  return impl_->walls[static_cast<std::size_t>(wall)].load;
+}
+
+EnergyReport Scene::Energy() const {
+  return impl_->energy;
+}
+
+std::vector<ContactRecord> Scene::Contacts() const {
+  const Impl& m = *impl_;
+  std::vector<ContactRecord> out;
+  for (std::size_t k = 0; k < m.p_a.size(); ++k) {
+    if (m.p_overlap_fraction[k] <= 0.0) continue;
+    ContactRecord r;
+    r.clump_a = m.s_clump[m.p_a[k]];
+    r.clump_b = m.p_b[k] >= 0 ? m.s_clump[m.p_b[k]] : m.p_b[k];
+    r.point = m.p_point[k];
+    r.normal = (r.point - m.s_pos[m.p_a[k]]).normalized();
+    r.force_on_a = m.p_force[k];
+    r.normal_force = -m.p_force[k].dot(r.normal);
+    r.tangential_force = (m.p_force[k] + r.normal_force * r.normal).norm();
+    out.push_back(r);
+  }
+  return out;
+}
+
+StepStatistics Scene::statistics() const {
+  return impl_->stats;
+}
+
+std::size_t Scene::MemoryBytes() const {
+  const Impl& m = *impl_;
+  auto bytes = [](const auto& v) {
+    return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type);
+  };
+  std::size_t total = bytes(m.template_offset) + bytes(m.template_radius) + bytes(m.templates);
+  total += bytes(m.c_template) + bytes(m.c_scale) + bytes(m.c_mass) + bytes(m.c_inv_mass) +
+           bytes(m.c_inertia) + bytes(m.c_pos) + bytes(m.c_vel) + bytes(m.c_ang_mom) +
+           bytes(m.c_q) + bytes(m.c_omega) + bytes(m.c_sphere_begin);
+  total += bytes(m.s_pos) + bytes(m.s_pos_at_build) + bytes(m.s_radius) + bytes(m.s_clump);
+  total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_force) + bytes(m.p_point) +
+           bytes(m.p_overlap_fraction) + bytes(m.clump_contact_begin) + bytes(m.clump_contacts) +
+           bytes(m.wall_pairs);
+  total += bytes(m.snapshot.pos) + bytes(m.snapshot.vel) + bytes(m.snapshot.ang_mom) +
+           bytes(m.snapshot.q);
+  total += m.grid.MemoryBytes();
+  return total;
+}
+
+}  // namespace pebbledem::solver

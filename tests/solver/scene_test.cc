@@ -1,0 +1,575 @@
+// The DEM engine against closed-form answers: impacts, damping, friction, rolling and sliding,
+// free rotation, static loads, energy balance. Each tolerance is stated at its assertion.
+
+#include "pebbledem/solver/scene.h"
+
+#include <omp.h>
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "pebbledem/solver/contact_law.h"
+
+namespace pebbledem::solver {
+namespace {
+
+using Eigen::Vector3d;
+constexpr double kPi = std::numbers::pi;
+
+SceneOptions Frictionless() {
+  SceneOptions o;
+  o.gravity_m_s2 = Vector3d::Zero();
+  o.local_damping = 0.0;
+  o.contact.friction = 0.0;
+  return o;
+}
+
+double SphereMass(double r, double density) {
+  return density * 4.0 / 3.0 * kPi * r * r * r;
+}
+
+// Touching spheres of radius r at (+-r, 0, 0): the union is the sum, so these are exact.
+clump::ClumpTemplate Dumbbell(double r) {
+  clump::ClumpTemplate t = clump::MakeSingleSphere("dumbbell", r);
+  const double v1 = t.volume_m3;
+  t.spheres = {{Vector3d(-r, 0, 0), r}, {Vector3d(r, 0, 0), r}};
+  t.volume_m3 = 2 * v1;
+  t.inertia_over_density_m5 = Vector3d(0.8 * v1 * r * r, 2.8 * v1 * r * r, 2.8 * v1 * r * r);
+  return t;
+}
+
+// Four touching spheres at (+-r, +-r, 0): a flat tile that cannot roll.
+clump::ClumpTemplate Tile(double r) {
+  clump::ClumpTemplate t = clump::MakeSingleSphere("tile", r);
+  const double v1 = t.volume_m3;
+  t.spheres = {{Vector3d(-r, -r, 0), r},
+               {Vector3d(r, -r, 0), r},
+               {Vector3d(-r, r, 0), r},
+               {Vector3d(r, r, 0), r}};
+  t.volume_m3 = 4 * v1;
+  t.inertia_over_density_m5 =
+      Vector3d(4 * 1.4 * v1 * r * r, 4 * 1.4 * v1 * r * r, 4 * 2.4 * v1 * r * r);
+  return t;
+}
+
+struct ImpactResult {
+  double duration_s = 0.0;
+  double restitution = 0.0;
+};
+
+// Two equal spheres approach along x at +-v; contact time from the steps in contact, restitution
+// from the relative velocity after and before.
+ImpactResult SpherePairImpact(const SceneOptions& options, double r, double v) {
+  Scene scene(options);
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  scene.AddClump(
+      {.template_index = t, .position = Vector3d(-r - 1e-7, 0, 0), .velocity = Vector3d(v, 0, 0)});
+  scene.AddClump(
+      {.template_index = t, .position = Vector3d(r + 1e-7, 0, 0), .velocity = Vector3d(-v, 0, 0)});
+  const double m = SphereMass(r, options.density_kg_m3);
+  scene.SetTimeStep(ContactDuration(0.5 * m, options.contact.kn_N_per_m) / 2000.0);
+  int in_contact = 0;
+  bool touched = false;
+  for (int i = 0; i < 20000; ++i) {
+    scene.Step();
+    if (scene.statistics().active_contacts > 0) {
+      ++in_contact;
+      touched = true;
+    } else if (touched) {
+      break;
+    }
+  }
+  const double v_rel = scene.clump(0).velocity.x() - scene.clump(1).velocity.x();
+  return {in_contact * scene.time_step(), -v_rel / (2 * v)};
+}
+
+// A sphere or clump moving along -z onto the floor z = 0.
+ImpactResult WallImpact(const SceneOptions& options,
+                        const clump::ClumpTemplate& tmpl,
+                        const Eigen::Quaterniond& orientation,
+                        double lowest_point_offset,
+                        double v) {
+  Scene scene(options);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const int t = scene.AddTemplate(tmpl);
+  scene.AddClump({.template_index = t,
+                  .position = Vector3d(0, 0, lowest_point_offset + 1e-7),
+                  .orientation = orientation,
+                  .velocity = Vector3d(0, 0, -v)});
+  const double m = options.density_kg_m3 * tmpl.volume_m3;
+  scene.SetTimeStep(ContactDuration(m, options.contact.kn_N_per_m) / 2000.0);
+  int in_contact = 0;
+  bool touched = false;
+  for (int i = 0; i < 40000; ++i) {
+    scene.Step();
+    if (scene.statistics().active_contacts > 0) {
+      ++in_contact;
+      touched = true;
+    } else if (touched) {
+      break;
+    }
+  }
+  return {in_contact * scene.time_step(), scene.clump(0).velocity.z() / v};
+}
+
+TEST(Impact, EqualSpheresUndampedLastHalfAPeriodAndRestoreSpeed) {
+  const SceneOptions o = Frictionless();
+  const double r = 0.01;
+  const ImpactResult res = SpherePairImpact(o, r, 0.5);
+  const double m_eff = 0.5 * SphereMass(r, o.density_kg_m3);
+  // Tolerance 0.5 % (the issue's), against pi sqrt(m_eff / kn) and e = 1.
+  EXPECT_NEAR(res.duration_s / ContactDuration(m_eff, o.contact.kn_N_per_m), 1.0, 0.005);
+  EXPECT_NEAR(res.restitution, 1.0, 0.005);
+}
+
+TEST(Impact, ViscousDampingGivesTheClosedFormRestitution) {
+  for (double zeta : {0.1, 0.3}) {
+    SceneOptions o = Frictionless();
+    o.contact.normal_damping_ratio = zeta;
+    const ImpactResult res = SpherePairImpact(o, 0.01, 0.5);
+    // Tolerance 1 %, against exp(-pi zeta / sqrt(1 - zeta^2)).
+    EXPECT_NEAR(res.restitution / RestitutionFromDampingRatio(zeta), 1.0, 0.01) << zeta;
+  }
+}
+
+TEST(Impact, SphereOnWallUndampedAndDamped) {
+  const double r = 0.01;
+  SceneOptions o = Frictionless();
+  const auto ball = clump::MakeSingleSphere("s", r);
+  ImpactResult res = WallImpact(o, ball, Eigen::Quaterniond::Identity(), r, 0.5);
+  const double m = SphereMass(r, o.density_kg_m3);
+  EXPECT_NEAR(res.duration_s / ContactDuration(m, o.contact.kn_N_per_m), 1.0, 0.005);
+  EXPECT_NEAR(res.restitution, 1.0, 0.005);
+  o.contact.normal_damping_ratio = 0.2;
+  res = WallImpact(o, ball, Eigen::Quaterniond::Identity(), r, 0.5);
+  EXPECT_NEAR(res.restitution / RestitutionFromDampingRatio(0.2), 1.0, 0.01);
+}
+
+TEST(Impact, LocalDampingAloneGivesSqrtOfOneMinusOverOnePlusAlpha) {
+  SceneOptions o = Frictionless();
+  o.local_damping = 0.7;
+  const double r = 0.01;
+  const double expected = RestitutionFromLocalDamping(0.7);  // 0.420
+  // Tolerance 1 % (the issue's), for a sphere pair, a sphere on a wall, and a dumbbell falling
+  // end-on (centre of mass on the contact normal).
+  EXPECT_NEAR(SpherePairImpact(o, r, 0.5).restitution / expected, 1.0, 0.01);
+  EXPECT_NEAR(WallImpact(o, clump::MakeSingleSphere("s", r), Eigen::Quaterniond::Identity(), r, 0.5)
+                      .restitution /
+                  expected,
+              1.0,
+              0.01);
+  const Eigen::Quaterniond upright(Eigen::AngleAxisd(kPi / 2, Vector3d::UnitY()));
+  EXPECT_NEAR(WallImpact(o, Dumbbell(r), upright, 2 * r, 0.5).restitution / expected, 1.0, 0.01);
+}
+
+// A sphere hits the floor obliquely; returns (vx, vz, omega_y) after the bounce.
+Vector3d ObliqueBounce(const SceneOptions& o, double r, double vt, double vn) {
+  Scene scene(o);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  scene.AddClump({.template_index = t,
+                  .position = Vector3d(0, 0, r + 1e-7),
+                  .velocity = Vector3d(vt, 0, -vn)});
+  const double m = SphereMass(r, o.density_kg_m3);
+  scene.SetTimeStep(ContactDuration(m, o.contact.kn_N_per_m) / 4000.0);
+  bool touched = false;
+  for (int i = 0; i < 40000; ++i) {
+    scene.Step();
+    const bool now = scene.statistics().active_contacts > 0;
+    if (touched && !now) break;
+    touched = touched || now;
+  }
+  const ClumpState s = scene.clump(0);
+  return {s.velocity.x(), s.velocity.z(), s.angular_velocity.y()};
+}
+
+TEST(ObliqueImpact, SlidingMatchesTheRigidBodyImpulseSolution) {
+  // mu small: the contact slides throughout. Normal impulse m (1 + e) vn with e = 1; friction
+  // impulse mu times that: vx' = vt - 2 mu vn, omega' = (5 / 2) 2 mu vn / r.
+  SceneOptions o = Frictionless();
+  o.contact.friction = 0.1;
+  const double r = 0.01, vt = 1.0, vn = 1.0;
+  const Vector3d after = ObliqueBounce(o, r, vt, vn);
+  EXPECT_NEAR(after.x() / (vt - 2 * 0.1 * vn), 1.0, 0.01);  // tolerance 1 %
+  EXPECT_NEAR(after.y() / vn, 1.0, 0.005);
+  EXPECT_NEAR(after.z() / (2.5 * 2 * 0.1 * vn / r), 1.0, 0.01);
+}
+
+TEST(ObliqueImpact, StickingMatchesTheImpulseSolutionWithTheSpringsTangentialRestitution) {
+  // With ks / kn = 2 / 7 the tangential oscillation of the contact point of a solid sphere,
+  // omega_t^2 = ks (1/m + r^2/I) = 3.5 ks / m, has the normal one's frequency, and F_t / F_n is
+  // constant, so with mu > (2/7) vt / vn the contact sticks throughout and the contact-point
+  // velocity is exactly reversed (tangential restitution 1). The impulse solution then gives
+  // vx' = (3/7) vt and omega_y' = (10/7) vt / r.
+  SceneOptions o = Frictionless();
+  o.contact.friction = 10.0;
+  o.contact.ks_N_per_m = o.contact.kn_N_per_m * 2.0 / 7.0;
+  const double r = 0.01, vt = 1.0, vn = 1.0;
+  const Vector3d after = ObliqueBounce(o, r, vt, vn);
+  EXPECT_NEAR(after.x() / (3.0 / 7.0 * vt), 1.0, 0.01);  // tolerance 1 %
+  EXPECT_NEAR(after.z() / (10.0 / 7.0 * vt / r), 1.0, 0.01);
+  EXPECT_NEAR(after.y() / vn, 1.0, 0.005);
+}
+
+// A body resting on the plane z = 0 under gravity tilted by theta about y (the slope runs
+// along +x). Returns the mean acceleration along x between t1 and t2, and the displacement.
+struct SlopeRun {
+  double acceleration = 0.0;
+  double displacement = 0.0;
+};
+
+SlopeRun OnSlope(const clump::ClumpTemplate& tmpl,
+                 double theta_deg,
+                 double mu,
+                 double rest_height) {
+  SceneOptions o;
+  const double g = 9.81, theta = theta_deg * kPi / 180.0;
+  o.gravity_m_s2 = Vector3d(g * std::sin(theta), 0.0, -g * std::cos(theta));
+  o.local_damping = 0.0;  // local damping would slow the free acceleration
+  o.contact.friction = mu;
+  o.contact.normal_damping_ratio = 0.5;
+  o.contact.shear_damping_ratio = 0.5;
+  Scene scene(o);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const int t = scene.AddTemplate(tmpl);
+  // Start at the static overlap of each sphere so the normal springs start balanced.
+  const double m_sphere = SphereMass(tmpl.spheres[0].radius, o.density_kg_m3);
+  const double overlap = m_sphere * g * std::cos(theta) / o.contact.kn_N_per_m;
+  scene.AddClump({.template_index = t, .position = Vector3d(0, 0, rest_height - overlap)});
+  const double t1 = 0.05, t2 = 0.15;
+  double v1 = 0.0;
+  while (scene.time_s() < t1) scene.Step();
+  v1 = scene.clump(0).velocity.x();
+  const double time1 = scene.time_s();
+  while (scene.time_s() < t2) scene.Step();
+  const double v2 = scene.clump(0).velocity.x();
+  return {(v2 - v1) / (scene.time_s() - time1), scene.clump(0).position.x()};
+}
+
+TEST(Slope, SphereRollsWithFiveSeventhsOfGSinTheta) {
+  // A sphere on a slope does not stay: with tan(theta) < 3.5 mu it rolls without slipping.
+  const double r = 0.01, theta = 20.0;
+  const SlopeRun run = OnSlope(clump::MakeSingleSphere("s", r), theta, 0.37, r);
+  EXPECT_NEAR(run.acceleration / (5.0 / 7.0 * 9.81 * std::sin(theta * kPi / 180)), 1.0, 0.01);
+}
+
+TEST(Slope, SphereSlidesWithGSinThetaMinusMuCosTheta) {
+  // tan(40 deg) = 0.84 > 3.5 mu: rolling cannot be kept; sliding friction mu N.
+  const double r = 0.01, theta = 40.0 * kPi / 180, mu = 0.1;
+  const SlopeRun run = OnSlope(clump::MakeSingleSphere("s", r), 40.0, mu, r);
+  EXPECT_NEAR(run.acceleration / (9.81 * (std::sin(theta) - mu * std::cos(theta))), 1.0, 0.01);
+}
+
+TEST(Slope, FlatClumpStaysBelowTheFrictionAngleAndSlidesAbove) {
+  const double r = 0.01, mu = 0.37;
+  // tan(15 deg) = 0.27 < mu: stays (only the elastic shear creep of the springs, < 1 um).
+  const SlopeRun stay = OnSlope(Tile(r), 15.0, mu, r);
+  EXPECT_LT(std::abs(stay.displacement), 1e-6);
+  EXPECT_LT(std::abs(stay.acceleration), 1e-3);
+  // tan(30 deg) = 0.58 > mu: slides at g (sin - mu cos), tolerance 1 %.
+  const double theta = 30.0 * kPi / 180;
+  const SlopeRun slide = OnSlope(Tile(r), 30.0, mu, r);
+  EXPECT_NEAR(slide.acceleration / (9.81 * (std::sin(theta) - mu * std::cos(theta))), 1.0, 0.01);
+}
+
+TEST(FreeRotation, AsymmetricClumpConservesEnergyAndAngularMomentum) {
+  // A body with I1 < I2 < I3 (the spheres matter only for the critical step: no contacts).
+  clump::ClumpTemplate t = Dumbbell(0.01);
+  t.inertia_over_density_m5 = Vector3d(1.0, 2.0, 3.0) * 1e-9;
+  SceneOptions o = Frictionless();
+  Scene scene(o);
+  const int ti = scene.AddTemplate(t);
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 3).normalized()));
+  scene.AddClump(
+      {.template_index = ti, .orientation = q0, .angular_velocity = Vector3d(20, -10, 15)});
+  scene.SetTimeStep(1e-5);
+  auto energy = [&] {
+    const ClumpState s = scene.clump(0);
+    return 0.5 * s.angular_velocity.dot(s.angular_momentum);
+  };
+  auto momentum = [&] {
+    const ClumpState s = scene.clump(0);
+    const Vector3d w_body = s.orientation.conjugate() * s.angular_velocity;
+    return Vector3d(s.orientation * w_body.cwiseProduct(s.principal_inertia_kg_m2));
+  };
+  const double e0 = energy();
+  const Vector3d l0 = momentum();
+  double worst_e = 0.0, worst_l = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    scene.Step(1000);
+    worst_e = std::max(worst_e, std::abs(energy() / e0 - 1.0));
+    worst_l = std::max(worst_l, (momentum() - l0).norm() / l0.norm());
+  }
+  // Tolerance 1e-6 relative over 1e5 steps (the issue's).
+  EXPECT_LT(worst_e, 1e-6);
+  EXPECT_LT(worst_l, 1e-6);
+}
+
+// Spins a clump about body axis `axis` with a small perturbation; returns the smallest ratio of
+// the body-frame spin component about that axis to its initial value over 1 s.
+double SpinStability(int axis) {
+  clump::ClumpTemplate t = Dumbbell(0.01);
+  t.inertia_over_density_m5 = Vector3d(1.0, 2.0, 3.0) * 1e-9;
+  Scene scene(Frictionless());
+  const int ti = scene.AddTemplate(t);
+  Vector3d w = Vector3d::Constant(0.3);
+  w[axis] = 30.0;
+  scene.AddClump({.template_index = ti, .angular_velocity = w});
+  scene.SetTimeStep(1e-5);
+  double lowest = 1.0;
+  for (int i = 0; i < 1000; ++i) {
+    scene.Step(100);
+    const ClumpState s = scene.clump(0);
+    const Vector3d w_body = s.orientation.conjugate() * s.angular_velocity;
+    lowest = std::min(lowest, w_body[axis] / 30.0);
+  }
+  return lowest;
+}
+
+TEST(FreeRotation, IntermediateAxisIsUnstableTheOthersStable) {
+  EXPECT_GT(SpinStability(0), 0.99);  // smallest moment: stable
+  EXPECT_GT(SpinStability(2), 0.99);  // largest moment: stable
+  EXPECT_LT(SpinStability(1), -0.9);  // intermediate: flips over (tennis racket theorem)
+}
+
+TEST(Statics, ColumnOfSpheresPressesTheFloorWithItsWeight) {
+  SceneOptions o;
+  o.local_damping = 0.7;
+  Scene scene(o);
+  const int floor = scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const double r = 0.01;
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  const int n = 5;
+  for (int i = 0; i < n; ++i) {
+    scene.AddClump({.template_index = t, .position = Vector3d(0, 0, r + 2 * r * i + 1e-5 * i)});
+  }
+  while (scene.time_s() < 0.5) scene.Step(100);
+  const double weight = n * SphereMass(r, o.density_kg_m3) * 9.81;
+  // Tolerance 1e-6 relative (the issue's).
+  EXPECT_NEAR(scene.wall_load(floor).force.z() / -weight, 1.0, 1e-6);
+  EXPECT_NEAR(scene.wall_load(floor).force.x(), 0.0, 1e-9);
+}
+
+TEST(Statics, BoxWallCarriesASphereOnItsTopFace) {
+  SceneOptions o;
+  Scene scene(o);
+  const int box = scene.AddBox(Vector3d(0, 0, -0.005), Vector3d(0.05, 0.05, 0.005));
+  const double r = 0.01;
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  scene.AddClump({.template_index = t, .position = Vector3d(0.02, -0.01, r + 1e-4)});
+  while (scene.time_s() < 0.3) scene.Step(100);
+  const double weight = SphereMass(r, o.density_kg_m3) * 9.81;
+  EXPECT_NEAR(scene.wall_load(box).force.z() / -weight, 1.0, 1e-6);
+  // Moment about the box centre: the weight acts at (0.02, -0.01) on the top face.
+  EXPECT_NEAR(scene.wall_load(box).moment.x() / (-0.01 * -weight), 1.0, 1e-3);
+  EXPECT_NEAR(scene.wall_load(box).moment.y() / (-0.02 * -weight), 1.0, 1e-3);
+}
+
+TEST(Statics, BoxEdgePushesAlongTheLineFromTheEdge) {
+  // A sphere resting against the edge of a box (no gravity, pressed by nothing) at 45 degrees
+  // from the top and side faces: the wall force points along the diagonal.
+  SceneOptions o = Frictionless();
+  Scene scene(o);
+  const int box = scene.AddBox(Vector3d::Zero(), Vector3d(0.05, 0.05, 0.05));
+  const double r = 0.01, overlap = 1e-4;
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  const double d = (r - overlap) / std::sqrt(2.0);
+  scene.AddClump({.template_index = t, .position = Vector3d(0.05 + d, 0, 0.05 + d)});
+  scene.SetTimeStep(1e-7);
+  scene.Step();
+  const Vector3d f = scene.wall_load(box).force;
+  EXPECT_NEAR(f.x() / f.z(), 1.0, 1e-9);
+  EXPECT_NEAR(f.norm() / (o.contact.kn_N_per_m * overlap), 1.0, 1e-6);
+}
+
+TEST(MovingWall, PlatePressingASphereFeelsTheSeriesSpringForce) {
+  // A plate comes down slowly on a sphere resting on the floor: the two contacts are springs in
+  // series, so once touching the plate feels (kn / 2) times the plate's travel.
+  SceneOptions o;
+  o.gravity_m_s2 = Vector3d::Zero();
+  o.local_damping = 0.7;
+  Scene scene(o);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const double r = 0.01;
+  const int plate = scene.AddBox(Vector3d(0, 0, 2 * r + 0.005), Vector3d(0.03, 0.03, 0.005));
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  scene.AddClump({.template_index = t, .position = Vector3d(0, 0, r)});
+  const double speed = 0.001;
+  scene.SetWallVelocity(plate, Vector3d(0, 0, -speed));
+  double travel = 0.0;
+  while (travel < 2e-5) {
+    scene.Step();
+    travel = 2 * r - (scene.wall_position(plate).z() - 0.005);
+  }
+  // Tolerance 2 %: the plate moved during the last step and the sphere lags by its inertia.
+  EXPECT_NEAR(scene.wall_load(plate).force.z() / (0.5 * o.contact.kn_N_per_m * travel), 1.0, 0.02);
+}
+
+// Clumps in a lattice above a box of four walls and a floor, at rest or thrown at `speed`.
+Scene DroppedBed(const SceneOptions& o,
+                 const clump::ClumpTemplate& tmpl,
+                 int per_side,
+                 int layers,
+                 double speed = 0.0) {
+  Scene scene(o);
+  const double half = 0.05;
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  scene.AddPlane(Vector3d(-half, 0, 0), Vector3d::UnitX());
+  scene.AddPlane(Vector3d(half, 0, 0), -Vector3d::UnitX());
+  scene.AddPlane(Vector3d(0, -half, 0), Vector3d::UnitY());
+  scene.AddPlane(Vector3d(0, half, 0), -Vector3d::UnitY());
+  const int t = scene.AddTemplate(tmpl);
+  const double pitch = 2.0 * half / per_side;
+  const double reach = tmpl.BoundingRadius();
+  int n = 0;
+  for (int k = 0; k < layers; ++k) {
+    for (int j = 0; j < per_side; ++j) {
+      for (int i = 0; i < per_side; ++i, ++n) {
+        const Eigen::Quaterniond q(
+            Eigen::AngleAxisd(0.7 * n, Vector3d(1, 0.3 * n, 0.5).normalized()));
+        scene.AddClump({.template_index = t,
+                        .position = Vector3d(-half + pitch * (i + 0.5 + 0.003 * (n % 7)),
+                                             -half + pitch * (j + 0.5),
+                                             reach + 0.002 + k * (2 * reach + 0.004)),
+                        .orientation = q,
+                        .velocity = speed * Vector3d(std::sin(n), std::cos(n), -1.0)});
+      }
+    }
+  }
+  return scene;
+}
+
+TEST(Settling, LocalDampingBringsADroppedBedToRest) {
+  // Softer springs than the paper's so that the 2 s the dumbbells take to stop toppling cost
+  // few steps; the claim is about local damping, not stiffness.
+  SceneOptions o;
+  o.contact.kn_N_per_m = 1e5;
+  o.contact.ks_N_per_m = 5e4;
+  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
+  const double potential0 = scene.clump(0).mass_kg * 9.81 * 0.1 * scene.num_clumps();
+  while (scene.time_s() < 3.0) scene.Step(200);
+  const EnergyReport e = scene.Energy();
+  // At rest: kinetic energy below 1e-8 of the potential energy it had to lose.
+  EXPECT_LT(e.kinetic_translational + e.kinetic_rotational, 1e-8 * potential0);
+}
+
+TEST(Settling, EnergyBalanceClosesWithFrictionAndDamping) {
+  SceneOptions o;
+  o.contact.normal_damping_ratio = 0.2;
+  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
+  scene.Step();
+  const EnergyReport first = scene.Energy();
+  while (scene.time_s() < 0.25) scene.Step(200);
+  const EnergyReport last = scene.Energy();
+  const double put_in = first.gravitational - last.gravitational + first.kinetic_translational;
+  ASSERT_GT(put_in, 0.0);
+  EXPECT_GT(last.dissipated_friction, 0.0);
+  EXPECT_GT(last.dissipated_local_damping, 0.0);
+  EXPECT_GT(last.dissipated_viscous, 0.0);
+  // Tolerance 1 % of the energy put in (the issue's).
+  EXPECT_LT(std::abs(last.Balance() - first.Balance()), 0.01 * put_in)
+      << "friction " << last.dissipated_friction << " local " << last.dissipated_local_damping
+      << " viscous " << last.dissipated_viscous << " put in " << put_in;
+}
+
+TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
+  // 2000 dumbbells, 4000 spheres: above the size where the loops run in parallel.
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    SceneOptions o;
+    Scene scene = DroppedBed(o, Dumbbell(0.0012), 20, 5, 2.0);
+    int most_contacts = 0;
+    for (int i = 0; i < 30; ++i) {
+      scene.Step(100);
+      most_contacts = std::max(most_contacts, scene.statistics().active_contacts);
+    }
+    EXPECT_GT(most_contacts, 10);  // the run exercised contacts, not free flight alone
+    return scene.SpherePositions();
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  const auto again = run(2);
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i], two[i]) << i;
+    EXPECT_EQ(two[i], again[i]) << i;
+  }
+}
+
+TEST(TimeStep, AStepAboveTheCriticalOneIsRefused) {
+  Scene scene(SceneOptions{});
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", 0.01));
+  scene.AddClump({.template_index = t});
+  const double m = SphereMass(0.01, 2777.0);
+  // Critical: sqrt(m / max(kn, ks)) for translation; rotation of a sphere (I = 0.4 m r^2,
+  // R = r) gives sqrt(0.4) times that.
+  EXPECT_NEAR(scene.CriticalTimeStep() / (std::sqrt(0.4) * std::sqrt(m / 2.4e7)), 1.0, 1e-12);
+  try {
+    scene.SetTimeStep(2.0 * scene.CriticalTimeStep());
+    FAIL() << "expected pebbledem::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("solver: time_step_s = "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the critical step of this scene"), std::string::npos);
+  }
+}
+
+TEST(Safety, InsertedOverlapStopsTheRunNamingTheClumps) {
+  SceneOptions o;
+  Scene scene(o);
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", 0.01));
+  scene.AddClump({.template_index = t});
+  scene.AddClump({.template_index = t, .position = Vector3d(0.005, 0, 0)});
+  try {
+    scene.Step();
+    FAIL() << "expected InstabilityError";
+  } catch (const InstabilityError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("clump 0 and clump 1 overlap by 150%"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("inserted overlapping"), std::string::npos) << msg;
+    EXPECT_EQ(e.good_step(), 0);
+  }
+  // The state is the last good one: nothing moved.
+  EXPECT_EQ(scene.step_count(), 0);
+  EXPECT_EQ(scene.clump(1).position, Vector3d(0.005, 0, 0));
+}
+
+TEST(Safety, ASpeedAboveTheBoundStopsTheRun) {
+  SceneOptions o;
+  o.max_speed_m_s = 50.0;
+  Scene scene(o);
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", 0.01));
+  scene.AddClump({.template_index = t});
+  scene.AddClump(
+      {.template_index = t, .position = Vector3d(0.1, 0, 0), .velocity = Vector3d(0, 0, -80)});
+  try {
+    scene.Step(10);
+    FAIL() << "expected InstabilityError";
+  } catch (const InstabilityError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("clump 1 moves at 80 m/s, above max_speed_m_s = 50"), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("unstable at step 1"), std::string::npos) << msg;
+  }
+  EXPECT_EQ(scene.step_count(), 0);
+  EXPECT_EQ(scene.clump(1).position, Vector3d(0.1, 0, 0));
+}
+
+TEST(Removal, RemovingClumpsKeepsTheOthersAndTheirContacts) {
+  SceneOptions o;
+  Scene scene = DroppedBed(o, Dumbbell(0.006), 3, 2);
+  while (scene.time_s() < 0.3) scene.Step(200);
+  const int before = scene.num_clumps();
+  const ClumpState kept = scene.clump(before - 1);
+  scene.RemoveClumps({0, 2});
+  EXPECT_EQ(scene.num_clumps(), before - 2);
+  EXPECT_EQ(scene.num_spheres(), 2 * (before - 2));
+  EXPECT_EQ(scene.clump(before - 3).position, kept.position);
+  scene.Step(10);
+  EXPECT_GT(scene.statistics().active_contacts, 0);
+}
+
+}  // namespace
+}  // namespace pebbledem::solver
