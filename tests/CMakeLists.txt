@@ -41,6 +41,9 @@ pebbledem_add_test(vision_test MODULE vision
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
   LIBS pebbledem::solver)
+pebbledem_add_test(solver_slow_test MODULE solver SLOW
+  SOURCES solver/scene_slow_test.cc
+  LIBS pebbledem::solver)
 
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -218,6 +220,7 @@ TEST(ObliqueImpact, StickingMatchesTheImpulseSolutionWithTheSpringsTangentialRes
 struct SlopeRun {
   double acceleration = 0.0;
   double displacement = 0.0;
+  std::int64_t rebuilds = 0;  // neighbour-list rebuilds the shear history had to survive
 };
 
 SlopeRun OnSlope(const clump::ClumpTemplate& tmpl,
@@ -245,7 +248,9 @@ SlopeRun OnSlope(const clump::ClumpTemplate& tmpl,
   const double time1 = scene.time_s();
   while (scene.time_s() < t2) scene.Step();
   const double v2 = scene.clump(0).velocity.x();
-  return {(v2 - v1) / (scene.time_s() - time1), scene.clump(0).position.x()};
+  return {(v2 - v1) / (scene.time_s() - time1),
+          scene.clump(0).position.x(),
+          scene.statistics().neighbor_rebuilds};
 }
 
 TEST(Slope, SphereRollsWithFiveSeventhsOfGSinTheta) {
@@ -253,6 +258,7 @@ TEST(Slope, SphereRollsWithFiveSeventhsOfGSinTheta) {
   const double r = 0.01, theta = 20.0;
   const SlopeRun run = OnSlope(clump::MakeSingleSphere("s", r), theta, 0.37, r);
   EXPECT_NEAR(run.acceleration / (5.0 / 7.0 * 9.81 * std::sin(theta * kPi / 180)), 1.0, 0.01);
+  EXPECT_GT(run.rebuilds, 5);  // the sticking shear spring was carried across rebuilds
 }
 
 TEST(Slope, SphereSlidesWithGSinThetaMinusMuCosTheta) {
@@ -472,6 +478,73 @@ TEST(Settling, EnergyBalanceClosesWithFrictionAndDamping) {
   EXPECT_LT(std::abs(last.Balance() - first.Balance()), 0.01 * put_in)
       << "friction " << last.dissipated_friction << " local " << last.dissipated_local_damping
       << " viscous " << last.dissipated_viscous << " put in " << put_in;
+}
+
+// Active contacts as the engine sees them against every pair of spheres checked by brute force.
+void ExpectContactsMatchBruteForce(const Scene& scene,
+                                   const std::vector<Eigen::Vector4d>& spheres,
+                                   const std::vector<int>& clump_of) {
+  std::set<std::pair<int, int>> expected;
+  for (std::size_t a = 0; a < spheres.size(); ++a) {
+    for (std::size_t b = a + 1; b < spheres.size(); ++b) {
+      if (clump_of[a] == clump_of[b]) continue;
+      const double reach = spheres[a].w() + spheres[b].w();
+      if ((spheres[a].head<3>() - spheres[b].head<3>()).squaredNorm() < reach * reach) {
+        expected.emplace(std::min(clump_of[a], clump_of[b]), std::max(clump_of[a], clump_of[b]));
+      }
+    }
+  }
+  std::set<std::pair<int, int>> found;
+  for (const ContactRecord& c : scene.Contacts()) {
+    if (c.clump_b >= 0)
+      found.emplace(std::min(c.clump_a, c.clump_b), std::max(c.clump_a, c.clump_b));
+  }
+  EXPECT_EQ(found, expected);
+}
+
+TEST(NeighborList, FindsExactlyTheOverlappingPairsAfterManyRebuilds) {
+  SceneOptions o;
+  o.gravity_m_s2 = Vector3d::Zero();
+  o.local_damping = 0.0;
+  o.contact.kn_N_per_m = 1e4;  // soft, for a long step: the gas travels far between checks
+  o.contact.ks_N_per_m = 1e4;
+  Scene scene(o);
+  const int t = scene.AddTemplate(Dumbbell(0.004));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.04, 0.04), w(-30.0, 30.0), v(-2.0, 2.0);
+  std::vector<int> clump_of;
+  for (int i = 0; i < 400; ++i) {
+    // Random placement may overlap; keep only clumps that overlap nothing (a gas to collide).
+    const Vector3d p(u(rng), u(rng), u(rng));
+    const Eigen::Quaterniond q(
+        Eigen::AngleAxisd(w(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()));
+    bool free = true;
+    const auto existing = scene.SpherePositions();
+    for (const auto& s : existing) free = free && (s.head<3>() - p).norm() > s.w() + 0.0125;
+    if (!free) continue;
+    scene.AddClump({.template_index = t,
+                    .position = p,
+                    .orientation = q,
+                    .velocity = Vector3d(v(rng), v(rng), v(rng)),
+                    .angular_velocity = Vector3d(w(rng), w(rng), w(rng))});
+    clump_of.push_back(scene.num_clumps() - 1);
+    clump_of.push_back(scene.num_clumps() - 1);
+  }
+  // Walls keep the gas together.
+  for (int k = 0; k < 3; ++k) {
+    scene.AddPlane(-0.05 * Vector3d::Unit(k), Vector3d::Unit(k));
+    scene.AddPlane(0.05 * Vector3d::Unit(k), -Vector3d::Unit(k));
+  }
+  int checked = 0;
+  for (int round = 0; round < 20; ++round) {
+    scene.Step(199);
+    const auto before = scene.SpherePositions();
+    scene.Step(1);  // contacts of this step are those of the positions before it
+    ExpectContactsMatchBruteForce(scene, before, clump_of);
+    checked += scene.statistics().active_contacts;
+  }
+  EXPECT_GT(scene.statistics().neighbor_rebuilds, 20);
+  EXPECT_GT(checked, 20);
 }
 
 TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
