@@ -2,3 +2,6 @@
 #   build/release/bench/pebbledem_bench --benchmark_repetitions=5
 add_executable(pebbledem_bench contour_bench.cc)
 target_link_libraries(pebbledem_bench PRIVATE pebbledem::geometry benchmark::benchmark benchmark::benchmark_main pebbledem_warnings)
+
+add_executable(solver_bench solver_bench.cc)
+target_link_libraries(solver_bench PRIVATE pebbledem::solver benchmark::benchmark pebbledem_warnings)

@@ -42,27 +42,32 @@ inline ContactForce LinearContactForce(const LinearLaw& law,
 
   // Normal: spring plus optional dashpot, c = 2 zeta sqrt(m k).
   out.normal_elastic = law.kn * overlap;
-  const double cn = 2.0 * law.normal_damping_ratio * std::sqrt(m_eff * law.kn);
-  const double fn_viscous = cn * vn;
+  double fn_viscous = 0.0;
+  if (law.normal_damping_ratio > 0.0) {
+    fn_viscous = 2.0 * law.normal_damping_ratio * std::sqrt(m_eff * law.kn) * vn;
+  }
   Eigen::Vector3d force = -(out.normal_elastic + fn_viscous) * normal;
 
-  // Shear: rotate the old spring force onto the current plane, keep its magnitude.
-  Eigen::Vector3d shear = shear_old - shear_old.dot(normal) * normal;
-  const double old_norm = shear_old.norm();
-  const double new_norm = shear.norm();
-  if (new_norm > 0.0) shear *= old_norm / new_norm;
+  // Shear: rotate the old spring force onto the current plane, keeping its magnitude.
+  Eigen::Vector3d shear = shear_old;
+  const double old_sq = shear_old.squaredNorm();
+  if (old_sq > 0.0) {
+    shear -= shear_old.dot(normal) * normal;
+    const double new_sq = shear.squaredNorm();
+    if (new_sq > 0.0) shear *= std::sqrt(old_sq / new_sq);
+  }
+  const Eigen::Vector3d rotated_old = shear;
   shear -= law.ks * dt * vt;
 
   // Coulomb limit on the elastic normal force. While sliding, the friction force does work on
   // the slip: the part of this step's tangential displacement that the spring did not take up,
   // du_slip = du - du_elastic with du_elastic = -(F_new - F_rotated_old) / ks.
-  const Eigen::Vector3d rotated_old = shear + law.ks * dt * vt;
   const double limit = law.friction * out.normal_elastic;
-  const double trial = shear.norm();
+  const double trial_sq = shear.squaredNorm();
   bool sliding = false;
-  if (trial > limit) {
+  if (trial_sq > limit * limit) {
     sliding = true;
-    shear = trial > 0.0 ? Eigen::Vector3d(shear * (limit / trial)) : Eigen::Vector3d::Zero();
+    shear *= limit / std::sqrt(trial_sq);
     const Eigen::Vector3d du_slip = dt * vt + (shear - rotated_old) / law.ks;
     out.dissipated_friction = -shear.dot(du_slip);
   }

@@ -14,24 +14,40 @@
 
 namespace pebbledem::solver::internal {
 
+// The exact rotation of a body with equal principal moments: one turn by |omega| h about
+// omega (world frame). The half-angle sine and cosine come from their series below 1e-3 rad,
+// where the truncation (x^7 / 5040) is far below double precision, and from libm above.
+inline void RotateIsotropic(Eigen::Quaterniond& q, const Eigen::Vector3d& omega_world, double h) {
+  const double w = omega_world.norm();
+  if (w == 0.0) return;
+  const double half = 0.5 * w * h;
+  double s, c;
+  if (half < 1e-3) {
+    const double x2 = half * half;
+    s = half * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0);
+  } else {
+    s = std::sin(half);
+    c = std::cos(half);
+  }
+  const Eigen::Vector3d axis = omega_world * (s / w);
+  q = Eigen::Quaterniond(c, axis.x(), axis.y(), axis.z()) * q;
+  q.normalize();
+}
+
 // Rotates `q` (body to world) by the free motion over `h` seconds with world angular momentum
 // `angular_momentum_world` and principal moments `inertia` (body axes).
 inline void RotateFreeBody(Eigen::Quaterniond& q,
                            const Eigen::Vector3d& angular_momentum_world,
                            const Eigen::Vector3d& inertia,
                            double h) {
-  Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
   const bool isotropic = std::abs(inertia[0] - inertia[1]) <= 1e-12 * inertia[0] &&
                          std::abs(inertia[0] - inertia[2]) <= 1e-12 * inertia[0];
   if (isotropic) {
-    // A sphere's rotation is exact: one turn about L by |L| h / I.
-    const double l = l_body.norm();
-    if (l > 0.0) {
-      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(l * h / inertia[0], l_body / l));
-    }
-    q.normalize();
+    RotateIsotropic(q, angular_momentum_world / inertia[0], h);
     return;
   }
+  Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
   auto sub_rotation = [&](int axis, double tau) {
     const double phi = tau * l_body[axis] / inertia[axis];
     const Eigen::Quaterniond dq(Eigen::AngleAxisd(phi, Eigen::Vector3d::Unit(axis)));

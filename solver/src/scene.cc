@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "linear_contact.h"
 #include "neighbor_grid.h"
@@ -121,10 +122,11 @@ internal::LinearLaw LawOf(const ContactProperties& c) {
   return {c.kn_N_per_m, c.ks_N_per_m, c.friction, c.normal_damping_ratio, c.shear_damping_ratio};
 }
 
+// -1, 0 or 1, without a branch: velocity signs are random, and a mispredicted branch per
+// component cost more than the rest of the damping (perf, bench/solver_bench).
 double Sign(double x) {
-  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+  return static_cast<double>(static_cast<int>(x > 0.0) - static_cast<int>(x < 0.0));
 }
-
 
 // Below this many items a loop runs on one thread: starting a parallel region costs more than
 // the work of a small scene.
@@ -152,6 +154,11 @@ struct Scene::Impl {
   std::vector<Quaterniond> c_q;
   std::vector<Vector3d> c_omega;  // at the current time, from the angular momentum
   std::vector<int> c_sphere_begin;
+  // Equal principal moments (a sphere, or any clump with a spherical inertia): omega = L / I
+  // and the free rotation is one turn about L, without the quaternion round trips.
+  std::vector<char> c_isotropic;
+  std::vector<double> c_inv_inertia0;  // 1 / I for isotropic clumps
+  std::vector<char> c_point;           // one sphere at the centroid: sphere position = clump
 
   // Spheres: world positions are a scratch buffer rebuilt each step.
   std::vector<Vector3d> s_pos, s_pos_at_build;
@@ -168,6 +175,10 @@ struct Scene::Impl {
   std::vector<int> clump_contact_begin, clump_contacts;  // CSR: 2 * pair + (clump is b)
   std::vector<int> wall_pairs;                           // pairs whose b is a wall
   bool needs_rebuild = true;
+  bool positions_current = false;    // s_pos and c_omega match the clump state
+  double max_displacement_sq = 0.0;  // of any sphere since the last build, m^2
+  double max_speed_sq = 0.0;         // of any clump after the last step
+  bool non_finite = false;           // a clump's state became NaN or infinite
   double skin = 0.0;
   internal::NeighborGrid grid;
 
@@ -196,30 +207,48 @@ struct Scene::Impl {
     return k;
   }
 
+  Vector3d Omega(int c, const Vector3d& angular_momentum) const {
+    if (c_isotropic[c]) return angular_momentum * c_inv_inertia0[c];
+    return internal::AngularVelocity(c_q[c], angular_momentum, c_inertia[c]);
+  }
+
+  // World positions of clump c's spheres; returns the largest squared displacement of one of
+  // them since the last neighbour-list build.
+  double PlaceSpheres(int c) {
+    const int begin = c_sphere_begin[c];
+    if (c_point[c]) {
+      s_pos[begin] = c_pos[c];
+      return (s_pos[begin] - s_pos_at_build[begin]).squaredNorm();
+    }
+    const Template& t = templates[static_cast<std::size_t>(c_template[c])];
+    double max_sq = 0.0;
+    const Eigen::Matrix3d rot = c_q[c].toRotationMatrix();
+    for (int k = 0; k < t.sphere_count; ++k) {
+      s_pos[begin + k] = c_pos[c] + rot * (c_scale[c] * template_offset[t.sphere_begin + k]);
+      max_sq = std::max(max_sq, (s_pos[begin + k] - s_pos_at_build[begin + k]).squaredNorm());
+    }
+    return max_sq;
+  }
+
+  // Sphere positions and angular velocities from the clump state (after any change to it that
+  // did not come from Integrate, which keeps them current itself).
   void UpdateSpherePositions() {
     const int n = static_cast<int>(c_pos.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    double max_sq = 0.0;
+#pragma omp parallel for schedule(static) if (n > kParallelMin) reduction(max : max_sq)
     for (int c = 0; c < n; ++c) {
-      const Template& t = templates[static_cast<std::size_t>(c_template[c])];
-      const Eigen::Matrix3d rot = c_q[c].toRotationMatrix();
-      const int begin = c_sphere_begin[c];
-      for (int k = 0; k < t.sphere_count; ++k) {
-        s_pos[begin + k] = c_pos[c] + rot * (c_scale[c] * template_offset[t.sphere_begin + k]);
-      }
-      c_omega[c] = internal::AngularVelocity(c_q[c], c_ang_mom[c], c_inertia[c]);
+      max_sq = std::max(max_sq, PlaceSpheres(c));
+      c_omega[c] = Omega(c, c_ang_mom[c]);
     }
+    max_displacement_sq = max_sq;
+    positions_current = true;
   }
 
   bool RebuildDue() const {
     if (needs_rebuild) return true;
     double max_wall = 0.0;
     for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
-    double max_sq = 0.0;
-    const int n = static_cast<int>(s_pos.size());
-#pragma omp parallel for reduction(max : max_sq) schedule(static) if (n > kParallelMin)
-    for (int i = 0; i < n; ++i)
-      max_sq = std::max(max_sq, (s_pos[i] - s_pos_at_build[i]).squaredNorm());
-    return std::sqrt(max_sq) + max_wall > 0.5 * skin;
+    return std::sqrt(max_displacement_sq) + max_wall > 0.5 * skin;
   }
 
   void RebuildNeighbors() {
@@ -263,18 +292,24 @@ struct Scene::Impl {
     }
 
     // Carry the shear history over by a merge walk of the old and new sorted lists.
+    // The overlap fraction goes with it: non-zero marks a pair in contact at the last step, whose
+    // spring must be reset if it has separated.
     std::vector<Vector3d> shear(a.size(), Vector3d::Zero());
+    std::vector<double> overlap(a.size(), 0.0);
     std::size_t o = 0;
     for (std::size_t k = 0; k < a.size() && o < p_a.size(); ++k) {
       while (o < p_a.size() && (p_a[o] < a[k] || (p_a[o] == a[k] && p_b[o] < b[k]))) ++o;
-      if (o < p_a.size() && p_a[o] == a[k] && p_b[o] == b[k]) shear[k] = p_shear[o];
+      if (o < p_a.size() && p_a[o] == a[k] && p_b[o] == b[k]) {
+        shear[k] = p_shear[o];
+        overlap[k] = p_overlap_fraction[o];
+      }
     }
     p_a = std::move(a);
     p_b = std::move(b);
     p_shear = std::move(shear);
+    p_overlap_fraction = std::move(overlap);
     p_force.assign(p_a.size(), Vector3d::Zero());
     p_point.assign(p_a.size(), Vector3d::Zero());
-    p_overlap_fraction.assign(p_a.size(), 0.0);
 
     // Per-clump contact lists (CSR), in pair order, so each clump sums in a fixed order.
     const int nc = static_cast<int>(c_pos.size());
@@ -302,10 +337,18 @@ struct Scene::Impl {
     }
 
     s_pos_at_build = s_pos;
+    max_displacement_sq = 0.0;
     for (Wall& w : walls) w.moved_since_build.setZero();
     needs_rebuild = false;
     ++stats.neighbor_rebuilds;
     stats.candidate_pairs = static_cast<std::int64_t>(p_a.size());
+  }
+
+  // A pair that left contact: no force, and its shear spring forgotten.
+  void Separate(int k) {
+    p_shear[k].setZero();
+    p_force[k].setZero();
+    p_overlap_fraction[k] = 0.0;
   }
 
   // Contact forces at the current positions; returns the step's elastic energy and adds the
@@ -334,9 +377,7 @@ struct Scene::Impl {
         const double dist = d.norm();
         overlap = ra + s_radius[b] - dist;
         if (overlap <= 0.0) {
-          p_shear[k].setZero();
-          p_force[k].setZero();
-          p_overlap_fraction[k] = 0.0;
+          if (p_overlap_fraction[k] != 0.0) Separate(k);
           continue;
         }
         normal = d / dist;
@@ -348,9 +389,7 @@ struct Scene::Impl {
         const WallGap gap = GapToWall(w, pa);
         overlap = ra - gap.distance;
         if (overlap <= 0.0) {
-          p_shear[k].setZero();
-          p_force[k].setZero();
-          p_overlap_fraction[k] = 0.0;
+          if (p_overlap_fraction[k] != 0.0) Separate(k);
           continue;
         }
         normal = gap.normal;
@@ -396,13 +435,18 @@ struct Scene::Impl {
 
   // Sums forces per clump, applies gravity and local damping, and advances velocities and
   // positions (leapfrog); orientation by the free-body splitting.
+  // Sums forces per clump, applies gravity and local damping, advances velocities and positions
+  // (leapfrog) and orientations (free-body splitting), then places the spheres for the next step.
   void Integrate() {
     const int nc = static_cast<int>(c_pos.size());
+    const bool track_sphere_orientation = options.track_sphere_orientation;
     const double alpha = options.local_damping;
     const Vector3d g = options.gravity_m_s2;
     double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping_loss = 0.0;
+    double max_disp = 0.0, max_speed = 0.0;
+    int bad = 0;
 #pragma omp parallel for schedule(static) if (nc > kParallelMin) \
-    reduction(+ : kin_t, kin_r, potential, damping_loss)
+    reduction(+ : kin_t, kin_r, potential, damping_loss, bad) reduction(max : max_disp, max_speed)
     for (int c = 0; c < nc; ++c) {
       Vector3d force = c_mass[c] * g;
       Vector3d torque = Vector3d::Zero();
@@ -411,24 +455,27 @@ struct Scene::Impl {
            ++e) {
         const int entry = clump_contacts[static_cast<std::size_t>(e)];
         const std::size_t k = static_cast<std::size_t>(entry >> 1);
-        const Vector3d f = (entry & 1) ? Vector3d(-p_force[k]) : p_force[k];
+        // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
+        const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
         force += f;
         torque += (p_point[k] - c_pos[c]).cross(f);
       }
       // PFC local damping, component by component, against the half-step velocity.
       const Vector3d& v_old = c_vel[c];
-      const Vector3d omega_old = c_omega[c];
-      Vector3d damp_f, damp_t;
-      for (int i = 0; i < 3; ++i) {
-        damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
-        damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
+      const Vector3d& omega_old = c_omega[c];
+      Vector3d damp_f = Vector3d::Zero(), damp_t = Vector3d::Zero();
+      if (alpha > 0.0) {
+        for (int i = 0; i < 3; ++i) {
+          damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
+          damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
+        }
       }
       const Vector3d v_new = v_old + dt * c_inv_mass[c] * (force + damp_f);
       const Vector3d l_old = c_ang_mom[c];
       const Vector3d l_new = l_old + dt * (torque + damp_t);
       const Vector3d v_mid = 0.5 * (v_old + v_new);
       const Vector3d l_mid = 0.5 * (l_old + l_new);
-      const Vector3d omega_mid = internal::AngularVelocity(c_q[c], l_mid, c_inertia[c]);
+      const Vector3d omega_mid = Omega(c, l_mid);
       damping_loss -= (damp_f.dot(v_mid) + damp_t.dot(omega_mid)) * dt;
       kin_t += 0.5 * c_mass[c] * v_mid.squaredNorm();
       kin_r += 0.5 * l_mid.dot(omega_mid);
@@ -437,12 +484,25 @@ struct Scene::Impl {
       c_vel[c] = v_new;
       c_ang_mom[c] = l_new;
       c_pos[c] += dt * v_new;
-      internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
+      if (c_isotropic[c]) {
+        c_omega[c] = l_new * c_inv_inertia0[c];
+        if (!c_point[c] || track_sphere_orientation)
+          internal::RotateIsotropic(c_q[c], c_omega[c], dt);
+      } else {
+        internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
+        c_omega[c] = Omega(c, l_new);
+      }
+      max_disp = std::max(max_disp, PlaceSpheres(c));
+      max_speed = std::max(max_speed, v_new.squaredNorm());
+      if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++bad;
     }
     energy.kinetic_translational = kin_t;
     energy.kinetic_rotational = kin_r;
     energy.gravitational = potential;
     energy.dissipated_local_damping += damping_loss;
+    max_displacement_sq = max_disp;
+    max_speed_sq = max_speed;
+    non_finite = bad > 0;
     for (Wall& w : walls) {
       energy.work_by_walls -= w.load.force.dot(w.velocity) * dt;
       const Vector3d move = dt * w.velocity;
@@ -476,6 +536,7 @@ struct Scene::Impl {
       p_a.clear();
       p_b.clear();
       p_shear.clear();
+      p_overlap_fraction.clear();
       UpdateSpherePositions();
     }
     throw InstabilityError(fmt::format("unstable at step {} (t = {:.6g} s): {}; the scene is back "
@@ -505,6 +566,7 @@ struct Scene::Impl {
         }
       }
     }
+    if (!non_finite && max_speed_sq <= options.max_speed_m_s * options.max_speed_m_s) return;
     const int nc = static_cast<int>(c_pos.size());
     for (int c = 0; c < nc; ++c) {
       if (!c_pos[c].allFinite() || !c_vel[c].allFinite() || !c_ang_mom[c].allFinite()) {
@@ -585,6 +647,10 @@ int Scene::AddClump(const ClumpInit& init) {
   m.c_mass.push_back(mass);
   m.c_inv_mass.push_back(1.0 / mass);
   m.c_inertia.push_back(inertia);
+  m.c_isotropic.push_back(std::abs(inertia[0] - inertia[1]) <= 1e-12 * inertia[0] &&
+                          std::abs(inertia[0] - inertia[2]) <= 1e-12 * inertia[0]);
+  m.c_inv_inertia0.push_back(1.0 / inertia[0]);
+  m.c_point.push_back(t.sphere_count == 1 && m.template_offset[t.sphere_begin].isZero());
   m.c_pos.push_back(init.position);
   m.c_vel.push_back(init.velocity);
   const Quaterniond q = init.orientation.normalized();
@@ -600,6 +666,7 @@ int Scene::AddClump(const ClumpInit& init) {
   }
   m.s_pos_at_build.resize(m.s_pos.size(), Vector3d::Zero());
   m.needs_rebuild = true;
+  m.positions_current = false;
   return c;
 }
 
@@ -625,6 +692,9 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
     next_state.c_mass.push_back(m.c_mass[c]);
     next_state.c_inv_mass.push_back(m.c_inv_mass[c]);
     next_state.c_inertia.push_back(m.c_inertia[c]);
+    next_state.c_isotropic.push_back(m.c_isotropic[c]);
+    next_state.c_inv_inertia0.push_back(m.c_inv_inertia0[c]);
+    next_state.c_point.push_back(m.c_point[c]);
     next_state.c_pos.push_back(m.c_pos[c]);
     next_state.c_vel.push_back(m.c_vel[c]);
     next_state.c_ang_mom.push_back(m.c_ang_mom[c]);
@@ -643,6 +713,7 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
   // Keep the contact history of the survivors (the renumbering keeps the list's order).
   std::vector<int> a, b;
   std::vector<Vector3d> shear;
+  std::vector<double> overlap;
   for (std::size_t k = 0; k < m.p_a.size(); ++k) {
     const int na = sphere_map[static_cast<std::size_t>(m.p_a[k])];
     const int nb = m.p_b[k] >= 0 ? sphere_map[static_cast<std::size_t>(m.p_b[k])] : m.p_b[k];
@@ -650,12 +721,16 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
     a.push_back(na);
     b.push_back(nb);
     shear.push_back(m.p_shear[k]);
+    overlap.push_back(m.p_overlap_fraction[k]);
   }
   m.c_template = std::move(next_state.c_template);
   m.c_scale = std::move(next_state.c_scale);
   m.c_mass = std::move(next_state.c_mass);
   m.c_inv_mass = std::move(next_state.c_inv_mass);
   m.c_inertia = std::move(next_state.c_inertia);
+  m.c_isotropic = std::move(next_state.c_isotropic);
+  m.c_inv_inertia0 = std::move(next_state.c_inv_inertia0);
+  m.c_point = std::move(next_state.c_point);
   m.c_pos = std::move(next_state.c_pos);
   m.c_vel = std::move(next_state.c_vel);
   m.c_ang_mom = std::move(next_state.c_ang_mom);
@@ -669,7 +744,9 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
   m.p_a = std::move(a);
   m.p_b = std::move(b);
   m.p_shear = std::move(shear);
+  m.p_overlap_fraction = std::move(overlap);
   m.needs_rebuild = true;
+  m.positions_current = false;
   m.snapshot.steps = -1;
 }
 
@@ -764,15 +841,25 @@ void Scene::Step(int n) {
     if (m.snapshot.steps < 0 || m.steps - m.snapshot.steps >= m.options.safety_snapshot_interval) {
       m.TakeSnapshot();
     }
-    m.UpdateSpherePositions();
+    const double t0 = omp_get_wtime();
+    if (!m.positions_current) m.UpdateSpherePositions();
     if (m.RebuildDue()) m.RebuildNeighbors();
+    const double t1 = omp_get_wtime();
     m.ComputeContacts();
+    const double t2 = omp_get_wtime();
     m.AccumulateWallLoads();
+    const double t3 = omp_get_wtime();
     m.Integrate();
+    const double t4 = omp_get_wtime();
     m.time += m.dt;
     ++m.steps;
     ++m.stats.steps;
     m.CheckSafety();
+    const double t5 = omp_get_wtime();
+    m.stats.seconds_neighbors += t1 - t0;
+    m.stats.seconds_contacts += t2 - t1;
+    m.stats.seconds_integrate += t4 - t3;
+    m.stats.seconds_other += (t3 - t2) + (t5 - t4);
   }
 }
 
@@ -866,7 +953,8 @@ std::size_t Scene::MemoryBytes() const {
   std::size_t total = bytes(m.template_offset) + bytes(m.template_radius) + bytes(m.templates);
   total += bytes(m.c_template) + bytes(m.c_scale) + bytes(m.c_mass) + bytes(m.c_inv_mass) +
            bytes(m.c_inertia) + bytes(m.c_pos) + bytes(m.c_vel) + bytes(m.c_ang_mom) +
-           bytes(m.c_q) + bytes(m.c_omega) + bytes(m.c_sphere_begin);
+           bytes(m.c_q) + bytes(m.c_omega) + bytes(m.c_sphere_begin) + bytes(m.c_isotropic) +
+           bytes(m.c_inv_inertia0) + bytes(m.c_point);
   total += bytes(m.s_pos) + bytes(m.s_pos_at_build) + bytes(m.s_radius) + bytes(m.s_clump);
   total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_force) + bytes(m.p_point) +
            bytes(m.p_overlap_fraction) + bytes(m.clump_contact_begin) + bytes(m.clump_contacts) +

@@ -68,6 +68,10 @@ struct SceneOptions {
   double max_speed_m_s = 50.0;
   double max_overlap_fraction = 0.5;
   int safety_snapshot_interval = 500;  // steps between copies of the last good state
+  // Orientation of single-sphere clumps: it never changes their motion, so like PFC (ball
+  // orientation off by default) and LIGGGHTS (atom_style sphere) it is not integrated unless
+  // asked. Multi-sphere clumps always carry their orientation.
+  bool track_sphere_orientation = false;
 
   void Validate() const;
 };
@@ -148,6 +152,11 @@ struct StepStatistics {
   std::int64_t candidate_pairs = 0;  // entries of the current Verlet list
   int active_contacts = 0;
   double max_overlap_fraction = 0.0;  // largest overlap / smaller radius in the last step
+  // Wall-clock seconds spent in each phase of Step(), summed over all steps.
+  double seconds_neighbors = 0.0;  // neighbour-list checks and rebuilds
+  double seconds_contacts = 0.0;   // contact forces
+  double seconds_integrate = 0.0;  // sums per clump, damping, motion, sphere placement
+  double seconds_other = 0.0;      // wall loads, safety checks, snapshots
 };
 
 class Scene {

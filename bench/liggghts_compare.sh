@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# The sphere bed of bench/solver_bench.cc (70,560 spheres of 4.9 mm in a simple cubic lattice,
+# touching, in the paper's 0.343 x 0.236 m container, a 0.1 x 0.1 x 0.01 m plate coming down at
+# 0.1 m/s) run in LIGGGHTS-PUBLIC and in pebbledem, in one run, and the ratio of throughputs.
+#
+#   bench/liggghts_compare.sh [BUILD_DIR] [NP]        (defaults: build/release, 2)
+#
+# Both sides: linear (Hooke) springs kn = 4.8e6, kt = 2.4e7 N/m, friction 0.37, no viscous
+# damping, dt = 5e-7 s, skin 0.98 mm (0.4 r), gravity; 2000 warm-up steps, then timing.
+# (dt = 1.5e-6 s blows up on both engines here: with kt = 2.4e7 N/m and six contacts a
+# sphere the rotational critical step is 2 / sqrt(15 kt / m) = 1.4e-6 s.)
+# Two comparisons, each said by name in the output:
+#   damping off: no local damping on either side.
+#   damping on:  pebbledem's local damping 0.7 (forces and moments) against LIGGGHTS with the
+#                same damping emulated on forces only by fix addforce (LIGGGHTS has none built in).
+# Installs liggghts and openmpi-bin from Debian if missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/release}
+np=${2:-2}
+
+for p in liggghts openmpi-bin; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    sudo=(); [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+    "${sudo[@]}" apt-get install -y -q --no-install-recommends liggghts openmpi-bin
+    break
+  fi
+done
+[ -x "$build/bench/solver_bench" ] || cmake --build "$build" --target solver_bench
+
+work=$(mktemp -d)
+[ -n "${KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
+
+r=0.00245
+awk -v r="$r" 'BEGIN {
+  pitch = 2 * r * (1 - 1e-5); L = 0.343; W = 0.236; layers = 21;
+  nx = int(L / pitch); ny = int(W / pitch); n = nx * ny * layers;
+  printf "LIGGGHTS data file: pebbledem bench bed\n\n%d atoms\n1 atom types\n\n", n;
+  printf "%.6f %.6f xlo xhi\n%.6f %.6f ylo yhi\n0 0.3 zlo zhi\n\nAtoms\n\n", -L/2, L/2, -W/2, W/2;
+  id = 0;
+  for (k = 0; k < layers; k++) for (j = 0; j < ny; j++) for (i = 0; i < nx; i++)
+    printf "%d 1 %.8f 2777 %.9f %.9f %.9f\n", ++id, 2 * r, -L/2 + pitch * (i + 0.5),
+           -W/2 + pitch * (j + 0.5), r * (1 - 1e-5) + pitch * k;
+  top = pitch * layers + 0.0002;
+  print top > "'"$work"'/top.txt";
+}' > "$work/bed.data"
+top=$(cat "$work/top.txt")
+
+# The plate as a closed box of 12 triangles (ASCII STL).
+awk -v z0="$top" 'function tri(a, b, c) {
+  printf "facet normal 0 0 0\n outer loop\n  vertex %s\n  vertex %s\n  vertex %s\n endloop\nendfacet\n", a, b, c }
+BEGIN {
+  z1 = z0 + 0.01; h = 0.05;
+  p[0] = -h " " -h " " z0; p[1] = h " " -h " " z0; p[2] = h " " h " " z0; p[3] = -h " " h " " z0;
+  p[4] = -h " " -h " " z1; p[5] = h " " -h " " z1; p[6] = h " " h " " z1; p[7] = -h " " h " " z1;
+  print "solid plate";
+  tri(p[0], p[2], p[1]); tri(p[0], p[3], p[2]); tri(p[4], p[5], p[6]); tri(p[4], p[6], p[7]);
+  tri(p[0], p[1], p[5]); tri(p[0], p[5], p[4]); tri(p[1], p[2], p[6]); tri(p[1], p[6], p[5]);
+  tri(p[2], p[3], p[7]); tri(p[2], p[7], p[6]); tri(p[3], p[0], p[4]); tri(p[3], p[4], p[7]);
+  print "endsolid plate" }' > "$work/plate.stl"
+
+deck() {  # deck DAMPING(0|1)
+  cat <<EOF
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_data bed.data
+neighbor 0.00098 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5e7
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global kn peratomtypepair 1 4.8e6
+fix m4 all property/global kt peratomtypepair 1 2.4e7
+fix m5 all property/global gamman peratomtypepair 1 0.0
+fix m6 all property/global gammat peratomtypepair 1 0.0
+fix m7 all property/global coefficientFriction peratomtypepair 1 0.37
+pair_style gran model hooke/stiffness tangential history
+pair_coeff * *
+timestep 5e-7
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hooke/stiffness tangential history primitive type 1 zplane 0.0
+fix xlo all wall/gran model hooke/stiffness tangential history primitive type 1 xplane -0.1715
+fix xhi all wall/gran model hooke/stiffness tangential history primitive type 1 xplane 0.1715
+fix ylo all wall/gran model hooke/stiffness tangential history primitive type 1 yplane -0.118
+fix yhi all wall/gran model hooke/stiffness tangential history primitive type 1 yplane 0.118
+fix pl all mesh/surface/stress file plate.stl type 1
+fix wplate all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes pl
+fix mv all move/mesh mesh pl linear 0.0 0.0 -0.1
+fix integr all nve/sphere
+EOF
+  if [ "$1" = 1 ]; then
+    cat <<'EOF'
+variable dx atom -0.7*abs(fx)*vx/(abs(vx)+1e-30)
+variable dy atom -0.7*abs(fy)*vy/(abs(vy)+1e-30)
+variable dz atom -0.7*abs(fz)*vz/(abs(vz)+1e-30)
+fix localdamp all addforce v_dx v_dy v_dz
+EOF
+  fi
+  cat <<EOF
+thermo 1000
+run ${LIGGGHTS_WARMUP:-2000}
+run ${LIGGGHTS_STEPS:-5000}
+EOF
+}
+
+liggghts_rate() {  # liggghts_rate DAMPING -> sphere-steps per second of the timed run
+  deck "$1" > "$work/in.bench"
+  (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log log.$1 > out.$1 2>&1)
+  awk '/^Loop time of/ { t = $4; steps = $9; atoms = $12 } END { printf "%.6g\n", atoms * steps / t }' "$work/log.$1"
+}
+
+pebbledem_rate() {  # pebbledem_rate BENCHMARK -> sphere-steps per second at NP threads
+  "$build/bench/solver_bench" --benchmark_filter="^$1/$np/" --benchmark_format=json 2>/dev/null |
+    awk -F: '/"sphere_steps_per_s"/ { gsub(/[ ,]/, "", $2); print $2; exit }'
+}
+
+echo "bed: $(grep -c '^[0-9]* 1 ' "$work/bed.data") spheres; $np MPI processes (LIGGGHTS) and $np threads (pebbledem)"
+for damping in 0 1; do
+  name=$([ "$damping" = 1 ] && echo "damping on (pebbledem local damping; LIGGGHTS fix addforce emulation)" || echo "damping off")
+  bench=$([ "$damping" = 1 ] && echo BM_SphereBedLocalDamping || echo BM_SphereBed)
+  l=$(liggghts_rate "$damping")
+  p=$(pebbledem_rate "$bench")
+  awk -v n="$name" -v l="$l" -v p="$p" 'BEGIN {
+    printf "%s: LIGGGHTS %.3g sphere-steps/s, pebbledem %.3g sphere-steps/s, ratio %.2f\n", n, l, p, p / l }'
+done
