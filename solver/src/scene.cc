@@ -4,12 +4,14 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <ostream>
 
 #include <fmt/format.h>
 #include <omp.h>
 
 #include "linear_contact.h"
 #include "neighbor_grid.h"
+#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/check.h"
 #include "rigid_rotation.h"
 
@@ -540,7 +542,7 @@ struct Scene::Impl {
       UpdateSpherePositions();
     }
     throw InstabilityError(fmt::format("unstable at step {} (t = {:.6g} s): {}; the scene is back "
-                                       "at step {}, the last good state kept",
+                                       "at step {}, the last good state",
                                        bad_step,
                                        time,
                                        what,
@@ -837,6 +839,19 @@ void Scene::Step(int n) {
       m.dt = m.options.time_step_fraction * CriticalTimeStep();
     }
   }
+  try {
+    StepUnchecked(n);
+  } catch (const InstabilityError& e) {
+    if (m.options.failure_state_path.empty()) throw;
+    WriteState(m.options.failure_state_path);
+    throw InstabilityError(
+        std::string(e.what()) + ", written to " + m.options.failure_state_path.string(),
+        e.good_step());
+  }
+}
+
+void Scene::StepUnchecked(int n) {
+  Impl& m = *impl_;
   for (int i = 0; i < n; ++i) {
     if (m.snapshot.steps < 0 || m.steps - m.snapshot.steps >= m.options.safety_snapshot_interval) {
       m.TakeSnapshot();
@@ -943,6 +958,33 @@ std::vector<ContactRecord> Scene::Contacts() const {
 
 StepStatistics Scene::statistics() const {
   return impl_->stats;
+}
+
+void Scene::WriteState(const std::filesystem::path& csv) const {
+  WriteFileAtomically(csv, [this](std::ostream& out) {
+    out << "clump,template,scale,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,"
+           "wz_rad_s\n";
+    for (int c = 0; c < num_clumps(); ++c) {
+      const ClumpState st = clump(c);
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                         c,
+                         st.template_index,
+                         st.scale,
+                         st.position.x(),
+                         st.position.y(),
+                         st.position.z(),
+                         st.orientation.w(),
+                         st.orientation.x(),
+                         st.orientation.y(),
+                         st.orientation.z(),
+                         st.velocity.x(),
+                         st.velocity.y(),
+                         st.velocity.z(),
+                         st.angular_velocity.x(),
+                         st.angular_velocity.y(),
+                         st.angular_velocity.z());
+    }
+  });
 }
 
 std::size_t Scene::MemoryBytes() const {

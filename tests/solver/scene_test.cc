@@ -6,6 +6,8 @@
 #include <omp.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
 #include <set>
@@ -609,9 +611,12 @@ TEST(Safety, InsertedOverlapStopsTheRunNamingTheClumps) {
   EXPECT_EQ(scene.clump(1).position, Vector3d(0.005, 0, 0));
 }
 
-TEST(Safety, ASpeedAboveTheBoundStopsTheRun) {
+TEST(Safety, ASpeedAboveTheBoundStopsTheRunAndWritesTheLastGoodState) {
+  const auto state_file = std::filesystem::temp_directory_path() / "pebbledem-last-good-state.csv";
+  std::filesystem::remove(state_file);
   SceneOptions o;
   o.max_speed_m_s = 50.0;
+  o.failure_state_path = state_file;
   Scene scene(o);
   const int t = scene.AddTemplate(clump::MakeSingleSphere("s", 0.01));
   scene.AddClump({.template_index = t});
@@ -625,9 +630,21 @@ TEST(Safety, ASpeedAboveTheBoundStopsTheRun) {
     EXPECT_NE(msg.find("clump 1 moves at 80 m/s, above max_speed_m_s = 50"), std::string::npos)
         << msg;
     EXPECT_NE(msg.find("unstable at step 1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("written to " + state_file.string()), std::string::npos) << msg;
   }
   EXPECT_EQ(scene.step_count(), 0);
   EXPECT_EQ(scene.clump(1).position, Vector3d(0.1, 0, 0));
+  // The file holds the restored state: a header and both clumps, the second at x = 0.1 m with
+  // its inserted -80 m/s.
+  std::ifstream in(state_file);
+  std::string header, first, second;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, second);
+  EXPECT_EQ(header.substr(0, 24), "clump,template,scale,x_m");
+  EXPECT_EQ(second.substr(0, 12), "1,0,1,0.1,0,");
+  EXPECT_NE(second.find(",-80,"), std::string::npos) << second;
+  std::filesystem::remove(state_file);
 }
 
 TEST(Removal, RemovingClumpsKeepsTheOthersAndTheirContacts) {

@@ -68,6 +68,9 @@ struct SceneOptions {
   double max_speed_m_s = 50.0;
   double max_overlap_fraction = 0.5;
   int safety_snapshot_interval = 500;  // steps between copies of the last good state
+  // Where to write the last good state (Scene::WriteState) when a run goes unstable; empty:
+  // kept in memory only.
+  std::filesystem::path failure_state_path;
   // Orientation of single-sphere clumps: it never changes their motion, so like PFC (ball
   // orientation off by default) and LIGGGHTS (atom_style sphere) it is not integrated unless
   // asked. Multi-sphere clumps always carry their orientation.
@@ -214,10 +217,16 @@ class Scene {
   std::vector<ContactRecord> Contacts() const;
   StepStatistics statistics() const;
 
+  // Writes every clump's state as CSV (clump, template, scale, position, orientation quaternion,
+  // velocity, angular velocity; SI units in the column names), atomically.
+  void WriteState(const std::filesystem::path& csv) const;
+
   // Bytes held by the scene's arrays (for the memory-per-sphere figure of the benchmarks).
   std::size_t MemoryBytes() const;
 
  private:
+  void StepUnchecked(int n);  // Step() without writing the state on failure
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
