@@ -133,6 +133,8 @@ double Sign(double x) {
 // Below this many items a loop runs on one thread: starting a parallel region costs more than
 // the work of a small scene.
 constexpr int kParallelMin = 2048;
+// Items per chunk of the dynamically scheduled loops (pairs, clumps).
+constexpr int kChunk = 1024;
 
 }  // namespace
 
@@ -184,7 +186,7 @@ struct Scene::Impl {
   double skin = 0.0;
   internal::NeighborGrid grid;
 
-  // Energy bookkeeping.
+  // Energy bookkeeping, and the per-chunk partial sums of the last step.
   EnergyReport energy;
   StepStatistics stats;
 
@@ -355,72 +357,98 @@ struct Scene::Impl {
 
   // Contact forces at the current positions; returns the step's elastic energy and adds the
   // step's friction and viscous dissipation to the bookkeeping.
+  struct ContactSums {
+    double elastic = 0.0, friction = 0.0, viscous = 0.0, max_overlap = 0.0;
+    int active = 0;
+  };
+  std::vector<ContactSums> contact_sums;
+
+  // The contact force of candidate pair k at the current positions.
+  void ContactPair(int k, ContactSums& sums) {
+    const int a = p_a[k];
+    const int b = p_b[k];
+    const int ca = s_clump[a];
+    const Vector3d& pa = s_pos[a];
+    const double ra = s_radius[a];
+    Vector3d normal;
+    double overlap;
+    double m_eff;
+    double r_min;
+    const internal::LinearLaw* contact_law = &law;
+    Vector3d v_b_at_point = Vector3d::Zero();
+    int cb = -1;
+    if (b >= 0) {
+      const Vector3d d = s_pos[b] - pa;
+      const double dist = d.norm();
+      overlap = ra + s_radius[b] - dist;
+      if (overlap <= 0.0) {
+        if (p_overlap_fraction[k] != 0.0) Separate(k);
+        return;
+      }
+      normal = d / dist;
+      cb = s_clump[b];
+      m_eff = c_mass[ca] * c_mass[cb] / (c_mass[ca] + c_mass[cb]);
+      r_min = std::min(ra, s_radius[b]);
+    } else {
+      const Wall& w = walls[static_cast<std::size_t>(-1 - b)];
+      const WallGap gap = GapToWall(w, pa);
+      overlap = ra - gap.distance;
+      if (overlap <= 0.0) {
+        if (p_overlap_fraction[k] != 0.0) Separate(k);
+        return;
+      }
+      normal = gap.normal;
+      m_eff = c_mass[ca];
+      r_min = ra;
+      contact_law = &w.law;
+      v_b_at_point = w.velocity;
+    }
+    const Vector3d point = pa + (ra - 0.5 * overlap) * normal;
+    const Vector3d v_a_at_point = c_vel[ca] + c_omega[ca].cross(point - c_pos[ca]);
+    if (cb >= 0) v_b_at_point = c_vel[cb] + c_omega[cb].cross(point - c_pos[cb]);
+    const internal::ContactForce f = internal::LinearContactForce(
+        *contact_law, normal, overlap, v_a_at_point - v_b_at_point, m_eff, dt, p_shear[k]);
+    p_shear[k] = f.shear;
+    p_force[k] = f.force_on_a;
+    p_point[k] = point;
+    const double fraction = overlap / r_min;
+    p_overlap_fraction[k] = fraction;
+    sums.max_overlap = std::max(sums.max_overlap, fraction);
+    sums.elastic += f.elastic_energy;
+    sums.friction += f.dissipated_friction;
+    sums.viscous += f.dissipated_viscous;
+    ++sums.active;
+  }
+
+  // Contact forces at the current positions. Pairs go in fixed chunks and the chunks' sums are
+  // added in chunk order, so the totals are the same bits for any thread count. (A dynamic
+  // schedule of the chunks measured no faster: each thread loses the cache affinity between the
+  // pairs it computes and the clumps it then moves.)
   void ComputeContacts() {
     const int np = static_cast<int>(p_a.size());
-    double elastic = 0.0, friction_loss = 0.0, viscous_loss = 0.0, max_overlap = 0.0;
-    int active = 0;
-#pragma omp parallel for schedule(static) if (np > kParallelMin) \
-    reduction(+ : elastic, friction_loss, viscous_loss, active) reduction(max : max_overlap)
-    for (int k = 0; k < np; ++k) {
-      const int a = p_a[k];
-      const int b = p_b[k];
-      const int ca = s_clump[a];
-      const Vector3d& pa = s_pos[a];
-      const double ra = s_radius[a];
-      Vector3d normal;
-      double overlap;
-      double m_eff;
-      double r_min;
-      const internal::LinearLaw* contact_law = &law;
-      Vector3d v_b_at_point = Vector3d::Zero();
-      int cb = -1;
-      if (b >= 0) {
-        const Vector3d d = s_pos[b] - pa;
-        const double dist = d.norm();
-        overlap = ra + s_radius[b] - dist;
-        if (overlap <= 0.0) {
-          if (p_overlap_fraction[k] != 0.0) Separate(k);
-          continue;
-        }
-        normal = d / dist;
-        cb = s_clump[b];
-        m_eff = c_mass[ca] * c_mass[cb] / (c_mass[ca] + c_mass[cb]);
-        r_min = std::min(ra, s_radius[b]);
-      } else {
-        const Wall& w = walls[static_cast<std::size_t>(-1 - b)];
-        const WallGap gap = GapToWall(w, pa);
-        overlap = ra - gap.distance;
-        if (overlap <= 0.0) {
-          if (p_overlap_fraction[k] != 0.0) Separate(k);
-          continue;
-        }
-        normal = gap.normal;
-        m_eff = c_mass[ca];
-        r_min = ra;
-        contact_law = &w.law;
-        v_b_at_point = w.velocity;
-      }
-      const Vector3d point = pa + (ra - 0.5 * overlap) * normal;
-      const Vector3d v_a_at_point = c_vel[ca] + c_omega[ca].cross(point - c_pos[ca]);
-      if (cb >= 0) v_b_at_point = c_vel[cb] + c_omega[cb].cross(point - c_pos[cb]);
-      const internal::ContactForce f = internal::LinearContactForce(
-          *contact_law, normal, overlap, v_a_at_point - v_b_at_point, m_eff, dt, p_shear[k]);
-      p_shear[k] = f.shear;
-      p_force[k] = f.force_on_a;
-      p_point[k] = point;
-      const double fraction = overlap / r_min;
-      p_overlap_fraction[k] = fraction;
-      max_overlap = std::max(max_overlap, fraction);
-      elastic += f.elastic_energy;
-      friction_loss += f.dissipated_friction;
-      viscous_loss += f.dissipated_viscous;
-      ++active;
+    const int chunks = (np + kChunk - 1) / kChunk;
+    contact_sums.assign(static_cast<std::size_t>(chunks), ContactSums{});
+#pragma omp parallel for schedule(static) if (np > kParallelMin)
+    for (int c = 0; c < chunks; ++c) {
+      // Summed locally and stored once: chunks side by side share cache lines.
+      ContactSums sums;
+      const int end = std::min(np, (c + 1) * kChunk);
+      for (int k = c * kChunk; k < end; ++k) ContactPair(k, sums);
+      contact_sums[static_cast<std::size_t>(c)] = sums;
     }
-    energy.elastic = elastic;
-    energy.dissipated_friction += friction_loss;
-    energy.dissipated_viscous += viscous_loss;
-    stats.active_contacts = active;
-    stats.max_overlap_fraction = max_overlap;
+    ContactSums total;
+    for (const ContactSums& part : contact_sums) {
+      total.elastic += part.elastic;
+      total.friction += part.friction;
+      total.viscous += part.viscous;
+      total.max_overlap = std::max(total.max_overlap, part.max_overlap);
+      total.active += part.active;
+    }
+    energy.elastic = total.elastic;
+    energy.dissipated_friction += total.friction;
+    energy.dissipated_viscous += total.viscous;
+    stats.active_contacts = total.active;
+    stats.max_overlap_fraction = total.max_overlap;
   }
 
   void AccumulateWallLoads() {
@@ -439,72 +467,99 @@ struct Scene::Impl {
   // positions (leapfrog); orientation by the free-body splitting.
   // Sums forces per clump, applies gravity and local damping, advances velocities and positions
   // (leapfrog) and orientations (free-body splitting), then places the spheres for the next step.
+  struct MotionSums {
+    double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping = 0.0;
+    double max_disp = 0.0, max_speed = 0.0;
+    int bad = 0;
+  };
+  std::vector<MotionSums> motion_sums;
+
+  // Clump c over one step: sums its contacts, applies gravity and local damping, advances
+  // velocity and position (leapfrog) and orientation (free-body splitting), places its spheres.
+  void MoveClump(
+      int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums) {
+    Vector3d force = c_mass[c] * g;
+    Vector3d torque = Vector3d::Zero();
+    for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
+         e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
+         ++e) {
+      const int entry = clump_contacts[static_cast<std::size_t>(e)];
+      const std::size_t k = static_cast<std::size_t>(entry >> 1);
+      // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
+      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
+      force += f;
+      torque += (p_point[k] - c_pos[c]).cross(f);
+    }
+    // PFC local damping, component by component, against the half-step velocity.
+    const Vector3d& v_old = c_vel[c];
+    const Vector3d& omega_old = c_omega[c];
+    Vector3d damp_f = Vector3d::Zero(), damp_t = Vector3d::Zero();
+    if (alpha > 0.0) {
+      for (int i = 0; i < 3; ++i) {
+        damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
+        damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
+      }
+    }
+    const Vector3d v_new = v_old + dt * c_inv_mass[c] * (force + damp_f);
+    const Vector3d l_old = c_ang_mom[c];
+    const Vector3d l_new = l_old + dt * (torque + damp_t);
+    const Vector3d v_mid = 0.5 * (v_old + v_new);
+    const Vector3d l_mid = 0.5 * (l_old + l_new);
+    const Vector3d omega_mid = Omega(c, l_mid);
+    sums.damping -= (damp_f.dot(v_mid) + damp_t.dot(omega_mid)) * dt;
+    sums.kin_t += 0.5 * c_mass[c] * v_mid.squaredNorm();
+    sums.kin_r += 0.5 * l_mid.dot(omega_mid);
+    sums.potential -= c_mass[c] * g.dot(c_pos[c]);
+
+    c_vel[c] = v_new;
+    c_ang_mom[c] = l_new;
+    c_pos[c] += dt * v_new;
+    if (c_isotropic[c]) {
+      c_omega[c] = l_new * c_inv_inertia0[c];
+      if (!c_point[c] || track_sphere_orientation)
+        internal::RotateIsotropic(c_q[c], c_omega[c], dt);
+    } else {
+      internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
+      c_omega[c] = Omega(c, l_new);
+    }
+    sums.max_disp = std::max(sums.max_disp, PlaceSpheres(c));
+    sums.max_speed = std::max(sums.max_speed, v_new.squaredNorm());
+    if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
+  }
+
+  // Every clump over one step, in fixed chunks summed in order (as ComputeContacts), then the
+  // walls.
   void Integrate() {
     const int nc = static_cast<int>(c_pos.size());
     const bool track_sphere_orientation = options.track_sphere_orientation;
     const double alpha = options.local_damping;
     const Vector3d g = options.gravity_m_s2;
-    double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping_loss = 0.0;
-    double max_disp = 0.0, max_speed = 0.0;
-    int bad = 0;
-#pragma omp parallel for schedule(static) if (nc > kParallelMin) \
-    reduction(+ : kin_t, kin_r, potential, damping_loss, bad) reduction(max : max_disp, max_speed)
-    for (int c = 0; c < nc; ++c) {
-      Vector3d force = c_mass[c] * g;
-      Vector3d torque = Vector3d::Zero();
-      for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
-           e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
-           ++e) {
-        const int entry = clump_contacts[static_cast<std::size_t>(e)];
-        const std::size_t k = static_cast<std::size_t>(entry >> 1);
-        // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
-        const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
-        force += f;
-        torque += (p_point[k] - c_pos[c]).cross(f);
-      }
-      // PFC local damping, component by component, against the half-step velocity.
-      const Vector3d& v_old = c_vel[c];
-      const Vector3d& omega_old = c_omega[c];
-      Vector3d damp_f = Vector3d::Zero(), damp_t = Vector3d::Zero();
-      if (alpha > 0.0) {
-        for (int i = 0; i < 3; ++i) {
-          damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
-          damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
-        }
-      }
-      const Vector3d v_new = v_old + dt * c_inv_mass[c] * (force + damp_f);
-      const Vector3d l_old = c_ang_mom[c];
-      const Vector3d l_new = l_old + dt * (torque + damp_t);
-      const Vector3d v_mid = 0.5 * (v_old + v_new);
-      const Vector3d l_mid = 0.5 * (l_old + l_new);
-      const Vector3d omega_mid = Omega(c, l_mid);
-      damping_loss -= (damp_f.dot(v_mid) + damp_t.dot(omega_mid)) * dt;
-      kin_t += 0.5 * c_mass[c] * v_mid.squaredNorm();
-      kin_r += 0.5 * l_mid.dot(omega_mid);
-      potential -= c_mass[c] * g.dot(c_pos[c]);
-
-      c_vel[c] = v_new;
-      c_ang_mom[c] = l_new;
-      c_pos[c] += dt * v_new;
-      if (c_isotropic[c]) {
-        c_omega[c] = l_new * c_inv_inertia0[c];
-        if (!c_point[c] || track_sphere_orientation)
-          internal::RotateIsotropic(c_q[c], c_omega[c], dt);
-      } else {
-        internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
-        c_omega[c] = Omega(c, l_new);
-      }
-      max_disp = std::max(max_disp, PlaceSpheres(c));
-      max_speed = std::max(max_speed, v_new.squaredNorm());
-      if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++bad;
+    const int chunks = (nc + kChunk - 1) / kChunk;
+    motion_sums.assign(static_cast<std::size_t>(chunks), MotionSums{});
+#pragma omp parallel for schedule(static) if (nc > kParallelMin)
+    for (int k = 0; k < chunks; ++k) {
+      MotionSums sums;
+      const int end = std::min(nc, (k + 1) * kChunk);
+      for (int c = k * kChunk; c < end; ++c) MoveClump(c, alpha, g, track_sphere_orientation, sums);
+      motion_sums[static_cast<std::size_t>(k)] = sums;
     }
-    energy.kinetic_translational = kin_t;
-    energy.kinetic_rotational = kin_r;
-    energy.gravitational = potential;
-    energy.dissipated_local_damping += damping_loss;
-    max_displacement_sq = max_disp;
-    max_speed_sq = max_speed;
-    non_finite = bad > 0;
+    MotionSums total;
+    for (const MotionSums& part : motion_sums) {
+      total.kin_t += part.kin_t;
+      total.kin_r += part.kin_r;
+      total.potential += part.potential;
+      total.damping += part.damping;
+      total.max_disp = std::max(total.max_disp, part.max_disp);
+      total.max_speed = std::max(total.max_speed, part.max_speed);
+      total.bad += part.bad;
+    }
+    energy.kinetic_translational = total.kin_t;
+    energy.kinetic_rotational = total.kin_r;
+    energy.gravitational = total.potential;
+    energy.dissipated_local_damping += total.damping;
+    max_displacement_sq = total.max_disp;
+    max_speed_sq = total.max_speed;
+    non_finite = total.bad > 0;
     for (Wall& w : walls) {
       energy.work_by_walls -= w.load.force.dot(w.velocity) * dt;
       const Vector3d move = dt * w.velocity;
