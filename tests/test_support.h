@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "pebbledem/core/error.h"
+
 namespace pebbledem::testing {
 
 // A new empty folder under the system temp dir, removed when the object goes.
@@ -56,6 +58,17 @@ inline std::vector<std::string> ListDir(const std::filesystem::path& dir) {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+// Runs `f` and returns the message of the pebbledem::Error it throws ("" if none).
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace pebbledem::testing

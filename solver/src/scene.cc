@@ -133,8 +133,24 @@ double Sign(double x) {
 // Below this many items a loop runs on one thread: starting a parallel region costs more than
 // the work of a small scene.
 constexpr int kParallelMin = 2048;
-// Items per chunk of the dynamically scheduled loops (pairs, clumps).
+// Items per chunk of the parallel loops over pairs and clumps.
 constexpr int kChunk = 1024;
+
+// Calls item(i, sums) for every i in [0, n), in fixed chunks of kChunk shared among the threads,
+// each chunk summing into its own Sums; `partial` gets the chunk sums in chunk order, so a total
+// added from it is the same bits for any thread count.
+template <typename Sums, typename Item>
+void ForEachChunk(int n, std::vector<Sums>& partial, Item&& item) {
+  const int chunks = (n + kChunk - 1) / kChunk;
+  partial.assign(static_cast<std::size_t>(chunks), Sums{});
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int c = 0; c < chunks; ++c) {
+    Sums sums;  // summed locally and stored once: neighbouring chunks share cache lines
+    const int end = std::min(n, (c + 1) * kChunk);
+    for (int i = c * kChunk; i < end; ++i) item(i, sums);
+    partial[static_cast<std::size_t>(c)] = sums;
+  }
+}
 
 }  // namespace
 
@@ -426,16 +442,7 @@ struct Scene::Impl {
   // pairs it computes and the clumps it then moves.)
   void ComputeContacts() {
     const int np = static_cast<int>(p_a.size());
-    const int chunks = (np + kChunk - 1) / kChunk;
-    contact_sums.assign(static_cast<std::size_t>(chunks), ContactSums{});
-#pragma omp parallel for schedule(static) if (np > kParallelMin)
-    for (int c = 0; c < chunks; ++c) {
-      // Summed locally and stored once: chunks side by side share cache lines.
-      ContactSums sums;
-      const int end = std::min(np, (c + 1) * kChunk);
-      for (int k = c * kChunk; k < end; ++k) ContactPair(k, sums);
-      contact_sums[static_cast<std::size_t>(c)] = sums;
-    }
+    ForEachChunk(np, contact_sums, [this](int k, ContactSums& sums) { ContactPair(k, sums); });
     ContactSums total;
     for (const ContactSums& part : contact_sums) {
       total.elastic += part.elastic;
@@ -534,15 +541,9 @@ struct Scene::Impl {
     const bool track_sphere_orientation = options.track_sphere_orientation;
     const double alpha = options.local_damping;
     const Vector3d g = options.gravity_m_s2;
-    const int chunks = (nc + kChunk - 1) / kChunk;
-    motion_sums.assign(static_cast<std::size_t>(chunks), MotionSums{});
-#pragma omp parallel for schedule(static) if (nc > kParallelMin)
-    for (int k = 0; k < chunks; ++k) {
-      MotionSums sums;
-      const int end = std::min(nc, (k + 1) * kChunk);
-      for (int c = k * kChunk; c < end; ++c) MoveClump(c, alpha, g, track_sphere_orientation, sums);
-      motion_sums[static_cast<std::size_t>(k)] = sums;
-    }
+    ForEachChunk(nc, motion_sums, [&](int c, MotionSums& sums) {
+      MoveClump(c, alpha, g, track_sphere_orientation, sums);
+    });
     MotionSums total;
     for (const MotionSums& part : motion_sums) {
       total.kin_t += part.kin_t;

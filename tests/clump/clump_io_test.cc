@@ -10,18 +10,10 @@
 namespace pebbledem::clump {
 namespace {
 
+using pebbledem::testing::ErrorOf;
+
 using testing::TempDir;
 using testing::WriteFile;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 ClumpTemplate Dumbbell() {
   ClumpTemplate c = MakeSingleSphere("d", 0.004);

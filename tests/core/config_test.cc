@@ -8,16 +8,7 @@
 namespace pebbledem {
 namespace {
 
-// Runs `f` and returns the pebbledem::Error message it throws ("" if none).
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using pebbledem::testing::ErrorOf;
 
 TEST(ConfigReader, ReadsTypedValuesAndFillsDefaults) {
   auto c = ConfigReader::FromString(

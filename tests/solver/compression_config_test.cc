@@ -2,21 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../test_support.h"
+
 #include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
 
 namespace pebbledem::solver {
 namespace {
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using pebbledem::testing::ErrorOf;
 
 TEST(CompressionConfig, DefaultsAreThePapersValues) {
   auto c = ConfigReader::FromString("library = \"lib\"\n", "run.toml");

@@ -8,18 +8,10 @@
 namespace pebbledem::vision {
 namespace {
 
+using pebbledem::testing::ErrorOf;
+
 using testing::TempDir;
 using testing::WriteFile;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 void MakeImages(const std::filesystem::path& folder) {
   WriteFile(folder / "front.png", "x");
