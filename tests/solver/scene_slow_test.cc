@@ -1,4 +1,5 @@
-// Longer runs of the DEM engine: a pour that must reach the solid fraction of a random packing.
+// Longer runs of the DEM engine: settling to rest, the energy balance over a settling run, and a
+// pour that must reach the solid fraction of a random packing.
 
 #include <cmath>
 #include <numbers>
@@ -7,11 +8,45 @@
 #include <gtest/gtest.h>
 
 #include "pebbledem/solver/scene.h"
+#include "scene_fixtures.h"
 
 namespace pebbledem::solver {
 namespace {
 
 using Eigen::Vector3d;
+
+TEST(Settling, LocalDampingBringsADroppedBedToRest) {
+  // Softer springs than the paper's so that the 2 s the dumbbells take to stop toppling cost
+  // few steps; the claim is about local damping, not stiffness.
+  SceneOptions o;
+  o.contact.kn_N_per_m = 1e5;
+  o.contact.ks_N_per_m = 5e4;
+  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
+  const double potential0 = scene.clump(0).mass_kg * 9.81 * 0.1 * scene.num_clumps();
+  while (scene.time_s() < 3.0) scene.Step(200);
+  const EnergyReport e = scene.Energy();
+  // At rest: kinetic energy below 1e-8 of the potential energy it had to lose.
+  EXPECT_LT(e.kinetic_translational + e.kinetic_rotational, 1e-8 * potential0);
+}
+
+TEST(Settling, EnergyBalanceClosesWithFrictionAndDamping) {
+  SceneOptions o;
+  o.contact.normal_damping_ratio = 0.2;
+  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
+  scene.Step();
+  const EnergyReport first = scene.Energy();
+  while (scene.time_s() < 0.25) scene.Step(200);
+  const EnergyReport last = scene.Energy();
+  const double put_in = first.gravitational - last.gravitational + first.kinetic_translational;
+  ASSERT_GT(put_in, 0.0);
+  EXPECT_GT(last.dissipated_friction, 0.0);
+  EXPECT_GT(last.dissipated_local_damping, 0.0);
+  EXPECT_GT(last.dissipated_viscous, 0.0);
+  // Tolerance 1 % of the energy put in (the issue's).
+  EXPECT_LT(std::abs(last.Balance() - first.Balance()), 0.01 * put_in)
+      << "friction " << last.dissipated_friction << " local " << last.dissipated_local_damping
+      << " viscous " << last.dissipated_viscous << " put in " << put_in;
+}
 
 TEST(Pour, EqualSpheresSettleToARandomPackingSolidFraction) {
   // 1024 spheres of 10 mm rained into a 100 x 100 mm box. Softer springs than the paper's keep

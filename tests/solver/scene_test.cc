@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "pebbledem/solver/contact_law.h"
+#include "scene_fixtures.h"
 
 namespace pebbledem::solver {
 namespace {
@@ -32,16 +33,6 @@ SceneOptions Frictionless() {
 
 double SphereMass(double r, double density) {
   return density * 4.0 / 3.0 * kPi * r * r * r;
-}
-
-// Touching spheres of radius r at (+-r, 0, 0): the union is the sum, so these are exact.
-clump::ClumpTemplate Dumbbell(double r) {
-  clump::ClumpTemplate t = clump::MakeSingleSphere("dumbbell", r);
-  const double v1 = t.volume_m3;
-  t.spheres = {{Vector3d(-r, 0, 0), r}, {Vector3d(r, 0, 0), r}};
-  t.volume_m3 = 2 * v1;
-  t.inertia_over_density_m5 = Vector3d(0.8 * v1 * r * r, 2.8 * v1 * r * r, 2.8 * v1 * r * r);
-  return t;
 }
 
 // Four touching spheres at (+-r, +-r, 0): a flat tile that cannot roll.
@@ -415,73 +406,6 @@ TEST(MovingWall, PlatePressingASphereFeelsTheSeriesSpringForce) {
   EXPECT_NEAR(scene.wall_load(plate).force.z() / (0.5 * o.contact.kn_N_per_m * travel), 1.0, 0.02);
 }
 
-// Clumps in a lattice above a box of four walls and a floor, at rest or thrown at `speed`.
-Scene DroppedBed(const SceneOptions& o,
-                 const clump::ClumpTemplate& tmpl,
-                 int per_side,
-                 int layers,
-                 double speed = 0.0) {
-  Scene scene(o);
-  const double half = 0.05;
-  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
-  scene.AddPlane(Vector3d(-half, 0, 0), Vector3d::UnitX());
-  scene.AddPlane(Vector3d(half, 0, 0), -Vector3d::UnitX());
-  scene.AddPlane(Vector3d(0, -half, 0), Vector3d::UnitY());
-  scene.AddPlane(Vector3d(0, half, 0), -Vector3d::UnitY());
-  const int t = scene.AddTemplate(tmpl);
-  const double pitch = 2.0 * half / per_side;
-  const double reach = tmpl.BoundingRadius();
-  int n = 0;
-  for (int k = 0; k < layers; ++k) {
-    for (int j = 0; j < per_side; ++j) {
-      for (int i = 0; i < per_side; ++i, ++n) {
-        const Eigen::Quaterniond q(
-            Eigen::AngleAxisd(0.7 * n, Vector3d(1, 0.3 * n, 0.5).normalized()));
-        scene.AddClump({.template_index = t,
-                        .position = Vector3d(-half + pitch * (i + 0.5 + 0.003 * (n % 7)),
-                                             -half + pitch * (j + 0.5),
-                                             reach + 0.002 + k * (2 * reach + 0.004)),
-                        .orientation = q,
-                        .velocity = speed * Vector3d(std::sin(n), std::cos(n), -1.0)});
-      }
-    }
-  }
-  return scene;
-}
-
-TEST(Settling, LocalDampingBringsADroppedBedToRest) {
-  // Softer springs than the paper's so that the 2 s the dumbbells take to stop toppling cost
-  // few steps; the claim is about local damping, not stiffness.
-  SceneOptions o;
-  o.contact.kn_N_per_m = 1e5;
-  o.contact.ks_N_per_m = 5e4;
-  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
-  const double potential0 = scene.clump(0).mass_kg * 9.81 * 0.1 * scene.num_clumps();
-  while (scene.time_s() < 3.0) scene.Step(200);
-  const EnergyReport e = scene.Energy();
-  // At rest: kinetic energy below 1e-8 of the potential energy it had to lose.
-  EXPECT_LT(e.kinetic_translational + e.kinetic_rotational, 1e-8 * potential0);
-}
-
-TEST(Settling, EnergyBalanceClosesWithFrictionAndDamping) {
-  SceneOptions o;
-  o.contact.normal_damping_ratio = 0.2;
-  Scene scene = DroppedBed(o, Dumbbell(0.006), 4, 3);
-  scene.Step();
-  const EnergyReport first = scene.Energy();
-  while (scene.time_s() < 0.25) scene.Step(200);
-  const EnergyReport last = scene.Energy();
-  const double put_in = first.gravitational - last.gravitational + first.kinetic_translational;
-  ASSERT_GT(put_in, 0.0);
-  EXPECT_GT(last.dissipated_friction, 0.0);
-  EXPECT_GT(last.dissipated_local_damping, 0.0);
-  EXPECT_GT(last.dissipated_viscous, 0.0);
-  // Tolerance 1 % of the energy put in (the issue's).
-  EXPECT_LT(std::abs(last.Balance() - first.Balance()), 0.01 * put_in)
-      << "friction " << last.dissipated_friction << " local " << last.dissipated_local_damping
-      << " viscous " << last.dissipated_viscous << " put in " << put_in;
-}
-
 // Active contacts as the engine sees them against every pair of spheres checked by brute force.
 void ExpectContactsMatchBruteForce(const Scene& scene,
                                    const std::vector<Eigen::Vector4d>& spheres,
@@ -554,10 +478,12 @@ TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
   auto run = [](int threads) {
     omp_set_num_threads(threads);
     SceneOptions o;
+    o.contact.kn_N_per_m = 1e5;  // soft: a long step, so few steps see many collisions
+    o.contact.ks_N_per_m = 5e4;
     Scene scene = DroppedBed(o, Dumbbell(0.0012), 20, 5, 2.0);
     int most_contacts = 0;
-    for (int i = 0; i < 30; ++i) {
-      scene.Step(100);
+    for (int i = 0; i < 10; ++i) {
+      scene.Step(50);
       most_contacts = std::max(most_contacts, scene.statistics().active_contacts);
     }
     EXPECT_GT(most_contacts, 10);  // the run exercised contacts, not free flight alone
@@ -649,6 +575,8 @@ TEST(Safety, ASpeedAboveTheBoundStopsTheRunAndWritesTheLastGoodState) {
 
 TEST(Removal, RemovingClumpsKeepsTheOthersAndTheirContacts) {
   SceneOptions o;
+  o.contact.kn_N_per_m = 1e5;  // soft: a long step, the bed settles in few steps
+  o.contact.ks_N_per_m = 5e4;
   Scene scene = DroppedBed(o, Dumbbell(0.006), 3, 2);
   while (scene.time_s() < 0.3) scene.Step(200);
   const int before = scene.num_clumps();
