@@ -130,6 +130,16 @@ double Sign(double x) {
   return static_cast<double>(static_cast<int>(x > 0.0) - static_cast<int>(x < 0.0));
 }
 
+// Removes the elements whose `gone` flag is set, keeping the order of the others.
+template <typename T>
+void EraseMarked(std::vector<T>& v, const std::vector<char>& gone) {
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!gone[i]) v[out++] = std::move(v[i]);
+  }
+  v.resize(out);
+}
+
 // Below this many items a loop runs on one thread: starting a parallel region costs more than
 // the work of a small scene.
 constexpr int kParallelMin = 2048;
@@ -731,78 +741,56 @@ int Scene::AddClump(const ClumpInit& init) {
 void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
   Impl& m = *impl_;
   const int nc = static_cast<int>(m.c_pos.size());
-  std::vector<char> remove(static_cast<std::size_t>(nc), 0);
+  std::vector<char> clump_gone(static_cast<std::size_t>(nc), 0);
   for (int c : clump_indices) {
     PEBBLEDEM_CHECK(c >= 0 && c < nc, "RemoveClumps: index out of range");
-    remove[static_cast<std::size_t>(c)] = 1;
+    clump_gone[static_cast<std::size_t>(c)] = 1;
   }
-  // New sphere index of each old sphere (-1 if removed), in order.
+  // The spheres go with their clumps; survivors are renumbered in order (-1: removed).
+  std::vector<char> sphere_gone(m.s_radius.size(), 0);
   std::vector<int> sphere_map(m.s_radius.size(), -1);
-  Impl next_state;  // only the per-clump and per-sphere arrays are used
   int next_sphere = 0;
-  std::vector<int> clump_map(static_cast<std::size_t>(nc), -1);
-  for (int c = 0; c < nc; ++c) {
-    if (remove[static_cast<std::size_t>(c)]) continue;
-    const int nc_new = static_cast<int>(next_state.c_pos.size());
-    clump_map[static_cast<std::size_t>(c)] = nc_new;
-    next_state.c_template.push_back(m.c_template[c]);
-    next_state.c_scale.push_back(m.c_scale[c]);
-    next_state.c_mass.push_back(m.c_mass[c]);
-    next_state.c_inv_mass.push_back(m.c_inv_mass[c]);
-    next_state.c_inertia.push_back(m.c_inertia[c]);
-    next_state.c_isotropic.push_back(m.c_isotropic[c]);
-    next_state.c_inv_inertia0.push_back(m.c_inv_inertia0[c]);
-    next_state.c_point.push_back(m.c_point[c]);
-    next_state.c_pos.push_back(m.c_pos[c]);
-    next_state.c_vel.push_back(m.c_vel[c]);
-    next_state.c_ang_mom.push_back(m.c_ang_mom[c]);
-    next_state.c_q.push_back(m.c_q[c]);
-    next_state.c_omega.push_back(m.c_omega[c]);
-    next_state.c_sphere_begin.push_back(next_sphere);
+  for (std::size_t i = 0; i < m.s_radius.size(); ++i) {
+    sphere_gone[i] = clump_gone[static_cast<std::size_t>(m.s_clump[i])];
+    if (!sphere_gone[i]) sphere_map[i] = next_sphere++;
+  }
+  EraseMarked(m.c_template, clump_gone);
+  EraseMarked(m.c_scale, clump_gone);
+  EraseMarked(m.c_mass, clump_gone);
+  EraseMarked(m.c_inv_mass, clump_gone);
+  EraseMarked(m.c_inertia, clump_gone);
+  EraseMarked(m.c_isotropic, clump_gone);
+  EraseMarked(m.c_inv_inertia0, clump_gone);
+  EraseMarked(m.c_point, clump_gone);
+  EraseMarked(m.c_pos, clump_gone);
+  EraseMarked(m.c_vel, clump_gone);
+  EraseMarked(m.c_ang_mom, clump_gone);
+  EraseMarked(m.c_q, clump_gone);
+  EraseMarked(m.c_omega, clump_gone);
+  EraseMarked(m.s_pos, sphere_gone);
+  EraseMarked(m.s_radius, sphere_gone);
+  m.c_sphere_begin.clear();
+  m.s_clump.clear();
+  for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
+    m.c_sphere_begin.push_back(static_cast<int>(m.s_clump.size()));
     const int count = m.templates[static_cast<std::size_t>(m.c_template[c])].sphere_count;
-    for (int k = 0; k < count; ++k) {
-      const int old = m.c_sphere_begin[c] + k;
-      sphere_map[static_cast<std::size_t>(old)] = next_sphere++;
-      next_state.s_pos.push_back(m.s_pos[old]);
-      next_state.s_radius.push_back(m.s_radius[old]);
-      next_state.s_clump.push_back(nc_new);
-    }
+    m.s_clump.insert(m.s_clump.end(), static_cast<std::size_t>(count), static_cast<int>(c));
   }
-  // Keep the contact history of the survivors (the renumbering keeps the list's order).
-  std::vector<int> a, b;
-  std::vector<Vector3d> shear;
-  std::vector<double> overlap;
-  for (std::size_t k = 0; k < m.p_a.size(); ++k) {
-    const int na = sphere_map[static_cast<std::size_t>(m.p_a[k])];
-    const int nb = m.p_b[k] >= 0 ? sphere_map[static_cast<std::size_t>(m.p_b[k])] : m.p_b[k];
-    if (na < 0 || (m.p_b[k] >= 0 && nb < 0)) continue;
-    a.push_back(na);
-    b.push_back(nb);
-    shear.push_back(m.p_shear[k]);
-    overlap.push_back(m.p_overlap_fraction[k]);
-  }
-  m.c_template = std::move(next_state.c_template);
-  m.c_scale = std::move(next_state.c_scale);
-  m.c_mass = std::move(next_state.c_mass);
-  m.c_inv_mass = std::move(next_state.c_inv_mass);
-  m.c_inertia = std::move(next_state.c_inertia);
-  m.c_isotropic = std::move(next_state.c_isotropic);
-  m.c_inv_inertia0 = std::move(next_state.c_inv_inertia0);
-  m.c_point = std::move(next_state.c_point);
-  m.c_pos = std::move(next_state.c_pos);
-  m.c_vel = std::move(next_state.c_vel);
-  m.c_ang_mom = std::move(next_state.c_ang_mom);
-  m.c_q = std::move(next_state.c_q);
-  m.c_omega = std::move(next_state.c_omega);
-  m.c_sphere_begin = std::move(next_state.c_sphere_begin);
-  m.s_pos = std::move(next_state.s_pos);
-  m.s_radius = std::move(next_state.s_radius);
-  m.s_clump = std::move(next_state.s_clump);
   m.s_pos_at_build.assign(m.s_pos.size(), Vector3d::Zero());
-  m.p_a = std::move(a);
-  m.p_b = std::move(b);
-  m.p_shear = std::move(shear);
-  m.p_overlap_fraction = std::move(overlap);
+
+  // Keep the contact history of the survivors (the renumbering keeps the list's order).
+  std::vector<char> pair_gone(m.p_a.size(), 0);
+  for (std::size_t k = 0; k < m.p_a.size(); ++k) {
+    const int a = m.p_a[k], b = m.p_b[k];
+    pair_gone[k] = sphere_gone[static_cast<std::size_t>(a)] ||
+                   (b >= 0 && sphere_gone[static_cast<std::size_t>(b)]);
+    m.p_a[k] = sphere_map[static_cast<std::size_t>(a)];
+    if (b >= 0) m.p_b[k] = sphere_map[static_cast<std::size_t>(b)];
+  }
+  EraseMarked(m.p_a, pair_gone);
+  EraseMarked(m.p_b, pair_gone);
+  EraseMarked(m.p_shear, pair_gone);
+  EraseMarked(m.p_overlap_fraction, pair_gone);
   m.needs_rebuild = true;
   m.positions_current = false;
   m.snapshot.steps = -1;

@@ -49,6 +49,21 @@ clump::ClumpTemplate Tile(double r) {
   return t;
 }
 
+// Steps until the scene's one contact has come and gone (at most `max_steps`); returns the
+// number of steps with the contact active.
+int StepThroughOneContact(Scene& scene, int max_steps) {
+  int in_contact = 0;
+  for (int i = 0; i < max_steps; ++i) {
+    scene.Step();
+    if (scene.statistics().active_contacts > 0) {
+      ++in_contact;
+    } else if (in_contact > 0) {
+      break;
+    }
+  }
+  return in_contact;
+}
+
 struct ImpactResult {
   double duration_s = 0.0;
   double restitution = 0.0;
@@ -65,17 +80,7 @@ ImpactResult SpherePairImpact(const SceneOptions& options, double r, double v) {
       {.template_index = t, .position = Vector3d(r + 1e-7, 0, 0), .velocity = Vector3d(-v, 0, 0)});
   const double m = SphereMass(r, options.density_kg_m3);
   scene.SetTimeStep(ContactDuration(0.5 * m, options.contact.kn_N_per_m) / 2000.0);
-  int in_contact = 0;
-  bool touched = false;
-  for (int i = 0; i < 20000; ++i) {
-    scene.Step();
-    if (scene.statistics().active_contacts > 0) {
-      ++in_contact;
-      touched = true;
-    } else if (touched) {
-      break;
-    }
-  }
+  const int in_contact = StepThroughOneContact(scene, 20000);
   const double v_rel = scene.clump(0).velocity.x() - scene.clump(1).velocity.x();
   return {in_contact * scene.time_step(), -v_rel / (2 * v)};
 }
@@ -95,17 +100,7 @@ ImpactResult WallImpact(const SceneOptions& options,
                   .velocity = Vector3d(0, 0, -v)});
   const double m = options.density_kg_m3 * tmpl.volume_m3;
   scene.SetTimeStep(ContactDuration(m, options.contact.kn_N_per_m) / 2000.0);
-  int in_contact = 0;
-  bool touched = false;
-  for (int i = 0; i < 40000; ++i) {
-    scene.Step();
-    if (scene.statistics().active_contacts > 0) {
-      ++in_contact;
-      touched = true;
-    } else if (touched) {
-      break;
-    }
-  }
+  const int in_contact = StepThroughOneContact(scene, 40000);
   return {in_contact * scene.time_step(), scene.clump(0).velocity.z() / v};
 }
 
@@ -169,13 +164,7 @@ Vector3d ObliqueBounce(const SceneOptions& o, double r, double vt, double vn) {
                   .velocity = Vector3d(vt, 0, -vn)});
   const double m = SphereMass(r, o.density_kg_m3);
   scene.SetTimeStep(ContactDuration(m, o.contact.kn_N_per_m) / 4000.0);
-  bool touched = false;
-  for (int i = 0; i < 40000; ++i) {
-    scene.Step();
-    const bool now = scene.statistics().active_contacts > 0;
-    if (touched && !now) break;
-    touched = touched || now;
-  }
+  StepThroughOneContact(scene, 40000);
   const ClumpState s = scene.clump(0);
   return {s.velocity.x(), s.velocity.z(), s.angular_velocity.y()};
 }
