@@ -4,7 +4,8 @@
 add_library(pebbledem_solver STATIC
   src/compression_config.cc
   src/neighbor_grid.cc
-  src/scene.cc)
+  src/scene.cc
+  src/vtk.cc)
 add_library(pebbledem::solver ALIAS pebbledem_solver)
 target_include_directories(pebbledem_solver PUBLIC include)
 target_link_libraries(pebbledem_solver

@@ -40,6 +40,7 @@ pebbledem_add_test(vision_test MODULE vision
   LIBS pebbledem::vision)
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
+          solver/vtk_test.cc
   LIBS pebbledem::solver)
 pebbledem_add_test(solver_slow_test MODULE solver SLOW
   SOURCES solver/scene_slow_test.cc

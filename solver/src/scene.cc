@@ -958,6 +958,11 @@ ClumpState Scene::clump(int index) const {
   return s;
 }
 
+int Scene::clump_sphere_count(int index) const {
+  PEBBLEDEM_CHECK(index >= 0 && index < num_clumps(), "clump_sphere_count: index out of range");
+  return impl_->templates[static_cast<std::size_t>(impl_->c_template[index])].sphere_count;
+}
+
 std::vector<Eigen::Vector4d> Scene::SpherePositions() const {
   const Impl& m = *impl_;
   std::vector<Eigen::Vector4d> out;

@@ -210,6 +210,7 @@ class Scene {
   int num_walls() const;
 
   ClumpState clump(int index) const;
+  int clump_sphere_count(int index) const;  // spheres of that clump (of its template)
   // World positions and radii of every sphere, in clump order.
   std::vector<Eigen::Vector4d> SpherePositions() const;
   const WallLoad& wall_load(int wall) const;

@@ -1,0 +1,42 @@
+#include "pebbledem/solver/vtk.h"
+
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "pebbledem/solver/scene.h"
+#include "scene_fixtures.h"
+
+namespace pebbledem::solver {
+namespace {
+
+TEST(Vtk, SpheresFileHoldsEverySphereWithItsClumpAndRadius) {
+  testing::TempDir dir;
+  SceneOptions o;
+  Scene scene(o);
+  const int ball = scene.AddTemplate(clump::MakeSingleSphere("s", 0.004));
+  const int pair = scene.AddTemplate(Dumbbell(0.003));
+  scene.AddClump({.template_index = ball, .position = Vector3d(0.1, 0, 0)});
+  scene.AddClump({.template_index = pair,
+                  .position = Vector3d(0, 0.2, 0),
+                  .scale = 2.0,
+                  .velocity = Vector3d(0, 0, -1.5)});
+  WriteSpheresVtu(dir / "bed.vtu", scene);
+  const std::string text = testing::ReadFile(dir / "bed.vtu");
+  EXPECT_NE(text.find("<Piece NumberOfPoints=\"3\" NumberOfCells=\"3\">"), std::string::npos);
+  // Radii: 4 mm, then the dumbbell's 3 mm twice at scale 2; clump of each sphere; the
+  // dumbbell's spheres at y = 0.2, x = -+6 mm (scaled offsets).
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(text, m, std::regex("Name=\"radius_m\" format=\"ascii\">\n([^<]*)<")));
+  EXPECT_EQ(m[1].str(), "0.004\n0.006\n0.006\n");
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("Name=\"clump\" format=\"ascii\">\n([^<]*)<")));
+  EXPECT_EQ(m[1].str(), "0\n1\n1\n");
+  EXPECT_NE(text.find("-0.006 0.2 0\n0.006 0.2 0\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("0 0 -1.5\n0 0 -1.5\n"), std::string::npos);
+  EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pebbledem::solver
