@@ -225,6 +225,16 @@ struct Scene::Impl {
     std::int64_t steps = -1;
   } snapshot;
 
+  // Adds a wall with its own contact law (the clumps' if none is given); returns its index.
+  int AddWall(Wall w, const std::optional<ContactProperties>& contact) {
+    const ContactProperties props = contact.value_or(options.contact);
+    props.Validate("wall contact");
+    w.law = LawOf(props);
+    walls.push_back(w);
+    needs_rebuild = true;
+    return static_cast<int>(walls.size()) - 1;
+  }
+
   double MinSphereRadius() const {
     double r = std::numeric_limits<double>::infinity();
     for (double x : s_radius) r = std::min(r, x);
@@ -806,12 +816,7 @@ int Scene::AddPlane(const Vector3d& point,
   w.kind = WallKind::kPlane;
   w.point = point;
   w.normal = normal.normalized();
-  const ContactProperties props = contact.value_or(impl_->options.contact);
-  props.Validate("wall contact");
-  w.law = LawOf(props);
-  impl_->walls.push_back(w);
-  impl_->needs_rebuild = true;
-  return static_cast<int>(impl_->walls.size()) - 1;
+  return impl_->AddWall(w, contact);
 }
 
 int Scene::AddBox(const Vector3d& center,
@@ -824,12 +829,7 @@ int Scene::AddBox(const Vector3d& center,
   w.kind = WallKind::kBox;
   w.point = center;
   w.half = half_extents;
-  const ContactProperties props = contact.value_or(impl_->options.contact);
-  props.Validate("wall contact");
-  w.law = LawOf(props);
-  impl_->walls.push_back(w);
-  impl_->needs_rebuild = true;
-  return static_cast<int>(impl_->walls.size()) - 1;
+  return impl_->AddWall(w, contact);
 }
 
 void Scene::SetWallVelocity(int wall, const Vector3d& velocity) {

@@ -1,6 +1,6 @@
 #include "pebbledem/solver/vtk.h"
 
-#include <regex>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,14 @@
 
 namespace pebbledem::solver {
 namespace {
+
+// The text of the data array whose opening tag ends with `tag`, up to its closing tag.
+std::string ArrayText(const std::string& file_text, const std::string& tag) {
+  const std::size_t start = file_text.find(tag);
+  if (start == std::string::npos) return "(no " + tag + ")";
+  const std::size_t begin = start + tag.size();
+  return file_text.substr(begin, file_text.find('<', begin) - begin);
+}
 
 TEST(Vtk, SpheresFileHoldsEverySphereWithItsClumpAndRadius) {
   testing::TempDir dir;
@@ -27,12 +35,8 @@ TEST(Vtk, SpheresFileHoldsEverySphereWithItsClumpAndRadius) {
   EXPECT_NE(text.find("<Piece NumberOfPoints=\"3\" NumberOfCells=\"3\">"), std::string::npos);
   // Radii: 4 mm, then the dumbbell's 3 mm twice at scale 2; clump of each sphere; the
   // dumbbell's spheres at y = 0.2, x = -+6 mm (scaled offsets).
-  std::smatch m;
-  ASSERT_TRUE(
-      std::regex_search(text, m, std::regex("Name=\"radius_m\" format=\"ascii\">\n([^<]*)<")));
-  EXPECT_EQ(m[1].str(), "0.004\n0.006\n0.006\n");
-  ASSERT_TRUE(std::regex_search(text, m, std::regex("Name=\"clump\" format=\"ascii\">\n([^<]*)<")));
-  EXPECT_EQ(m[1].str(), "0\n1\n1\n");
+  EXPECT_EQ(ArrayText(text, "Name=\"radius_m\" format=\"ascii\">\n"), "0.004\n0.006\n0.006\n");
+  EXPECT_EQ(ArrayText(text, "Name=\"clump\" format=\"ascii\">\n"), "0\n1\n1\n");
   EXPECT_NE(text.find("-0.006 0.2 0\n0.006 0.2 0\n"), std::string::npos) << text;
   EXPECT_NE(text.find("0 0 -1.5\n0 0 -1.5\n"), std::string::npos);
   EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
