@@ -36,17 +36,12 @@ inline void RotateIsotropic(Eigen::Quaterniond& q, const Eigen::Vector3d& omega_
 }
 
 // Rotates `q` (body to world) by the free motion over `h` seconds with world angular momentum
-// `angular_momentum_world` and principal moments `inertia` (body axes).
+// `angular_momentum_world` and principal moments `inertia` (body axes). For bodies with unequal
+// moments; the scene sends bodies with equal ones to RotateIsotropic, once decided per clump.
 inline void RotateFreeBody(Eigen::Quaterniond& q,
                            const Eigen::Vector3d& angular_momentum_world,
                            const Eigen::Vector3d& inertia,
                            double h) {
-  const bool isotropic = std::abs(inertia[0] - inertia[1]) <= 1e-12 * inertia[0] &&
-                         std::abs(inertia[0] - inertia[2]) <= 1e-12 * inertia[0];
-  if (isotropic) {
-    RotateIsotropic(q, angular_momentum_world / inertia[0], h);
-    return;
-  }
   Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
   auto sub_rotation = [&](int axis, double tau) {
     const double phi = tau * l_body[axis] / inertia[axis];
