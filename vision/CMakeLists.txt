@@ -1,8 +1,21 @@
 # pebbledem::vision: photo sets to scaled contours. OpenCV and Eigen; never Ceres, CGAL, assimp
 # or the solver (design.md, module table).
-add_library(pebbledem_vision STATIC src/photo_set.cc)
+add_library(pebbledem_vision STATIC src/photo_set.cc src/contour.cc src/contour_io.cc src/image_io.cc)
 add_library(pebbledem::vision ALIAS pebbledem_vision)
 target_include_directories(pebbledem_vision PUBLIC include)
 target_link_libraries(pebbledem_vision
   PUBLIC pebbledem::core Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt nlohmann_json::nlohmann_json)
+
+# The renderer of synthetic photo sets (samples/photosets/ and the tests' inputs). A separate
+# library: the pipeline never needs it.
+add_library(pebbledem_vision_synthetic STATIC src/synthetic_photo.cc)
+add_library(pebbledem::vision_synthetic ALIAS pebbledem_vision_synthetic)
+target_include_directories(pebbledem_vision_synthetic PUBLIC include PRIVATE src)
+target_link_libraries(pebbledem_vision_synthetic
+  PUBLIC pebbledem::vision
+  PRIVATE Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt
+          nlohmann_json::nlohmann_json)
+
+add_executable(render_photosets tools/render_photosets.cc)
+target_link_libraries(render_photosets PRIVATE pebbledem::vision_synthetic CLI11::CLI11 fmt::fmt)

@@ -1,0 +1,128 @@
+#pragma once
+// The vision stage: a photo set to scaled pebble contours (design.md, "The flow of data").
+//
+// Per view: Gaussian smoothing and the Laplacian of Gaussian, its zero crossings kept where the
+// response changes sharply (hysteresis on the crossing's strength), gaps closed, specks dropped,
+// the largest closed outline filled (holes and all), spurs removed; the outline turned so the long
+// axis is horizontal (principal axis of the silhouette, then refined until the chord between the
+// two extreme points is horizontal), split at the extreme points into the upper curve z_u(x) and
+// the lower curve z_l(x) over the chord, and normalised so the chord is 100 units long as in the
+// paper (the metric scale kept as mm per unit). Per pebble: length, width and height from the
+// views and a check that the views agree.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pebbledem/vision/photo_set.h"
+
+namespace pebbledem::vision {
+
+struct EdgeOptions {
+  // Gaussian sigma of the LoG, pixels. 0: from the image, min(width, height) / 450, at least 1.2.
+  double sigma_px = 0.0;
+  // Hysteresis on the zero-crossing strength (the gradient magnitude of the smoothed image at the
+  // crossing), in units of the robust spread of the horizontal gradient over the image (median
+  // absolute deviation x 1.4826), which measures sensor noise and backdrop texture together. A
+  // crossing starts an edge above `high_threshold` and continues it above `low_threshold`.
+  double high_threshold = 10.0;
+  double low_threshold = 4.0;
+  // Edges blurred more than this beyond the LoG's own sigma (pixels) are rejected: a shadow's
+  // penumbra is soft, a pebble's outline in focus is not.
+  double max_edge_blur_px = 3.0;
+  // Closing radius for gaps in the outline, pixels. 0: 1.5 sigma, at least 2.
+  double close_px = 0.0;
+  // Objects whose filled area is below this fraction of the image are specks.
+  double min_object_fraction = 0.002;
+  // A second object whose area is at least this fraction of the largest makes the view ambiguous.
+  double second_object_ratio = 0.35;
+
+  // Throws pebbledem::Error naming the field and its bound.
+  void Validate() const;
+};
+
+struct ContourOptions {
+  EdgeOptions edge;
+  int samples = 201;  // points of each sampled curve, x = 0 .. 100 units
+  // Relative disagreement between two views' measure of the same dimension: a warning above
+  // `warn_tolerance`, an error (nothing written for that pebble) above `fail_tolerance`.
+  double warn_tolerance = 0.03;
+  double fail_tolerance = 0.10;
+
+  void Validate() const;
+};
+
+// A binary image, row-major, 0 or 1.
+struct Mask {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;
+  std::uint8_t at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+};
+
+struct ViewContour {
+  View view = View::kFront;
+  std::filesystem::path image;
+  double sigma_px = 0.0;      // the LoG sigma used
+  double noise_spread = 0.0;  // robust spread of the gradient, grey levels/px (thresholds' unit)
+  double rotation_deg = 0.0;  // angle of the long axis in the image (x right, y down), degrees
+  Eigen::Vector2d chord_start_px = Eigen::Vector2d::Zero();  // the two extreme points, image px
+  Eigen::Vector2d chord_end_px = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> outline_px;  // outer contour, image pixels
+  Mask mask;                                // the filled silhouette, image size
+  double length_px = 0.0;                   // extent of the outline along the long axis
+  double height_px = 0.0;                   // extent across it
+  double area_px = 0.0;                     // silhouette pixels
+  double mm_per_pixel = 0.0;
+  // Sampled curves in normalised units: x from 0 to 100 along the axis from the chord's start,
+  // z up from the chord, across the axis. 100 units are the chord's extent along the axis.
+  std::vector<double> x;
+  std::vector<double> z_upper;
+  std::vector<double> z_lower;
+
+  double chord_px() const;  // the chord's extent along the axis: 100 units
+  // The image position of the point (x, z) of the curves' frame, normalised units.
+  Eigen::Vector2d ImagePoint(double x_units, double z_units) const;
+  double mm_per_unit() const { return chord_px() * mm_per_pixel / 100.0; }
+  double length_mm() const { return length_px * mm_per_pixel; }
+  double height_mm() const { return height_px * mm_per_pixel; }
+  double area_mm2() const { return area_px * mm_per_pixel * mm_per_pixel; }
+};
+
+struct PebbleContours {
+  std::string id;
+  std::array<ViewContour, 3> views;   // indexed by View
+  double length_mm = 0.0;             // X: front and top
+  double width_mm = 0.0;              // Y: left and top
+  double height_mm = 0.0;             // Z: front and left
+  std::vector<std::string> warnings;  // views that disagree beyond the warning tolerance
+
+  const ViewContour& view(View v) const { return views[static_cast<std::size_t>(v)]; }
+};
+
+// The edge stage and contour split for one image, with the given scale. Throws pebbledem::Error
+// naming the image for an unreadable or truncated file, no object, an object cut by the image
+// border, or two separate objects of similar size.
+ViewContour ExtractViewContour(const std::filesystem::path& image,
+                               View view,
+                               double mm_per_pixel,
+                               const ContourOptions& options);
+
+// All three views of a photo set, scaled from its pebble.toml, and the cross-check of the views.
+// Throws pebbledem::Error for any bad view or for views that disagree beyond `fail_tolerance`.
+PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& options);
+
+// Writes, into `folder`: contours.json (format_version, dimensions, per view the scale, chord,
+// rotation, area, sigma, curves file), <view>_curves.csv (x_units, z_upper_units, z_lower_units,
+// x_mm, z_upper_mm, z_lower_mm), <view>_mask.png and the QA image <view>_qa.png (the photo with
+// the outline, chord and curves drawn and the dimensions written). Every file atomically.
+void WriteContours(const PebbleContours& contours, const std::filesystem::path& folder);
+
+// Image operations run on the calling thread only (for callers that parallelise over pebbles).
+void UseSingleThreadedImageOps();
+
+}  // namespace pebbledem::vision

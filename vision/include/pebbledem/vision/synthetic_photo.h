@@ -1,0 +1,84 @@
+#pragma once
+// A renderer of photo sets from known solids, so the vision stage can be checked against exact
+// answers (style.md: "synthetic inputs with known answers"). It makes what a researcher gets when
+// photographing a pebble on a sheet: orthographic views of a shaded solid with a textured stone
+// surface, a soft cast shadow and a contact shadow on a paper-like (or dark cloth) backdrop,
+// uneven light, optical blur, sensor noise, PNG or JPEG, the pebble anywhere in the frame at any
+// in-plane rotation. Everything is drawn from the seeds, so the same description gives the same
+// files.
+//
+// The solid is a superellipsoid |x/a|^e + |y/b|^e + |z/c|^e = 1 (e = 2: an ellipsoid), optionally
+// deformed by a smooth random field on the sphere (pebble-like) and tapered along X (egg-like),
+// tessellated finely (sag under 0.02 px at the rendered sizes). The ground truth is measured on
+// that mesh: extents along the body axes, enclosed volume, and each view's silhouette (a mask at
+// pixel centres and its area from 4 x 4 supersampling).
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace pebbledem::vision {
+
+struct SyntheticSolid {
+  double length_mm = 40.0;  // nominal extent along X before deformation
+  double width_mm = 28.0;   // along Y
+  double height_mm = 18.0;  // along Z
+  double exponent = 2.0;    // superellipsoid exponent e (2: ellipsoid; larger: boxier)
+  double roughness = 0.0;   // relative amplitude of the smooth random deformation (0.05: pebble)
+  double taper = 0.0;       // egg-like taper: radius scaled by (1 + taper * x / a) across X
+  std::uint64_t seed = 1;   // drives the deformation field and the stone texture
+};
+
+enum class Backdrop { kPaper, kDarkCloth };
+
+// How the scale is written into pebble.toml (design.md, "Contracts between stages").
+enum class ScaleRecord { kGlobal, kPerView, kMeasured };
+
+struct PhotoConditions {
+  int width_px = 960;
+  int height_px = 720;
+  double mm_per_pixel = 0.08;
+  Backdrop backdrop = Backdrop::kPaper;
+  ScaleRecord scale_record = ScaleRecord::kGlobal;
+  double shadow_strength = 0.35;   // fraction of the light removed in the cast shadow's umbra
+  double shadow_offset_px = 12.0;  // cast shadow displacement, away from the light
+  double shadow_blur_px = 9.0;     // Gaussian sigma of the penumbra
+  double noise_sigma = 2.5;        // sensor noise, grey levels (of 255)
+  bool color = true;               // false: an 8-bit grey image
+  bool jpeg = true;                // false: PNG
+  int jpeg_quality = 90;
+  std::uint64_t seed = 1;  // rotation, position, light, backdrop texture and noise
+  // Overrides for tests: in-plane rotation (degrees) and centre (pixels) per view.
+  std::array<std::optional<double>, 3> rotation_deg{};
+  std::array<std::optional<std::array<double, 2>>, 3> center_px{};
+  // Test cases: a second pebble of the same size beside the first in the front view; a front
+  // view with nothing on the backdrop.
+  bool second_object_in_front = false;
+  bool empty_front = false;
+};
+
+struct SyntheticViewTruth {
+  double length_mm = 0.0;  // extent along the view's horizontal body axis (front, top: X; left: Y)
+  double height_mm = 0.0;  // along its vertical body axis (front, left: Z; top: Y)
+  double silhouette_area_mm2 = 0.0;
+  double rotation_deg = 0.0;  // in-plane rotation used
+};
+
+struct SyntheticTruth {
+  double length_mm = 0.0;  // extents of the mesh along X, Y, Z
+  double width_mm = 0.0;
+  double height_mm = 0.0;
+  double volume_mm3 = 0.0;                    // enclosed by the mesh
+  std::array<SyntheticViewTruth, 3> views{};  // indexed by View
+};
+
+// Writes front, left and top images, pebble.toml, truth.json and truth/<view>_mask.png into
+// `folder` (created if missing), each file atomically. Returns the ground truth it wrote.
+SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
+                                      const SyntheticSolid& solid,
+                                      const PhotoConditions& conditions,
+                                      const std::filesystem::path& folder);
+
+}  // namespace pebbledem::vision

@@ -1,0 +1,498 @@
+#include "pebbledem/vision/contour.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "image_io.h"
+#include "pebbledem/core/check.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::vision {
+namespace fs = std::filesystem;
+using Eigen::Vector2d;
+
+void EdgeOptions::Validate() const {
+  auto check = [](bool ok, const char* field, double value, const char* expected) {
+    if (!ok) throw Error::BadValue("edge options", field, fmt::format("{}", value), expected);
+  };
+  check(sigma_px == 0.0 || (sigma_px >= 0.5 && sigma_px <= 20.0),
+        "sigma_px",
+        sigma_px,
+        "0 (from the image size) or 0.5 to 20 pixels");
+  check(high_threshold > 0.0, "high_threshold", high_threshold, "a positive number");
+  check(low_threshold > 0.0 && low_threshold <= high_threshold,
+        "low_threshold",
+        low_threshold,
+        "positive and at most high_threshold");
+  check(
+      max_edge_blur_px > 0.0, "max_edge_blur_px", max_edge_blur_px, "a positive number of pixels");
+  check(close_px == 0.0 || (close_px >= 1.0 && close_px <= 50.0),
+        "close_px",
+        close_px,
+        "0 (from sigma) or 1 to 50 pixels");
+  check(min_object_fraction > 0.0 && min_object_fraction < 0.5,
+        "min_object_fraction",
+        min_object_fraction,
+        "between 0 and 0.5");
+  check(second_object_ratio > 0.0 && second_object_ratio <= 1.0,
+        "second_object_ratio",
+        second_object_ratio,
+        "between 0 and 1");
+}
+
+void ContourOptions::Validate() const {
+  edge.Validate();
+  if (samples < 11 || samples > 10001) {
+    throw Error::BadValue(
+        "contour options", "samples", fmt::format("{}", samples), "11 to 10001 points");
+  }
+  if (!(warn_tolerance > 0.0 && warn_tolerance < fail_tolerance && fail_tolerance < 1.0)) {
+    throw Error::BadValue("contour options",
+                          "warn_tolerance, fail_tolerance",
+                          fmt::format("{}, {}", warn_tolerance, fail_tolerance),
+                          "0 < warn_tolerance < fail_tolerance < 1");
+  }
+}
+
+void UseSingleThreadedImageOps() {
+  cv::setNumThreads(1);
+}
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double DefaultSigma(const cv::Size& size) {
+  return std::max(1.2, std::min(size.width, size.height) / 450.0);
+}
+
+// Robust spread of a derivative image: 1.4826 x the median absolute deviation, from a regular
+// subsample (every 3rd pixel of every 3rd row is plenty for a median).
+double RobustSpread(const cv::Mat1f& response) {
+  std::vector<float> values;
+  values.reserve(static_cast<std::size_t>(response.total() / 9 + 1));
+  for (int y = 0; y < response.rows; y += 3) {
+    for (int x = 0; x < response.cols; x += 3) values.push_back(response(y, x));
+  }
+  auto median = [](std::vector<float>& v) {
+    auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return static_cast<double>(*mid);
+  };
+  const double center = median(values);
+  for (float& v : values) v = static_cast<float>(std::abs(static_cast<double>(v) - center));
+  return std::max(1e-6, 1.4826 * median(values));
+}
+
+cv::Mat1f GradientMagnitude(const cv::Mat1f& smooth) {
+  cv::Mat1f gx, gy, magnitude;
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);  // 1/8: grey levels per pixel
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 0.125);
+  cv::magnitude(gx, gy, magnitude);
+  return magnitude;
+}
+
+// Zero crossings of the LoG (where the response changes sign between 4-neighbours; the pixel
+// nearer to zero is marked) with the gradient magnitude of the smoothed image there as their
+// strength: Marr and Hildreth's detector. The gradient, a first derivative, tells a real edge from
+// fine texture far better than the LoG's own slope, a second derivative.
+//
+// A crossing is dropped where the edge itself is blurred by more than `max_blur_px`, as a
+// shadow's penumbra is: a step of any contrast blurred by s has the gradient C / sqrt(2 pi (s^2 +
+// sigma^2)) after smoothing by sigma, so the gradients at sigma and 2 sigma give s whatever C is,
+// from first derivatives only (a second-derivative estimate drowns in noise on soft edges).
+cv::Mat1f ZeroCrossingStrength(const cv::Mat1f& grey,
+                               const cv::Mat1f& smooth,
+                               const cv::Mat1f& response,
+                               double sigma_px,
+                               double max_blur_px) {
+  const cv::Mat1f gradient = GradientMagnitude(smooth);
+  cv::Mat1f coarse_smooth;
+  cv::GaussianBlur(grey, coarse_smooth, cv::Size(), 2.0 * sigma_px);
+  const cv::Mat1f coarse = GradientMagnitude(coarse_smooth);
+  // ratio^2 = (s^2 + 4 sigma^2) / (s^2 + sigma^2) falls as s grows; at s = max_blur_px:
+  const double b2 = max_blur_px * max_blur_px, s2 = sigma_px * sigma_px;
+  const double min_ratio2 = (b2 + 4.0 * s2) / (b2 + s2);
+  cv::Mat1f strength(response.size(), 0.0f);
+  auto mark = [&](int y0, int x0, int y1, int x1) {
+    const float a = response(y0, x0), b = response(y1, x1);
+    if ((a > 0.0f) == (b > 0.0f)) return;
+    const bool first = std::abs(a) <= std::abs(b);
+    const int y = first ? y0 : y1, x = first ? x0 : x1;
+    const double g = gradient(y, x), g_coarse = coarse(y, x);
+    if (g * g < min_ratio2 * g_coarse * g_coarse) return;  // too soft: a penumbra
+    strength(y, x) = static_cast<float>(g);
+  };
+  for (int y = 0; y < response.rows; ++y) {
+    for (int x = 0; x < response.cols; ++x) {
+      if (x + 1 < response.cols) mark(y, x, y, x + 1);
+      if (y + 1 < response.rows) mark(y, x, y + 1, x);
+    }
+  }
+  return strength;
+}
+
+// Hysteresis: crossings above `low`, kept where their 8-connected chain reaches one above `high`.
+cv::Mat1b Hysteresis(const cv::Mat1f& strength, double low, double high) {
+  const cv::Mat weak = strength > low;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(weak, labels, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int y = 0; y < strength.rows; ++y) {
+    for (int x = 0; x < strength.cols; ++x) {
+      if (static_cast<double>(strength(y, x)) > high) {
+        keep[static_cast<std::size_t>(labels.at<int>(y, x))] = 1;
+      }
+    }
+  }
+  keep[0] = 0;
+  cv::Mat1b edges(strength.size(), std::uint8_t{0});
+  for (int y = 0; y < strength.rows; ++y) {
+    for (int x = 0; x < strength.cols; ++x) {
+      if (keep[static_cast<std::size_t>(labels.at<int>(y, x))]) edges(y, x) = 255;
+    }
+  }
+  return edges;
+}
+
+cv::Mat Disk(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+struct Region {
+  std::vector<cv::Point> outline;
+  double area = 0.0;
+};
+
+// Filled outer regions of a binary image, largest first.
+std::vector<Region> OuterRegions(const cv::Mat& binary) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(binary.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<Region> regions;
+  for (auto& c : contours) {
+    const double area = cv::contourArea(c);
+    regions.push_back({std::move(c), area});
+  }
+  std::sort(regions.begin(), regions.end(), [](const Region& a, const Region& b) {
+    return a.area > b.area;
+  });
+  return regions;
+}
+
+double Solidity(const Region& region) {
+  std::vector<cv::Point> hull;
+  cv::convexHull(region.outline, hull);
+  const double hull_area = cv::contourArea(hull);
+  return hull_area > 0.0 ? region.area / hull_area : 0.0;
+}
+
+// The pebble's silhouette from the edge map: gaps closed, the largest outer outline filled (its
+// holes with it), spurs left by touching backdrop texture opened away. Retries with a wider
+// closing when the outline does not close (the filled region is then a thin ring).
+cv::Mat1b Silhouette(const cv::Mat1b& edges,
+                     const fs::path& image,
+                     double close_px,
+                     const EdgeOptions& options) {
+  const double image_area = static_cast<double>(edges.total());
+  const double min_area = options.min_object_fraction * image_area;
+  double largest_extent = 0.0;  // bounding-box area of the largest edge chain seen
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const int radius = static_cast<int>(std::lround(close_px * (1 << attempt)));
+    // Dilating the edge chains bridges gaps between their ends (a closing would not: it fills
+    // concavities, not gaps along a thin line); the filled region is eroded back below.
+    cv::Mat grown;
+    cv::dilate(edges, grown, Disk(radius));
+    std::vector<Region> regions = OuterRegions(grown);
+    if (regions.empty()) break;
+    for (const Region& r : regions) {
+      const cv::Rect box = cv::boundingRect(r.outline);
+      largest_extent = std::max(largest_extent, static_cast<double>(box.width) * box.height);
+    }
+    // A small area or a thin ring is an outline that has not closed yet: close wider.
+    if (regions.front().area < min_area || Solidity(regions.front()) < 0.6) continue;
+    if (regions.size() > 1 && regions[1].area >= options.second_object_ratio * regions[0].area) {
+      throw Error::BadFile(
+          image.string(),
+          fmt::format("two separate objects of similar size ({:.0f} and {:.0f} pixels): expected "
+                      "one pebble per photograph",
+                      regions[0].area,
+                      regions[1].area));
+    }
+    cv::Mat1b filled(edges.size(), std::uint8_t{0});
+    cv::drawContours(filled,
+                     std::vector<std::vector<cv::Point>>{regions.front().outline},
+                     0,
+                     cv::Scalar(255),
+                     cv::FILLED);
+    cv::Mat1b shrunk, opened;
+    cv::erode(filled, shrunk, Disk(radius));
+    cv::morphologyEx(shrunk, opened, cv::MORPH_OPEN, Disk(radius + 1));
+    std::vector<Region> parts = OuterRegions(opened);
+    if (parts.empty() || parts.front().area < min_area) continue;
+    cv::Mat1b mask(edges.size(), std::uint8_t{0});
+    cv::drawContours(mask,
+                     std::vector<std::vector<cv::Point>>{parts.front().outline},
+                     0,
+                     cv::Scalar(1),
+                     cv::FILLED);
+    return mask;
+  }
+  if (largest_extent < min_area) {
+    throw Error::BadFile(image.string(),
+                         "no object found: expected one pebble clearly set off from the backdrop");
+  }
+  throw Error::BadFile(image.string(),
+                       "the pebble's outline does not close: expected a pebble with a visible "
+                       "edge all round (try a larger edge.close_px or a smaller edge.sigma_px)");
+}
+
+// The filled outline holds the edge pixels themselves, about half of which lie just outside the
+// zero crossing. A boundary pixel whose LoG sign differs from the sign a few pixels inside (the
+// interior side of the crossing, whichever the contrast's polarity) is outside the edge: drop it.
+void TrimOuterEdgePixels(cv::Mat1b& mask, const cv::Mat1f& response) {
+  cv::Mat1b core;
+  cv::erode(mask, core, Disk(2));
+  cv::Mat1b inner;
+  cv::erode(mask, inner, cv::Mat());
+  cv::Mat1f interior_sum;
+  cv::Mat1f interior_response;
+  response.copyTo(interior_response);
+  interior_response.setTo(0.0f, core == 0);
+  cv::boxFilter(interior_response, interior_sum, CV_32F, cv::Size(7, 7), cv::Point(-1, -1), false);
+  for (int y = 0; y < mask.rows; ++y) {
+    for (int x = 0; x < mask.cols; ++x) {
+      if (!mask(y, x) || inner(y, x)) continue;  // only the outermost ring
+      const float inside = interior_sum(y, x), here = response(y, x);
+      if (inside != 0.0f && (inside > 0.0f) != (here > 0.0f)) mask(y, x) = 0;
+    }
+  }
+}
+
+void CheckBorder(const cv::Mat1b& mask, const fs::path& image) {
+  const int w = mask.cols, h = mask.rows;
+  const char* side = nullptr;
+  for (int x = 0; x < w && !side; ++x) {
+    if (mask(0, x)) side = "top";
+    if (mask(h - 1, x)) side = "bottom";
+  }
+  for (int y = 0; y < h && !side; ++y) {
+    if (mask(y, 0)) side = "left";
+    if (mask(y, w - 1)) side = "right";
+  }
+  if (side) {
+    throw Error::BadFile(image.string(),
+                         fmt::format("the pebble is cut by the {} border of the image: expected "
+                                     "the whole pebble inside the frame",
+                                     side));
+  }
+}
+
+// The outline as sub-pixel points: the boundary pixels' centres, smoothed along the curve over a
+// few pixels to remove the staircase.
+std::vector<Vector2d> SmoothOutline(const cv::Mat1b& mask) {
+  std::vector<Region> regions = OuterRegions(mask);
+  PEBBLEDEM_CHECK(!regions.empty(), "a silhouette mask has an outline");
+  const auto& c = regions.front().outline;
+  const int n = static_cast<int>(c.size());
+  const int half = std::min(2, (n - 1) / 2);
+  std::vector<Vector2d> points(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    Vector2d sum = Vector2d::Zero();
+    for (int k = -half; k <= half; ++k) {
+      const cv::Point& p = c[static_cast<std::size_t>((i + k + n) % n)];
+      sum += Vector2d(p.x, p.y);
+    }
+    points[static_cast<std::size_t>(i)] = sum / (2 * half + 1);
+  }
+  return points;
+}
+
+// Long axis horizontal: the principal axis of the silhouette (second moments) is the pebble's
+// axis; length and height are the outline's extents along and across it. The extreme points are
+// the middles of the outline's ends along the axis (a flat end has many near-extreme pixels), the
+// chord joins them, and the curves are measured across the axis from the chord, so both meet at
+// z = 0 at x = 0 and x = 100 as eq. (1) requires. (Turning until the chord itself is horizontal
+// would find the longest diagonal of a boxy outline, not its length.)
+void OrientAndSplit(ViewContour& v, const cv::Mat1b& mask, int samples) {
+  const cv::Moments m = cv::moments(mask, true);
+  const double angle = 0.5 * std::atan2(2.0 * m.mu11, m.mu20 - m.mu02);
+  const Vector2d axis(std::cos(angle), std::sin(angle));
+  const Vector2d up(axis.y(), -axis.x());  // image y points down
+  v.rotation_deg = angle * 180.0 / kPi;
+
+  double s_min = 1e300, s_max = -1e300, t_min = 1e300, t_max = -1e300;
+  for (const Vector2d& p : v.outline_px) {
+    s_min = std::min(s_min, p.dot(axis));
+    s_max = std::max(s_max, p.dot(axis));
+    t_min = std::min(t_min, p.dot(up));
+    t_max = std::max(t_max, p.dot(up));
+  }
+  v.length_px = s_max - s_min;
+  v.height_px = t_max - t_min;
+  constexpr double kEndTolerancePx = 0.5;
+  Vector2d start = Vector2d::Zero(), end = Vector2d::Zero();
+  int n_start = 0, n_end = 0;
+  for (const Vector2d& p : v.outline_px) {
+    if (p.dot(axis) < s_min + kEndTolerancePx) start += p, ++n_start;
+    if (p.dot(axis) > s_max - kEndTolerancePx) end += p, ++n_end;
+  }
+  v.chord_start_px = start / n_start;
+  v.chord_end_px = end / n_end;
+
+  // The outline in the chord's frame: x along the axis from the start, z across it from the chord.
+  const double s0 = v.chord_start_px.dot(axis), chord_px = v.chord_end_px.dot(axis) - s0;
+  const double t0 = v.chord_start_px.dot(up), t1 = v.chord_end_px.dot(up);
+  std::vector<Vector2d> local(v.outline_px.size());
+  for (std::size_t i = 0; i < local.size(); ++i) {
+    const double x = v.outline_px[i].dot(axis) - s0;
+    local[i] = {x, v.outline_px[i].dot(up) - (t0 + (t1 - t0) * x / chord_px)};
+  }
+
+  const double to_units = 100.0 / chord_px;
+  v.x.resize(static_cast<std::size_t>(samples));
+  v.z_upper.assign(static_cast<std::size_t>(samples), 0.0);
+  v.z_lower.assign(static_cast<std::size_t>(samples), 0.0);
+  for (int k = 0; k < samples; ++k) {
+    const double x_units = 100.0 * k / (samples - 1);
+    v.x[static_cast<std::size_t>(k)] = x_units;
+    if (k == 0 || k == samples - 1) continue;  // eq. (1): both curves meet at the extreme points
+    const double x_px = x_units / to_units;
+    double upper = -1e300, lower = 1e300;
+    for (std::size_t i = 0; i < local.size(); ++i) {
+      const Vector2d& a = local[i];
+      const Vector2d& b = local[(i + 1) % local.size()];
+      if ((a.x() - x_px) * (b.x() - x_px) > 0.0 || a.x() == b.x()) continue;
+      const double z = a.y() + (b.y() - a.y()) * (x_px - a.x()) / (b.x() - a.x());
+      upper = std::max(upper, z);
+      lower = std::min(lower, z);
+    }
+    if (upper < lower) continue;  // cannot happen inside the chord of a closed outline
+    v.z_upper[static_cast<std::size_t>(k)] = upper * to_units;
+    v.z_lower[static_cast<std::size_t>(k)] = lower * to_units;
+  }
+}
+
+}  // namespace
+
+double ViewContour::chord_px() const {
+  const double angle = rotation_deg * kPi / 180.0;
+  return (chord_end_px - chord_start_px).dot(Vector2d(std::cos(angle), std::sin(angle)));
+}
+
+Vector2d ViewContour::ImagePoint(double x_units, double z_units) const {
+  const double angle = rotation_deg * kPi / 180.0;
+  const Vector2d up(std::sin(angle), -std::cos(angle));
+  const double f = x_units / 100.0;
+  return chord_start_px + (chord_end_px - chord_start_px) * f + up * (z_units * chord_px() / 100.0);
+}
+
+namespace {
+
+double Relative(double a, double b) {
+  return std::abs(a - b) / (0.5 * (a + b));
+}
+
+}  // namespace
+
+ViewContour ExtractViewContour(const fs::path& image,
+                               View view,
+                               double mm_per_pixel,
+                               const ContourOptions& options) {
+  options.Validate();
+  const cv::Mat grey = ReadImage(image, cv::IMREAD_GRAYSCALE);
+  ViewContour v;
+  v.view = view;
+  v.image = image;
+  v.mm_per_pixel = mm_per_pixel;
+  v.sigma_px = options.edge.sigma_px > 0.0 ? options.edge.sigma_px : DefaultSigma(grey.size());
+
+  cv::Mat1f grey_f, smooth, response;
+  grey.convertTo(grey_f, CV_32F);
+  cv::GaussianBlur(grey_f, smooth, cv::Size(), v.sigma_px);
+  cv::Laplacian(smooth, response, CV_32F, 3);
+  cv::Mat1f gx;
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);
+  v.noise_spread = RobustSpread(gx);
+  const cv::Mat1b edges = Hysteresis(
+      ZeroCrossingStrength(grey_f, smooth, response, v.sigma_px, options.edge.max_edge_blur_px),
+      options.edge.low_threshold * v.noise_spread,
+      options.edge.high_threshold * v.noise_spread);
+  const double close_px =
+      options.edge.close_px > 0.0 ? options.edge.close_px : std::max(2.0, 1.5 * v.sigma_px);
+  cv::Mat1b mask = Silhouette(edges, image, close_px, options.edge);
+  TrimOuterEdgePixels(mask, response);
+  CheckBorder(mask, image);
+
+  v.mask.width = mask.cols;
+  v.mask.height = mask.rows;
+  v.mask.pixels.assign(mask.datastart, mask.dataend);
+  v.area_px = cv::countNonZero(mask);
+  v.outline_px = SmoothOutline(mask);
+  OrientAndSplit(v, mask, options.samples);
+  return v;
+}
+
+PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& options) {
+  options.Validate();
+  PebbleContours result;
+  result.id = set.id;
+  std::array<double, 3> scale{1.0, 1.0, 1.0};
+  if (set.mm_per_pixel) scale = *set.mm_per_pixel;
+  for (View view : kAllViews) {
+    const auto k = static_cast<std::size_t>(view);
+    result.views[k] = ExtractViewContour(set.image(view), view, scale[k], options);
+  }
+  auto& front = result.views[static_cast<std::size_t>(View::kFront)];
+  auto& left = result.views[static_cast<std::size_t>(View::kLeft)];
+  auto& top = result.views[static_cast<std::size_t>(View::kTop)];
+  if (set.dimensions_mm) {
+    // Measured dimensions: each view is scaled by the dimension along its chord.
+    front.mm_per_pixel = set.dimensions_mm->length / front.length_px;
+    top.mm_per_pixel = set.dimensions_mm->length / top.length_px;
+    left.mm_per_pixel = set.dimensions_mm->width / left.length_px;
+  }
+  struct Pair {
+    const char* dimension;
+    const char* view_a;
+    double a;
+    const char* view_b;
+    double b;
+  };
+  const std::array<Pair, 3> pairs = {
+      Pair{"length", "front", front.length_mm(), "top", top.length_mm()},
+      Pair{"width", "left", left.length_mm(), "top", top.height_mm()},
+      Pair{"height", "front", front.height_mm(), "left", left.height_mm()}};
+  for (const Pair& p : pairs) {
+    const double rel = Relative(p.a, p.b);
+    const std::string text = fmt::format(
+        "{} from the {} view {:.2f} mm, from the {} view {:.2f} mm "
+        "({:.1f} % apart)",
+        p.dimension,
+        p.view_a,
+        p.a,
+        p.view_b,
+        p.b,
+        100.0 * rel);
+    if (rel > options.fail_tolerance) {
+      throw Error::BadFile(
+          set.folder.string(),
+          fmt::format("the views contradict each other: {}; expected within {:.0f} % (check the "
+                      "scale in pebble.toml and that each photograph shows its own view)",
+                      text,
+                      100.0 * options.fail_tolerance));
+    }
+    if (rel > options.warn_tolerance) result.warnings.push_back(text);
+  }
+  result.length_mm = 0.5 * (front.length_mm() + top.length_mm());
+  result.width_mm = 0.5 * (left.length_mm() + top.height_mm());
+  result.height_mm = 0.5 * (front.height_mm() + left.height_mm());
+  return result;
+}
+
+}  // namespace pebbledem::vision
