@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "pebbledem/vision/contour.h"
+
 namespace pebbledem::app {
 
 struct Context {
@@ -19,6 +21,13 @@ struct DemoOptions {
   std::filesystem::path samples = PEBBLEDEM_SAMPLES_DIR;
 };
 
+struct ProcessOptions {
+  std::filesystem::path photos;
+  std::filesystem::path output;
+  vision::ContourOptions contour;
+};
+
+int RunProcess(const Context& ctx, const ProcessOptions& options);
 int RunSimulate(const Context& ctx,
                 const std::filesystem::path& config,
                 const std::filesystem::path& run);

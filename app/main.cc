@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
       "tests (Liu, Liu & Bai 2024, and beyond)",
       "pebbledem"};
   app.require_subcommand(0, 1);
+  app.fallthrough();  // global options may also follow the subcommand
   app.set_version_flag(
       "--version",
       fmt::format("pebbledem {} ({})", pebbledem::Version(), pebbledem::GitRevision()));
@@ -56,11 +57,37 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", ctx.quiet, "No progress display and only warnings and errors");
 
   // process
-  std::filesystem::path photos, library_out;
+  pebbledem::app::ProcessOptions process_options;
+  auto& edge = process_options.contour.edge;
   auto* process =
       app.add_subcommand("process", "Photo sets (front/left/top + pebble.toml) to a clump library");
-  process->add_option("PHOTOS", photos, "A photo-set folder, or a folder of them")->required();
-  process->add_option("-o,--output", library_out, "Clump library folder to write")->required();
+  process->add_option("PHOTOS", process_options.photos, "A photo-set folder, or a folder of them")
+      ->required();
+  process->add_option("-o,--output", process_options.output, "Library folder to write")->required();
+  process
+      ->add_option("--sigma",
+                   edge.sigma_px,
+                   "LoG sigma in pixels (0: min(width, height) / 450, at least 1.2)")
+      ->capture_default_str();
+  process
+      ->add_option("--high-threshold",
+                   edge.high_threshold,
+                   "Edge hysteresis, start (x the gradient's robust spread)")
+      ->capture_default_str();
+  process
+      ->add_option("--low-threshold",
+                   edge.low_threshold,
+                   "Edge hysteresis, continue (x the gradient's robust spread)")
+      ->capture_default_str();
+  process
+      ->add_option("--max-edge-blur",
+                   edge.max_edge_blur_px,
+                   "Edges softer than this (px) are shadow, not pebble")
+      ->capture_default_str();
+  process
+      ->add_option(
+          "--samples", process_options.contour.samples, "Points per sampled curve, x = 0..100")
+      ->capture_default_str();
 
   // export
   std::filesystem::path export_library, export_dir;
@@ -124,7 +151,7 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return pebbledem::app::RunSimulate(ctx, sim_config, sim_run);
     if (*demo) return pebbledem::app::RunDemo(ctx, demo_options);
-    if (*process) return NotAvailable("process", "the vision and clump-builder stage");
+    if (*process) return pebbledem::app::RunProcess(ctx, process_options);
     if (*exporter) return NotAvailable("export", "mesh export");
     if (*calibrate) return NotAvailable("calibrate", "the friction calibration study");
     if (*study) return NotAvailable("study", "the study runner");

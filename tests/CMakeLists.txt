@@ -36,8 +36,9 @@ pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc
   LIBS pebbledem::geometry)
 pebbledem_add_test(vision_test MODULE vision
-  SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc
-  LIBS pebbledem::vision opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+  SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
+  LIBS pebbledem::vision pebbledem::vision_synthetic opencv_core opencv_imgproc opencv_imgcodecs
+       nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
           solver/vtk_test.cc

@@ -1,10 +1,11 @@
 # pebbledem::vision: photo sets to scaled contours. OpenCV and Eigen; never Ceres, CGAL, assimp
 # or the solver (design.md, module table).
-add_library(pebbledem_vision STATIC src/photo_set.cc src/contour.cc src/contour_io.cc src/image_io.cc)
+add_library(pebbledem_vision STATIC
+  src/photo_set.cc src/contour.cc src/contour_io.cc src/image_io.cc src/batch.cc)
 add_library(pebbledem::vision ALIAS pebbledem_vision)
 target_include_directories(pebbledem_vision PUBLIC include)
 target_link_libraries(pebbledem_vision
-  PUBLIC pebbledem::core Eigen3::Eigen
+  PUBLIC pebbledem::core Eigen3::Eigen Threads::Threads
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt nlohmann_json::nlohmann_json)
 
 # The renderer of synthetic photo sets (samples/photosets/ and the tests' inputs). A separate

@@ -192,6 +192,28 @@ double Solidity(const Region& region) {
   return hull_area > 0.0 ? region.area / hull_area : 0.0;
 }
 
+// Throws if `mask` has a pixel within `margin` pixels of the image's edge.
+void CheckBorder(const cv::Mat1b& mask, const fs::path& image, int margin) {
+  const int w = mask.cols, h = mask.rows;
+  const char* side = nullptr;
+  for (int k = 0; k <= margin && !side; ++k) {
+    for (int x = 0; x < w && !side; ++x) {
+      if (mask(k, x)) side = "top";
+      if (mask(h - 1 - k, x)) side = "bottom";
+    }
+    for (int y = 0; y < h && !side; ++y) {
+      if (mask(y, k)) side = "left";
+      if (mask(y, w - 1 - k)) side = "right";
+    }
+  }
+  if (side) {
+    throw Error::BadFile(image.string(),
+                         fmt::format("the pebble is cut by the {} border of the image: expected "
+                                     "the whole pebble inside the frame",
+                                     side));
+  }
+}
+
 // The pebble's silhouette from the edge map: gaps closed, the largest outer outline filled (its
 // holes with it), spurs left by touching backdrop texture opened away. Retries with a wider
 // closing when the outline does not close (the filled region is then a thin ring).
@@ -201,21 +223,36 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
                      const EdgeOptions& options) {
   const double image_area = static_cast<double>(edges.total());
   const double min_area = options.min_object_fraction * image_area;
-  double largest_extent = 0.0;  // bounding-box area of the largest edge chain seen
+  bool large_chain = false;  // an edge chain spanning more than a speck
   for (int attempt = 0; attempt < 4; ++attempt) {
     const int radius = static_cast<int>(std::lround(close_px * (1 << attempt)));
     // Dilating the edge chains bridges gaps between their ends (a closing would not: it fills
-    // concavities, not gaps along a thin line); the filled region is eroded back below.
+    // concavities, not gaps along a thin line); each outer region is filled, holes and all, and
+    // eroded back by the same radius, which leaves a speck a speck and an open ring a thin line.
     cv::Mat grown;
     cv::dilate(edges, grown, Disk(radius));
-    std::vector<Region> regions = OuterRegions(grown);
-    if (regions.empty()) break;
-    for (const Region& r : regions) {
-      const cv::Rect box = cv::boundingRect(r.outline);
-      largest_extent = std::max(largest_extent, static_cast<double>(box.width) * box.height);
+    const std::vector<Region> grown_regions = OuterRegions(grown);
+    if (grown_regions.empty()) break;
+    cv::Mat1b filled(edges.size(), std::uint8_t{0});
+    for (std::size_t i = 0; i < grown_regions.size(); ++i) {
+      const cv::Rect box = cv::boundingRect(grown_regions[i].outline);
+      large_chain |=
+          static_cast<double>(box.width - 2 * radius) * (box.height - 2 * radius) >= min_area;
+      cv::drawContours(filled,
+                       std::vector<std::vector<cv::Point>>{grown_regions[i].outline},
+                       0,
+                       cv::Scalar(255),
+                       cv::FILLED);
     }
-    // A small area or a thin ring is an outline that has not closed yet: close wider.
-    if (regions.front().area < min_area || Solidity(regions.front()) < 0.6) continue;
+    cv::Mat1b shrunk, opened;
+    cv::erode(filled, shrunk, Disk(radius));
+    // Spurs left by backdrop texture touching the outline are opened away.
+    cv::morphologyEx(shrunk, opened, cv::MORPH_OPEN, Disk(radius + 1));
+    const std::vector<Region> regions = OuterRegions(opened);
+    // Nothing large, or a thin ring: the outline has not closed yet; close wider.
+    if (regions.empty() || regions.front().area < min_area || Solidity(regions.front()) < 0.6) {
+      continue;
+    }
     if (regions.size() > 1 && regions[1].area >= options.second_object_ratio * regions[0].area) {
       throw Error::BadFile(
           image.string(),
@@ -224,29 +261,20 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
                       regions[0].area,
                       regions[1].area));
     }
-    cv::Mat1b filled(edges.size(), std::uint8_t{0});
-    cv::drawContours(filled,
-                     std::vector<std::vector<cv::Point>>{regions.front().outline},
-                     0,
-                     cv::Scalar(255),
-                     cv::FILLED);
-    cv::Mat1b shrunk, opened;
-    cv::erode(filled, shrunk, Disk(radius));
-    cv::morphologyEx(shrunk, opened, cv::MORPH_OPEN, Disk(radius + 1));
-    std::vector<Region> parts = OuterRegions(opened);
-    if (parts.empty() || parts.front().area < min_area) continue;
     cv::Mat1b mask(edges.size(), std::uint8_t{0});
     cv::drawContours(mask,
-                     std::vector<std::vector<cv::Point>>{parts.front().outline},
+                     std::vector<std::vector<cv::Point>>{regions.front().outline},
                      0,
                      cv::Scalar(1),
                      cv::FILLED);
     return mask;
   }
-  if (largest_extent < min_area) {
+  if (!large_chain) {
     throw Error::BadFile(image.string(),
                          "no object found: expected one pebble clearly set off from the backdrop");
   }
+  // An outline cut by the frame is open where it leaves the image.
+  CheckBorder(edges, image, 2);
   throw Error::BadFile(image.string(),
                        "the pebble's outline does not close: expected a pebble with a visible "
                        "edge all round (try a larger edge.close_px or a smaller edge.sigma_px)");
@@ -274,27 +302,9 @@ void TrimOuterEdgePixels(cv::Mat1b& mask, const cv::Mat1f& response) {
   }
 }
 
-void CheckBorder(const cv::Mat1b& mask, const fs::path& image) {
-  const int w = mask.cols, h = mask.rows;
-  const char* side = nullptr;
-  for (int x = 0; x < w && !side; ++x) {
-    if (mask(0, x)) side = "top";
-    if (mask(h - 1, x)) side = "bottom";
-  }
-  for (int y = 0; y < h && !side; ++y) {
-    if (mask(y, 0)) side = "left";
-    if (mask(y, w - 1)) side = "right";
-  }
-  if (side) {
-    throw Error::BadFile(image.string(),
-                         fmt::format("the pebble is cut by the {} border of the image: expected "
-                                     "the whole pebble inside the frame",
-                                     side));
-  }
-}
-
 // The outline as sub-pixel points: the boundary pixels' centres, smoothed along the curve over a
-// few pixels to remove the staircase.
+// few pixels to remove the staircase, then moved half a pixel outwards, onto the edge of the
+// pixels they stand for (so extents and areas agree with the pixel count).
 std::vector<Vector2d> SmoothOutline(const cv::Mat1b& mask) {
   std::vector<Region> regions = OuterRegions(mask);
   PEBBLEDEM_CHECK(!regions.empty(), "a silhouette mask has an outline");
@@ -310,7 +320,22 @@ std::vector<Vector2d> SmoothOutline(const cv::Mat1b& mask) {
     }
     points[static_cast<std::size_t>(i)] = sum / (2 * half + 1);
   }
-  return points;
+  if (n < 3) return points;
+  double twice_area = 0.0;  // orientation of the traced outline
+  for (int i = 0; i < n; ++i) {
+    const Vector2d& a = points[static_cast<std::size_t>(i)];
+    const Vector2d& b = points[static_cast<std::size_t>((i + 1) % n)];
+    twice_area += a.x() * b.y() - b.x() * a.y();
+  }
+  const double outward = twice_area > 0.0 ? 1.0 : -1.0;
+  std::vector<Vector2d> moved(points.size());
+  for (int i = 0; i < n; ++i) {
+    const Vector2d tangent = points[static_cast<std::size_t>((i + 2) % n)] -
+                             points[static_cast<std::size_t>((i - 2 + n) % n)];
+    const Vector2d normal = Vector2d(tangent.y(), -tangent.x()).normalized() * outward;
+    moved[static_cast<std::size_t>(i)] = points[static_cast<std::size_t>(i)] + 0.5 * normal;
+  }
+  return moved;
 }
 
 // Long axis horizontal: the principal axis of the silhouette (second moments) is the pebble's
@@ -427,7 +452,7 @@ ViewContour ExtractViewContour(const fs::path& image,
       options.edge.close_px > 0.0 ? options.edge.close_px : std::max(2.0, 1.5 * v.sigma_px);
   cv::Mat1b mask = Silhouette(edges, image, close_px, options.edge);
   TrimOuterEdgePixels(mask, response);
-  CheckBorder(mask, image);
+  CheckBorder(mask, image, 0);
 
   v.mask.width = mask.cols;
   v.mask.height = mask.rows;

@@ -88,6 +88,15 @@ PhotoSet LoadPhotoSet(const fs::path& folder) {
     d.height = config.RequiredNumber("dimensions.height_mm", Range::Positive());
     set.dimensions_mm = d;
   }
+  auto optional = [&](const char* key, Range range) -> std::optional<double> {
+    if (!config.Has(key)) return std::nullopt;
+    return config.RequiredNumber(key, range);
+  };
+  set.edge.sigma_px = optional("edge.sigma_px", Range::Closed(0.5, 20.0));
+  set.edge.high_threshold = optional("edge.high_threshold", Range::Positive());
+  set.edge.low_threshold = optional("edge.low_threshold", Range::Positive());
+  set.edge.close_px = optional("edge.close_px", Range::Closed(1.0, 50.0));
+  set.edge.max_edge_blur_px = optional("edge.max_edge_blur_px", Range::Positive());
   config.RejectUnknownKeys();
   for (View v : kAllViews) set.images[static_cast<std::size_t>(v)] = FindImage(folder, v);
   return set;

@@ -5,7 +5,9 @@
 //   [mm_per_pixel] front = .. left = .. top = ..
 // or the measured dimensions
 //   [dimensions] length_mm = .. width_mm = .. height_mm = ..
-// and an optional id (default: the folder name).
+// an optional id (default: the folder name), and an optional [edge] table for a pebble that needs
+// its own edge-stage settings (sigma_px, high_threshold, low_threshold, close_px,
+// max_edge_blur_px; see contour.h), which override the batch's for that pebble.
 
 #include <array>
 #include <filesystem>
@@ -29,6 +31,14 @@ struct MeasuredDimensionsMm {
   double height = 0.0;  // Z
 };
 
+struct EdgeOverrides {
+  std::optional<double> sigma_px;
+  std::optional<double> high_threshold;
+  std::optional<double> low_threshold;
+  std::optional<double> close_px;
+  std::optional<double> max_edge_blur_px;
+};
+
 struct PhotoSet {
   std::string id;
   std::filesystem::path folder;
@@ -36,6 +46,7 @@ struct PhotoSet {
   // Exactly one of the two scale descriptions is set.
   std::optional<std::array<double, 3>> mm_per_pixel;  // indexed by View
   std::optional<MeasuredDimensionsMm> dimensions_mm;
+  EdgeOverrides edge;
 
   const std::filesystem::path& image(View view) const {
     return images[static_cast<std::size_t>(view)];

@@ -1,0 +1,286 @@
+// The edge stage and the contour split against analytic shapes, and every bad input of issue 3
+// with its one-line message, in a batch that goes on past it.
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../test_support.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/vision/batch.h"
+#include "pebbledem/vision/contour.h"
+#include "pebbledem/vision/synthetic_photo.h"
+
+namespace pebbledem::vision {
+namespace {
+namespace fs = std::filesystem;
+using testing::ErrorOf;
+using testing::ReadFile;
+using testing::TempDir;
+using testing::WriteFile;
+
+constexpr double kPi = std::numbers::pi;
+
+// A dark ellipse with semi-axes a, b (pixels) turned by `deg` (counter-clockwise on screen) on a
+// light sheet, each pixel shaded by its exact coverage (8 x 8 samples), blurred like a lens and
+// with sensor noise: the classic synthetic input of an edge detector, independent of any drawing
+// library's rasteriser.
+void DrawEllipse(const fs::path& path, double a, double b, double deg, cv::Point2d center) {
+  cv::Mat1f image(600, 800, 210.0f);
+  const double c = std::cos(deg * kPi / 180.0), s = std::sin(deg * kPi / 180.0);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const double dx = x + 0.5 - center.x, dy = y + 0.5 - center.y;
+      if (std::hypot(dx, dy) > a + 2) continue;
+      int inside = 0;
+      for (int k = 0; k < 64; ++k) {
+        const double sx = dx + ((k % 8) + 0.5) / 8.0 - 0.5, sy = dy + ((k / 8) + 0.5) / 8.0 - 0.5;
+        const double u = c * sx - s * sy, v = s * sx + c * sy;  // y down: screen CCW
+        inside += (u * u) / (a * a) + (v * v) / (b * b) <= 1.0;
+      }
+      image(y, x) = static_cast<float>(210.0 - 140.0 * inside / 64.0);
+    }
+  }
+  cv::GaussianBlur(image, image, cv::Size(), 0.7);
+  cv::Mat1f noise(image.size());
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 2.0);
+  image += noise;
+  cv::Mat out;
+  image.convertTo(out, CV_8U);
+  cv::imwrite(path.string(), out);
+}
+
+TEST(EdgeStage, MeasuresARotatedEllipseToAFractionOfAPixel) {
+  TempDir dir;
+  const double a = 240, b = 130;
+  for (double deg : {0.0, 33.0, 90.0, 141.0}) {
+    SCOPED_TRACE(deg);
+    DrawEllipse(dir / "e.png", a, b, deg, {400.3, 300.7});
+    const ViewContour v = ExtractViewContour(dir / "e.png", View::kFront, 0.1, ContourOptions{});
+    EXPECT_NEAR(v.length_px, 2 * a, 0.8);
+    EXPECT_NEAR(v.height_px, 2 * b, 0.8);
+    EXPECT_NEAR(v.area_px, kPi * a * b, 0.003 * kPi * a * b);
+    // The axis is the ellipse's, modulo a half turn (image y points down: angles turn clockwise).
+    const double turn = std::remainder(v.rotation_deg + deg, 180.0);
+    EXPECT_NEAR(turn, 0.0, 0.3);
+    EXPECT_NEAR(v.mm_per_unit(), 2 * a * 0.1 / 100.0, 2 * a * 0.1 / 100.0 * 0.003);
+  }
+}
+
+TEST(EdgeStage, SplitsAnEllipseIntoItsUpperAndLowerHalves) {
+  TempDir dir;
+  const double a = 240, b = 130;
+  DrawEllipse(dir / "e.png", a, b, 20.0, {400, 300});
+  ContourOptions options;
+  options.samples = 101;
+  const ViewContour v = ExtractViewContour(dir / "e.png", View::kFront, 0.1, options);
+  ASSERT_EQ(v.x.size(), 101u);
+  EXPECT_EQ(v.x.front(), 0.0);
+  EXPECT_EQ(v.x.back(), 100.0);
+  for (std::size_t i = 0; i < v.x.size(); ++i) {
+    const double u = v.x[i] / 50.0 - 1.0;  // -1 .. 1 along the axis
+    const double half = 50.0 * (b / a) * std::sqrt(std::max(0.0, 1.0 - u * u));
+    // 0.5 units is 1.2 pixels here; near the tips the curve is steep, so allow more there.
+    const double tol = std::abs(u) < 0.9 ? 0.5 : 2.5;
+    EXPECT_NEAR(v.z_upper[i], half, tol) << "x = " << v.x[i];
+    EXPECT_NEAR(v.z_lower[i], -half, tol) << "x = " << v.x[i];
+  }
+}
+
+// --- bad input -----------------------------------------------------------------------------
+
+PhotoConditions SmallPhoto() {
+  PhotoConditions p;
+  p.width_px = 480;
+  p.height_px = 360;
+  p.mm_per_pixel = 0.16;
+  p.jpeg = false;
+  p.color = false;
+  return p;
+}
+
+SyntheticSolid Solid() {
+  SyntheticSolid s;
+  s.length_mm = 38;
+  s.width_mm = 27;
+  s.height_mm = 17;
+  return s;
+}
+
+fs::path MakeSet(const TempDir& dir, const std::string& id, PhotoConditions p = SmallPhoto()) {
+  const fs::path folder = dir / id;
+  WriteSyntheticPhotoSet(id, Solid(), p, folder);
+  return folder;
+}
+
+BatchSummary RunBatch(const TempDir& dir, const fs::path& photos) {
+  BatchOptions options;
+  options.threads = 2;
+  return ProcessPhotoSets(photos, dir / "out", options);
+}
+
+// One good set beside the bad one: the batch must finish the good one and report the bad one
+// with `expected` in its message, writing nothing for it.
+void ExpectOneFailure(const TempDir& dir, const std::string& bad_id, const std::string& expected) {
+  MakeSet(dir, "good");
+  const BatchSummary s = RunBatch(dir, dir.path());
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  EXPECT_EQ(s.pebbles[0].contours.id, "good");
+  EXPECT_TRUE(fs::exists(dir / "out" / "good" / "contours.json"));
+  ASSERT_EQ(s.failures.size(), 1u);
+  EXPECT_NE(s.failures[0].message.find(expected), std::string::npos) << s.failures[0].message;
+  EXPECT_NE(s.failures[0].message.find(bad_id), std::string::npos) << s.failures[0].message;
+  EXPECT_FALSE(fs::exists(dir / "out" / bad_id));
+  EXPECT_EQ(s.failures[0].message.find('\n'), std::string::npos);
+}
+
+TEST(BadInput, MissingViewIsNamed) {
+  TempDir dir;
+  fs::remove(MakeSet(dir, "bad") / "left.png");
+  ExpectOneFailure(dir, "bad", "bad/left: missing image");
+}
+
+TEST(BadInput, TruncatedImageIsRefused) {
+  TempDir dir;
+  const fs::path front = MakeSet(dir, "bad") / "front.png";
+  const std::string bytes = ReadFile(front);
+  WriteFile(front, bytes.substr(0, bytes.size() / 2));
+  ExpectOneFailure(dir, "bad", "front.png: truncated PNG");
+}
+
+TEST(BadInput, TruncatedJpegIsRefused) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.jpeg = true;
+  const fs::path top = MakeSet(dir, "bad", p) / "top.jpg";
+  const std::string bytes = ReadFile(top);
+  WriteFile(top, bytes.substr(0, bytes.size() - 5000));
+  ExpectOneFailure(dir, "bad", "top.jpg: truncated JPEG");
+}
+
+TEST(BadInput, UnreadableImageIsRefused) {
+  TempDir dir;
+  WriteFile(MakeSet(dir, "bad") / "front.png", "this is not an image at all, just text");
+  ExpectOneFailure(dir, "bad", "front.png: not an image");
+}
+
+TEST(BadInput, ImageWithNoObject) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.empty_front = true;
+  MakeSet(dir, "bad", p);
+  ExpectOneFailure(dir, "bad", "front.png: no object found");
+}
+
+TEST(BadInput, PebbleCutByTheImageBorder) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.rotation_deg[0] = 0.0;
+  p.center_px[0] = std::array<double, 2>{60.0, 180.0};  // 38 mm = 237 px: the left end is out
+  MakeSet(dir, "bad", p);
+  ExpectOneFailure(dir, "bad", "front.png: the pebble is cut by the left border");
+}
+
+TEST(BadInput, TwoSeparateObjectsOfSimilarSize) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.mm_per_pixel = 0.25;  // small enough for two in the frame
+  p.second_object_in_front = true;
+  MakeSet(dir, "bad", p);
+  ExpectOneFailure(dir, "bad", "front.png: two separate objects of similar size");
+}
+
+// pebble.toml's per-view scale says the left view is 30 % larger than it is: its width and
+// height then contradict the top and front views beyond the hard limit.
+TEST(BadInput, ViewsThatContradictEachOtherBeyondTheHardLimit) {
+  TempDir dir;
+  const fs::path bad = MakeSet(dir, "bad");
+  WriteFile(bad / "pebble.toml", "[mm_per_pixel]\nfront = 0.16\nleft = 0.208\ntop = 0.16\n");
+  ExpectOneFailure(dir, "bad", "the views contradict each other: width from the left view");
+}
+
+TEST(BadInput, ViewsThatDisagreeALittleGiveAWarning) {
+  TempDir dir;
+  const fs::path set = MakeSet(dir, "p");
+  WriteFile(set / "pebble.toml", "[mm_per_pixel]\nfront = 0.16\nleft = 0.168\ntop = 0.16\n");
+  const BatchSummary s = RunBatch(dir, set);
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  ASSERT_FALSE(s.pebbles[0].contours.warnings.empty());
+  EXPECT_NE(s.pebbles[0].contours.warnings[0].find("% apart"), std::string::npos);
+}
+
+TEST(BadInput, NonPositiveOrMissingScale) {
+  TempDir dir;
+  WriteFile(MakeSet(dir, "bad") / "pebble.toml", "mm_per_pixel = 0\n");
+  ExpectOneFailure(dir, "bad", "pebble.toml: mm_per_pixel = 0: expected a number > 0");
+  TempDir dir2;
+  WriteFile(MakeSet(dir2, "bad") / "pebble.toml", "id = \"bad\"\n");
+  ExpectOneFailure(dir2, "bad", "pebble.toml: give exactly one of mm_per_pixel");
+}
+
+TEST(Batch, AFailedRerunKeepsTheEarlierResult) {
+  TempDir dir;
+  const fs::path set = MakeSet(dir, "p");
+  ASSERT_EQ(RunBatch(dir, set).pebbles.size(), 1u);
+  const std::string before = ReadFile(dir / "out" / "p" / "contours.json");
+  WriteFile(set / "front.png", "garbage");
+  const BatchSummary s = RunBatch(dir, set);
+  EXPECT_EQ(s.failures.size(), 1u);
+  EXPECT_EQ(ReadFile(dir / "out" / "p" / "contours.json"), before);
+  EXPECT_EQ(testing::ListDir(dir / "out"), std::vector<std::string>{"p"});
+}
+
+TEST(Batch, WritesCurvesMasksAndQaImagesPerView) {
+  TempDir dir;
+  const BatchSummary s = RunBatch(dir, MakeSet(dir, "p"));
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  const fs::path out = dir / "out" / "p";
+  for (const char* view : {"front", "left", "top"}) {
+    const std::string csv = ReadFile(out / fmt::format("{}_curves.csv", view));
+    EXPECT_EQ(csv.rfind("x_units,z_upper_units,z_lower_units,x_mm,z_upper_mm,z_lower_mm\n", 0), 0u);
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 202);  // header + 201 samples
+    const cv::Mat qa = cv::imread((out / fmt::format("{}_qa.png", view)).string());
+    EXPECT_EQ(qa.cols, 480);
+    const cv::Mat mask =
+        cv::imread((out / fmt::format("{}_mask.png", view)).string(), cv::IMREAD_GRAYSCALE);
+    EXPECT_NEAR(
+        cv::countNonZero(mask), s.pebbles[0].contours.view(ViewFromString(view)).area_px, 0.5);
+  }
+}
+
+TEST(Batch, DuplicateIdsAreRefusedForTheLaterFolder) {
+  TempDir dir;
+  MakeSet(dir, "a");
+  MakeSet(dir, "b");
+  WriteFile(dir / "b" / "pebble.toml", "id = \"a\"\nmm_per_pixel = 0.16\n");
+  const BatchSummary s = RunBatch(dir, dir.path());
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  ASSERT_EQ(s.failures.size(), 1u);
+  EXPECT_NE(s.failures[0].message.find("id \"a\" is already used"), std::string::npos);
+}
+
+TEST(Batch, EdgeSettingsInThePhotoSetOverrideTheBatch) {
+  TempDir dir;
+  const fs::path set = MakeSet(dir, "p");
+  WriteFile(set / "pebble.toml", "mm_per_pixel = 0.16\n[edge]\nsigma_px = 2.5\n");
+  const BatchSummary s = RunBatch(dir, set);
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  EXPECT_EQ(s.pebbles[0].contours.view(View::kTop).sigma_px, 2.5);
+  WriteFile(set / "pebble.toml", "mm_per_pixel = 0.16\n[edge]\nsigma_px = 0.1\n");
+  const std::string message = ErrorOf([&] { LoadPhotoSet(set); });
+  EXPECT_NE(message.find("edge.sigma_px = 0.1"), std::string::npos) << message;
+}
+
+TEST(Batch, AFolderWithoutPhotoSetsIsAnError) {
+  TempDir dir;
+  const std::string message = ErrorOf([&] { RunBatch(dir, dir.path()); });
+  EXPECT_NE(message.find("no photo set here"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace pebbledem::vision

@@ -1,0 +1,50 @@
+#pragma once
+// The vision stage over a folder of photo sets, in parallel over pebbles. A bad photo set is
+// reported and skipped; the others go on. Each pebble's output folder appears whole or not at all.
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pebbledem/vision/contour.h"
+
+namespace pebbledem::vision {
+
+struct BatchFailure {
+  std::filesystem::path photo_set;
+  std::string message;  // one line: file and reason
+};
+
+struct PebbleResult {
+  std::filesystem::path photo_set;
+  std::filesystem::path output;  // <output>/<id>
+  PebbleContours contours;
+};
+
+struct BatchSummary {
+  std::vector<PebbleResult> pebbles;   // in the order of the photo sets' folder names
+  std::vector<BatchFailure> failures;  // likewise
+  double seconds = 0.0;
+  std::string BriefReport() const;
+};
+
+struct BatchOptions {
+  ContourOptions contour;
+  int threads = 1;  // pebbles processed at once
+  // Called after each photo set (from worker threads, one call at a time).
+  std::function<void(std::size_t done, std::size_t total)> progress;
+};
+
+// `photos` is one photo set (a folder with pebble.toml) or a folder of them. Writes each pebble's
+// contours (WriteContours) to <output>/<id>/. Throws pebbledem::Error only when `photos` holds no
+// photo set at all.
+BatchSummary ProcessPhotoSets(const std::filesystem::path& photos,
+                              const std::filesystem::path& output,
+                              const BatchOptions& options);
+
+// The batch's options for one photo set: its pebble.toml [edge] table over `options`.
+ContourOptions OptionsFor(const PhotoSet& set, const ContourOptions& options);
+
+}  // namespace pebbledem::vision

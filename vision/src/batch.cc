@@ -1,0 +1,144 @@
+#include "pebbledem/vision/batch.h"
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::vision {
+namespace fs = std::filesystem;
+
+std::string BatchSummary::BriefReport() const {
+  std::string text = fmt::format(
+      "{} pebbles processed, {} failed, in {:.2f} s", pebbles.size(), failures.size(), seconds);
+  for (const BatchFailure& f : failures) text += fmt::format("\n  {}", f.message);
+  return text;
+}
+
+ContourOptions OptionsFor(const PhotoSet& set, const ContourOptions& options) {
+  ContourOptions o = options;
+  const EdgeOverrides& e = set.edge;
+  if (e.sigma_px) o.edge.sigma_px = *e.sigma_px;
+  if (e.high_threshold) o.edge.high_threshold = *e.high_threshold;
+  if (e.low_threshold) o.edge.low_threshold = *e.low_threshold;
+  if (e.close_px) o.edge.close_px = *e.close_px;
+  if (e.max_edge_blur_px) o.edge.max_edge_blur_px = *e.max_edge_blur_px;
+  try {
+    o.Validate();
+  } catch (const Error& error) {
+    throw Error::BadFile((set.folder / "pebble.toml").string(), error.what());
+  }
+  return o;
+}
+
+namespace {
+
+// Writes into a hidden sibling folder and renames it into place, so <output>/<id> is either the
+// earlier complete result or the new complete one.
+void WriteWhole(const PebbleContours& contours, const fs::path& final_folder) {
+  const fs::path temp =
+      final_folder.parent_path() / fmt::format(".{}.partial", final_folder.filename().string());
+  fs::remove_all(temp);
+  try {
+    WriteContours(contours, temp);
+    fs::remove_all(final_folder);
+    fs::rename(temp, final_folder);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(temp, ec);
+    throw;
+  }
+}
+
+}  // namespace
+
+BatchSummary ProcessPhotoSets(const fs::path& photos,
+                              const fs::path& output,
+                              const BatchOptions& options) {
+  options.contour.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<fs::path> sets;
+  if (fs::is_regular_file(photos / "pebble.toml")) {
+    sets.push_back(photos);
+  } else {
+    sets = FindPhotoSets(photos);
+  }
+  if (sets.empty()) {
+    throw Error::BadFile(photos.string(),
+                         "no photo set here: expected a folder with pebble.toml and front, left, "
+                         "top images, or a folder of such folders");
+  }
+  fs::create_directories(output);
+
+  struct Outcome {
+    std::optional<PebbleResult> result;
+    std::optional<BatchFailure> failure;
+  };
+  std::vector<Outcome> outcomes(sets.size());
+  // Ids are claimed in folder order before any work, so which of two same-id sets wins does not
+  // depend on thread timing.
+  std::vector<std::optional<PhotoSet>> loaded(sets.size());
+  std::map<std::string, fs::path> owner;
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    try {
+      PhotoSet set = LoadPhotoSet(sets[i]);
+      auto [it, fresh] = owner.emplace(set.id, sets[i]);
+      if (!fresh) {
+        throw Error::BadFile((sets[i] / "pebble.toml").string(),
+                             fmt::format("id \"{}\" is already used by {}: expected unique ids",
+                                         set.id,
+                                         it->second.string()));
+      }
+      loaded[i] = std::move(set);
+    } catch (const Error& e) {
+      outcomes[i].failure = BatchFailure{sets[i], e.what()};
+    }
+  }
+
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex progress_mutex;
+  auto work = [&] {
+    for (std::size_t i = next++; i < sets.size(); i = next++) {
+      if (loaded[i]) {
+        try {
+          const PhotoSet& set = *loaded[i];
+          PebbleContours c = ExtractContours(set, OptionsFor(set, options.contour));
+          const fs::path folder = output / set.id;
+          WriteWhole(c, folder);
+          outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
+        } catch (const Error& e) {
+          outcomes[i].failure = BatchFailure{sets[i], e.what()};
+        } catch (const std::exception& e) {  // a filesystem or OpenCV error: still one item
+          outcomes[i].failure =
+              BatchFailure{sets[i], fmt::format("{}: {}", sets[i].string(), e.what())};
+        }
+      }
+      std::lock_guard lock(progress_mutex);
+      ++done;
+      if (options.progress) options.progress(done, sets.size());
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(sets.size())));
+  if (threads > 1) UseSingleThreadedImageOps();
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+  }
+  BatchSummary summary;
+  for (Outcome& o : outcomes) {
+    if (o.result) summary.pebbles.push_back(std::move(*o.result));
+    if (o.failure) summary.failures.push_back(std::move(*o.failure));
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace pebbledem::vision
