@@ -62,6 +62,13 @@ int RunSimulate(const Context& /*ctx*/, const fs::path& config_path, const fs::p
 }
 
 int RunDemo(const Context& ctx, const DemoOptions& options) {
+  // The vision stage on the shipped photo sets, as `pebbledem process` runs it.
+  ProcessOptions vision_options;
+  vision_options.photos = options.samples / "photosets";
+  vision_options.output = options.output;
+  const int vision_rc = RunProcess(ctx, vision_options);
+  if (vision_rc != 0) return vision_rc;
+
   const auto start = std::chrono::steady_clock::now();
   const fs::path config_path = options.samples / "demo" / "compression.toml";
   ConfigReader config = ConfigReader::FromFile(config_path);
@@ -85,16 +92,18 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.timings_s = {{"load_config", load_config_s}, {"load_library", load_library_s}};
   meta.notes = {
       {"clumps", std::to_string(lib.clumps.size())},
-      {"stages_not_built", "vision, clump builder, validation, compression test, studies, report"}};
+      {"stages_not_built", "clump builder, validation, compression test, studies, report"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print("pebbledem {} demo: read {} clump templates and the compression-test configuration\n",
              Version(),
              lib.clumps.size());
-  fmt::print("wrote {}/config.toml, library_summary.csv, metadata.json\n", options.output.string());
+  fmt::print("wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), "
+             "{0}/config.toml, library_summary.csv, metadata.json\n",
+             options.output.string());
   fmt::print(
-      "not built yet in this version: vision, clump builder, validation, compression test, "
-      "studies, report\n");
+      "not built yet in this version: clump builder, validation, compression test, studies, "
+      "report\n");
   return 0;
 }
 

@@ -91,7 +91,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                summary.seconds,
                batch.threads,
                contours_dir.string());
-  spdlog::info("the clump builder (issue 4) is not in this build: no library.json is written yet");
+  spdlog::info("the clump builder is not in this build: no library.json is written yet");
   if (!summary.failures.empty()) {
     spdlog::error("{} of {} photo sets failed:",
                   summary.failures.size(),

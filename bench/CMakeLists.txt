@@ -5,3 +5,7 @@ target_link_libraries(pebbledem_bench PRIVATE pebbledem::geometry benchmark::ben
 
 add_executable(solver_bench solver_bench.cc)
 target_link_libraries(solver_bench PRIVATE pebbledem::solver benchmark::benchmark pebbledem_warnings)
+
+add_executable(vision_bench vision_bench.cc)
+target_link_libraries(vision_bench PRIVATE pebbledem::vision pebbledem::vision_synthetic
+  opencv_core opencv_imgproc opencv_imgcodecs benchmark::benchmark pebbledem_warnings)

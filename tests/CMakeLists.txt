@@ -37,6 +37,7 @@ pebbledem_add_test(geometry_test MODULE geometry
   LIBS pebbledem::geometry)
 pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
+          vision/synthetic_photo_test.cc
   LIBS pebbledem::vision pebbledem::vision_synthetic opencv_core opencv_imgproc opencv_imgcodecs
        nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(solver_test MODULE solver

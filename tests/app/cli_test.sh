@@ -37,12 +37,33 @@ run --version
 check "--version exits 0" test "$rc" -eq 0
 check "--version names the program" grep -q "^pebbledem [0-9]" <<<"$out"
 
-# Stages not built yet say so with exit code 2 and print no result.
+# process: an empty folder is a mistake (exit 1, nothing written).
 mkdir -p "$work/photos"
 run process "$work/photos" -o "$work/lib"
-check "process not built: exit 2" test "$rc" -eq 2
-check "process not built: says so" grep -q "not available" <<<"$err"
-check "process not built: writes nothing" test ! -e "$work/lib"
+check "process, no photo sets: exit 1" test "$rc" -eq 1
+check "process, no photo sets: says so" grep -q "no photo set here" <<<"$err"
+check "process, no photo sets: writes nothing" test ! -e "$work/lib"
+
+# process: a good sample and a broken copy; the batch finishes the good one, lists the bad one
+# and exits 1. Global options may follow the subcommand.
+samples="$(dirname "$0")/../../samples/photosets"
+cp -r "$samples/ellipsoid-01" "$work/photos/good"
+cp -r "$samples/pebble-01" "$work/photos/broken"
+rm "$work/photos/broken/left.jpg"
+run process "$work/photos" -o "$work/lib" --threads 2 --quiet
+check "process, one bad set: exit 1" test "$rc" -eq 1
+check "process, one bad set: names the file" grep -q "broken/left: missing image" <<<"$err"
+check "process, one bad set: good one written" test -s "$work/lib/contours/ellipsoid-01/contours.json"
+check "process, one bad set: QA image" test -s "$work/lib/contours/ellipsoid-01/front_qa.png"
+check "process, one bad set: bad one not written" test ! -e "$work/lib/contours/pebble-01"
+check "process: summary lists the good pebble" test "$(wc -l <"$work/lib/contours/summary.csv")" -eq 2
+check "process: metadata" grep -q '"command": "process"' "$work/lib/contours/metadata.json"
+run process "$work/photos/good" -o "$work/lib2" --sigma 2.0 --quiet
+check "process, one set with --sigma: exit 0" test "$rc" -eq 0
+check "process: --sigma used" grep -q '"sigma_px": 2.0' "$work/lib2/contours/ellipsoid-01/contours.json"
+run process "$work/photos/good" -o "$work/lib3" --sigma 0.1
+check "process, bad --sigma: exit 1" test "$rc" -eq 1
+check "process, bad --sigma: names the field" grep -q "sigma_px = 0.1" <<<"$err"
 
 # A negative stiffness: one line naming file and key, exit 1, nothing written.
 cat >"$work/bad.toml" <<TOML
@@ -72,6 +93,7 @@ check "demo exits 0" test "$rc" -eq 0
 check "demo wrote metadata" grep -q '"command": "demo"' "$work/demo/metadata.json"
 check "demo wrote the config as used" grep -q "kn_N_per_m = 4.8e+06" "$work/demo/config.toml"
 check "demo summarised both sample clumps" test "$(wc -l <"$work/demo/library_summary.csv")" -eq 3
+check "demo ran the vision stage on every sample" test "$(wc -l <"$work/demo/contours/summary.csv")" -eq 13
 check "demo left no temporary file" test -z "$(find "$work/demo" -name '.*tmp*')"
 
 echo "$passes passed, $failures failed"

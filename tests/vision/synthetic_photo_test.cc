@@ -1,0 +1,87 @@
+// The renderer behind the samples: its ground truth against closed forms (the tests of the vision
+// stage lean on it), and the same description giving the same files.
+#include "pebbledem/vision/synthetic_photo.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../test_support.h"
+
+namespace pebbledem::vision {
+namespace {
+using testing::ReadFile;
+using testing::TempDir;
+constexpr double kPi = std::numbers::pi;
+
+PhotoConditions Small() {
+  PhotoConditions p;
+  p.width_px = 480;
+  p.height_px = 360;
+  p.mm_per_pixel = 0.16;
+  return p;
+}
+
+TEST(SyntheticPhoto, EllipsoidTruthMatchesClosedForms) {
+  TempDir dir;
+  SyntheticSolid s;
+  s.length_mm = 40;
+  s.width_mm = 26;
+  s.height_mm = 16;
+  const SyntheticTruth t = WriteSyntheticPhotoSet("e", s, Small(), dir / "e");
+  EXPECT_NEAR(t.length_mm, 40.0, 1e-9);
+  EXPECT_NEAR(t.width_mm, 26.0, 1e-9);
+  EXPECT_NEAR(t.height_mm, 16.0, 1e-9);
+  // The tessellation's chords cut a little off the true solid: 0.05 % at this resolution.
+  const double volume = 4.0 / 3.0 * kPi * 20 * 13 * 8;
+  EXPECT_NEAR(t.volume_mm3, volume, 5e-4 * volume);
+  const double front = kPi * 20 * 8, left = kPi * 13 * 8, top = kPi * 20 * 13;
+  EXPECT_NEAR(t.views[0].silhouette_area_mm2, front, 3e-3 * front);
+  EXPECT_NEAR(t.views[1].silhouette_area_mm2, left, 3e-3 * left);
+  EXPECT_NEAR(t.views[2].silhouette_area_mm2, top, 3e-3 * top);
+  EXPECT_EQ(t.views[1].length_mm, t.width_mm);
+  EXPECT_EQ(t.views[2].height_mm, t.width_mm);
+  // The shipped mask (pixel centres) has the supersampled area to within its outline's pixels.
+  const cv::Mat mask = cv::imread((dir / "e" / "truth" / "top_mask.png").string(),
+                                  cv::IMREAD_GRAYSCALE);
+  EXPECT_NEAR(cv::countNonZero(mask) * 0.16 * 0.16, top, 5e-3 * top);
+  const auto json = nlohmann::json::parse(ReadFile(dir / "e" / "truth.json"));
+  EXPECT_NEAR(json["volume_mm3"].get<double>(), t.volume_mm3, 1e-9 * t.volume_mm3);
+}
+
+TEST(SyntheticPhoto, TheSameDescriptionGivesTheSameFiles) {
+  TempDir dir;
+  SyntheticSolid s;
+  s.length_mm = 36;
+  s.width_mm = 25;
+  s.height_mm = 16;
+  s.roughness = 0.06;
+  s.exponent = 2.4;
+  PhotoConditions p = Small();
+  p.mm_per_pixel = 0.2;
+  p.seed = 9;
+  WriteSyntheticPhotoSet("a", s, p, dir / "a");
+  WriteSyntheticPhotoSet("a", s, p, dir / "b");
+  for (const char* f : {"front.jpg", "left.jpg", "top.jpg", "pebble.toml", "truth.json",
+                        "truth/front_mask.png"}) {
+    EXPECT_EQ(ReadFile(dir / "a" / f), ReadFile(dir / "b" / f)) << f;
+  }
+  p.seed = 10;  // another photograph of the same pebble
+  WriteSyntheticPhotoSet("a", s, p, dir / "c");
+  EXPECT_NE(ReadFile(dir / "a" / "front.jpg"), ReadFile(dir / "c" / "front.jpg"));
+}
+
+TEST(SyntheticPhoto, RefusesAPebbleThatCannotFitTheFrame) {
+  TempDir dir;
+  PhotoConditions p = Small();
+  p.mm_per_pixel = 0.05;  // 40 mm = 800 px in a 480 px frame
+  const std::string message =
+      testing::ErrorOf([&] { WriteSyntheticPhotoSet("big", SyntheticSolid{}, p, dir / "big"); });
+  EXPECT_NE(message.find("mm_per_pixel = 0.05"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace pebbledem::vision
