@@ -98,9 +98,10 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   fmt::print("pebbledem {} demo: read {} clump templates and the compression-test configuration\n",
              Version(),
              lib.clumps.size());
-  fmt::print("wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), "
-             "{0}/config.toml, library_summary.csv, metadata.json\n",
-             options.output.string());
+  fmt::print(
+      "wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), "
+      "{0}/config.toml, library_summary.csv, metadata.json\n",
+      options.output.string());
   fmt::print(
       "not built yet in this version: clump builder, validation, compression test, studies, "
       "report\n");

@@ -45,8 +45,8 @@ TEST(SyntheticPhoto, EllipsoidTruthMatchesClosedForms) {
   EXPECT_EQ(t.views[1].length_mm, t.width_mm);
   EXPECT_EQ(t.views[2].height_mm, t.width_mm);
   // The shipped mask (pixel centres) has the supersampled area to within its outline's pixels.
-  const cv::Mat mask = cv::imread((dir / "e" / "truth" / "top_mask.png").string(),
-                                  cv::IMREAD_GRAYSCALE);
+  const cv::Mat mask =
+      cv::imread((dir / "e" / "truth" / "top_mask.png").string(), cv::IMREAD_GRAYSCALE);
   EXPECT_NEAR(cv::countNonZero(mask) * 0.16 * 0.16, top, 5e-3 * top);
   const auto json = nlohmann::json::parse(ReadFile(dir / "e" / "truth.json"));
   EXPECT_NEAR(json["volume_mm3"].get<double>(), t.volume_mm3, 1e-9 * t.volume_mm3);
@@ -65,8 +65,8 @@ TEST(SyntheticPhoto, TheSameDescriptionGivesTheSameFiles) {
   p.seed = 9;
   WriteSyntheticPhotoSet("a", s, p, dir / "a");
   WriteSyntheticPhotoSet("a", s, p, dir / "b");
-  for (const char* f : {"front.jpg", "left.jpg", "top.jpg", "pebble.toml", "truth.json",
-                        "truth/front_mask.png"}) {
+  for (const char* f :
+       {"front.jpg", "left.jpg", "top.jpg", "pebble.toml", "truth.json", "truth/front_mask.png"}) {
     EXPECT_EQ(ReadFile(dir / "a" / f), ReadFile(dir / "b" / f)) << f;
   }
   p.seed = 10;  // another photograph of the same pebble
