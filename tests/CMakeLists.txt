@@ -33,7 +33,7 @@ pebbledem_add_test(clump_test MODULE clump
   SOURCES clump/clump_io_test.cc
   LIBS pebbledem::clump)
 pebbledem_add_test(geometry_test MODULE geometry
-  SOURCES geometry/contour_polynomial_test.cc
+  SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
   LIBS pebbledem::geometry)
 pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
