@@ -8,9 +8,10 @@ target_link_libraries(pebbledem_clump
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 
 # pebbledem::geometry: contour fits (Ceres), clump building, validation (CGAL), meshes (assimp).
-add_library(pebbledem_geometry STATIC src/contour_polynomial.cc src/contour_fit.cc)
+add_library(pebbledem_geometry STATIC
+  src/contour_polynomial.cc src/contour_fit.cc src/clump_builder.cc)
 add_library(pebbledem::geometry ALIAS pebbledem_geometry)
 target_include_directories(pebbledem_geometry PUBLIC include)
 target_link_libraries(pebbledem_geometry
-  PUBLIC pebbledem::clump pebbledem::core Eigen3::Eigen
-  PRIVATE Ceres::ceres fmt::fmt)
+  PUBLIC pebbledem::clump pebbledem::vision_data pebbledem::core Eigen3::Eigen
+  PRIVATE Ceres::ceres fmt::fmt nlohmann_json::nlohmann_json)

@@ -34,7 +34,8 @@ pebbledem_add_test(clump_test MODULE clump
   LIBS pebbledem::clump)
 pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
-  LIBS pebbledem::geometry)
+          geometry/clump_builder_test.cc
+  LIBS pebbledem::geometry nlohmann_json::nlohmann_json)
 pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
           vision/synthetic_photo_test.cc

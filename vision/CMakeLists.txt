@@ -1,11 +1,20 @@
 # pebbledem::vision: photo sets to scaled contours. OpenCV and Eigen; never Ceres, CGAL, assimp
 # or the solver (design.md, module table).
+# The photo-set description and the contour types: plain data, no OpenCV, so the clump builder
+# (which must not link OpenCV) can read the vision stage's results.
+add_library(pebbledem_vision_data STATIC src/photo_set.cc src/contour_types.cc)
+add_library(pebbledem::vision_data ALIAS pebbledem_vision_data)
+target_include_directories(pebbledem_vision_data PUBLIC include)
+target_link_libraries(pebbledem_vision_data
+  PUBLIC pebbledem::core Eigen3::Eigen
+  PRIVATE fmt::fmt)
+
 add_library(pebbledem_vision STATIC
-  src/photo_set.cc src/contour.cc src/contour_io.cc src/image_io.cc src/batch.cc)
+  src/contour.cc src/contour_io.cc src/image_io.cc src/batch.cc)
 add_library(pebbledem::vision ALIAS pebbledem_vision)
 target_include_directories(pebbledem_vision PUBLIC include)
 target_link_libraries(pebbledem_vision
-  PUBLIC pebbledem::core Eigen3::Eigen Threads::Threads
+  PUBLIC pebbledem::vision_data pebbledem::core Eigen3::Eigen Threads::Threads
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs fmt::fmt nlohmann_json::nlohmann_json)
 
 # The renderer of synthetic photo sets (samples/photosets/ and the tests' inputs). A separate

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <memory>
 
-#include <Eigen/Dense>
 #include <ceres/ceres.h>
 #include <fmt/format.h>
+#include <Eigen/Dense>
 
 #include "pebbledem/core/error.h"
 
@@ -27,22 +27,26 @@ FitLoss FitLossFromString(std::string_view name) {
   for (FitLoss l : {FitLoss::kNone, FitLoss::kHuber, FitLoss::kCauchy}) {
     if (ToString(l) == name) return l;
   }
-  throw Error(fmt::format("unknown fit loss \"{}\": expected \"none\", \"huber\" or \"cauchy\"",
-                          name));
+  throw Error(
+      fmt::format("unknown fit loss \"{}\": expected \"none\", \"huber\" or \"cauchy\"", name));
 }
 
 void ContourFitOptions::Validate() const {
   if (!(loss_scale_units > 0.0)) {
-    throw Error::BadValue("fit options", "loss_scale_units", fmt::format("{}", loss_scale_units),
+    throw Error::BadValue("fit options",
+                          "loss_scale_units",
+                          fmt::format("{}", loss_scale_units),
                           "a positive number of units");
   }
   if (!(max_rmse_units > 0.0)) {
-    throw Error::BadValue("fit options", "max_rmse_units", fmt::format("{}", max_rmse_units),
+    throw Error::BadValue("fit options",
+                          "max_rmse_units",
+                          fmt::format("{}", max_rmse_units),
                           "a positive number of units");
   }
   if (max_iterations < 1) {
-    throw Error::BadValue("fit options", "max_iterations", fmt::format("{}", max_iterations),
-                          "at least 1");
+    throw Error::BadValue(
+        "fit options", "max_iterations", fmt::format("{}", max_iterations), "at least 1");
   }
 }
 
@@ -87,9 +91,11 @@ ContourFit FitContour(const std::vector<double>& x,
                       const ContourFitOptions& options) {
   options.Validate();
   if (x.size() != z.size() || x.size() < 8) {
-    throw Error(fmt::format("contour fit: {} abscissae and {} ordinates: expected the same "
-                            "number, at least 8",
-                            x.size(), z.size()));
+    throw Error(
+        fmt::format("contour fit: {} abscissae and {} ordinates: expected the same "
+                    "number, at least 8",
+                    x.size(),
+                    z.size()));
   }
   const auto n = static_cast<Eigen::Index>(x.size());
   Eigen::MatrixXd design(n, kContourOrder);
@@ -110,7 +116,8 @@ ContourFit FitContour(const std::vector<double>& x,
       if (options.loss == FitLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale_units);
       problem.AddResidualBlock(
           new SampleResidual(x[static_cast<std::size_t>(k)], z[static_cast<std::size_t>(k)]),
-          loss, b.data());
+          loss,
+          b.data());
     }
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_QR;

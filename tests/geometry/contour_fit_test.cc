@@ -94,8 +94,9 @@ TEST(ContourFit, FlagsACurveThePolynomialCannotFollow) {
 }
 
 TEST(ContourFit, BadInputIsNamed) {
-  EXPECT_NE(testing::ErrorOf([] { FitContour({1, 2}, {1, 2}, ContourFitOptions{}); })
-                .find("at least 8"),
+  EXPECT_NE(testing::ErrorOf([] {
+              FitContour({1, 2}, {1, 2}, ContourFitOptions{});
+            }).find("at least 8"),
             std::string::npos);
   ContourFitOptions o;
   o.loss_scale_units = 0.0;

@@ -154,6 +154,12 @@ ClumpTemplate ReadClump(const fs::path& file) {
         v, "volume_error_vs_visual_hull", file, false, "validation.volume_error_vs_visual_hull");
     c.validation = val;
   }
+  if (j.contains("details")) {
+    if (!j.at("details").is_object()) {
+      throw Error::BadValue(src, "details", j.at("details").dump(), "an object");
+    }
+    c.details_json = j.at("details").dump();
+  }
   return c;
 }
 
@@ -181,6 +187,7 @@ void WriteClump(const fs::path& file, const ClumpTemplate& c) {
                          {"top", v.silhouette_iou_top}}},
                        {"volume_error_vs_visual_hull", v.volume_error_vs_visual_hull}};
   }
+  if (!c.details_json.empty()) j["details"] = Json::parse(c.details_json);
   WriteTextAtomically(file, j.dump(2) + "\n");
 }
 

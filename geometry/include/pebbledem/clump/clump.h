@@ -45,6 +45,9 @@ struct ClumpTemplate {
   double volume_m3 = 0.0;
   Eigen::Vector3d inertia_over_density_m5 = Eigen::Vector3d::Zero();
   std::optional<Validation> validation;
+  // How it was made, as a JSON object's text (source photo set, builder and options, fit
+  // coefficients and residuals, sphere counts, the count-versus-error table). Kept verbatim.
+  std::string details_json;
 
   // Radius of the smallest sphere about the body origin that holds every sphere, m.
   double BoundingRadius() const;

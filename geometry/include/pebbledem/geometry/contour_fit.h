@@ -13,15 +13,15 @@
 namespace pebbledem::geometry {
 
 enum class FitLoss { kNone, kHuber, kCauchy };
-std::string_view ToString(FitLoss loss);  // "none", "huber", "cauchy"
+std::string_view ToString(FitLoss loss);           // "none", "huber", "cauchy"
 FitLoss FitLossFromString(std::string_view name);  // throws pebbledem::Error
 
 struct ContourFitOptions {
   FitLoss loss = FitLoss::kCauchy;  // Cauchy: an outlier's pull fades with its distance
-  double loss_scale_units = 0.3;    // residual (normalised units) where the loss turns robust
+  double loss_scale_units = 0.5;    // residual (normalised units) where the loss turns robust
   // A half-contour whose fit RMSE exceeds this (normalised units; 1 unit = 1 % of the chord) is
   // flagged: the polynomial does not follow it.
-  double max_rmse_units = 1.0;
+  double max_rmse_units = 2.0;
   int max_iterations = 200;
 
   void Validate() const;  // throws pebbledem::Error naming the field and bound

@@ -10,14 +10,11 @@
 // paper (the metric scale kept as mm per unit). Per pebble: length, width and height from the
 // views and a check that the views agree.
 
-#include <array>
-#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
+#include "pebbledem/vision/contour_types.h"
 #include "pebbledem/vision/photo_set.h"
 
 namespace pebbledem::vision {
@@ -54,54 +51,6 @@ struct ContourOptions {
   double fail_tolerance = 0.10;
 
   void Validate() const;
-};
-
-// A binary image, row-major, 0 or 1.
-struct Mask {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> pixels;
-  std::uint8_t at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
-};
-
-struct ViewContour {
-  View view = View::kFront;
-  std::filesystem::path image;
-  double sigma_px = 0.0;      // the LoG sigma used
-  double noise_spread = 0.0;  // robust spread of the gradient, grey levels/px (thresholds' unit)
-  double rotation_deg = 0.0;  // angle of the long axis in the image (x right, y down), degrees
-  Eigen::Vector2d chord_start_px = Eigen::Vector2d::Zero();  // the two extreme points, image px
-  Eigen::Vector2d chord_end_px = Eigen::Vector2d::Zero();
-  std::vector<Eigen::Vector2d> outline_px;  // outer contour, image pixels
-  Mask mask;                                // the filled silhouette, image size
-  double length_px = 0.0;                   // extent of the outline along the long axis
-  double height_px = 0.0;                   // extent across it
-  double area_px = 0.0;                     // silhouette pixels
-  double mm_per_pixel = 0.0;
-  // Sampled curves in normalised units: x from 0 to 100 along the axis from the chord's start,
-  // z up from the chord, across the axis. 100 units are the chord's extent along the axis.
-  std::vector<double> x;
-  std::vector<double> z_upper;
-  std::vector<double> z_lower;
-
-  double chord_px() const;  // the chord's extent along the axis: 100 units
-  // The image position of the point (x, z) of the curves' frame, normalised units.
-  Eigen::Vector2d ImagePoint(double x_units, double z_units) const;
-  double mm_per_unit() const { return chord_px() * mm_per_pixel / 100.0; }
-  double length_mm() const { return length_px * mm_per_pixel; }
-  double height_mm() const { return height_px * mm_per_pixel; }
-  double area_mm2() const { return area_px * mm_per_pixel * mm_per_pixel; }
-};
-
-struct PebbleContours {
-  std::string id;
-  std::array<ViewContour, 3> views;   // indexed by View
-  double length_mm = 0.0;             // X: front and top
-  double width_mm = 0.0;              // Y: left and top
-  double height_mm = 0.0;             // Z: front and left
-  std::vector<std::string> warnings;  // views that disagree beyond the warning tolerance
-
-  const ViewContour& view(View v) const { return views[static_cast<std::size_t>(v)]; }
 };
 
 // The edge stage and contour split for one image, with the given scale. Throws pebbledem::Error

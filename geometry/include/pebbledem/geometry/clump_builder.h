@@ -1,0 +1,104 @@
+#pragma once
+// Three scaled views (the vision stage's PebbleContours) to a multi-sphere clump template.
+//
+// Both builders share the first steps: eq. (1) is fitted to each view's upper and lower curve
+// (contour_fit.h); the fitted outlines are placed in one body frame (X length, Y width, Z height,
+// each view centred on its extents) with the flips that make the views agree (below); and the
+// result is streamlined and measured the same way.
+//
+// kThreeView, the paper's section 2.1: circles fill the left view by eqs. (2)-(4); that slice of
+// spheres at X = 0 is replicated at the abscissae of the front view's circles, each copy scaled
+// so its height follows the front contour at that X (radii and Z) and its width the top contour
+// (Y). The paper leaves open how a circle's radius follows both contours; here it follows the
+// front one (its height), and is then cut to the largest circle about the same centre that stays
+// inside each of the three silhouettes, so no projection spills over its view (without the cut
+// the end slices overshoot the length by up to a tenth). Redundant spheres are then dropped and
+// the rest reduced to the target count (streamlining).
+//
+// kVisualHull, not in the paper: the visual hull of the three fitted silhouettes on a voxel grid,
+// its Euclidean distance transform, and spheres placed greedily, largest inscribed first, each
+// centred on the deepest voxel not yet covered, until the target count or until the spheres hold
+// the volume of the paper's scaled-section solid (the hull itself overestimates a rounded pebble:
+// by 12 % for an ellipsoid, the tricylinder ratio).
+//
+// Views and directions: a photo does not say which end is which once a view is turned upright.
+// The front view fixes +X and +Z. The top view's X sense is the one whose width profile along X
+// best matches the front view's height profile (a pebble is thick where it is wide); +Y is the top
+// view's upward. The left view's Y sense is matched against the top view's length profile along
+// Y, its Z sense against the front view's length profile along Z. A mirrored photograph gives the
+// same clump.
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pebbledem/clump/clump.h"
+#include "pebbledem/geometry/contour_fit.h"
+#include "pebbledem/vision/contour_types.h"
+
+namespace pebbledem::geometry {
+
+enum class Builder { kThreeView, kVisualHull };
+std::string_view ToString(Builder builder);        // "three-view", "visual-hull"
+Builder BuilderFromString(std::string_view name);  // throws pebbledem::Error
+
+struct ClumpBuilderOptions {
+  Builder builder = Builder::kThreeView;
+  ContourFitOptions fit;
+  int circles_front = 24;   // n of eq. (2) in the front view: slices along X (n - 1 of them)
+  int circles_left = 12;    // n of eq. (2) in the left view: spheres per slice (n - 1)
+  int target_spheres = 40;  // the streamlined count (both builders)
+  // Streamlining stops before the union has lost more than this share of its volume.
+  double volume_tolerance = 0.03;
+  int voxels_along_length = 120;  // resolution of the hull, the union's mass properties, IoU
+  std::vector<int> table_counts = {5, 10, 20, 40, 80};  // rows of the count-versus-error table
+
+  void Validate() const;  // throws pebbledem::Error naming the field and bound
+};
+
+struct HalfContourFit {
+  ContourFit fit;
+  double rmse_mm = 0.0;
+};
+
+struct ViewFits {
+  HalfContourFit upper;
+  HalfContourFit lower;
+};
+
+struct CountRow {
+  int spheres = 0;
+  double volume_mm3 = 0.0;
+  double volume_error_vs_hull = 0.0;     // (V - V_hull) / V_hull
+  double volume_error_vs_section = 0.0;  // against the scaled-section solid's volume
+  std::array<double, 3> iou{};           // front, left, top
+};
+
+struct ClumpBuildSummary {
+  Builder builder = Builder::kThreeView;
+  std::array<ViewFits, 3> fits;  // indexed by vision::View
+  bool top_x_flipped = false;    // the top view's X runs against the front view's
+  bool left_y_flipped = false;   // the left view's Y runs against the top view's
+  bool left_z_flipped = false;   // the left view's Z runs against the front view's
+  int spheres_before = 0;        // before streamlining
+  int spheres_after = 0;
+  double volume_mm3 = 0.0;          // the union of the spheres
+  double hull_volume_mm3 = 0.0;     // the visual hull of the fitted silhouettes
+  double section_volume_mm3 = 0.0;  // the scaled-section solid (the paper's construction)
+  std::array<double, 3> iou{};      // clump projection vs the view's detected silhouette
+  std::vector<CountRow> table;      // sphere count against volume error and IoU
+  std::vector<std::string> flags;   // half-contours the polynomial does not follow
+
+  std::string BriefReport() const;
+};
+
+struct ClumpBuild {
+  clump::ClumpTemplate clump;
+  ClumpBuildSummary summary;
+};
+
+// Throws pebbledem::Error for contours that cannot make a clump (a view with no width).
+ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilderOptions& options);
+
+}  // namespace pebbledem::geometry

@@ -1,0 +1,1017 @@
+#include "pebbledem/geometry/clump_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <queue>
+
+#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+
+#include "pebbledem/core/check.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::geometry {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using vision::View;
+
+std::string_view ToString(Builder builder) {
+  switch (builder) {
+    case Builder::kThreeView:
+      return "three-view";
+    case Builder::kVisualHull:
+      return "visual-hull";
+  }
+  return "?";
+}
+
+Builder BuilderFromString(std::string_view name) {
+  for (Builder b : {Builder::kThreeView, Builder::kVisualHull}) {
+    if (ToString(b) == name) return b;
+  }
+  throw Error(fmt::format(
+      "unknown clump builder \"{}\": expected \"three-view\" or \"visual-hull\"", name));
+}
+
+void ClumpBuilderOptions::Validate() const {
+  fit.Validate();
+  auto check = [](bool ok, const char* field, double value, const char* expected) {
+    if (!ok)
+      throw Error::BadValue("clump builder options", field, fmt::format("{}", value), expected);
+  };
+  check(circles_front >= 3 && circles_front <= 200, "circles_front", circles_front, "3 to 200");
+  check(circles_left >= 3 && circles_left <= 200, "circles_left", circles_left, "3 to 200");
+  check(
+      target_spheres >= 1 && target_spheres <= 5000, "target_spheres", target_spheres, "1 to 5000");
+  check(volume_tolerance >= 0.0 && volume_tolerance < 0.5,
+        "volume_tolerance",
+        volume_tolerance,
+        "in [0, 0.5)");
+  check(voxels_along_length >= 20 && voxels_along_length <= 600,
+        "voxels_along_length",
+        voxels_along_length,
+        "20 to 600");
+  for (int c : table_counts) check(c >= 1 && c <= 5000, "table_counts", c, "counts of 1 to 5000");
+}
+
+std::string ClumpBuildSummary::BriefReport() const {
+  return fmt::format(
+      "{}: {} spheres (from {}), volume {:.0f} mm3 ({:+.1f} % vs visual hull, {:+.1f} % vs "
+      "scaled sections), silhouette IoU front {:.3f} left {:.3f} top {:.3f}{}",
+      ToString(builder),
+      spheres_after,
+      spheres_before,
+      volume_mm3,
+      100.0 * (volume_mm3 / hull_volume_mm3 - 1.0),
+      100.0 * (volume_mm3 / section_volume_mm3 - 1.0),
+      iou[0],
+      iou[1],
+      iou[2],
+      flags.empty() ? "" : fmt::format(", {} flagged fits", flags.size()));
+}
+
+namespace {
+
+struct Sphere3 {
+  Vector3d c;  // mm, build frame
+  double r = 0.0;
+};
+
+// --- 2D helpers ---------------------------------------------------------------------------------
+
+using Polygon = std::vector<Vector2d>;
+
+bool Inside(const Polygon& poly, const Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vector2d& a = poly[i];
+    const Vector2d& b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      in = !in;
+    }
+  }
+  return in;
+}
+
+double DistanceToBoundary(const Polygon& poly, const Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vector2d ab = poly[i] - poly[j];
+    const double t =
+        std::clamp((p - poly[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+    best = std::min(best, (poly[j] + t * ab - p).norm());
+  }
+  return best;
+}
+
+double Area(const Polygon& poly) {
+  double twice = 0.0;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    twice += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
+  }
+  return std::abs(twice) / 2.0;
+}
+
+// A boolean grid over a rectangle, cell centres at lo + (i + 0.5) * cell.
+struct Raster {
+  Vector2d lo = Vector2d::Zero();
+  double cell = 1.0;
+  int nx = 0, ny = 0;
+  std::vector<std::uint8_t> cells;
+
+  Raster() = default;
+  Raster(Vector2d lo_, Vector2d hi, double cell_) : lo(lo_), cell(cell_) {
+    nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell));
+    ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell));
+    cells.assign(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
+  }
+  Vector2d Center(int ix, int iy) const { return lo + Vector2d(ix + 0.5, iy + 0.5) * cell; }
+  std::uint8_t& at(int ix, int iy) {
+    return cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) +
+                 static_cast<std::size_t>(ix)];
+  }
+  std::uint8_t at(int ix, int iy) const {
+    return cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) +
+                 static_cast<std::size_t>(ix)];
+  }
+  bool Contains(const Vector2d& p) const {
+    const int ix = static_cast<int>(std::floor((p.x() - lo.x()) / cell));
+    const int iy = static_cast<int>(std::floor((p.y() - lo.y()) / cell));
+    return ix >= 0 && iy >= 0 && ix < nx && iy < ny && at(ix, iy);
+  }
+  // Extent of the filled cells across the grid at coordinate `u` along axis 0 (x) or 1 (y).
+  double Thickness(int axis, double u) const {
+    const int i = static_cast<int>(std::floor((u - lo[axis]) / cell));
+    const int n_along = axis == 0 ? nx : ny, n_across = axis == 0 ? ny : nx;
+    if (i < 0 || i >= n_along) return 0.0;
+    int count = 0;
+    for (int k = 0; k < n_across; ++k) count += axis == 0 ? at(i, k) : at(k, i);
+    return count * cell;
+  }
+};
+
+// Even-odd scanline fill of a polygon at the cell centres.
+void Fill(Raster& raster, const Polygon& poly) {
+  std::vector<double> xs;
+  for (int iy = 0; iy < raster.ny; ++iy) {
+    const double y = raster.lo.y() + (iy + 0.5) * raster.cell;
+    xs.clear();
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+      const Vector2d& a = poly[i];
+      const Vector2d& b = poly[j];
+      if ((a.y() > y) != (b.y() > y)) {
+        xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+      }
+    }
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
+      const int x0 =
+          std::max(0, static_cast<int>(std::ceil((xs[k] - raster.lo.x()) / raster.cell - 0.5)));
+      const int x1 =
+          std::min(raster.nx - 1,
+                   static_cast<int>(std::floor((xs[k + 1] - raster.lo.x()) / raster.cell - 0.5)));
+      for (int ix = x0; ix <= x1; ++ix) raster.at(ix, iy) = 1;
+    }
+  }
+}
+
+double Iou(const Raster& a, const Raster& b) {
+  PEBBLEDEM_CHECK(a.cells.size() == b.cells.size(), "IoU of rasters on the same grid");
+  std::size_t inter = 0, uni = 0;
+  for (std::size_t i = 0; i < a.cells.size(); ++i) {
+    inter += a.cells[i] && b.cells[i];
+    uni += a.cells[i] || b.cells[i];
+  }
+  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
+}
+
+// --- a view in the build frame ------------------------------------------------------------------
+
+// One view's fitted curves and detected outline, placed in the build frame: a local point (h
+// along the chord, v across it, mm) maps to (sh (h - hc), sv (v - vc)) in the view's plane of the
+// build frame (front: X, Z; left: Y, Z; top: X, Y).
+struct PlacedView {
+  ContourPolynomial upper, lower;  // normalised units
+  double mm_per_unit = 1.0;
+  double hc = 0.0, vc = 0.0;
+  int sh = 1, sv = 1;
+  Polygon fitted;    // build-frame plane, mm
+  Polygon detected;  // likewise
+  double chord_mm = 0.0;
+  double v_half = 0.0;  // half the fitted outline's extent across the chord
+
+  Vector2d Place(double h, double v) const { return {sh * (h - hc), sv * (v - vc)}; }
+  // The fitted outline's range across the chord at the plane's first coordinate `u`: (lo, hi) in
+  // the build frame, or an empty range outside the chord.
+  bool RangeAt(double u, double& lo, double& hi) const {
+    const double h = hc + sh * u;
+    const double x = h / mm_per_unit;
+    if (x <= 0.0 || x >= 100.0) return false;
+    const double a = sv * (upper(x) * mm_per_unit - vc), b = sv * (lower(x) * mm_per_unit - vc);
+    lo = std::min(a, b);
+    hi = std::max(a, b);
+    return hi > lo;
+  }
+  void Rebuild(const vision::ViewContour& view) {
+    fitted.clear();
+    constexpr int kSteps = 240;
+    for (int k = 0; k <= kSteps; ++k) {
+      const double x = 100.0 * k / kSteps;
+      fitted.push_back(Place(x * mm_per_unit, upper(x) * mm_per_unit));
+    }
+    for (int k = kSteps - 1; k >= 1; --k) {
+      const double x = 100.0 * k / kSteps;
+      fitted.push_back(Place(x * mm_per_unit, lower(x) * mm_per_unit));
+    }
+    // The detected outline in the chord frame of the vision stage (contour.h).
+    const double angle = view.rotation_deg * std::numbers::pi / 180.0;
+    const Vector2d axis(std::cos(angle), std::sin(angle)), up(axis.y(), -axis.x());
+    const double s0 = view.chord_start_px.dot(axis), chord_px = view.chord_px();
+    const double t0 = view.chord_start_px.dot(up), t1 = view.chord_end_px.dot(up);
+    detected.clear();
+    for (const Vector2d& p : view.outline_px) {
+      const double x = p.dot(axis) - s0;
+      const double z = p.dot(up) - (t0 + (t1 - t0) * x / chord_px);
+      detected.push_back(Place(x * view.mm_per_pixel, z * view.mm_per_pixel));
+    }
+  }
+};
+
+HalfContourFit FitHalf(const std::vector<double>& x,
+                       const std::vector<double>& z,
+                       double mm_per_unit,
+                       const ContourFitOptions& options) {
+  HalfContourFit h;
+  h.fit = FitContour(x, z, options);
+  h.rmse_mm = h.fit.rmse_units * mm_per_unit;
+  return h;
+}
+
+PlacedView PlaceView(const vision::ViewContour& v,
+                     const ContourFitOptions& options,
+                     ViewFits& fits) {
+  fits.upper = FitHalf(v.x, v.z_upper, v.mm_per_unit(), options);
+  fits.lower = FitHalf(v.x, v.z_lower, v.mm_per_unit(), options);
+  PlacedView p;
+  p.upper = fits.upper.fit.polynomial;
+  p.lower = fits.lower.fit.polynomial;
+  p.mm_per_unit = v.mm_per_unit();
+  p.chord_mm = 100.0 * p.mm_per_unit;
+  p.hc = p.chord_mm / 2.0;
+  double lo = 1e300, hi = -1e300;
+  for (int k = 0; k <= 400; ++k) {
+    const double x = k / 4.0;
+    lo = std::min({lo, p.upper(x), p.lower(x)});
+    hi = std::max({hi, p.upper(x), p.lower(x)});
+  }
+  p.vc = 0.5 * (lo + hi) * p.mm_per_unit;
+  p.v_half = 0.5 * (hi - lo) * p.mm_per_unit;
+  if (!(p.v_half > 0.0)) {
+    throw Error(fmt::format("{} view: the fitted outline has no height", ToString(v.view)));
+  }
+  p.Rebuild(v);
+  return p;
+}
+
+Raster RasterOf(const Polygon& poly, double cell, double margin) {
+  Vector2d lo = poly.front(), hi = poly.front();
+  for (const Vector2d& p : poly) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  Raster r(lo - Vector2d::Constant(margin), hi + Vector2d::Constant(margin), cell);
+  Fill(r, poly);
+  return r;
+}
+
+// Mean squared difference of two thickness profiles, each scaled to its maximum, sampled over
+// [-half, half]; `flip` mirrors the second.
+double ProfileMismatch(
+    const Raster& a, int axis_a, const Raster& b, int axis_b, double half, bool flip) {
+  constexpr int kSamples = 120;
+  std::vector<double> pa(kSamples), pb(kSamples);
+  for (int k = 0; k < kSamples; ++k) {
+    const double u = -half + 2.0 * half * (k + 0.5) / kSamples;
+    pa[static_cast<std::size_t>(k)] = a.Thickness(axis_a, u);
+    pb[static_cast<std::size_t>(k)] = b.Thickness(axis_b, flip ? -u : u);
+  }
+  const double ma = *std::max_element(pa.begin(), pa.end());
+  const double mb = *std::max_element(pb.begin(), pb.end());
+  if (ma <= 0.0 || mb <= 0.0) return 0.0;
+  double sum = 0.0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double d = pa[static_cast<std::size_t>(k)] / ma - pb[static_cast<std::size_t>(k)] / mb;
+    sum += d * d;
+  }
+  return sum / kSamples;
+}
+
+// True where mirroring the second profile matches the first clearly better.
+bool ShouldFlip(const Raster& a, int axis_a, const Raster& b, int axis_b, double half) {
+  const double straight = ProfileMismatch(a, axis_a, b, axis_b, half, false);
+  const double mirrored = ProfileMismatch(a, axis_a, b, axis_b, half, true);
+  return mirrored < straight - 1e-4;
+}
+
+// --- voxels -------------------------------------------------------------------------------------
+
+struct Grid {
+  Vector3d lo = Vector3d::Zero();
+  double h = 1.0;  // voxel edge, mm
+  int nx = 0, ny = 0, nz = 0;
+  std::size_t size() const {
+    return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) *
+           static_cast<std::size_t>(nz);
+  }
+  std::size_t Index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) +
+            static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(nx) +
+           static_cast<std::size_t>(i);
+  }
+  Vector3d Center(int i, int j, int k) const {
+    return lo + Vector3d(i + 0.5, j + 0.5, k + 0.5) * h;
+  }
+  // Calls f(index, i, j, k) for every voxel whose centre is inside the sphere (every `stride`-th
+  // along each axis, from even indices, when stride > 1).
+  template <class F>
+  void ForEachIn(const Sphere3& s, F&& f, int stride = 1) const {
+    const int i0 = std::max(0, static_cast<int>(std::floor((s.c.x() - s.r - lo.x()) / h)));
+    const int i1 = std::min(nx - 1, static_cast<int>(std::floor((s.c.x() + s.r - lo.x()) / h)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((s.c.y() - s.r - lo.y()) / h)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::floor((s.c.y() + s.r - lo.y()) / h)));
+    const int k0 = std::max(0, static_cast<int>(std::floor((s.c.z() - s.r - lo.z()) / h)));
+    const int k1 = std::min(nz - 1, static_cast<int>(std::floor((s.c.z() + s.r - lo.z()) / h)));
+    const double r2 = s.r * s.r;
+    auto first = [stride](int v) { return stride > 1 ? v + (v % stride) : v; };
+    for (int k = first(k0); k <= k1; k += stride) {
+      for (int j = first(j0); j <= j1; j += stride) {
+        for (int i = first(i0); i <= i1; i += stride) {
+          if ((Center(i, j, k) - s.c).squaredNorm() <= r2) f(Index(i, j, k), i, j, k);
+        }
+      }
+    }
+  }
+};
+
+// 1D squared Euclidean distance transform of a sampled function: the lower envelope of the
+// parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012).
+void Edt1d(const std::vector<double>& f,
+           std::vector<double>& d,
+           std::vector<int>& v,
+           std::vector<double>& z) {
+  const int n = static_cast<int>(f.size());
+  constexpr double kInf = 1e30;
+  auto at = [](const auto& a, int i) { return a[static_cast<std::size_t>(i)]; };
+  auto intersection = [&](int q, int p) {
+    return ((at(f, q) + q * q) - (at(f, p) + p * p)) / (2.0 * (q - p));
+  };
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInf;
+  z[1] = kInf;
+  for (int q = 1; q < n; ++q) {
+    double s = intersection(q, at(v, k));
+    while (s <= at(z, k)) {
+      --k;
+      s = intersection(q, at(v, k));
+    }
+    ++k;
+    v[static_cast<std::size_t>(k)] = q;
+    z[static_cast<std::size_t>(k)] = s;
+    z[static_cast<std::size_t>(k) + 1] = kInf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (at(z, k + 1) < q) ++k;
+    const int p = at(v, k);
+    d[static_cast<std::size_t>(q)] = (q - p) * (q - p) + at(f, p);
+  }
+}
+
+// Distance (voxels) from each voxel centre to the nearest outside voxel centre.
+std::vector<double> DistanceTransform(const Grid& g, const std::vector<std::uint8_t>& inside) {
+  std::vector<double> dist(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) dist[i] = inside[i] ? 1e20 : 0.0;
+  const int n_max = std::max({g.nx, g.ny, g.nz});
+  std::vector<double> f(static_cast<std::size_t>(n_max)), d(static_cast<std::size_t>(n_max)),
+      z(static_cast<std::size_t>(n_max) + 1);
+  std::vector<int> v(static_cast<std::size_t>(n_max));
+  auto pass = [&](int n, auto index_of, int outer_a, int outer_b) {
+    f.resize(static_cast<std::size_t>(n));
+    d.resize(static_cast<std::size_t>(n));
+    for (int a = 0; a < outer_a; ++a) {
+      for (int b = 0; b < outer_b; ++b) {
+        for (int q = 0; q < n; ++q) f[static_cast<std::size_t>(q)] = dist[index_of(q, a, b)];
+        Edt1d(f, d, v, z);
+        for (int q = 0; q < n; ++q) dist[index_of(q, a, b)] = d[static_cast<std::size_t>(q)];
+      }
+    }
+  };
+  pass(
+      g.nx, [&](int q, int a, int b) { return g.Index(q, a, b); }, g.ny, g.nz);
+  pass(
+      g.ny, [&](int q, int a, int b) { return g.Index(a, q, b); }, g.nx, g.nz);
+  pass(
+      g.nz, [&](int q, int a, int b) { return g.Index(a, b, q); }, g.nx, g.ny);
+  for (double& x : dist) x = std::sqrt(x);
+  return dist;
+}
+
+// --- streamlining -------------------------------------------------------------------------------
+
+// Coverage of the voxels by a set of spheres, with the one owner of singly covered voxels, so
+// that each sphere's unique volume (what the union loses without it) updates in O(its voxels).
+class Coverage {
+ public:
+  Coverage(const Grid& grid, const std::vector<Sphere3>& spheres)
+      : grid_(grid),
+        spheres_(spheres),
+        count_(grid.size(), 0),
+        owner_sum_(grid.size(), 0),
+        unique_(spheres.size(), 0),
+        alive_(spheres.size(), 1),
+        protected_(spheres.size(), 0) {
+    for (std::size_t s = 0; s < spheres_.size(); ++s) {
+      grid_.ForEachIn(spheres_[s], [&](std::size_t idx, int, int, int) {
+        ++count_[idx];
+        owner_sum_[idx] += s;
+      });
+    }
+    for (std::size_t idx = 0; idx < count_.size(); ++idx) {
+      if (count_[idx] == 1) ++unique_[owner_sum_[idx]];
+    }
+    covered_ = static_cast<std::size_t>(
+        std::count_if(count_.begin(), count_.end(), [](std::uint32_t c) { return c > 0; }));
+  }
+  std::size_t alive() const {
+    return static_cast<std::size_t>(std::count(alive_.begin(), alive_.end(), 1));
+  }
+  std::size_t covered() const { return covered_; }
+  // The live sphere the union misses least (ties: the smaller, then the later one).
+  std::size_t Cheapest() const {
+    std::size_t best = spheres_.size();
+    for (int pass = 0; pass < 2 && best == spheres_.size(); ++pass) {
+      for (std::size_t s = 0; s < spheres_.size(); ++s) {
+        if (!alive_[s] || (pass == 0 && protected_[s])) continue;
+        if (best == spheres_.size() || unique_[s] < unique_[best] ||
+            (unique_[s] == unique_[best] && spheres_[s].r <= spheres_[best].r)) {
+          best = s;
+        }
+      }
+    }
+    return best;
+  }
+  std::size_t unique(std::size_t s) const { return unique_[s]; }
+  // A protected sphere is removed only when nothing else is left to remove.
+  void Protect(std::size_t s) { protected_[s] = 1; }
+  void Remove(std::size_t s) {
+    alive_[s] = 0;
+    grid_.ForEachIn(spheres_[s], [&](std::size_t idx, int, int, int) {
+      --count_[idx];
+      owner_sum_[idx] -= s;
+      if (count_[idx] == 1) ++unique_[owner_sum_[idx]];
+      if (count_[idx] == 0) --covered_;
+    });
+  }
+  std::vector<Sphere3> Alive() const {
+    std::vector<Sphere3> out;
+    for (std::size_t s = 0; s < spheres_.size(); ++s) {
+      if (alive_[s]) out.push_back(spheres_[s]);
+    }
+    return out;
+  }
+
+ private:
+  const Grid& grid_;
+  const std::vector<Sphere3>& spheres_;
+  std::vector<std::uint32_t> count_;
+  std::vector<std::size_t> owner_sum_;
+  std::vector<std::size_t> unique_;
+  std::vector<std::uint8_t> alive_;
+  std::vector<std::uint8_t> protected_;
+  std::size_t covered_ = 0;
+};
+
+// --- figures of merit ---------------------------------------------------------------------------
+
+struct Measures {
+  double volume_mm3 = 0.0;
+  std::array<double, 3> iou{};
+};
+
+struct Context {
+  std::array<PlacedView, 3> views;
+  std::array<Raster, 3> detected;  // per view, on the IoU grid
+  Grid grid;
+  double hull_volume_mm3 = 0.0;
+  double section_volume_mm3 = 0.0;
+};
+
+// Indices of the build frame's axes shown by each view: (horizontal, vertical).
+constexpr std::array<std::array<int, 2>, 3> kViewAxes = {{{0, 2}, {1, 2}, {0, 1}}};
+
+Measures Measure(const Context& ctx, const std::vector<Sphere3>& spheres) {
+  Measures m;
+  std::vector<std::uint8_t> in(ctx.grid.size(), 0);
+  for (const Sphere3& s : spheres) {
+    ctx.grid.ForEachIn(s, [&](std::size_t idx, int, int, int) { in[idx] = 1; });
+  }
+  m.volume_mm3 = static_cast<double>(std::count(in.begin(), in.end(), 1)) * std::pow(ctx.grid.h, 3);
+  for (int v = 0; v < 3; ++v) {
+    Raster projection = ctx.detected[static_cast<std::size_t>(v)];
+    std::fill(projection.cells.begin(), projection.cells.end(), 0);
+    const auto [a, b] = kViewAxes[static_cast<std::size_t>(v)];
+    for (const Sphere3& s : spheres) {
+      const Vector2d c(s.c[a], s.c[b]);
+      const int x0 =
+          std::max(0, static_cast<int>((c.x() - s.r - projection.lo.x()) / projection.cell));
+      const int x1 = std::min(
+          projection.nx - 1, static_cast<int>((c.x() + s.r - projection.lo.x()) / projection.cell));
+      const int y0 =
+          std::max(0, static_cast<int>((c.y() - s.r - projection.lo.y()) / projection.cell));
+      const int y1 = std::min(
+          projection.ny - 1, static_cast<int>((c.y() + s.r - projection.lo.y()) / projection.cell));
+      for (int iy = y0; iy <= y1; ++iy) {
+        for (int ix = x0; ix <= x1; ++ix) {
+          if ((projection.Center(ix, iy) - c).squaredNorm() <= s.r * s.r) projection.at(ix, iy) = 1;
+        }
+      }
+    }
+    m.iou[static_cast<std::size_t>(v)] = Iou(projection, ctx.detected[static_cast<std::size_t>(v)]);
+  }
+  return m;
+}
+
+CountRow Row(const Context& ctx, const std::vector<Sphere3>& spheres) {
+  const Measures m = Measure(ctx, spheres);
+  CountRow row;
+  row.spheres = static_cast<int>(spheres.size());
+  row.volume_mm3 = m.volume_mm3;
+  row.volume_error_vs_hull = m.volume_mm3 / ctx.hull_volume_mm3 - 1.0;
+  row.volume_error_vs_section = m.volume_mm3 / ctx.section_volume_mm3 - 1.0;
+  row.iou = m.iou;
+  return row;
+}
+
+// --- the builders -------------------------------------------------------------------------------
+
+std::vector<Sphere3> ThreeViewSpheres(const Context& ctx, const ClumpBuilderOptions& o) {
+  const PlacedView& front = ctx.views[static_cast<std::size_t>(View::kFront)];
+  const PlacedView& left = ctx.views[static_cast<std::size_t>(View::kLeft)];
+  const PlacedView& top = ctx.views[static_cast<std::size_t>(View::kTop)];
+  // Eqs. (2)-(4) on the left view: the slice at X = 0, in the build frame (Y, Z).
+  struct Circle {
+    double y, z, r;
+  };
+  std::vector<Circle> slice;
+  for (int i = 1; i <= o.circles_left; ++i) {
+    const double x = 100.0 * i / o.circles_left;  // eq. (2)
+    const double zu = left.upper(x), zl = left.lower(x);
+    const double r = 0.5 * (zu - zl) * left.mm_per_unit;  // eq. (4)
+    if (!(r > 0.0)) continue;                             // x = 100: the end, no circle
+    const Vector2d c = left.Place(x * left.mm_per_unit, 0.5 * (zu + zl) * left.mm_per_unit);
+    slice.push_back({c.x(), c.y(), r});  // eq. (3)
+  }
+  const double half_width = 0.5 * left.chord_mm, half_height = left.v_half;
+  std::vector<Sphere3> spheres;
+  for (int j = 1; j <= o.circles_front; ++j) {
+    const double x_units = 100.0 * j / o.circles_front;
+    const double X = front.Place(x_units * front.mm_per_unit, 0.0).x();
+    double z_lo, z_hi, y_lo, y_hi;
+    if (!front.RangeAt(X, z_lo, z_hi) || !top.RangeAt(X, y_lo, y_hi)) continue;
+    const double sz = 0.5 * (z_hi - z_lo) / half_height;
+    const double sy = 0.5 * (y_hi - y_lo) / half_width;
+    const double cz = 0.5 * (z_hi + z_lo), cy = 0.5 * (y_hi + y_lo);
+    for (const Circle& c : slice) {
+      Sphere3 s;
+      s.c = Vector3d(X, cy + c.y * sy, cz + c.z * sz);
+      // The radius follows the front contour, then stays inside every silhouette.
+      const Vector2d pf(s.c.x(), s.c.z()), pl(s.c.y(), s.c.z()), pt(s.c.x(), s.c.y());
+      if (!Inside(front.fitted, pf) || !Inside(left.fitted, pl) || !Inside(top.fitted, pt)) {
+        continue;
+      }
+      s.r = std::min({c.r * sz,
+                      DistanceToBoundary(front.fitted, pf),
+                      DistanceToBoundary(left.fitted, pl),
+                      DistanceToBoundary(top.fitted, pt)});
+      if (s.r > 0.5 * ctx.grid.h) spheres.push_back(s);
+    }
+  }
+  return spheres;
+}
+
+// The spheres that reach farthest along +-X, +-Y, +-Z: they hold the pebble's dimensions.
+std::vector<std::size_t> Extremes(const std::vector<Sphere3>& spheres) {
+  std::vector<std::size_t> out;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double sign : {1.0, -1.0}) {
+      std::size_t best = 0;
+      for (std::size_t s = 1; s < spheres.size(); ++s) {
+        const double reach = sign * spheres[s].c[axis] + spheres[s].r;
+        const double best_reach = sign * spheres[best].c[axis] + spheres[best].r;
+        if (reach > best_reach + 1e-12 ||
+            (std::abs(reach - best_reach) <= 1e-12 && spheres[s].r > spheres[best].r)) {
+          best = s;
+        }
+      }
+      if (std::find(out.begin(), out.end(), best) == out.end()) out.push_back(best);
+    }
+  }
+  return out;
+}
+
+// Spheres inscribed in the visual hull (each centred on a hull voxel with the radius of its
+// distance to the outside): first the six that reach farthest along each axis, so the clump keeps
+// the pebble's dimensions, then greedily the one that covers the most of the hull not yet
+// covered (lazy evaluation: a candidate's gain only falls as others are placed). Returns them in
+// the order placed, with the covered volume after each.
+std::vector<Sphere3> HullSpheres(const Context& ctx,
+                                 const std::vector<std::uint8_t>& hull,
+                                 int max_count,
+                                 std::vector<double>& covered_mm3) {
+  const Grid& g = ctx.grid;
+  const std::vector<double> depth = DistanceTransform(g, hull);
+  // Candidates on every other voxel along each axis: an eighth of the work, and a sphere's
+  // centre is still within one voxel of the best.
+  std::vector<Sphere3> candidates;
+  for (int k = 0; k < g.nz; k += 2) {
+    for (int j = 0; j < g.ny; j += 2) {
+      for (int i = 0; i < g.nx; i += 2) {
+        const std::size_t idx = g.Index(i, j, k);
+        if (hull[idx] && depth[idx] > 1.0) {
+          candidates.push_back({g.Center(i, j, k), (depth[idx] - 0.5) * g.h});
+        }
+      }
+    }
+  }
+  std::vector<Sphere3> placed;
+  covered_mm3.clear();
+  if (candidates.empty()) return placed;
+  std::vector<std::uint8_t> covered(g.size(), 0);
+  std::size_t covered_count = 0;
+  const double voxel_volume = std::pow(g.h, 3);
+  auto place = [&](const Sphere3& s) {
+    g.ForEachIn(s, [&](std::size_t v, int, int, int) {
+      if (!covered[v]) {
+        covered[v] = 1;
+        ++covered_count;
+      }
+    });
+    placed.push_back(s);
+    covered_mm3.push_back(static_cast<double>(covered_count) * voxel_volume);
+  };
+  for (std::size_t e : Extremes(candidates)) {
+    if (static_cast<int>(placed.size()) < max_count) place(candidates[e]);
+  }
+  // Gains counted on every other voxel along each axis (an eighth of the work).
+  auto gain_of = [&](const Sphere3& s) {
+    std::size_t n = 0;
+    g.ForEachIn(
+        s, [&](std::size_t v, int, int, int) { n += covered[v] ? 0 : 1; }, 2);
+    return n;
+  };
+  struct Entry {
+    std::size_t gain;
+    std::size_t index;
+    std::size_t round;  // the placement count when `gain` was computed
+    bool operator<(const Entry& o) const {
+      return gain != o.gain ? gain < o.gain : index > o.index;
+    }
+  };
+  // Start from an upper bound of each gain (the voxels of the whole sphere), marked stale.
+  std::priority_queue<Entry> queue;
+  const double ball = 4.0 / 3.0 * std::numbers::pi / (8.0 * voxel_volume);
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const double r = candidates[c].r + g.h;
+    queue.push({static_cast<std::size_t>(ball * r * r * r) + 1, c, placed.size() + 1});
+  }
+  while (static_cast<int>(placed.size()) < max_count && !queue.empty()) {
+    Entry top = queue.top();
+    queue.pop();
+    if (top.round != placed.size()) {
+      top.gain = gain_of(candidates[top.index]);
+      top.round = placed.size();
+      queue.push(top);
+      continue;
+    }
+    if (top.gain == 0) break;
+    place(candidates[top.index]);
+  }
+  return placed;
+}
+
+// --- mass properties and the template -----------------------------------------------------------
+
+clump::ClumpTemplate MakeTemplate(const std::string& id,
+                                  Builder builder,
+                                  const Grid& fine,
+                                  const std::vector<Sphere3>& spheres) {
+  std::vector<std::uint8_t> in(fine.size(), 0);
+  for (const Sphere3& s : spheres)
+    fine.ForEachIn(s, [&](std::size_t idx, int, int, int) { in[idx] = 1; });
+  const double dv = std::pow(fine.h, 3);
+  double volume = 0.0;
+  Vector3d first = Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < fine.nz; ++k) {
+    for (int j = 0; j < fine.ny; ++j) {
+      for (int i = 0; i < fine.nx; ++i) {
+        if (!in[fine.Index(i, j, k)]) continue;
+        const Vector3d p = fine.Center(i, j, k);
+        volume += dv;
+        first += dv * p;
+        second += dv * p * p.transpose();
+      }
+    }
+  }
+  PEBBLEDEM_CHECK(volume > 0.0, "a clump has volume");
+  const Vector3d centroid = first / volume;
+  // Second moments about the centroid, each voxel's own (h^2 / 12 per axis) included.
+  const Eigen::Matrix3d m2 = second - volume * centroid * centroid.transpose() +
+                             Eigen::Matrix3d::Identity() * volume * fine.h * fine.h / 12.0;
+  const Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity() * m2.trace() - m2;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
+  // Principal axes ordered to stay closest to the build frame's X, Y, Z, right-handed.
+  Eigen::Matrix3d axes;
+  std::array<bool, 3> used{};
+  Eigen::Vector3d moments;
+  for (int a = 0; a < 3; ++a) {
+    int best = -1;
+    for (int e = 0; e < 3; ++e) {
+      if (used[static_cast<std::size_t>(e)]) continue;
+      if (best < 0 || std::abs(eig.eigenvectors()(a, e)) > std::abs(eig.eigenvectors()(a, best))) {
+        best = e;
+      }
+    }
+    used[static_cast<std::size_t>(best)] = true;
+    Vector3d axis = eig.eigenvectors().col(best);
+    if (axis[a] < 0) axis = -axis;
+    axes.col(a) = axis;
+    moments[a] = eig.eigenvalues()[best];
+  }
+  if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+
+  clump::ClumpTemplate c;
+  c.id = id;
+  c.builder = std::string(ToString(builder));
+  Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+  for (const Sphere3& s : spheres) {
+    const Vector3d body = axes.transpose() * (s.c - centroid);
+    c.spheres.push_back({body * 1e-3, s.r * 1e-3});
+    lo = lo.cwiseMin(body - Vector3d::Constant(s.r));
+    hi = hi.cwiseMax(body + Vector3d::Constant(s.r));
+  }
+  c.dimensions_mm = {hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z()};
+  c.volume_m3 = volume * 1e-9;
+  c.inertia_over_density_m5 = moments * 1e-15;
+  return c;
+}
+
+nlohmann::ordered_json FitJson(const HalfContourFit& h) {
+  const auto a = h.fit.polynomial.Paper();
+  const auto& b = h.fit.polynomial.scaled();
+  return {{"a", std::vector<double>(a.begin(), a.end())},
+          {"b_scaled", std::vector<double>(b.begin(), b.end())},
+          {"rmse_units", h.fit.rmse_units},
+          {"rmse_mm", h.rmse_mm},
+          {"inlier_rmse_units", h.fit.inlier_rmse_units},
+          {"outliers", h.fit.outliers},
+          {"follows", h.fit.follows}};
+}
+
+}  // namespace
+
+ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilderOptions& o) {
+  o.Validate();
+  ClumpBuild out;
+  ClumpBuildSummary& sum = out.summary;
+  sum.builder = o.builder;
+  Context ctx;
+  for (View v : vision::kAllViews) {
+    const auto k = static_cast<std::size_t>(v);
+    ctx.views[k] = PlaceView(contours.views[k], o.fit, sum.fits[k]);
+    for (const auto* half : {&sum.fits[k].upper, &sum.fits[k].lower}) {
+      if (!half->fit.follows) {
+        sum.flags.push_back(
+            fmt::format("{} {} curve: eq. (1) does not follow it (RMSE {:.2f} "
+                        "units, {:.3f} mm)",
+                        ToString(v),
+                        half == &sum.fits[k].upper ? "upper" : "lower",
+                        half->fit.rmse_units,
+                        half->rmse_mm));
+      }
+    }
+  }
+  PlacedView& front = ctx.views[static_cast<std::size_t>(View::kFront)];
+  PlacedView& left = ctx.views[static_cast<std::size_t>(View::kLeft)];
+  PlacedView& top = ctx.views[static_cast<std::size_t>(View::kTop)];
+  const double length = std::max(front.chord_mm, top.chord_mm);
+  const double h = length / o.voxels_along_length;
+
+  // Directions: match profiles (see the header).
+  {
+    const double cell = h / 2.0;
+    const Raster rf = RasterOf(front.fitted, cell, 2 * cell);
+    const Raster rt = RasterOf(top.fitted, cell, 2 * cell);
+    const Raster rl = RasterOf(left.fitted, cell, 2 * cell);
+    sum.top_x_flipped = ShouldFlip(rf, 0, rt, 0, 0.5 * length);
+    sum.left_y_flipped = ShouldFlip(rt, 1, rl, 0, 0.5 * left.chord_mm);
+    sum.left_z_flipped = ShouldFlip(rf, 1, rl, 1, front.v_half);
+    if (sum.top_x_flipped) top.sh = -1;
+    if (sum.left_y_flipped) left.sh = -1;
+    if (sum.left_z_flipped) left.sv = -1;
+    for (View v : vision::kAllViews) {
+      ctx.views[static_cast<std::size_t>(v)].Rebuild(contours.views[static_cast<std::size_t>(v)]);
+    }
+  }
+
+  // The voxel grid over the three views' extents.
+  const double half_x = 0.5 * length + 3 * h;
+  const double half_y = std::max(0.5 * left.chord_mm, top.v_half) + 3 * h;
+  const double half_z = std::max(front.v_half, left.v_half) + 3 * h;
+  ctx.grid.h = h;
+  ctx.grid.lo = Vector3d(-half_x, -half_y, -half_z);
+  ctx.grid.nx = static_cast<int>(std::ceil(2 * half_x / h));
+  ctx.grid.ny = static_cast<int>(std::ceil(2 * half_y / h));
+  ctx.grid.nz = static_cast<int>(std::ceil(2 * half_z / h));
+  for (View v : vision::kAllViews) {
+    const auto k = static_cast<std::size_t>(v);
+    const auto [a, b] = kViewAxes[k];
+    const Vector2d lo(ctx.grid.lo[a], ctx.grid.lo[b]);
+    const Vector2d hi(lo.x() + ctx.grid.h * (a == 0 ? ctx.grid.nx : ctx.grid.ny),
+                      lo.y() + ctx.grid.h * (b == 1 ? ctx.grid.ny : ctx.grid.nz));
+    ctx.detected[k] = Raster(lo, hi, h / 2.0);
+    Fill(ctx.detected[k], ctx.views[k].detected);
+  }
+  // The visual hull of the fitted silhouettes.
+  std::vector<std::uint8_t> hull(ctx.grid.size(), 0);
+  {
+    const double cell = h / 2.0;
+    const Raster rf = RasterOf(front.fitted, cell, 2 * cell);
+    const Raster rt = RasterOf(top.fitted, cell, 2 * cell);
+    const Raster rl = RasterOf(left.fitted, cell, 2 * cell);
+    std::size_t n = 0;
+    for (int k = 0; k < ctx.grid.nz; ++k) {
+      for (int j = 0; j < ctx.grid.ny; ++j) {
+        for (int i = 0; i < ctx.grid.nx; ++i) {
+          const Vector3d p = ctx.grid.Center(i, j, k);
+          if (rf.Contains({p.x(), p.z()}) && rt.Contains({p.x(), p.y()}) &&
+              rl.Contains({p.y(), p.z()})) {
+            hull[ctx.grid.Index(i, j, k)] = 1;
+            ++n;
+          }
+        }
+      }
+    }
+    ctx.hull_volume_mm3 = static_cast<double>(n) * std::pow(h, 3);
+  }
+  // The scaled-section solid: the left silhouette scaled to the front's height and the top's
+  // width at each X (exact for an ellipsoid).
+  {
+    const double area = Area(left.fitted);
+    constexpr int kSteps = 800;
+    double v = 0.0;
+    for (int s = 0; s < kSteps; ++s) {
+      const double X = -0.5 * length + length * (s + 0.5) / kSteps;
+      double z_lo, z_hi, y_lo, y_hi;
+      if (!front.RangeAt(X, z_lo, z_hi) || !top.RangeAt(X, y_lo, y_hi)) continue;
+      v += area * (0.5 * (z_hi - z_lo) / left.v_half) *
+           (0.5 * (y_hi - y_lo) / (0.5 * left.chord_mm)) * (length / kSteps);
+    }
+    ctx.section_volume_mm3 = v;
+  }
+
+  std::vector<Sphere3> final_spheres;
+  const int table_max =
+      o.table_counts.empty() ? 0 : *std::max_element(o.table_counts.begin(), o.table_counts.end());
+  if (o.builder == Builder::kThreeView) {
+    const std::vector<Sphere3> all = ThreeViewSpheres(ctx, o);
+    if (all.empty()) throw Error(fmt::format("{}: the three views make no sphere", contours.id));
+    sum.spheres_before = static_cast<int>(all.size());
+    Coverage coverage(ctx.grid, all);
+    for (std::size_t e : Extremes(all)) coverage.Protect(e);
+    const double initial = static_cast<double>(coverage.covered());
+    std::vector<int> counts = o.table_counts;
+    std::sort(counts.rbegin(), counts.rend());
+    std::size_t next_row = 0;
+    bool final_taken = false;
+    auto take_rows = [&] {
+      while (next_row < counts.size() &&
+             static_cast<std::size_t>(counts[next_row]) >= coverage.alive()) {
+        if (static_cast<std::size_t>(counts[next_row]) == coverage.alive() ||
+            coverage.alive() == all.size()) {
+          sum.table.push_back(Row(ctx, coverage.Alive()));
+          sum.table.back().spheres = std::min(counts[next_row], static_cast<int>(all.size()));
+        }
+        ++next_row;
+      }
+    };
+    take_rows();
+    while (coverage.alive() > 1) {
+      const std::size_t s = coverage.Cheapest();
+      const bool too_lossy = static_cast<double>(coverage.covered() - coverage.unique(s)) <
+                             (1.0 - o.volume_tolerance) * initial;
+      if (!final_taken && (static_cast<int>(coverage.alive()) <= o.target_spheres || too_lossy)) {
+        final_spheres = coverage.Alive();
+        final_taken = true;
+      }
+      if (final_taken && next_row >= counts.size()) break;
+      coverage.Remove(s);
+      take_rows();
+    }
+    if (!final_taken) final_spheres = coverage.Alive();
+    std::sort(sum.table.begin(), sum.table.end(), [](const CountRow& a, const CountRow& b) {
+      return a.spheres < b.spheres;
+    });
+  } else {
+    std::vector<double> covered;
+    const std::vector<Sphere3> ranked =
+        HullSpheres(ctx, hull, std::max(table_max, o.target_spheres), covered);
+    if (ranked.empty()) throw Error(fmt::format("{}: the visual hull is empty", contours.id));
+    // The greedy sequence is the same whatever the count: the clump is its first spheres, up to
+    // the target or until they hold the scaled-section solid's volume.
+    std::size_t n = std::min(ranked.size(), static_cast<std::size_t>(o.target_spheres));
+    for (std::size_t k = 0; k < n; ++k) {
+      if (covered[k] >= ctx.section_volume_mm3) {
+        n = k + 1;
+        break;
+      }
+    }
+    sum.spheres_before = static_cast<int>(ranked.size());
+    final_spheres.assign(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n));
+    std::vector<int> counts = o.table_counts;
+    std::sort(counts.begin(), counts.end());
+    for (int c : counts) {
+      const std::size_t m = std::min(ranked.size(), static_cast<std::size_t>(c));
+      sum.table.push_back(Row(
+          ctx,
+          std::vector<Sphere3>(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(m))));
+      sum.table.back().spheres = static_cast<int>(m);
+    }
+  }
+  sum.spheres_after = static_cast<int>(final_spheres.size());
+  const Measures m = Measure(ctx, final_spheres);
+  sum.volume_mm3 = m.volume_mm3;
+  sum.iou = m.iou;
+  sum.hull_volume_mm3 = ctx.hull_volume_mm3;
+  sum.section_volume_mm3 = ctx.section_volume_mm3;
+
+  // Mass properties on a grid twice as fine.
+  Grid fine = ctx.grid;
+  fine.h = h / 2.0;
+  fine.nx *= 2;
+  fine.ny *= 2;
+  fine.nz *= 2;
+  out.clump = MakeTemplate(contours.id, o.builder, fine, final_spheres);
+  clump::Validation val;
+  val.silhouette_iou_front = m.iou[0];
+  val.silhouette_iou_left = m.iou[1];
+  val.silhouette_iou_top = m.iou[2];
+  val.volume_error_vs_visual_hull = m.volume_mm3 / ctx.hull_volume_mm3 - 1.0;
+  out.clump.validation = val;
+
+  nlohmann::ordered_json d;
+  d["builder"] = std::string(ToString(o.builder));
+  d["options"] = {{"fit_loss", std::string(ToString(o.fit.loss))},
+                  {"fit_loss_scale_units", o.fit.loss_scale_units},
+                  {"circles_front", o.circles_front},
+                  {"circles_left", o.circles_left},
+                  {"target_spheres", o.target_spheres},
+                  {"volume_tolerance", o.volume_tolerance},
+                  {"voxels_along_length", o.voxels_along_length}};
+  d["spheres_before_streamlining"] = sum.spheres_before;
+  d["spheres"] = sum.spheres_after;
+  d["flips"] = {
+      {"top_x", sum.top_x_flipped}, {"left_y", sum.left_y_flipped}, {"left_z", sum.left_z_flipped}};
+  for (View v : vision::kAllViews) {
+    const auto k = static_cast<std::size_t>(v);
+    d["fits"][std::string(ToString(v))] = {{"mm_per_unit", contours.views[k].mm_per_unit()},
+                                           {"upper", FitJson(sum.fits[k].upper)},
+                                           {"lower", FitJson(sum.fits[k].lower)}};
+  }
+  d["flags"] = sum.flags;
+  d["volume_mm3"] = sum.volume_mm3;
+  d["visual_hull_volume_mm3"] = sum.hull_volume_mm3;
+  d["scaled_section_volume_mm3"] = sum.section_volume_mm3;
+  nlohmann::ordered_json table = nlohmann::ordered_json::array();
+  for (const CountRow& r : sum.table) {
+    table.push_back(
+        {{"spheres", r.spheres},
+         {"volume_mm3", r.volume_mm3},
+         {"volume_error_vs_visual_hull", r.volume_error_vs_hull},
+         {"volume_error_vs_scaled_sections", r.volume_error_vs_section},
+         {"silhouette_iou", {{"front", r.iou[0]}, {"left", r.iou[1]}, {"top", r.iou[2]}}}});
+  }
+  d["count_table"] = std::move(table);
+  out.clump.details_json = d.dump();
+  return out;
+}
+
+}  // namespace pebbledem::geometry
