@@ -76,7 +76,8 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   const double load_config_s = SecondsSince(start);
 
   const auto lib_start = std::chrono::steady_clock::now();
-  const clump::Library lib = LoadLibraryReportingFailures(test.library);
+  // The library the chain just built from the photographs, through the solver's reader.
+  const clump::Library lib = LoadLibraryReportingFailures(options.output);
   const double load_library_s = SecondsSince(lib_start);
 
   WriteTextAtomically(options.output / "config.toml", config.EffectiveToml());
@@ -92,18 +93,20 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.timings_s = {{"load_config", load_config_s}, {"load_library", load_library_s}};
   meta.notes = {
       {"clumps", std::to_string(lib.clumps.size())},
-      {"stages_not_built", "clump builder, validation, compression test, studies, report"}};
+      {"stages_not_built", "CGAL validation and meshes, compression test, studies, report"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
-  fmt::print("pebbledem {} demo: read {} clump templates and the compression-test configuration\n",
-             Version(),
-             lib.clumps.size());
+  fmt::print(
+      "pebbledem {} demo: built {} clump templates from the sample photographs and read the "
+      "compression-test configuration\n",
+      Version(),
+      lib.clumps.size());
   fmt::print(
       "wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), "
       "{0}/config.toml, library_summary.csv, metadata.json\n",
       options.output.string());
   fmt::print(
-      "not built yet in this version: clump builder, validation, compression test, studies, "
+      "not built yet in this version: CGAL validation and meshes, compression test, studies, "
       "report\n");
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pebbledem/geometry/clump_builder.h"
 #include "pebbledem/vision/contour.h"
 
 namespace pebbledem::app {
@@ -25,6 +26,7 @@ struct ProcessOptions {
   std::filesystem::path photos;
   std::filesystem::path output;
   vision::ContourOptions contour;
+  geometry::ClumpBuilderOptions builder;
 };
 
 int RunProcess(const Context& ctx, const ProcessOptions& options);

@@ -88,6 +88,30 @@ int main(int argc, char** argv) {
       ->add_option(
           "--samples", process_options.contour.samples, "Points per sampled curve, x = 0..100")
       ->capture_default_str();
+  std::string builder_name = "three-view";
+  process
+      ->add_option(
+          "--builder", builder_name, "Clump builder: three-view (the paper's) or visual-hull")
+      ->check(CLI::IsMember({"three-view", "visual-hull"}))
+      ->capture_default_str();
+  auto& builder = process_options.builder;
+  process->add_option("--spheres", builder.target_spheres, "Target sphere count per clump")
+      ->capture_default_str();
+  process
+      ->add_option("--circles-front",
+                   builder.circles_front,
+                   "Circles of eq. (2) in the front view (slices along X)")
+      ->capture_default_str();
+  process
+      ->add_option("--circles-left",
+                   builder.circles_left,
+                   "Circles of eq. (2) in the left view (spheres per slice)")
+      ->capture_default_str();
+  process
+      ->add_option("--volume-tolerance",
+                   builder.volume_tolerance,
+                   "Streamlining keeps at least 1 - this of the union's volume")
+      ->capture_default_str();
 
   // export
   std::filesystem::path export_library, export_dir;
@@ -151,7 +175,10 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return pebbledem::app::RunSimulate(ctx, sim_config, sim_run);
     if (*demo) return pebbledem::app::RunDemo(ctx, demo_options);
-    if (*process) return pebbledem::app::RunProcess(ctx, process_options);
+    if (*process) {
+      process_options.builder.builder = pebbledem::geometry::BuilderFromString(builder_name);
+      return pebbledem::app::RunProcess(ctx, process_options);
+    }
     if (*exporter) return NotAvailable("export", "mesh export");
     if (*calibrate) return NotAvailable("calibrate", "the friction calibration study");
     if (*study) return NotAvailable("study", "the study runner");

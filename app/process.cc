@@ -1,15 +1,22 @@
 // `pebbledem process`: photo sets to scaled contours (the vision stage), with progress, in
 // parallel over pebbles; a bad photo set is listed at the end and the others go on.
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
+#include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
 #include "pebbledem/core/progress.h"
+#include "pebbledem/geometry/clump_builder.h"
 #include "pebbledem/vision/batch.h"
 
 namespace pebbledem::app {
@@ -41,6 +48,88 @@ std::string SummaryCsv(const vision::BatchSummary& summary) {
   return out.str();
 }
 
+std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps) {
+  std::ostringstream out;
+  out << "id,builder,spheres,length_mm,width_mm,height_mm,volume_mm3,iou_front,iou_left,iou_top,"
+         "volume_error_vs_visual_hull\n";
+  for (const auto& c : clumps) {
+    const clump::Validation v = c.validation.value_or(clump::Validation{});
+    out << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+                       c.id,
+                       c.builder,
+                       c.spheres.size(),
+                       c.dimensions_mm.length,
+                       c.dimensions_mm.width,
+                       c.dimensions_mm.height,
+                       c.volume_m3 * 1e9,
+                       v.silhouette_iou_front,
+                       v.silhouette_iou_left,
+                       v.silhouette_iou_top,
+                       v.volume_error_vs_visual_hull);
+  }
+  return out.str();
+}
+
+std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
+  std::ostringstream out;
+  out << "id,builder,spheres,volume_mm3,volume_error_vs_visual_hull,"
+         "volume_error_vs_scaled_sections,iou_front,iou_left,iou_top\n";
+  for (const auto& b : builds) {
+    for (const auto& r : b.summary.table) {
+      out << fmt::format("{},{},{},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+                         b.clump.id,
+                         ToString(b.summary.builder),
+                         r.spheres,
+                         r.volume_mm3,
+                         r.volume_error_vs_hull,
+                         r.volume_error_vs_section,
+                         r.iou[0],
+                         r.iou[1],
+                         r.iou[2]);
+    }
+  }
+  return out.str();
+}
+
+// The clump builder over the pebbles the vision stage finished, in parallel; a pebble that
+// fails is listed and the others go on.
+std::vector<std::optional<geometry::ClumpBuild>> BuildAll(
+    const std::vector<vision::PebbleResult>& pebbles,
+    const geometry::ClumpBuilderOptions& options,
+    int threads,
+    const ProgressOptions& progress_options,
+    std::vector<vision::BatchFailure>& failures) {
+  std::vector<std::optional<geometry::ClumpBuild>> builds(pebbles.size());
+  std::vector<std::optional<std::string>> errors(pebbles.size());
+  if (pebbles.empty()) return builds;
+  Progress progress("clumps", "clumps", pebbles.size(), progress_options);
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < pebbles.size(); i = next++) {
+      try {
+        builds[i] = geometry::BuildClump(pebbles[i].contours, options);
+      } catch (const Error& e) {
+        errors[i] = fmt::format("{}: {}", pebbles[i].photo_set.string(), e.what());
+      }
+      std::lock_guard lock(mutex);
+      progress.Advance();
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 1; t < std::min<int>(threads, static_cast<int>(pebbles.size())); ++t) {
+      pool.emplace_back(work);
+    }
+    work();
+  }
+  progress.Finish();
+  for (std::size_t i = 0; i < pebbles.size(); ++i) {
+    if (errors[i]) failures.push_back({pebbles[i].photo_set, *errors[i]});
+  }
+  return builds;
+}
+
 }  // namespace
 
 int RunProcess(const Context& ctx, const ProcessOptions& options) {
@@ -50,6 +139,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   const fs::path contours_dir = options.output / "contours";
   std::unique_ptr<Progress> progress;
   ProgressOptions progress_options;
+  options.builder.Validate();
   progress_options.quiet = ctx.quiet;
   batch.progress = [&](std::size_t done, std::size_t total) {
     if (!progress)
@@ -91,12 +181,53 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                summary.seconds,
                batch.threads,
                contours_dir.string());
-  spdlog::info("the clump builder is not in this build: no library.json is written yet");
-  if (!summary.failures.empty()) {
+
+  std::vector<vision::BatchFailure> failures = summary.failures;
+  const auto build_start = std::chrono::steady_clock::now();
+  const auto builds =
+      BuildAll(summary.pebbles, options.builder, batch.threads, progress_options, failures);
+  const double build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
+  std::vector<clump::ClumpTemplate> clumps;
+  std::vector<geometry::ClumpBuild> built;
+  for (const auto& b : builds) {
+    if (!b) continue;
+    for (const std::string& flag : b->summary.flags) spdlog::warn("{}: {}", b->clump.id, flag);
+    clumps.push_back(b->clump);
+    built.push_back(*b);
+  }
+  if (!clumps.empty()) {
+    // Clump files, then library.json last (WriteLibrary), then the tables.
+    clump::WriteLibrary(options.output, fmt::format("photos: {}", options.photos.string()), clumps);
+    WriteTextAtomically(options.output / "clumps.csv", ClumpsCsv(clumps));
+    WriteTextAtomically(options.output / "count_table.csv", CountTableCsv(built));
+    meta.timings_s.emplace_back("clump builder", build_s);
+    meta.notes.emplace_back("clumps", std::to_string(clumps.size()));
+    meta.assumptions.push_back(fmt::format(
+        "Clump builder {}: {} x {} circles, {} spheres at most, streamlining stops before the "
+        "union loses {:.0f} % of its volume; mass properties of the union on a voxel grid of "
+        "length / {}.",
+        ToString(options.builder.builder),
+        options.builder.circles_front,
+        options.builder.circles_left,
+        options.builder.target_spheres,
+        100.0 * options.builder.volume_tolerance,
+        2 * options.builder.voxels_along_length));
+    WriteRunMetadata(options.output / "metadata.json", meta);
+    double mean_spheres = 0.0;
+    for (const auto& c : clumps) mean_spheres += static_cast<double>(c.spheres.size());
+    spdlog::info("{} clumps ({}, {:.1f} spheres on average) in {:.2f} s: {}",
+                 clumps.size(),
+                 ToString(options.builder.builder),
+                 mean_spheres / static_cast<double>(clumps.size()),
+                 build_s,
+                 (options.output / "library.json").string());
+  }
+  if (!failures.empty()) {
     spdlog::error("{} of {} photo sets failed:",
-                  summary.failures.size(),
+                  failures.size(),
                   summary.failures.size() + summary.pebbles.size());
-    for (const auto& f : summary.failures) spdlog::error("  {}", f.message);
+    for (const auto& f : failures) spdlog::error("  {}", f.message);
     return 1;
   }
   return 0;

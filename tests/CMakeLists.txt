@@ -36,6 +36,9 @@ pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
           geometry/clump_builder_test.cc
   LIBS pebbledem::geometry nlohmann_json::nlohmann_json)
+pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
+  SOURCES geometry/clump_samples_slow_test.cc
+  LIBS pebbledem::geometry pebbledem::vision nlohmann_json::nlohmann_json)
 pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
           vision/synthetic_photo_test.cc

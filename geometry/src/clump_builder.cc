@@ -457,9 +457,10 @@ class Coverage {
   // The live sphere the union misses least (ties: the smaller, then the later one).
   std::size_t Cheapest() const {
     std::size_t best = spheres_.size();
+    const bool protect = alive() > 12;  // below that, the extremes cost too much cover
     for (int pass = 0; pass < 2 && best == spheres_.size(); ++pass) {
       for (std::size_t s = 0; s < spheres_.size(); ++s) {
-        if (!alive_[s] || (pass == 0 && protected_[s])) continue;
+        if (!alive_[s] || (pass == 0 && protect && protected_[s])) continue;
         if (best == spheres_.size() || unique_[s] < unique_[best] ||
             (unique_[s] == unique_[best] && spheres_[s].r <= spheres_[best].r)) {
           best = s;
@@ -469,7 +470,7 @@ class Coverage {
     return best;
   }
   std::size_t unique(std::size_t s) const { return unique_[s]; }
-  // A protected sphere is removed only when nothing else is left to remove.
+  // A protected sphere is removed only when nothing else is left to remove, or below 12 spheres.
   void Protect(std::size_t s) { protected_[s] = 1; }
   void Remove(std::size_t s) {
     alive_[s] = 0;
@@ -628,14 +629,15 @@ std::vector<std::size_t> Extremes(const std::vector<Sphere3>& spheres) {
 }
 
 // Spheres inscribed in the visual hull (each centred on a hull voxel with the radius of its
-// distance to the outside): first the six that reach farthest along each axis, so the clump keeps
-// the pebble's dimensions, then greedily the one that covers the most of the hull not yet
-// covered (lazy evaluation: a candidate's gain only falls as others are placed). Returns them in
-// the order placed, with the covered volume after each.
+// distance to the outside), placed greedily: each the one that covers the most of the hull not
+// yet covered (lazy evaluation: a candidate's gain only falls as others are placed). Returns them
+// in the order placed, with the covered volume after each, and in `extremes` the six candidates
+// that reach farthest along each axis (they hold the pebble's dimensions).
 std::vector<Sphere3> HullSpheres(const Context& ctx,
                                  const std::vector<std::uint8_t>& hull,
                                  int max_count,
-                                 std::vector<double>& covered_mm3) {
+                                 std::vector<double>& covered_mm3,
+                                 std::vector<Sphere3>& extremes) {
   const Grid& g = ctx.grid;
   const std::vector<double> depth = DistanceTransform(g, hull);
   // Candidates on every other voxel along each axis: an eighth of the work, and a sphere's
@@ -653,7 +655,9 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
   }
   std::vector<Sphere3> placed;
   covered_mm3.clear();
+  extremes.clear();
   if (candidates.empty()) return placed;
+  for (std::size_t e : Extremes(candidates)) extremes.push_back(candidates[e]);
   std::vector<std::uint8_t> covered(g.size(), 0);
   std::size_t covered_count = 0;
   const double voxel_volume = std::pow(g.h, 3);
@@ -667,9 +671,6 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
     placed.push_back(s);
     covered_mm3.push_back(static_cast<double>(covered_count) * voxel_volume);
   };
-  for (std::size_t e : Extremes(candidates)) {
-    if (static_cast<int>(placed.size()) < max_count) place(candidates[e]);
-  }
   // Gains counted on every other voxel along each axis (an eighth of the work).
   auto gain_of = [&](const Sphere3& s) {
     std::size_t n = 0;
@@ -932,28 +933,42 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
     });
   } else {
     std::vector<double> covered;
+    std::vector<Sphere3> extremes;
     const std::vector<Sphere3> ranked =
-        HullSpheres(ctx, hull, std::max(table_max, o.target_spheres), covered);
+        HullSpheres(ctx, hull, std::max(table_max, o.target_spheres), covered, extremes);
     if (ranked.empty()) throw Error(fmt::format("{}: the visual hull is empty", contours.id));
-    // The greedy sequence is the same whatever the count: the clump is its first spheres, up to
-    // the target or until they hold the scaled-section solid's volume.
-    std::size_t n = std::min(ranked.size(), static_cast<std::size_t>(o.target_spheres));
-    for (std::size_t k = 0; k < n; ++k) {
-      if (covered[k] >= ctx.section_volume_mm3) {
-        n = k + 1;
-        break;
+    // A clump of n spheres: the first n greedy ones, or, from 12 spheres on, the first n - 6 and
+    // the six extremal ones (which keep the dimensions; below 12 they would cost too much cover).
+    auto compose = [&](int n) {
+      const bool with_extremes = n >= 12 && static_cast<int>(extremes.size()) < n;
+      const std::size_t greedy = std::min(
+          ranked.size(),
+          static_cast<std::size_t>(with_extremes ? n - static_cast<int>(extremes.size()) : n));
+      std::vector<Sphere3> spheres(ranked.begin(),
+                                   ranked.begin() + static_cast<std::ptrdiff_t>(greedy));
+      if (with_extremes) spheres.insert(spheres.end(), extremes.begin(), extremes.end());
+      return spheres;
+    };
+    // The clump: the target count, or fewer if they already hold the scaled-section solid's
+    // volume (the hull's excess lies in its corners, which the greedy cover fills last).
+    int n = o.target_spheres;
+    int lo = 1, hi = o.target_spheres;
+    while (lo < hi) {  // the smallest count whose union reaches the section volume
+      const int mid = (lo + hi) / 2;
+      if (Measure(ctx, compose(mid)).volume_mm3 >= ctx.section_volume_mm3) {
+        hi = mid;
+      } else {
+        lo = mid + 1;
       }
     }
-    sum.spheres_before = static_cast<int>(ranked.size());
-    final_spheres.assign(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(n));
+    if (Measure(ctx, compose(lo)).volume_mm3 >= ctx.section_volume_mm3) n = lo;
+    sum.spheres_before = static_cast<int>(ranked.size() + extremes.size());
+    final_spheres = compose(n);
     std::vector<int> counts = o.table_counts;
     std::sort(counts.begin(), counts.end());
     for (int c : counts) {
-      const std::size_t m = std::min(ranked.size(), static_cast<std::size_t>(c));
-      sum.table.push_back(Row(
-          ctx,
-          std::vector<Sphere3>(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(m))));
-      sum.table.back().spheres = static_cast<int>(m);
+      sum.table.push_back(Row(ctx, compose(c)));
+      sum.table.back().spheres = c;
     }
   }
   sum.spheres_after = static_cast<int>(final_spheres.size());

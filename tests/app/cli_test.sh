@@ -57,10 +57,17 @@ check "process, one bad set: good one written" test -s "$work/lib/contours/ellip
 check "process, one bad set: QA image" test -s "$work/lib/contours/ellipsoid-01/front_qa.png"
 check "process, one bad set: bad one not written" test ! -e "$work/lib/contours/pebble-01"
 check "process: summary lists the good pebble" test "$(wc -l <"$work/lib/contours/summary.csv")" -eq 2
+check "process: library lists the good clump" grep -q '"ellipsoid-01.json"' "$work/lib/library.json"
+check "process: library holds one clump" test "$(wc -l <"$work/lib/clumps.csv")" -eq 2
+check "process: count table, five counts" test "$(wc -l <"$work/lib/count_table.csv")" -eq 6
 check "process: metadata" grep -q '"command": "process"' "$work/lib/contours/metadata.json"
 run process "$work/photos/good" -o "$work/lib2" --sigma 2.0 --quiet
 check "process, one set with --sigma: exit 0" test "$rc" -eq 0
 check "process: --sigma used" grep -q '"sigma_px": 2.0' "$work/lib2/contours/ellipsoid-01/contours.json"
+run process "$work/photos/good" -o "$work/lib4" --builder visual-hull --spheres 25 --quiet
+check "process, visual hull: exit 0" test "$rc" -eq 0
+check "process, visual hull: builder recorded" grep -q '"builder": "visual-hull"' "$work/lib4/ellipsoid-01.json"
+check "process, visual hull: 25 spheres at most" test "$(cut -d, -f3 "$work/lib4/clumps.csv" | tail -1)" -le 25
 run process "$work/photos/good" -o "$work/lib3" --sigma 0.1
 check "process, bad --sigma: exit 1" test "$rc" -eq 1
 check "process, bad --sigma: names the field" grep -q "sigma_px = 0.1" <<<"$err"
@@ -92,7 +99,7 @@ run --quiet demo -o "$work/demo"
 check "demo exits 0" test "$rc" -eq 0
 check "demo wrote metadata" grep -q '"command": "demo"' "$work/demo/metadata.json"
 check "demo wrote the config as used" grep -q "kn_N_per_m = 4.8e+06" "$work/demo/config.toml"
-check "demo summarised both sample clumps" test "$(wc -l <"$work/demo/library_summary.csv")" -eq 3
+check "demo built and read twelve clumps" test "$(wc -l <"$work/demo/library_summary.csv")" -eq 13
 check "demo ran the vision stage on every sample" test "$(wc -l <"$work/demo/contours/summary.csv")" -eq 13
 check "demo left no temporary file" test -z "$(find "$work/demo" -name '.*tmp*')"
 
