@@ -9,3 +9,8 @@ target_link_libraries(solver_bench PRIVATE pebbledem::solver benchmark::benchmar
 add_executable(vision_bench vision_bench.cc)
 target_link_libraries(vision_bench PRIVATE pebbledem::vision pebbledem::vision_synthetic
   opencv_core opencv_imgproc opencv_imgcodecs benchmark::benchmark pebbledem_warnings)
+
+add_executable(clump_bench clump_bench.cc)
+target_compile_definitions(clump_bench PRIVATE PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+target_link_libraries(clump_bench PRIVATE pebbledem::geometry pebbledem::vision
+  benchmark::benchmark pebbledem_warnings)

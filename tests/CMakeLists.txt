@@ -38,7 +38,8 @@ pebbledem_add_test(geometry_test MODULE geometry
   LIBS pebbledem::geometry nlohmann_json::nlohmann_json)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc
-  LIBS pebbledem::geometry pebbledem::vision nlohmann_json::nlohmann_json)
+  LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core
+       opencv_imgcodecs nlohmann_json::nlohmann_json)
 pebbledem_add_test(vision_test MODULE vision
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
           vision/synthetic_photo_test.cc

@@ -6,6 +6,7 @@
 #include "../test_support.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
 
 namespace pebbledem::clump {
 namespace {
@@ -93,7 +94,10 @@ TEST(ClumpJson, BadFieldsAreNamed) {
 
   WriteFile(f, R"({"format_version":9,"id":"a"})");
   EXPECT_EQ(ErrorOf([&] { ReadClump(f); }),
-            f.string() + ": format_version = 9: expected an integer in [1, 1]");
+            f.string() +
+                ": format_version = 9: expected at most 1: the file was written by a newer "
+                "pebbledem than this one (" +
+                std::string(Version()) + ")");
 
   WriteFile(f, R"({"format_version":1,)");
   EXPECT_NE(ErrorOf([&] { ReadClump(f); }).find(f.string() + ": not valid JSON"),

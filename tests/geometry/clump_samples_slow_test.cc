@@ -8,6 +8,10 @@
 #include "../test_support.h"
 #include "pebbledem/geometry/clump_builder.h"
 #include "pebbledem/vision/contour.h"
+#include "pebbledem/vision/synthetic_photo.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace pebbledem::geometry {
 namespace {
@@ -63,6 +67,49 @@ TEST(ClumpSamples, EverySampleMatchesItsSilhouettes) {
         EXPECT_GE(hi.volume_mm3, 0.99 * lo.volume_mm3) << hi.spheres;
       }
     }
+  }
+}
+
+// An egg-shaped pebble photographed, and the same photographs with the top view mirrored (taken
+// from below the glass, say): the clump is the same pebble.
+TEST(ClumpSamples, AMirroredPhotographGivesTheSameClump) {
+  testing::TempDir dir;
+  vision::SyntheticSolid egg;
+  egg.length_mm = 40;
+  egg.width_mm = 26;
+  egg.height_mm = 18;
+  egg.taper = 0.25;
+  vision::PhotoConditions photo;
+  photo.width_px = 640;
+  photo.height_px = 480;
+  photo.mm_per_pixel = 0.12;
+  photo.jpeg = false;
+  photo.seed = 4;
+  vision::WriteSyntheticPhotoSet("egg", egg, photo, dir / "egg");
+  fs::copy(dir / "egg", dir / "mirrored", fs::copy_options::recursive);
+  const cv::Mat top = cv::imread((dir / "egg" / "top.png").string(), cv::IMREAD_UNCHANGED);
+  cv::Mat flipped;
+  cv::flip(top, flipped, 1);
+  cv::imwrite((dir / "mirrored" / "top.png").string(), flipped);
+  for (Builder b : {Builder::kThreeView, Builder::kVisualHull}) {
+    SCOPED_TRACE(std::string(ToString(b)));
+    ClumpBuilderOptions o;
+    o.builder = b;
+    const ClumpBuild a = BuildClump(
+        vision::ExtractContours(vision::LoadPhotoSet(dir / "egg"), vision::ContourOptions{}), o);
+    const ClumpBuild m = BuildClump(
+        vision::ExtractContours(vision::LoadPhotoSet(dir / "mirrored"), vision::ContourOptions{}),
+        o);
+    EXPECT_NEAR(m.clump.volume_m3, a.clump.volume_m3, 0.01 * a.clump.volume_m3);
+    EXPECT_NEAR(
+        m.summary.hull_volume_mm3, a.summary.hull_volume_mm3, 0.005 * a.summary.hull_volume_mm3);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(m.clump.inertia_over_density_m5[k],
+                  a.clump.inertia_over_density_m5[k],
+                  0.02 * a.clump.inertia_over_density_m5[k]);
+    }
+    EXPECT_NEAR(m.clump.dimensions_mm.length, a.clump.dimensions_mm.length, 0.2);
+    for (int v = 0; v < 3; ++v) EXPECT_NEAR(m.summary.iou[v], a.summary.iou[v], 0.01);
   }
 }
 

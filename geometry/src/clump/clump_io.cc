@@ -8,6 +8,7 @@
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
 
 namespace pebbledem::clump {
 namespace fs = std::filesystem;
@@ -73,6 +74,15 @@ double Number(
 
 int FormatVersion(const Json& j, const fs::path& file, int newest) {
   const Json& version = Field(j, "format_version", file, "an integer");
+  if (version.is_number_integer() && version.get<int>() > newest) {
+    throw Error::BadValue(file.string(),
+                          "format_version",
+                          version.dump(),
+                          fmt::format("at most {}: the file was written by a newer pebbledem "
+                                      "than this one ({})",
+                                      newest,
+                                      Version()));
+  }
   if (!version.is_number_integer() || version.get<int>() < 1 || version.get<int>() > newest) {
     throw Error::BadValue(file.string(),
                           "format_version",
