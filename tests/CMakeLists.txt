@@ -55,7 +55,8 @@ pebbledem_add_test(solver_slow_test MODULE solver SLOW
 
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
-set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 60)
+# It runs the demo (the whole chain on the twelve samples): minutes under the sanitizers.
+set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 400)
 
 # The design's module table on the built binaries: a program linking only pebbledem::solver
 # pulls in no image or mesh library. The vision probe is the negative control: the same check

@@ -122,6 +122,8 @@ TEST(ClumpBuilder, AMirroredViewGivesTheSameClump) {
     SCOPED_TRACE(std::string(ToString(b)));
     ClumpBuilderOptions o;
     o.builder = b;
+    o.voxels_along_length = 80;  // coarser than the default: three builds per builder here
+    o.table_counts.clear();
     const ClumpBuild a = BuildClump(egg, o);
     const ClumpBuild m = BuildClump(mirrored, o);
     EXPECT_FALSE(a.summary.top_x_flipped);
