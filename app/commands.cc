@@ -102,8 +102,9 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
       Version(),
       lib.clumps.size());
   fmt::print(
-      "wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), "
-      "{0}/config.toml, library_summary.csv, metadata.json\n",
+      "wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), the clump "
+      "library {0}/library.json with clumps.csv and count_table.csv, {0}/config.toml, "
+      "library_summary.csv, metadata.json\n",
       options.output.string());
   fmt::print(
       "not built yet in this version: CGAL validation and meshes, compression test, studies, "

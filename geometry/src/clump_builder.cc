@@ -994,6 +994,15 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
 
   nlohmann::ordered_json d;
   d["builder"] = std::string(ToString(o.builder));
+  d["source"] = {{"photo_set", contours.views[0].image.parent_path().string()},
+                 {"images",
+                  {{"front", contours.views[0].image.filename().string()},
+                   {"left", contours.views[1].image.filename().string()},
+                   {"top", contours.views[2].image.filename().string()}}},
+                 {"dimensions_mm_from_views",
+                  {{"length", contours.length_mm},
+                   {"width", contours.width_mm},
+                   {"height", contours.height_mm}}}};
   d["options"] = {{"fit_loss", std::string(ToString(o.fit.loss))},
                   {"fit_loss_scale_units", o.fit.loss_scale_units},
                   {"circles_front", o.circles_front},

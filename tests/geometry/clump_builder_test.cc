@@ -157,6 +157,7 @@ TEST(ClumpBuilder, TemplateRoundTripsWithItsDetails) {
   const auto details = nlohmann::json::parse(back.details_json);
   EXPECT_EQ(details["fits"]["front"]["upper"]["a"].size(), 7u);
   EXPECT_EQ(details["count_table"].size(), 5u);
+  EXPECT_NEAR(details["source"]["dimensions_mm_from_views"]["length"].get<double>(), 40.0, 1e-12);
   EXPECT_EQ(details["spheres"].get<int>(), r.summary.spheres_after);
   ASSERT_TRUE(back.validation.has_value());
   EXPECT_NEAR(back.validation->silhouette_iou_front, r.summary.iou[0], 1e-12);
