@@ -201,6 +201,10 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     clump::WriteLibrary(options.output, fmt::format("photos: {}", options.photos.string()), clumps);
     WriteTextAtomically(options.output / "clumps.csv", ClumpsCsv(clumps));
     WriteTextAtomically(options.output / "count_table.csv", CountTableCsv(built));
+    for (const auto& b : built) {
+      WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
+                          geometry::ClumpFigureSvg(b));
+    }
     meta.timings_s.emplace_back("clump builder", build_s);
     meta.notes.emplace_back("clumps", std::to_string(clumps.size()));
     meta.assumptions.push_back(fmt::format(

@@ -60,6 +60,7 @@ check "process: summary lists the good pebble" test "$(wc -l <"$work/lib/contour
 check "process: library lists the good clump" grep -q '"ellipsoid-01.json"' "$work/lib/library.json"
 check "process: library holds one clump" test "$(wc -l <"$work/lib/clumps.csv")" -eq 2
 check "process: count table, five counts" test "$(wc -l <"$work/lib/count_table.csv")" -eq 6
+check "process: clump figure" grep -q "<svg" "$work/lib/figures/ellipsoid-01.svg"
 check "process: metadata" grep -q '"command": "process"' "$work/lib/contours/metadata.json"
 run process "$work/photos/good" -o "$work/lib2" --sigma 2.0 --quiet
 check "process, one set with --sigma: exit 0" test "$rc" -eq 0

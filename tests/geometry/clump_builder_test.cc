@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -161,6 +162,21 @@ TEST(ClumpBuilder, TemplateRoundTripsWithItsDetails) {
   EXPECT_EQ(details["spheres"].get<int>(), r.summary.spheres_after);
   ASSERT_TRUE(back.validation.has_value());
   EXPECT_NEAR(back.validation->silhouette_iou_front, r.summary.iou[0], 1e-12);
+}
+
+TEST(ClumpBuilder, FigureDrawsEachViewsSilhouetteAndEverySphere) {
+  const ClumpBuild r = BuildClump(Ellipsoid(40, 26, 17), ClumpBuilderOptions{});
+  const std::string svg = ClumpFigureSvg(r);
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_EQ(count("<circle"), 3 * r.clump.spheres.size());
+  EXPECT_EQ(count("<path"), 3u);
+  EXPECT_NE(svg.find(fmt::format("IoU {:.3f}", r.summary.iou[0])), std::string::npos);
+  EXPECT_EQ(r.summary.spheres_mm.size(), r.clump.spheres.size());
 }
 
 TEST(ClumpBuilder, BadOptionsAreNamed) {

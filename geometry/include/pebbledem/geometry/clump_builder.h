@@ -29,6 +29,8 @@
 // same clump.
 
 #include <array>
+
+#include <Eigen/Core>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -89,6 +91,10 @@ struct ClumpBuildSummary {
   std::array<double, 3> iou{};      // clump projection vs the view's detected silhouette
   std::vector<CountRow> table;      // sphere count against volume error and IoU
   std::vector<std::string> flags;   // half-contours the polynomial does not follow
+  // For drawing: the detected silhouettes in the build frame (front X-Z, left Y-Z, top X-Y, mm)
+  // and the clump's spheres there (x, y, z, r in mm), before the move to the principal frame.
+  std::array<std::vector<Eigen::Vector2d>, 3> silhouettes_mm;
+  std::vector<Eigen::Vector4d> spheres_mm;
 
   std::string BriefReport() const;
 };
@@ -100,5 +106,9 @@ struct ClumpBuild {
 
 // Throws pebbledem::Error for contours that cannot make a clump (a view with no width).
 ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilderOptions& options);
+
+// An SVG figure of a built clump: for each view, the detected silhouette (outline) and the
+// spheres' projections (discs), with the view's IoU, so a person checks a clump at a glance.
+std::string ClumpFigureSvg(const ClumpBuild& build);
 
 }  // namespace pebbledem::geometry
