@@ -1,11 +1,9 @@
 // `pebbledem process`: photo sets to scaled contours (the vision stage), with progress, in
 // parallel over pebbles; a bad photo set is listed at the end and the others go on.
-#include <atomic>
 #include <chrono>
 #include <mutex>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -15,6 +13,7 @@
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/core/parallel.h"
 #include "pebbledem/core/progress.h"
 #include "pebbledem/geometry/clump_builder.h"
 #include "pebbledem/vision/batch.h"
@@ -104,25 +103,15 @@ std::vector<std::optional<geometry::ClumpBuild>> BuildAll(
   if (pebbles.empty()) return builds;
   Progress progress("clumps", "clumps", pebbles.size(), progress_options);
   std::mutex mutex;
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < pebbles.size(); i = next++) {
-      try {
-        builds[i] = geometry::BuildClump(pebbles[i].contours, options);
-      } catch (const Error& e) {
-        errors[i] = fmt::format("{}: {}", pebbles[i].photo_set.string(), e.what());
-      }
-      std::lock_guard lock(mutex);
-      progress.Advance();
+  ParallelForEach(pebbles.size(), threads, [&](std::size_t i) {
+    try {
+      builds[i] = geometry::BuildClump(pebbles[i].contours, options);
+    } catch (const Error& e) {
+      errors[i] = fmt::format("{}: {}", pebbles[i].photo_set.string(), e.what());
     }
-  };
-  {
-    std::vector<std::jthread> pool;
-    for (int t = 1; t < std::min<int>(threads, static_cast<int>(pebbles.size())); ++t) {
-      pool.emplace_back(work);
-    }
-    work();
-  }
+    std::lock_guard lock(mutex);
+    progress.Advance();
+  });
   progress.Finish();
   for (std::size_t i = 0; i < pebbles.size(); ++i) {
     if (errors[i]) failures.push_back({pebbles[i].photo_set, *errors[i]});

@@ -1,5 +1,6 @@
 # pebbledem::core: the shared plumbing every stage uses, each piece in one place: the user-error
-# type and CHECK macro, atomic file writing, TOML config reading, run metadata, progress display.
+# type and CHECK macro, atomic file writing, TOML config reading, run metadata, progress display,
+# a parallel for-each over batch items.
 configure_file(src/pebbledem_build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/pebbledem_build_info.h" @ONLY)
 
 add_library(pebbledem_core STATIC
@@ -13,5 +14,5 @@ target_include_directories(pebbledem_core
   PUBLIC include
   PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(pebbledem_core
-  PUBLIC pebbledem_warnings
+  PUBLIC pebbledem_warnings Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)

@@ -450,9 +450,7 @@ class Coverage {
     covered_ = static_cast<std::size_t>(
         std::count_if(count_.begin(), count_.end(), [](std::uint32_t c) { return c > 0; }));
   }
-  std::size_t alive() const {
-    return static_cast<std::size_t>(std::count(alive_.begin(), alive_.end(), 1));
-  }
+  std::size_t alive() const { return alive_count_; }
   std::size_t covered() const { return covered_; }
   // The live sphere the union misses least (ties: the smaller, then the later one).
   std::size_t Cheapest() const {
@@ -474,6 +472,7 @@ class Coverage {
   void Protect(std::size_t s) { protected_[s] = 1; }
   void Remove(std::size_t s) {
     alive_[s] = 0;
+    --alive_count_;
     grid_.ForEachIn(spheres_[s], [&](std::size_t idx, int, int, int) {
       --count_[idx];
       owner_sum_[idx] -= s;
@@ -497,6 +496,7 @@ class Coverage {
   std::vector<std::size_t> unique_;
   std::vector<std::uint8_t> alive_;
   std::vector<std::uint8_t> protected_;
+  std::size_t alive_count_ = spheres_.size();
   std::size_t covered_ = 0;
 };
 

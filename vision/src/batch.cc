@@ -1,15 +1,14 @@
 #include "pebbledem/vision/batch.h"
 
-#include <atomic>
 #include <chrono>
 #include <map>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/parallel.h"
 
 namespace pebbledem::vision {
 namespace fs = std::filesystem;
@@ -101,37 +100,29 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
     }
   }
 
-  std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex progress_mutex;
-  auto work = [&] {
-    for (std::size_t i = next++; i < sets.size(); i = next++) {
-      if (loaded[i]) {
-        try {
-          const PhotoSet& set = *loaded[i];
-          PebbleContours c = ExtractContours(set, OptionsFor(set, options.contour));
-          const fs::path folder = output / set.id;
-          WriteWhole(c, folder);
-          outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
-        } catch (const Error& e) {
-          outcomes[i].failure = BatchFailure{sets[i], e.what()};
-        } catch (const std::exception& e) {  // a filesystem or OpenCV error: still one item
-          outcomes[i].failure =
-              BatchFailure{sets[i], fmt::format("{}: {}", sets[i].string(), e.what())};
-        }
+  auto work = [&](std::size_t i) {
+    if (loaded[i]) {
+      try {
+        const PhotoSet& set = *loaded[i];
+        PebbleContours c = ExtractContours(set, OptionsFor(set, options.contour));
+        const fs::path folder = output / set.id;
+        WriteWhole(c, folder);
+        outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
+      } catch (const Error& e) {
+        outcomes[i].failure = BatchFailure{sets[i], e.what()};
+      } catch (const std::exception& e) {  // a filesystem or OpenCV error: still one item
+        outcomes[i].failure =
+            BatchFailure{sets[i], fmt::format("{}: {}", sets[i].string(), e.what())};
       }
-      std::lock_guard lock(progress_mutex);
-      ++done;
-      if (options.progress) options.progress(done, sets.size());
     }
+    std::lock_guard lock(progress_mutex);
+    ++done;
+    if (options.progress) options.progress(done, sets.size());
   };
-  const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(sets.size())));
-  if (threads > 1) UseSingleThreadedImageOps();
-  {
-    std::vector<std::jthread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-  }
+  if (options.threads > 1 && sets.size() > 1) UseSingleThreadedImageOps();
+  ParallelForEach(sets.size(), options.threads, work);
   BatchSummary summary;
   for (Outcome& o : outcomes) {
     if (o.result) summary.pebbles.push_back(std::move(*o.result));

@@ -90,8 +90,9 @@ double RobustSpread(const cv::Mat1f& response) {
   return std::max(1e-6, 1.4826 * median(values));
 }
 
-cv::Mat1f GradientMagnitude(const cv::Mat1f& smooth) {
-  cv::Mat1f gx, gy, magnitude;
+// The gradient magnitude of a smoothed image, grey levels per pixel; its x component in `gx`.
+cv::Mat1f GradientMagnitude(const cv::Mat1f& smooth, cv::Mat1f& gx) {
+  cv::Mat1f gy, magnitude;
   cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);  // 1/8: grey levels per pixel
   cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 0.125);
   cv::magnitude(gx, gy, magnitude);
@@ -108,14 +109,13 @@ cv::Mat1f GradientMagnitude(const cv::Mat1f& smooth) {
 // sigma^2)) after smoothing by sigma, so the gradients at sigma and 2 sigma give s whatever C is,
 // from first derivatives only (a second-derivative estimate drowns in noise on soft edges).
 cv::Mat1f ZeroCrossingStrength(const cv::Mat1f& grey,
-                               const cv::Mat1f& smooth,
+                               const cv::Mat1f& gradient,
                                const cv::Mat1f& response,
                                double sigma_px,
                                double max_blur_px) {
-  const cv::Mat1f gradient = GradientMagnitude(smooth);
-  cv::Mat1f coarse_smooth;
+  cv::Mat1f coarse_smooth, coarse_gx;
   cv::GaussianBlur(grey, coarse_smooth, cv::Size(), 2.0 * sigma_px);
-  const cv::Mat1f coarse = GradientMagnitude(coarse_smooth);
+  const cv::Mat1f coarse = GradientMagnitude(coarse_smooth, coarse_gx);
   // ratio^2 = (s^2 + 4 sigma^2) / (s^2 + sigma^2) falls as s grows; at s = max_blur_px:
   const double b2 = max_blur_px * max_blur_px, s2 = sigma_px * sigma_px;
   const double min_ratio2 = (b2 + 4.0 * s2) / (b2 + s2);
@@ -430,10 +430,10 @@ ViewContour ExtractViewContour(const fs::path& image,
   cv::GaussianBlur(grey_f, smooth, cv::Size(), v.sigma_px);
   cv::Laplacian(smooth, response, CV_32F, 3);
   cv::Mat1f gx;
-  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 0.125);
+  const cv::Mat1f gradient = GradientMagnitude(smooth, gx);
   v.noise_spread = RobustSpread(gx);
   const cv::Mat1b edges = Hysteresis(
-      ZeroCrossingStrength(grey_f, smooth, response, v.sigma_px, options.edge.max_edge_blur_px),
+      ZeroCrossingStrength(grey_f, gradient, response, v.sigma_px, options.edge.max_edge_blur_px),
       options.edge.low_threshold * v.noise_spread,
       options.edge.high_threshold * v.noise_spread);
   const double close_px =
