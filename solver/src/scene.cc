@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <numeric>
 #include <ostream>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -300,11 +303,12 @@ struct Scene::Impl {
     std::vector<int> new_a, new_b;
     grid.Build(s_pos, 2.0 * r_max + skin);
     grid.CandidatePairs(s_pos, s_radius, s_clump, skin, new_a, new_b);
-    // Wall candidates, after the sphere pairs of the same sphere in (a, b) order: walls have
-    // negative b, so append and sort each sphere's run.
+    // Wall candidates, before the sphere pairs of the same sphere in (a, b) order: walls have
+    // negative b = -1 - wall, so each sphere's walls go from the last wall to the first (b
+    // ascending), the order the shear-history merge below relies on.
     std::vector<std::pair<int, int>> wall_candidates;
     for (int i = 0; i < n; ++i) {
-      for (std::size_t w = 0; w < walls.size(); ++w) {
+      for (std::size_t w = walls.size(); w-- > 0;) {
         if (GapToWall(walls[w], s_pos[i]).distance < s_radius[i] + skin) {
           wall_candidates.emplace_back(i, -1 - static_cast<int>(w));
         }
@@ -496,7 +500,7 @@ struct Scene::Impl {
   // (leapfrog) and orientations (free-body splitting), then places the spheres for the next step.
   struct MotionSums {
     double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping = 0.0;
-    double max_disp = 0.0, max_speed = 0.0;
+    double max_disp = 0.0, max_speed = 0.0, unbalanced = 0.0, contact_force = 0.0;
     int bad = 0;
   };
   std::vector<MotionSums> motion_sums;
@@ -514,9 +518,13 @@ struct Scene::Impl {
       const std::size_t k = static_cast<std::size_t>(entry >> 1);
       // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
       const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
+      // Each contact's magnitude once, by the clump of its sphere a: summed in clump order, so
+      // the mean contact force does not depend on the neighbour list's history.
+      sums.contact_force += static_cast<double>(1 - (entry & 1)) * f.norm();
       force += f;
       torque += (p_point[k] - c_pos[c]).cross(f);
     }
+    sums.unbalanced += force.norm();
     // PFC local damping, component by component, against the half-step velocity.
     const Vector3d& v_old = c_vel[c];
     const Vector3d& omega_old = c_omega[c];
@@ -573,7 +581,12 @@ struct Scene::Impl {
       total.max_disp = std::max(total.max_disp, part.max_disp);
       total.max_speed = std::max(total.max_speed, part.max_speed);
       total.bad += part.bad;
+      total.unbalanced += part.unbalanced;
+      total.contact_force += part.contact_force;
     }
+    stats.mean_unbalanced_force_N = nc > 0 ? total.unbalanced / nc : 0.0;
+    stats.mean_contact_force_N =
+        stats.active_contacts > 0 ? total.contact_force / stats.active_contacts : 0.0;
     energy.kinetic_translational = total.kin_t;
     energy.kinetic_rotational = total.kin_r;
     energy.gravitational = total.potential;
@@ -1000,6 +1013,7 @@ std::vector<ContactRecord> Scene::Contacts() const {
     r.force_on_a = m.p_force[k];
     r.normal_force = -m.p_force[k].dot(r.normal);
     r.tangential_force = (m.p_force[k] + r.normal_force * r.normal).norm();
+    r.overlap_fraction = m.p_overlap_fraction[k];
     out.push_back(r);
   }
   return out;
@@ -1034,6 +1048,279 @@ void Scene::WriteState(const std::filesystem::path& csv) const {
                          st.angular_velocity.z());
     }
   });
+}
+
+void Scene::ScaleStiffness(double factor) {
+  if (!(factor > 0.0) || !std::isfinite(factor)) {
+    throw Error(fmt::format("ScaleStiffness: factor = {}: expected a number > 0", factor));
+  }
+  Impl& m = *impl_;
+  m.law.kn *= factor;
+  m.law.ks *= factor;
+  m.options.contact.kn_N_per_m = m.law.kn;
+  m.options.contact.ks_N_per_m = m.law.ks;
+  for (Wall& w : m.walls) {
+    w.law.kn *= factor;
+    w.law.ks *= factor;
+  }
+}
+
+namespace {
+
+constexpr char kCheckpointMagic[16] = "PEBBLEDEM-SCENE";
+constexpr std::uint32_t kCheckpointVersion = 1;
+
+// Raw little-endian values: a checkpoint is read back on the machine that wrote it (or one
+// like it) and must give the same bits, which text could not promise as cheaply.
+class BinaryWriter {
+ public:
+  explicit BinaryWriter(std::ostream& out) : out_(out) {}
+  template <typename T>
+  void Put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.write(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
+  void Put(const Vector3d& v) {
+    for (int i = 0; i < 3; ++i) Put(v[i]);
+  }
+  void Put(const internal::LinearLaw& law) {
+    Put(law.kn);
+    Put(law.ks);
+    Put(law.friction);
+    Put(law.normal_damping_ratio);
+    Put(law.shear_damping_ratio);
+  }
+
+ private:
+  std::ostream& out_;
+};
+
+class BinaryReader {
+ public:
+  BinaryReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+  template <typename T>
+  T Get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    T value;
+    in_.read(reinterpret_cast<char*>(&value), sizeof(T));
+    if (!in_) throw Error(fmt::format("{}: truncated: the checkpoint ends early", name_));
+    return value;
+  }
+  Vector3d GetVector() {
+    Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = Get<double>();
+    return v;
+  }
+  internal::LinearLaw GetLaw() {
+    internal::LinearLaw law;
+    law.kn = Get<double>();
+    law.ks = Get<double>();
+    law.friction = Get<double>();
+    law.normal_damping_ratio = Get<double>();
+    law.shear_damping_ratio = Get<double>();
+    return law;
+  }
+  // A count, checked against a bound so a damaged file cannot ask for terabytes.
+  std::size_t GetCount(std::string_view what, std::uint64_t max) {
+    const auto n = Get<std::uint64_t>();
+    if (n > max) {
+      throw Error(fmt::format(
+          "{}: {} = {}: expected at most {}; the file is damaged", name_, what, n, max));
+    }
+    return static_cast<std::size_t>(n);
+  }
+  const std::string& name() const { return name_; }
+
+ private:
+  std::istream& in_;
+  std::string name_;
+};
+
+}  // namespace
+
+void Scene::WriteCheckpoint(const std::filesystem::path& file) const {
+  const Impl& m = *impl_;
+  WriteFileAtomically(file, [&m](std::ostream& out) {
+    BinaryWriter w(out);
+    out.write(kCheckpointMagic, sizeof(kCheckpointMagic));
+    w.Put(kCheckpointVersion);
+    w.Put(m.options.density_kg_m3);
+    w.Put(m.law);
+    w.Put(m.dt);
+    w.Put(m.time);
+    w.Put(m.steps);
+    const EnergyReport& e = m.energy;
+    for (double x : {e.kinetic_translational,
+                     e.kinetic_rotational,
+                     e.gravitational,
+                     e.elastic,
+                     e.dissipated_friction,
+                     e.dissipated_local_damping,
+                     e.dissipated_viscous,
+                     e.work_by_walls}) {
+      w.Put(x);
+    }
+    w.Put(static_cast<std::uint64_t>(m.templates.size()));
+    for (const Template& t : m.templates) {
+      w.Put(static_cast<std::uint64_t>(t.sphere_count));
+      w.Put(t.volume_m3);
+      w.Put(t.inertia_over_density);
+      w.Put(t.bounding_radius);
+      for (int k = 0; k < t.sphere_count; ++k) {
+        w.Put(m.template_offset[static_cast<std::size_t>(t.sphere_begin + k)]);
+        w.Put(m.template_radius[static_cast<std::size_t>(t.sphere_begin + k)]);
+      }
+    }
+    w.Put(static_cast<std::uint64_t>(m.c_pos.size()));
+    for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
+      w.Put(static_cast<std::int32_t>(m.c_template[c]));
+      w.Put(m.c_scale[c]);
+      w.Put(m.c_pos[c]);
+      w.Put(m.c_vel[c]);
+      w.Put(m.c_ang_mom[c]);
+      for (double x : {m.c_q[c].w(), m.c_q[c].x(), m.c_q[c].y(), m.c_q[c].z()}) w.Put(x);
+    }
+    w.Put(static_cast<std::uint64_t>(m.walls.size()));
+    for (const Wall& wall : m.walls) {
+      w.Put(static_cast<std::uint8_t>(wall.kind == WallKind::kBox));
+      w.Put(wall.point);
+      w.Put(wall.normal);
+      w.Put(wall.half);
+      w.Put(wall.velocity);
+      w.Put(wall.law);
+    }
+    // The shear history: every pair that was in contact at the last step.
+    std::uint64_t in_contact = 0;
+    for (double f : m.p_overlap_fraction) in_contact += f != 0.0 ? 1 : 0;
+    w.Put(in_contact);
+    for (std::size_t k = 0; k < m.p_a.size(); ++k) {
+      if (m.p_overlap_fraction[k] == 0.0) continue;
+      w.Put(static_cast<std::int32_t>(m.p_a[k]));
+      w.Put(static_cast<std::int32_t>(m.p_b[k]));
+      w.Put(m.p_shear[k]);
+      w.Put(m.p_overlap_fraction[k]);
+    }
+    out.write("END", 4);
+  });
+}
+
+Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOptions& options) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open the checkpoint", file.string()));
+  BinaryReader r(in, file.string());
+  char magic[sizeof(kCheckpointMagic)];
+  in.read(magic, sizeof(magic));
+  if (!in || std::memcmp(magic, kCheckpointMagic, sizeof(magic)) != 0) {
+    throw Error(fmt::format("{}: not a pebbledem scene checkpoint", file.string()));
+  }
+  const auto version = r.Get<std::uint32_t>();
+  if (version != kCheckpointVersion) {
+    throw Error::BadValue(file.string(),
+                          "format_version",
+                          fmt::format("{}", version),
+                          fmt::format("{}", kCheckpointVersion));
+  }
+  const auto density = r.Get<double>();
+  if (density != options.density_kg_m3) {
+    throw Error::BadValue(file.string(),
+                          "density_kg_m3",
+                          fmt::format("{}", density),
+                          fmt::format("the run's density, {}", options.density_kg_m3));
+  }
+  Scene scene(options);
+  Impl& m = *scene.impl_;
+  m.law = r.GetLaw();
+  m.options.contact.kn_N_per_m = m.law.kn;
+  m.options.contact.ks_N_per_m = m.law.ks;
+  m.dt = r.Get<double>();
+  const double time = r.Get<double>();
+  const auto steps = r.Get<std::int64_t>();
+  EnergyReport e;
+  for (double* x : {&e.kinetic_translational,
+                    &e.kinetic_rotational,
+                    &e.gravitational,
+                    &e.elastic,
+                    &e.dissipated_friction,
+                    &e.dissipated_local_damping,
+                    &e.dissipated_viscous,
+                    &e.work_by_walls}) {
+    *x = r.Get<double>();
+  }
+  constexpr std::uint64_t kMaxItems = 1ull << 31;
+  const std::size_t num_templates = r.GetCount("templates", kMaxItems);
+  for (std::size_t t = 0; t < num_templates; ++t) {
+    Template tt;
+    tt.sphere_count = static_cast<int>(r.GetCount("template spheres", kMaxItems));
+    tt.sphere_begin = static_cast<int>(m.template_offset.size());
+    tt.volume_m3 = r.Get<double>();
+    tt.inertia_over_density = r.GetVector();
+    tt.bounding_radius = r.Get<double>();
+    for (int k = 0; k < tt.sphere_count; ++k) {
+      m.template_offset.push_back(r.GetVector());
+      m.template_radius.push_back(r.Get<double>());
+    }
+    m.templates.push_back(tt);
+  }
+  const std::size_t num_clumps = r.GetCount("clumps", kMaxItems);
+  for (std::size_t c = 0; c < num_clumps; ++c) {
+    ClumpInit init;
+    init.template_index = r.Get<std::int32_t>();
+    init.scale = r.Get<double>();
+    init.position = r.GetVector();
+    init.velocity = r.GetVector();
+    const Vector3d angular_momentum = r.GetVector();
+    const double qw = r.Get<double>(), qx = r.Get<double>(), qy = r.Get<double>(),
+                 qz = r.Get<double>();
+    init.orientation = Quaterniond(qw, qx, qy, qz);
+    const int index = scene.AddClump(init);
+    // Exactly as written: AddClump normalises, and the momentum must not pass through omega.
+    m.c_q[static_cast<std::size_t>(index)] = Quaterniond(qw, qx, qy, qz);
+    m.c_ang_mom[static_cast<std::size_t>(index)] = angular_momentum;
+  }
+  const std::size_t num_walls = r.GetCount("walls", kMaxItems);
+  for (std::size_t i = 0; i < num_walls; ++i) {
+    Wall w;
+    w.kind = r.Get<std::uint8_t>() != 0 ? WallKind::kBox : WallKind::kPlane;
+    w.point = r.GetVector();
+    w.normal = r.GetVector();
+    w.half = r.GetVector();
+    w.velocity = r.GetVector();
+    w.law = r.GetLaw();
+    m.walls.push_back(w);
+  }
+  const std::size_t num_pairs = r.GetCount("contacts", kMaxItems);
+  const auto num_spheres = static_cast<std::int32_t>(m.s_radius.size());
+  for (std::size_t k = 0; k < num_pairs; ++k) {
+    const auto a = r.Get<std::int32_t>();
+    const auto b = r.Get<std::int32_t>();
+    if (a < 0 || a >= num_spheres || b >= num_spheres ||
+        (b < 0 && -1 - b >= static_cast<std::int32_t>(num_walls))) {
+      throw Error(
+          fmt::format("{}: contact {} names sphere or wall {} / {}, which the "
+                      "checkpoint does not hold; the file is damaged",
+                      file.string(),
+                      k,
+                      a,
+                      b));
+    }
+    m.p_a.push_back(a);
+    m.p_b.push_back(b);
+    m.p_shear.push_back(r.GetVector());
+    m.p_overlap_fraction.push_back(r.Get<double>());
+  }
+  char end[4];
+  in.read(end, 4);
+  if (!in || std::memcmp(end, "END", 4) != 0) {
+    throw Error(fmt::format("{}: truncated: the checkpoint ends early", file.string()));
+  }
+  m.p_force.assign(m.p_a.size(), Vector3d::Zero());
+  m.p_point.assign(m.p_a.size(), Vector3d::Zero());
+  m.time = time;
+  m.steps = steps;
+  m.energy = e;
+  m.needs_rebuild = true;
+  m.positions_current = false;
+  return scene;
 }
 
 std::size_t Scene::MemoryBytes() const {

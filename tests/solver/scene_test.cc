@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../test_support.h"
 #include "pebbledem/solver/contact_law.h"
 #include "scene_fixtures.h"
 
@@ -576,6 +577,126 @@ TEST(Removal, RemovingClumpsKeepsTheOthersAndTheirContacts) {
   EXPECT_EQ(scene.clump(before - 3).position, kept.position);
   scene.Step(10);
   EXPECT_GT(scene.statistics().active_contacts, 0);
+}
+
+// A bed with friction, rotating dumbbells and a plate pressing down: every part of the state a
+// checkpoint must carry (shear history, angular momentum, walls) is exercised.
+Scene PressedBed() {
+  SceneOptions o;
+  o.contact.kn_N_per_m = 1e5;
+  o.contact.ks_N_per_m = 5e4;
+  Scene scene = DroppedBed(o, Dumbbell(0.004), 5, 3, 0.5);
+  while (scene.time_s() < 0.3) scene.Step(500);  // landed, nearly at rest
+  double top = 0.0;
+  for (const auto& sp : scene.SpherePositions()) {
+    if (std::abs(sp.x()) < 0.02 && std::abs(sp.y()) < 0.02) top = std::max(top, sp.z() + sp.w());
+  }
+  const int plate = scene.AddBox(Vector3d(0, 0, top + 0.0052), Vector3d(0.02, 0.02, 0.005));
+  scene.SetWallVelocity(plate, Vector3d(0, 0, -0.1));
+  return scene;
+}
+
+TEST(Checkpoint, AResumedSceneGivesTheSameBitsAsTheOneThatWroteIt) {
+  pebbledem::testing::TempDir dir;
+  Scene original = PressedBed();
+  original.Step(1500);
+  ASSERT_GT(original.statistics().active_contacts, 10);
+  original.WriteCheckpoint(dir / "scene.bin");
+  Scene resumed = Scene::ReadCheckpoint(dir / "scene.bin", original.options());
+  EXPECT_EQ(resumed.step_count(), original.step_count());
+  EXPECT_EQ(resumed.time_s(), original.time_s());
+  // Different rebuild histories from here on: the forces must not depend on them.
+  for (int i = 0; i < 10; ++i) {
+    original.Step(150);
+    resumed.Step(150);
+  }
+  ASSERT_EQ(original.num_clumps(), resumed.num_clumps());
+  for (int c = 0; c < original.num_clumps(); ++c) {
+    const ClumpState a = original.clump(c), b = resumed.clump(c);
+    EXPECT_EQ(a.position, b.position) << c;
+    EXPECT_EQ(a.velocity, b.velocity) << c;
+    EXPECT_EQ(a.angular_momentum, b.angular_momentum) << c;
+    EXPECT_EQ(a.orientation.coeffs(), b.orientation.coeffs()) << c;
+  }
+  const int plate = original.num_walls() - 1;
+  EXPECT_EQ(original.wall_load(plate).force, resumed.wall_load(plate).force);
+  EXPECT_EQ(original.Energy().dissipated_friction, resumed.Energy().dissipated_friction);
+}
+
+TEST(Checkpoint, ADamagedFileIsRefusedNamingIt) {
+  pebbledem::testing::TempDir dir;
+  Scene scene = PressedBed();
+  scene.Step(10);
+  scene.WriteCheckpoint(dir / "scene.bin");
+  const auto size = std::filesystem::file_size(dir / "scene.bin");
+  std::filesystem::resize_file(dir / "scene.bin", size / 2);
+  const std::string message = pebbledem::testing::ErrorOf(
+      [&] { Scene::ReadCheckpoint(dir / "scene.bin", scene.options()); });
+  EXPECT_NE(message.find("scene.bin: truncated"), std::string::npos) << message;
+  std::ofstream(dir / "other.bin") << "not a checkpoint at all";
+  const std::string other = pebbledem::testing::ErrorOf(
+      [&] { Scene::ReadCheckpoint(dir / "other.bin", scene.options()); });
+  EXPECT_NE(other.find("not a pebbledem scene checkpoint"), std::string::npos) << other;
+  SceneOptions denser = scene.options();
+  denser.density_kg_m3 = 3000.0;
+  const std::string density =
+      pebbledem::testing::ErrorOf([&] { Scene::ReadCheckpoint(dir / "scene.bin", denser); });
+  EXPECT_NE(density.find("density"), std::string::npos) << density;
+}
+
+TEST(MovingWall, PlateForceIsTheSumOfItsContactForces) {
+  Scene scene = PressedBed();
+  const int plate = scene.num_walls() - 1;
+  int checked = 0;
+  for (int i = 0; i < 40; ++i) {
+    scene.Step(100);
+    Vector3d sum = Vector3d::Zero();
+    int n = 0;
+    for (const ContactRecord& c : scene.Contacts()) {
+      if (c.clump_b != -1 - plate) continue;
+      sum -= c.force_on_a;  // the contact's force on the plate
+      ++n;
+    }
+    const WallLoad& load = scene.wall_load(plate);
+    EXPECT_EQ(load.contacts, n);
+    // Same terms summed in the same order: equal to rounding.
+    EXPECT_LE((load.force - sum).norm(), 1e-12 * std::max(1.0, sum.norm()));
+    if (n > 0) ++checked;
+  }
+  EXPECT_GT(checked, 10);  // the plate did press on the bed
+}
+
+TEST(Statistics, UnbalancedForceRatioIsZeroAtRestAndLargeOnImpact) {
+  SceneOptions o;
+  o.local_damping = 0.7;
+  Scene scene(o);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  const double r = 0.01;
+  const int t = scene.AddTemplate(clump::MakeSingleSphere("s", r));
+  for (int i = 0; i < 3; ++i) {
+    scene.AddClump(
+        {.template_index = t, .position = Vector3d(0, 0, r + 2 * r * i + 1e-4 * (i + 1))});
+  }
+  scene.Step(1);  // in the air: no contact force to compare with
+  EXPECT_EQ(scene.statistics().UnbalancedForceRatio(), 1.0);
+  double most = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    scene.Step(1);
+    most = std::max(most, scene.statistics().UnbalancedForceRatio());
+  }
+  EXPECT_GT(most, 0.3);  // landing: forces far from balance
+  while (scene.time_s() < 0.5) scene.Step(100);
+  // At rest each sphere's contacts carry its weight exactly: 1e-6 as the column's floor force.
+  EXPECT_LT(scene.statistics().UnbalancedForceRatio(), 1e-6);
+}
+
+TEST(Stiffness, ScalingHalvesTheCriticalStepForFourTimesTheStiffness) {
+  Scene scene = PressedBed();
+  const double before = scene.CriticalTimeStep();
+  scene.ScaleStiffness(4.0);
+  // sqrt(m / k): exact to rounding.
+  EXPECT_NEAR(scene.CriticalTimeStep(), 0.5 * before, 1e-15);
+  EXPECT_DOUBLE_EQ(scene.options().contact.kn_N_per_m, 4e5);
 }
 
 }  // namespace

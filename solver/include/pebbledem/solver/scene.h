@@ -147,6 +147,7 @@ struct ContactRecord {
   Eigen::Vector3d force_on_a = Eigen::Vector3d::Zero();
   double normal_force = 0.0;      // N, >= 0 in compression
   double tangential_force = 0.0;  // N, magnitude
+  double overlap_fraction = 0.0;  // overlap / the smaller radius
 };
 
 struct StepStatistics {
@@ -155,6 +156,14 @@ struct StepStatistics {
   std::int64_t candidate_pairs = 0;  // entries of the current Verlet list
   int active_contacts = 0;
   double max_overlap_fraction = 0.0;  // largest overlap / smaller radius in the last step
+  // Of the last step: the mean over clumps of the magnitude of the resultant of gravity and the
+  // contact forces (the unbalanced force, before damping), and the mean magnitude of the active
+  // contact forces. Their ratio is PFC's mean unbalanced-force ratio: near 0 at equilibrium.
+  double mean_unbalanced_force_N = 0.0;
+  double mean_contact_force_N = 0.0;
+  double UnbalancedForceRatio() const {
+    return mean_contact_force_N > 0.0 ? mean_unbalanced_force_N / mean_contact_force_N : 1.0;
+  }
   // Wall-clock seconds spent in each phase of Step(), summed over all steps.
   double seconds_neighbors = 0.0;  // neighbour-list checks and rebuilds
   double seconds_contacts = 0.0;   // contact forces
@@ -190,6 +199,11 @@ class Scene {
   void SetWallVelocity(int wall, const Eigen::Vector3d& velocity_m_s);
   Eigen::Vector3d wall_position(int wall) const;  // point or centre, moved with the wall
 
+  // Multiplies the normal and shear stiffness of every contact law (between clumps and of every
+  // wall) by `factor` > 0, keeping the stored shear forces. The time step is not changed: call
+  // SetTimeStep() after it (a softer law allows a larger step; a stiffer one requires a smaller).
+  void ScaleStiffness(double factor);
+
   // The critical time step of the scene now: min over clumps of sqrt(m / k) and
   // sqrt(I_min / (k R^2)), with k the largest stiffness of any contact law and R the clump's
   // bounding radius. Throws if the scene holds no clump.
@@ -221,6 +235,18 @@ class Scene {
   // Writes every clump's state as CSV (clump, template, scale, position, orientation quaternion,
   // velocity, angular velocity; SI units in the column names), atomically.
   void WriteState(const std::filesystem::path& csv) const;
+
+  // Restart files. A checkpoint holds everything that decides the motion from here on: the
+  // templates, every clump's kinematics, the walls and their laws, the shear history of every
+  // contact, the step, the time and the energy bookkeeping, as raw binary (doubles exact). A
+  // scene read back and stepped gives the same bits as the scene that wrote it, for any thread
+  // count: forces do not depend on when the neighbour list was last rebuilt. Written
+  // atomically.
+  void WriteCheckpoint(const std::filesystem::path& file) const;
+  // Throws pebbledem::Error naming the file if it is missing, truncated or not a checkpoint of
+  // this format. `options` supplies what a checkpoint does not hold (threads, safety limits);
+  // its density must be the one the checkpoint was written with.
+  static Scene ReadCheckpoint(const std::filesystem::path& file, const SceneOptions& options);
 
   // Bytes held by the scene's arrays (for the memory-per-sphere figure of the benchmarks).
   std::size_t MemoryBytes() const;
