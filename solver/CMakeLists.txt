@@ -3,6 +3,8 @@
 # and by tests/solver_linkage).
 add_library(pebbledem_solver STATIC
   src/compression_config.cc
+  src/compression_test.cc
+  src/micro_analysis.cc
   src/neighbor_grid.cc
   src/scene.cc
   src/vtk.cc)
@@ -10,4 +12,4 @@ add_library(pebbledem::solver ALIAS pebbledem_solver)
 target_include_directories(pebbledem_solver PUBLIC include)
 target_link_libraries(pebbledem_solver
   PUBLIC pebbledem::clump pebbledem::core Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

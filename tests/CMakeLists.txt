@@ -47,16 +47,25 @@ pebbledem_add_test(vision_test MODULE vision
        nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
-          solver/vtk_test.cc
-  LIBS pebbledem::solver)
+          solver/vtk_test.cc solver/micro_analysis_test.cc
+  LIBS pebbledem::solver nlohmann_json::nlohmann_json)
+# The compression test's measurements live in the solver's sources (not its API).
+target_include_directories(solver_test PRIVATE "${PROJECT_SOURCE_DIR}/solver/src")
 pebbledem_add_test(solver_slow_test MODULE solver SLOW
   SOURCES solver/scene_slow_test.cc
+  LIBS pebbledem::solver)
+pebbledem_add_test(compression_slow_test MODULE solver SLOW
+  SOURCES solver/compression_test_slow_test.cc
   LIBS pebbledem::solver)
 
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
-# It runs the demo (the whole chain on the twelve samples): minutes under the sanitizers.
-set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 400)
+set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)
+# `pebbledem simulate` end to end with a kill -9 and --resume, and the README's main command.
+add_test(NAME app.simulate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/simulate_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)
+add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.demo PROPERTIES LABELS "slow;app" TIMEOUT 1800)
 
 # The design's module table on the built binaries: a program linking only pebbledem::solver
 # pulls in no image or mesh library. The vision probe is the negative control: the same check

@@ -1,5 +1,8 @@
 #include "pebbledem/solver/compression_config.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "pebbledem/core/config.h"
@@ -11,13 +14,16 @@ std::string_view ToString(DrawMode mode) {
   switch (mode) {
     case DrawMode::kUniform:
       return "uniform";
+    case DrawMode::kTable:
+      return "table";
   }
   return "?";
 }
 
 DrawMode DrawModeFromString(std::string_view name) {
   if (name == "uniform") return DrawMode::kUniform;
-  throw Error(fmt::format("unknown draw mode \"{}\": expected \"uniform\"", name));
+  if (name == "table") return DrawMode::kTable;
+  throw Error(fmt::format("unknown draw mode \"{}\": expected \"uniform\" or \"table\"", name));
 }
 
 void CompressionTestOptions::Validate(std::string_view source) const {
@@ -40,6 +46,34 @@ void CompressionTestOptions::Validate(std::string_view source) const {
   if (final_strain_percent >= 100.0) {
     bad("plate.final_strain_percent", final_strain_percent, "a number in (0, 100)");
   }
+  if (draw == DrawMode::kTable) {
+    if (size_diameters_mm.empty()) {
+      throw Error::BadField(source,
+                            "specimen.size_diameters_mm",
+                            "missing: draw = \"table\" needs the diameters and mass fractions");
+    }
+    if (size_mass_fractions.size() != size_diameters_mm.size()) {
+      throw Error::BadField(source,
+                            "specimen.size_mass_fractions",
+                            fmt::format("expected {} numbers, one per diameter; found {}",
+                                        size_diameters_mm.size(),
+                                        size_mass_fractions.size()));
+    }
+    double sum = 0.0;
+    for (double f : size_mass_fractions) sum += f;
+    if (std::abs(sum - 1.0) > 1e-6) {
+      bad("specimen.size_mass_fractions", sum, "fractions that sum to 1");
+    }
+  } else if (!size_diameters_mm.empty() || !size_mass_fractions.empty()) {
+    throw Error::BadField(source, "specimen.size_diameters_mm", "given, but draw is not \"table\"");
+  }
+  for (double c : checkpoints_percent) {
+    if (c > final_strain_percent + 1e-9) {
+      bad("compression.checkpoints_percent",
+          c,
+          fmt::format("strains <= plate.final_strain_percent = {}", final_strain_percent));
+    }
+  }
 }
 
 CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
@@ -54,7 +88,15 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
 
   o.layer_thickness_m = config.Number("specimen.layer_thickness_m", o.layer_thickness_m, positive);
   o.size_ratio = config.Number("specimen.size_ratio", o.size_ratio, positive);
-  o.draw = DrawModeFromString(config.String("specimen.draw", ToString(o.draw), {"uniform"}));
+  o.draw =
+      DrawModeFromString(config.String("specimen.draw", ToString(o.draw), {"uniform", "table"}));
+  o.level_by_top =
+      config.String("specimen.levelling", "top", {"top", "centroid"}) == std::string("top");
+  if (o.draw == DrawMode::kTable || config.Has("specimen.size_diameters_mm")) {
+    o.size_diameters_mm = config.NumberList("specimen.size_diameters_mm", {}, positive);
+    o.size_mass_fractions =
+        config.NumberList("specimen.size_mass_fractions", {}, Range::Closed(0.0, 1.0));
+  }
 
   o.plate_length_m = config.Number("plate.length_m", o.plate_length_m, positive);
   o.plate_width_m = config.Number("plate.width_m", o.plate_width_m, positive);
@@ -68,8 +110,48 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.kn_N_per_m = config.Number("material.kn_N_per_m", o.kn_N_per_m, positive);
   o.ks_N_per_m = config.Number("material.ks_N_per_m", o.ks_N_per_m, positive);
   o.friction = config.Number("material.friction", o.friction, Range::NonNegative());
+  o.wall_friction = config.Number("material.wall_friction", o.friction, Range::NonNegative());
   o.local_damping =
       config.Number("material.local_damping", o.local_damping, Range::HalfOpen(0.0, 1.0));
+
+  o.deposition_stiffness_factor = config.Number(
+      "deposition.stiffness_factor", o.deposition_stiffness_factor, Range{0.0, 1.0, false, true});
+  o.deposition_region_height_m =
+      config.Number("deposition.region_height_m", o.deposition_region_height_m, positive);
+  o.deposition_gap_m = config.Number("deposition.gap_m", o.deposition_gap_m, Range::NonNegative());
+  o.deposition_porosity_guess = config.Number(
+      "deposition.porosity_guess", o.deposition_porosity_guess, Range::HalfOpen(0.0, 1.0));
+  o.deposition_overfill =
+      config.Number("deposition.overfill", o.deposition_overfill, Range::AtLeast(1.0));
+  o.deposition_max_rounds =
+      static_cast<int>(config.Integer("deposition.max_rounds", o.deposition_max_rounds, 1, 100));
+  o.deposition_max_batch_time_s =
+      config.Number("deposition.max_batch_time_s", o.deposition_max_batch_time_s, positive);
+
+  o.settle_max_unbalanced_ratio =
+      config.Number("settle.max_unbalanced_ratio", o.settle_max_unbalanced_ratio, positive);
+  o.settle_max_kinetic_energy_J_per_kg = config.Number(
+      "settle.max_kinetic_energy_J_per_kg", o.settle_max_kinetic_energy_J_per_kg, positive);
+  o.settle_max_time_s = config.Number("settle.max_time_s", o.settle_max_time_s, positive);
+
+  o.checkpoints_percent = config.NumberList(
+      "compression.checkpoints_percent", o.checkpoints_percent, Range::NonNegative());
+  std::sort(o.checkpoints_percent.begin(), o.checkpoints_percent.end());
+  o.record_every_percent =
+      config.Number("compression.record_every_percent", o.record_every_percent, positive);
+  o.max_inertial_number =
+      config.Number("compression.max_inertial_number", o.max_inertial_number, positive);
+
+  o.time_step_fraction = config.Number(
+      "solver.time_step_fraction", o.time_step_fraction, Range{0.0, 1.0, false, true});
+  o.skin_fraction =
+      config.Number("solver.skin_fraction", o.skin_fraction, Range{0.0, 2.0, false, true});
+
+  o.write_vtk = config.Boolean("output.vtk", o.write_vtk);
+  o.checkpoint_interval_s =
+      config.Number("run.checkpoint_interval_s", o.checkpoint_interval_s, positive);
+  o.checkpoint_every_steps =
+      config.Integer("run.checkpoint_every_steps", o.checkpoint_every_steps, 0);
 
   config.RejectUnknownKeys();
   o.Validate(config.source());

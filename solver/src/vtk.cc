@@ -1,6 +1,10 @@
 #include "pebbledem/solver/vtk.h"
 
+#include <algorithm>
 #include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -51,6 +55,127 @@ void WriteSpheresVtu(const std::filesystem::path& file, const Scene& scene) {
     for (std::size_t i = 0; i < n; ++i) out << "1\n";  // VTK_VERTEX
     out << "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   });
+}
+
+}  // namespace pebbledem::solver
+
+namespace pebbledem::solver {
+
+namespace {
+
+// A PolyData file of points, optional lines between them, and per-point or per-cell arrays.
+struct PolyData {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::pair<int, int>> lines;
+  std::vector<std::pair<std::string, std::vector<double>>> scalars;  // per cell if lines
+  std::vector<std::pair<std::string, std::vector<Eigen::Vector3d>>> vectors;
+
+  void Write(const std::filesystem::path& file) const {
+    WriteFileAtomically(file, [this](std::ostream& out) {
+      const bool cells = !lines.empty();
+      out << "<?xml version=\"1.0\"?>\n"
+             "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+             "<PolyData>\n";
+      out << fmt::format(
+          "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\">\n",
+          points.size(),
+          cells ? 0 : points.size(),
+          lines.size());
+      out << (cells ? "<CellData>\n" : "<PointData>\n");
+      for (const auto& [name, values] : scalars) {
+        out << fmt::format("<DataArray type=\"Float64\" Name=\"{}\" format=\"ascii\">\n", name);
+        for (double v : values) out << fmt::format("{}\n", v);
+        out << "</DataArray>\n";
+      }
+      for (const auto& [name, values] : vectors) {
+        out << fmt::format(
+            "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+            name);
+        for (const auto& v : values) out << fmt::format("{} {} {}\n", v.x(), v.y(), v.z());
+        out << "</DataArray>\n";
+      }
+      out << (cells ? "</CellData>\n" : "</PointData>\n");
+      out << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      for (const auto& p : points) out << fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
+      out << "</DataArray>\n</Points>\n";
+      const char* kind = cells ? "Lines" : "Verts";
+      out << fmt::format(
+          "<{}>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n", kind);
+      if (cells) {
+        for (const auto& [a, b] : lines) out << a << " " << b << "\n";
+      } else {
+        for (std::size_t i = 0; i < points.size(); ++i) out << i << "\n";
+      }
+      out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
+      const std::size_t n = cells ? lines.size() : points.size();
+      for (std::size_t i = 0; i < n; ++i) out << (cells ? 2 * (i + 1) : i + 1) << "\n";
+      out << fmt::format("</DataArray>\n</{}>\n</Piece>\n</PolyData>\n</VTKFile>\n", kind);
+    });
+  }
+};
+
+}  // namespace
+
+void WriteClumpVelocityVtp(const std::filesystem::path& file, const Scene& scene) {
+  PolyData pd;
+  std::vector<Eigen::Vector3d> velocity;
+  std::vector<double> speed;
+  for (int c = 0; c < scene.num_clumps(); ++c) {
+    const ClumpState s = scene.clump(c);
+    pd.points.push_back(s.position);
+    velocity.push_back(s.velocity);
+    speed.push_back(s.velocity.norm());
+  }
+  pd.scalars.emplace_back("speed_m_s", std::move(speed));
+  pd.vectors.emplace_back("velocity_m_s", std::move(velocity));
+  pd.Write(file);
+}
+
+void WriteForceChainsVtp(const std::filesystem::path& file,
+                         const Scene& scene,
+                         const std::vector<ContactRecord>& contacts) {
+  PolyData pd;
+  for (int c = 0; c < scene.num_clumps(); ++c) pd.points.push_back(scene.clump(c).position);
+  // Sum the sphere contacts of each clump pair (sorted so each pair is one line).
+  struct Link {
+    int a, b;  // b < 0: a wall contact point, stored after the clump centroids
+    Eigen::Vector3d force;
+    double normal;
+  };
+  std::vector<Link> links;
+  for (const auto& r : contacts) {
+    if (r.clump_b >= 0) {
+      const bool swap = r.clump_b < r.clump_a;
+      links.push_back({swap ? r.clump_b : r.clump_a,
+                       swap ? r.clump_a : r.clump_b,
+                       swap ? Eigen::Vector3d(-r.force_on_a) : r.force_on_a,
+                       r.normal_force});
+    } else {
+      pd.points.push_back(r.point);
+      links.push_back(
+          {r.clump_a, -static_cast<int>(pd.points.size()), r.force_on_a, r.normal_force});
+    }
+  }
+  std::stable_sort(links.begin(), links.end(), [](const Link& x, const Link& y) {
+    return x.a != y.a ? x.a < y.a : x.b < y.b;
+  });
+  std::vector<double> force, normal;
+  for (std::size_t i = 0; i < links.size();) {
+    Link sum = links[i];
+    std::size_t j = i + 1;
+    while (j < links.size() && links[j].a == sum.a && links[j].b == sum.b && sum.b >= 0) {
+      sum.force += links[j].force;
+      sum.normal += links[j].normal;
+      ++j;
+    }
+    pd.lines.emplace_back(sum.a, sum.b >= 0 ? sum.b : -sum.b - 1);
+    force.push_back(sum.force.norm());
+    normal.push_back(sum.normal);
+    i = j;
+  }
+  pd.scalars.emplace_back("force_N", std::move(force));
+  pd.scalars.emplace_back("normal_force_N", std::move(normal));
+  pd.Write(file);
 }
 
 }  // namespace pebbledem::solver

@@ -5,16 +5,20 @@
 //   library = "path/to/clump-library"   # folder with library.json (relative to this file)
 //   seed = 1
 //   [container]  length_m = 0.343  width_m = 0.236  height_m = 0.164
-//   [specimen]   layer_thickness_m = 0.0885  size_ratio = 1.0  draw = "uniform"
+//   [specimen]   layer_thickness_m = 0.0885  size_ratio = 1.0  draw = "uniform" | "table"
+//                size_diameters_mm = [..]  size_mass_fractions = [..]   (draw = "table")
 //   [plate]      length_m = 0.1  width_m = 0.1  thickness_m = 0.01
 //                speed_mm_per_min = 200  final_strain_percent = 5.65
 //   [material]   density_kg_m3 = 2777  kn_N_per_m = 4.8e6  ks_N_per_m = 2.4e7
-//                friction = 0.37  local_damping = 0.7
+//                friction = 0.37  wall_friction = 0.37  local_damping = 0.7
+//   [deposition] [settle] [compression] [solver] [output] [run]: how the test is carried out
+//                (the paper does not state these; defaults below, each printed in metadata).
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pebbledem {
 class ConfigReader;
@@ -22,7 +26,10 @@ class ConfigReader;
 
 namespace pebbledem::solver {
 
-enum class DrawMode { kUniform };
+// uniform: every template equally likely, scaled by size_ratio. table: a size distribution by
+// mass (volume-equivalent diameters and the mass fraction of each), each clump a template drawn
+// uniformly and scaled to its class's diameter times size_ratio.
+enum class DrawMode { kUniform, kTable };
 std::string_view ToString(DrawMode mode);
 DrawMode DrawModeFromString(std::string_view name);  // throws pebbledem::Error
 
@@ -37,6 +44,12 @@ struct CompressionTestOptions {
   double layer_thickness_m = 0.0885;   // pebble layer after levelling, paper 2.2
   double size_ratio = 1.0;             // every clump scaled by this (paper: 1.0, 1.1, 1.3, 1.5)
   DrawMode draw = DrawMode::kUniform;  // how templates are drawn from the library
+  // Levelling after the rain: "top" removes every clump that reaches above the layer (a
+  // strike-off; the surface is then at or below the layer), "centroid" those whose centroid is
+  // above it (a rougher surface, up to half a pebble higher).
+  bool level_by_top = true;
+  std::vector<double> size_diameters_mm;    // draw = table: volume-equivalent diameters
+  std::vector<double> size_mass_fractions;  // draw = table: mass fraction of each (sum 1)
 
   double plate_length_m = 0.1;            // paper 2.2
   double plate_width_m = 0.1;             // paper 2.2
@@ -48,7 +61,35 @@ struct CompressionTestOptions {
   double kn_N_per_m = 4.8e6;      // normal stiffness, paper 2.2
   double ks_N_per_m = 2.4e7;      // shear stiffness, paper 2.2 (as printed: ks > kn)
   double friction = 0.37;         // calibrated Coulomb coefficient, paper 2.2
+  double wall_friction = 0.37;    // pebble-wall and pebble-plate (not stated: as pebble-pebble)
   double local_damping = 0.7;     // PFC local damping coefficient, paper 2.2
+
+  // Rainfall (not stated in the paper beyond "rainfall").
+  double deposition_stiffness_factor = 0.01;  // kn, ks times this while raining (then 1)
+  double deposition_region_height_m = 0.06;   // clumps appear in a layer this thick
+  double deposition_gap_m = 0.005;            // above the highest sphere already there
+  double deposition_porosity_guess = 0.42;    // to size the amount rained
+  double deposition_overfill = 1.15;          // rain this much more than the layer holds
+  int deposition_max_rounds = 4;              // rain again while the surface is below the layer
+  double deposition_max_batch_time_s = 1.0;   // a batch falls for at most this long
+
+  // Settling: both criteria at once, checked every few hundred steps.
+  double settle_max_unbalanced_ratio = 0.01;         // mean unbalanced / mean contact force
+  double settle_max_kinetic_energy_J_per_kg = 1e-6;  // kinetic energy per kg of pebbles
+  double settle_max_time_s = 3.0;                    // then go on, with a warning
+
+  // Compression records and micro-analysis.
+  std::vector<double> checkpoints_percent{0.0, 1.13, 2.26, 3.39, 4.52, 5.65};  // paper 3
+  double record_every_percent = 0.01;  // one row of pressure_strain.csv per this much strain
+  double max_inertial_number = 1e-3;   // above it (second half) the test was not quasi-static
+                                       // (GDR MiDi 2004: I < 1e-3 is the quasi-static regime)
+
+  double time_step_fraction = 0.2;  // of the critical step, at each stiffness
+  double skin_fraction = 0.4;       // Verlet skin / smallest sphere radius
+
+  bool write_vtk = true;                    // VTK files at each checkpoint
+  double checkpoint_interval_s = 600;       // restart files every this many wall-clock seconds
+  std::int64_t checkpoint_every_steps = 0;  // and every this many steps (0: off)
 
   // Throws pebbledem::Error naming `source` and the key for any value out of range or any
   // inconsistency between values (a plate wider than the container, a layer above the rim).

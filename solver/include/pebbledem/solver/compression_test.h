@@ -1,0 +1,107 @@
+#pragma once
+// The open-top box compression test (paper, sections 2.2 and 3) on a clump library, from the
+// empty container to the pressure-strain curve and the micro-analysis at the strain
+// checkpoints, writing a run folder (design.md, "Run folder"):
+//
+//   CompressionTest test(options, library, run_folder);   // or CompressionTest::Resume(...)
+//   const CompressionTestSummary summary = test.Run();
+//
+// Stages: rain (clumps appear without overlap at random positions and orientations in a layer
+// above the bed, in batches, and fall; softer springs and a larger step if
+// deposition_stiffness_factor < 1) -> settle -> rain again while the settled surface is below
+// the layer -> level (clumps whose centroid is above the layer thickness are removed) -> the
+// test's stiffness -> settle -> the plate moves down from the surface to the final strain.
+//
+// Restart files (checkpoint/) are written at every stage end, at every strain checkpoint and
+// every checkpoint_interval_s of wall-clock time; a resumed run gives the same bits as one that
+// was never stopped.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pebbledem/clump/clump.h"
+#include "pebbledem/solver/compression_config.h"
+
+namespace pebbledem::solver {
+
+// The specimen as it stands before the plate moves.
+struct SpecimenReport {
+  int clumps = 0;
+  int spheres = 0;
+  int clumps_removed_by_levelling = 0;
+  double surface_mean_m = 0.0;  // mean over a grid of the highest sphere top in each cell
+  double surface_max_m = 0.0;
+  double porosity = 0.0;             // voids in [0, min(layer, surface_mean)], voxel count
+  double coordination_number = 0.0;  // clump-clump contacts (distinct pairs) per clump
+  double mass_kg = 0.0;
+  double floor_force_over_weight = 0.0;  // at rest: what the floor carries of the bed's weight
+  double walls_force_over_weight = 0.0;  // floor and side walls together: 1 at equilibrium
+  double max_overlap_fraction = 0.0;     // largest overlap / smaller radius
+  double mean_overlap_fraction = 0.0;    // over the active contacts
+  double mean_diameter_m = 0.0;          // volume-equivalent, over the clumps
+};
+
+struct CompressionTestSummary {
+  SpecimenReport specimen;
+  double peak_pressure_kPa = 0.0;
+  double final_pressure_kPa = 0.0;
+  // (v / layer) d_mean sqrt(density / p), p the mean pressure of the second half of the
+  // strain: quasi-static below compression.max_inertial_number (1e-3 by default).
+  double inertial_number = 0.0;
+  bool quasi_static = true;
+  double time_step_deposition_s = 0.0;
+  double time_step_test_s = 0.0;
+  std::int64_t steps = 0;
+  std::vector<std::string> warnings;
+  // (stage, wall-clock seconds) in the order they ran, this session only.
+  std::vector<std::pair<std::string, double>> timings_s;
+  // Every choice the paper does not state, one sentence each, for metadata.json.
+  std::vector<std::string> assumptions;
+};
+
+// What a caller may watch. `on_chunk` runs after every few hundred steps with the stage and the
+// scene's step count; an exception thrown from it stops the run there, as a kill would (the
+// restart files are whatever was last written).
+struct CompressionTestHooks {
+  std::function<void(std::string_view stage, double stage_fraction, std::int64_t step)> on_chunk;
+};
+
+class CompressionTest {
+ public:
+  // A new run in `run_folder` (created if needed). Throws pebbledem::Error for an empty library.
+  CompressionTest(const CompressionTestOptions& options,
+                  const clump::Library& library,
+                  std::filesystem::path run_folder,
+                  CompressionTestHooks hooks = {});
+  // Continues from `run_folder`/checkpoint. Throws pebbledem::Error naming the file if there is
+  // no checkpoint, or it was written for another library or configuration.
+  static CompressionTest Resume(const CompressionTestOptions& options,
+                                const clump::Library& library,
+                                std::filesystem::path run_folder,
+                                CompressionTestHooks hooks = {});
+  ~CompressionTest();
+  CompressionTest(CompressionTest&&) noexcept;
+  CompressionTest& operator=(CompressionTest&&) noexcept;
+
+  // Runs the remaining stages and writes the run folder's results. Throws InstabilityError or
+  // pebbledem::Error; what was written before stays.
+  CompressionTestSummary Run();
+
+  // True if `run_folder` holds the restart files of a run.
+  static bool HasCheckpoint(const std::filesystem::path& run_folder);
+
+ private:
+  struct Impl;
+  explicit CompressionTest(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The label of a strain checkpoint in file names: 1.13 -> "1.13".
+std::string StrainLabel(double strain_percent);
+
+}  // namespace pebbledem::solver

@@ -1,0 +1,929 @@
+#include "pebbledem/solver/compression_test.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "micro_analysis.h"
+#include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/check.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/solver/scene.h"
+#include "pebbledem/solver/vtk.h"
+
+namespace pebbledem::solver {
+
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+using nlohmann::json;
+
+std::string StrainLabel(double strain_percent) {
+  return fmt::format("{:.2f}", strain_percent);
+}
+
+namespace {
+
+// Steps between looks at the scene outside the compression (settling criteria, progress,
+// wall-clock checkpoints). Fixed, so that every decision falls on the same step in a resumed run.
+constexpr int kChunkSteps = 200;
+constexpr int kDriverFormatVersion = 1;
+// The switch from the deposition's stiffness to the test's: this many equal ratios.
+constexpr int kStiffeningSteps = 8;
+constexpr int kStiffeningChunks = 2;
+
+// Rain and the settles before the stiffening run at the deposition's stiffness (cheap steps):
+// the bed rearranges after levelling there, not at the test's stiffness.
+enum class Stage {
+  kRain,
+  kSettleSoft,
+  kLevel,
+  kSettleLevelled,
+  kStiffen,
+  kSettleStiff,
+  kCompress,
+  kDone
+};
+
+std::string_view StageName(Stage s) {
+  switch (s) {
+    case Stage::kRain:
+      return "rain";
+    case Stage::kSettleSoft:
+      return "settle";
+    case Stage::kLevel:
+      return "level";
+    case Stage::kSettleLevelled:
+      return "settle after levelling";
+    case Stage::kStiffen:
+      return "stiffen";
+    case Stage::kSettleStiff:
+      return "settle at test stiffness";
+    case Stage::kCompress:
+      return "compression";
+    case Stage::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Volume-equivalent diameter of a template at scale 1, m.
+double EquivalentDiameter(const clump::ClumpTemplate& t) {
+  return std::cbrt(6.0 * t.volume_m3 / std::numbers::pi);
+}
+
+// A rotation drawn uniformly over SO(3): a normalised quaternion of four normal deviates.
+Eigen::Quaterniond RandomOrientation(std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+  return q.normalized();
+}
+
+}  // namespace
+
+struct CompressionTest::Impl {
+  CompressionTestOptions options;
+  const clump::Library* library = nullptr;
+  fs::path run;
+  CompressionTestHooks hooks;
+
+  Scene scene{SceneOptions{}};
+  std::mt19937_64 rng;
+  Stage stage = Stage::kRain;
+
+  // Rain.
+  double target_volume_m3 = 0.0;  // of pebbles to rain in this round
+  double rained_volume_m3 = 0.0;  // so far, all rounds
+  int round = 0;
+  double batch_start_time_s = 0.0;
+  double batch_bottom_m = 0.0;  // lowest point of the batch's insertion layer
+  bool batch_in_air = false;
+  // Settling.
+  double stage_start_time_s = 0.0;
+  // Compression.
+  int plate = -1;
+  double plate_start_z_m = 0.0;  // bottom face of the plate at zero penetration
+  std::int64_t compress_start_step = 0;
+  std::int64_t compress_steps = 0;  // to the final strain
+  std::int64_t record_steps = 1;    // steps per row of the curve
+  std::size_t next_checkpoint = 0;  // index into options.checkpoints_percent
+  std::vector<std::array<double, 12>> rows;
+  std::vector<ContactForceSummary> table;
+
+  SpecimenReport specimen;
+  double dt_soft = 0.0, dt_test = 0.0;
+  std::vector<std::string> warnings;
+  std::vector<std::pair<std::string, double>> timings;
+  std::chrono::steady_clock::time_point last_checkpoint_wall = std::chrono::steady_clock::now();
+  std::int64_t last_checkpoint_step = 0;
+
+  // Walls: floor, x = 0, x = L, y = 0, y = W (planes; the sides reach above the rim so that the
+  // rain falls into the box), then the plate (a box) once the compression starts.
+  static constexpr int kFloor = 0;
+
+  double MeanDiameter() const {
+    double d = 0.0;
+    for (const auto& t : library->clumps) d += EquivalentDiameter(t);
+    return options.size_ratio * d / static_cast<double>(library->clumps.size());
+  }
+
+  SceneOptions MakeSceneOptions() const {
+    SceneOptions s;
+    s.density_kg_m3 = options.density_kg_m3;
+    s.contact.kn_N_per_m = options.kn_N_per_m;
+    s.contact.ks_N_per_m = options.ks_N_per_m;
+    s.contact.friction = options.friction;
+    s.local_damping = options.local_damping;
+    s.time_step_fraction = options.time_step_fraction;
+    s.skin_fraction = options.skin_fraction;
+    s.failure_state_path = run / "unstable_state.csv";
+    return s;
+  }
+
+  void BuildEmptyScene() {
+    scene = Scene(MakeSceneOptions());
+    for (const auto& t : library->clumps) scene.AddTemplate(t);
+    ContactProperties wall;
+    wall.kn_N_per_m = options.kn_N_per_m;
+    wall.ks_N_per_m = options.ks_N_per_m;
+    wall.friction = options.wall_friction;
+    const double L = options.container_length_m, W = options.container_width_m;
+    scene.AddPlane({0, 0, 0}, {0, 0, 1}, wall);
+    scene.AddPlane({0, 0, 0}, {1, 0, 0}, wall);
+    scene.AddPlane({L, 0, 0}, {-1, 0, 0}, wall);
+    scene.AddPlane({0, 0, 0}, {0, 1, 0}, wall);
+    scene.AddPlane({0, W, 0}, {0, -1, 0}, wall);
+    scene.ScaleStiffness(options.deposition_stiffness_factor);
+    rng.seed(options.seed);
+  }
+
+  double BulkVolume() const {
+    return options.container_length_m * options.container_width_m * options.layer_thickness_m;
+  }
+
+  double HighestSphereTop() const {
+    double top = 0.0;
+    for (const auto& s : scene.SpherePositions()) top = std::max(top, s.z() + s.w());
+    return top;
+  }
+
+  // One clump's template and scale, as the config's draw says.
+  std::pair<int, double> Draw() {
+    const int n = static_cast<int>(library->clumps.size());
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    if (options.draw == DrawMode::kUniform) return {pick(rng), options.size_ratio};
+    // Classes by number: mass fraction / mass of one pebble of the class (~ d^3).
+    std::vector<double> weight;
+    for (std::size_t i = 0; i < options.size_diameters_mm.size(); ++i) {
+      const double d = options.size_diameters_mm[i];
+      weight.push_back(options.size_mass_fractions[i] / (d * d * d));
+    }
+    std::discrete_distribution<int> cls(weight.begin(), weight.end());
+    const int c = cls(rng);
+    const int t = pick(rng);
+    const double d = 1e-3 * options.size_diameters_mm[static_cast<std::size_t>(c)];
+    return {
+        t,
+        options.size_ratio * d / EquivalentDiameter(library->clumps[static_cast<std::size_t>(t)])};
+  }
+
+  // Fills the insertion layer above the bed with clumps that overlap neither each other nor
+  // anything already there (bounding spheres), until the round's volume is rained or the layer
+  // is full. Returns the number inserted.
+  int InsertBatch() {
+    const double L = options.container_length_m, W = options.container_width_m;
+    const double bottom = HighestSphereTop() + options.deposition_gap_m;
+    const double height = options.deposition_region_height_m;
+    struct Ball {
+      Vector3d c;
+      double r;
+    };
+    std::vector<Ball> placed;
+    for (int c = 0; c < scene.num_clumps(); ++c) {
+      const ClumpState st = scene.clump(c);
+      const double r =
+          st.scale * library->clumps[static_cast<std::size_t>(st.template_index)].BoundingRadius();
+      if (st.position.z() + r > bottom) placed.push_back({st.position, r});
+    }
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    int inserted = 0, failures = 0;
+    while (rained_volume_m3 < target_volume_m3 && failures < 200) {
+      const auto [t, scale] = Draw();
+      const auto& tmpl = library->clumps[static_cast<std::size_t>(t)];
+      const double r = scale * tmpl.BoundingRadius();
+      if (2.0 * r >= std::min(L, W) || 2.0 * r > height) {
+        throw Error(fmt::format(
+            "clump template '{}' at scale {:.3g} is {:.1f} mm across: too large for the "
+            "container ({} x {} m) or for deposition.region_height_m = {} m",
+            tmpl.id,
+            scale,
+            2e3 * r,
+            L,
+            W,
+            height));
+      }
+      // Up to 50 tries for this clump; the draw above is kept so the size mix stays as drawn.
+      bool ok = false;
+      Vector3d p;
+      for (int attempt = 0; attempt < 50 && !ok; ++attempt) {
+        p = {r + (L - 2 * r) * unit(rng),
+             r + (W - 2 * r) * unit(rng),
+             bottom + r + (height - 2 * r) * unit(rng)};
+        ok = std::none_of(placed.begin(), placed.end(), [&](const Ball& b) {
+          return (b.c - p).squaredNorm() < (b.r + r) * (b.r + r);
+        });
+      }
+      const Eigen::Quaterniond q = RandomOrientation(rng);
+      if (!ok) {
+        ++failures;
+        continue;
+      }
+      failures = 0;
+      scene.AddClump({.template_index = t, .position = p, .orientation = q, .scale = scale});
+      placed.push_back({p, r});
+      rained_volume_m3 += tmpl.volume_m3 * scale * scale * scale;
+      ++inserted;
+    }
+    batch_bottom_m = bottom;
+    batch_start_time_s = scene.time_s();
+    batch_in_air = inserted > 0;
+    return inserted;
+  }
+
+  // The highest clump centroid: the batch has fallen when it is below the batch's layer.
+  double HighestCentroid() const {
+    double z = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < scene.num_clumps(); ++c) z = std::max(z, scene.clump(c).position.z());
+    return z;
+  }
+
+  double MaxSpeed() const {
+    double v = 0.0;
+    for (int c = 0; c < scene.num_clumps(); ++c) v = std::max(v, scene.clump(c).velocity.norm());
+    return v;
+  }
+
+  bool Settled() const {
+    const StepStatistics st = scene.statistics();
+    const EnergyReport e = scene.Energy();
+    double mass = 0.0;
+    for (int c = 0; c < scene.num_clumps(); ++c) mass += scene.clump(c).mass_kg;
+    const double ke = (e.kinetic_translational + e.kinetic_rotational) / mass;
+    return st.UnbalancedForceRatio() < options.settle_max_unbalanced_ratio &&
+           ke < options.settle_max_kinetic_energy_J_per_kg;
+  }
+
+  // Restart files are written only where a loop would start its next turn (after its
+  // decisions), so that a resumed run takes the same decisions on the same steps.
+  void StepChunk(int n) { scene.Step(n); }
+
+  void Notify(double fraction) {
+    if (hooks.on_chunk) hooks.on_chunk(StageName(stage), fraction, scene.step_count());
+  }
+
+  void RunRain() {
+    if (!batch_in_air) {
+      if (rained_volume_m3 >= target_volume_m3 || InsertBatch() == 0) {
+        EndStage(Stage::kSettleSoft);
+        return;
+      }
+    }
+    while (batch_in_air) {
+      StepChunk(kChunkSteps);
+      Notify(std::min(1.0, rained_volume_m3 / target_volume_m3));
+      // Fallen: below the layer it appeared in, or, once it has had the time to fall through
+      // that layer, nothing moving faster than 0.1 m/s (it lies on a heap that rose into it).
+      const double elapsed = scene.time_s() - batch_start_time_s;
+      const double fall_time =
+          std::sqrt(2.0 * (options.deposition_region_height_m + options.deposition_gap_m) / 9.81);
+      const bool fallen =
+          HighestCentroid() < batch_bottom_m || (elapsed > fall_time && MaxSpeed() < 0.1);
+      if (fallen || elapsed > options.deposition_max_batch_time_s) {
+        batch_in_air = false;
+      }
+      MaybeCheckpoint();
+    }
+  }
+
+  // Settles until both criteria hold (checked every chunk) or the time limit passes.
+  void RunSettle(Stage next) {
+    while (true) {
+      StepChunk(kChunkSteps);
+      const double elapsed = scene.time_s() - stage_start_time_s;
+      Notify(std::min(1.0, elapsed / options.settle_max_time_s));
+      if (Settled()) break;
+      if (elapsed > options.settle_max_time_s) {
+        const StepStatistics st = scene.statistics();
+        warnings.push_back(fmt::format(
+            "{}: not settled after settle.max_time_s = {} s (unbalanced-force ratio {:.3g}, "
+            "limit {}); the run goes on",
+            StageName(stage),
+            options.settle_max_time_s,
+            st.UnbalancedForceRatio(),
+            options.settle_max_unbalanced_ratio));
+        break;
+      }
+      MaybeCheckpoint();
+    }
+    if (stage == Stage::kSettleSoft) {
+      // Rain again while the settled surface is below the layer (the guess of porosity was low).
+      const SurfaceHeight s = MeasureSurface(
+          scene, options.container_length_m, options.container_width_m, MeanDiameter());
+      if (s.mean_m < options.layer_thickness_m && round + 1 < options.deposition_max_rounds) {
+        ++round;
+        const double deficit = (options.layer_thickness_m - s.mean_m) / options.layer_thickness_m *
+                               BulkVolume() * (1.0 - options.deposition_porosity_guess);
+        target_volume_m3 = rained_volume_m3 + options.deposition_overfill * deficit;
+        EndStage(Stage::kRain);
+        return;
+      }
+      if (s.mean_m < options.layer_thickness_m) {
+        warnings.push_back(fmt::format(
+            "after {} rounds of rain the surface is at {:.1f} mm, below the layer of {:.1f} mm; "
+            "raise deposition.overfill or deposition.max_rounds",
+            round + 1,
+            1e3 * s.mean_m,
+            1e3 * options.layer_thickness_m));
+      }
+    }
+    if (next == Stage::kCompress) {
+      StartCompression();  // adds the plate, then the checkpoint
+    } else {
+      EndStage(next);
+    }
+  }
+
+  void RunLevel() {
+    std::vector<int> above;
+    const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();  // in clump order
+    std::size_t first = 0;
+    for (int c = 0; c < scene.num_clumps(); ++c) {
+      const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
+      double top = -std::numeric_limits<double>::infinity();
+      for (std::size_t k = first; k < first + count; ++k) {
+        top = std::max(top, spheres[k].z() + spheres[k].w());
+      }
+      first += count;
+      const double height = options.level_by_top ? top : scene.clump(c).position.z();
+      if (height > options.layer_thickness_m) above.push_back(c);
+    }
+    scene.RemoveClumps(above);
+    specimen.clumps_removed_by_levelling = static_cast<int>(above.size());
+    EndStage(Stage::kSettleLevelled);
+  }
+
+  void RunStiffen() {
+    // The test's stiffness, in kStiffeningSteps equal ratios with kStiffeningChunks chunks of
+    // steps after each: a single jump would turn the soft overlaps into forces 1 / factor times
+    // the weight and throw the bed apart.
+    const double ratio = std::pow(1.0 / options.deposition_stiffness_factor,
+                                  1.0 / static_cast<double>(kStiffeningSteps));
+    for (int i = 0; i < kStiffeningSteps; ++i) {
+      scene.ScaleStiffness(ratio);  // after the last: the configured stiffness to ~1e-15
+      scene.SetTimeStep(options.time_step_fraction * scene.CriticalTimeStep());
+      for (int k = 0; k < kStiffeningChunks; ++k) scene.Step(kChunkSteps);
+      Notify(static_cast<double>(i + 1) / kStiffeningSteps);
+    }
+    dt_test = scene.time_step();
+    EndStage(Stage::kSettleStiff);
+  }
+
+  double PlateSpeed() const { return options.plate_speed_mm_per_min / 60000.0; }
+
+  void StartCompression() {
+    specimen =
+        MeasureSpecimen(scene, options, MeanDiameter(), specimen.clumps_removed_by_levelling);
+    // The plate's bottom face on the highest sphere under its footprint.
+    const double cx = 0.5 * options.container_length_m, cy = 0.5 * options.container_width_m;
+    const double hx = 0.5 * options.plate_length_m, hy = 0.5 * options.plate_width_m;
+    double z0 = 0.0;
+    for (const auto& s : scene.SpherePositions()) {
+      const double dx = std::max(0.0, std::abs(s.x() - cx) - hx);
+      const double dy = std::max(0.0, std::abs(s.y() - cy) - hy);
+      const double dz2 = s.w() * s.w() - dx * dx - dy * dy;
+      if (dz2 > 0.0) z0 = std::max(z0, s.z() + std::sqrt(dz2));
+    }
+    plate_start_z_m = z0;
+    ContactProperties wall;
+    wall.kn_N_per_m = options.kn_N_per_m;
+    wall.ks_N_per_m = options.ks_N_per_m;
+    wall.friction = options.wall_friction;
+    plate = scene.AddBox({cx, cy, z0 + 0.5 * options.plate_thickness_m},
+                         {hx, hy, 0.5 * options.plate_thickness_m},
+                         wall);
+    scene.SetWallVelocity(plate, {0.0, 0.0, -PlateSpeed()});
+    const double step_penetration = PlateSpeed() * scene.time_step();
+    compress_steps = static_cast<std::int64_t>(std::llround(
+        options.final_strain_percent / 100.0 * options.layer_thickness_m / step_penetration));
+    record_steps =
+        std::max<std::int64_t>(1,
+                               std::llround(options.record_every_percent / 100.0 *
+                                            options.layer_thickness_m / step_penetration));
+    compress_start_step = scene.step_count();
+    next_checkpoint = 0;
+    rows.clear();
+    table.clear();
+    stage = Stage::kCompress;
+    WriteCheckpoint();
+  }
+
+  std::int64_t CheckpointStep(std::size_t i) const {
+    const double pen = options.checkpoints_percent[i] / 100.0 * options.layer_thickness_m;
+    return std::min(
+        compress_steps,
+        static_cast<std::int64_t>(std::llround(pen / (PlateSpeed() * scene.time_step()))));
+  }
+
+  double Penetration(std::int64_t j) const {
+    return PlateSpeed() * scene.time_step() * static_cast<double>(j);
+  }
+
+  void MicroAnalysis(double strain) {
+    const std::string label = StrainLabel(strain);
+    const std::vector<ContactRecord> contacts = scene.Contacts();
+    WriteContactsCsv(run / fmt::format("contacts_{}.csv", label), contacts);
+    const ContactForceSummary summary = SummariseContactForces(strain, contacts);
+    table.push_back(summary);
+    WriteForcePdfCsv(run / fmt::format("force_pdf_{}.csv", label), contacts);
+    WriteDirectionsCsv(run / fmt::format("directions_{}.csv", label), contacts);
+    WriteContactForceTable(run / "contact_forces.csv", table);
+    if (options.write_vtk) {
+      WriteSpheresVtu(run / "vtk" / fmt::format("spheres_{}.vtu", label), scene);
+      WriteClumpVelocityVtp(run / "vtk" / fmt::format("velocity_{}.vtp", label), scene);
+      WriteForceChainsVtp(run / "vtk" / fmt::format("force_chains_{}.vtp", label), scene, contacts);
+    }
+  }
+
+  void RunCompression() {
+    const double area = options.plate_length_m * options.plate_width_m;
+    const double gamma_dot = PlateSpeed() / options.layer_thickness_m;
+    const double d_mean = MeanDiameter();
+    std::int64_t j = scene.step_count() - compress_start_step;
+    if (j == 0 && next_checkpoint < options.checkpoints_percent.size() && CheckpointStep(0) == 0) {
+      MicroAnalysis(options.checkpoints_percent[0]);
+      next_checkpoint = 1;
+      rows.push_back({0.0,
+                      0.0,
+                      0.0,
+                      0.0,
+                      KineticEnergy(),
+                      scene.statistics().UnbalancedForceRatio(),
+                      static_cast<double>(scene.statistics().active_contacts),
+                      0.0,
+                      -1.0,
+                      -scene.wall_load(kFloor).force.z(),
+                      scene.time_s(),
+                      0.0});
+      WriteCurve();
+    }
+    while (j < compress_steps) {
+      // To the next row or checkpoint, whichever comes first; rows are means over their steps.
+      std::int64_t end = std::min(compress_steps, (j / record_steps + 1) * record_steps);
+      if (next_checkpoint < options.checkpoints_percent.size()) {
+        end = std::min(end, std::max(j + 1, CheckpointStep(next_checkpoint)));
+      }
+      double plate_sum = 0.0, floor_sum = 0.0;
+      int plate_contacts = 0;
+      const std::int64_t n = end - j;
+      for (std::int64_t k = 0; k < n; ++k) {
+        scene.Step(1);
+        plate_sum += scene.wall_load(plate).force.z();
+        floor_sum -= scene.wall_load(kFloor).force.z();
+        plate_contacts = scene.wall_load(plate).contacts;
+      }
+      j = end;
+      const double force = plate_sum / static_cast<double>(n);
+      const double pressure = force / area;
+      const double pen = Penetration(j);
+      const double inertial = pressure > 0.0
+                                  ? gamma_dot * d_mean * std::sqrt(options.density_kg_m3 / pressure)
+                                  : -1.0;  // undefined without a load (written as an empty field)
+      const StepStatistics st = scene.statistics();
+      rows.push_back({100.0 * pen / options.layer_thickness_m,
+                      1e3 * pen,
+                      1e-3 * pressure,
+                      force,
+                      KineticEnergy(),
+                      st.UnbalancedForceRatio(),
+                      static_cast<double>(st.active_contacts),
+                      static_cast<double>(plate_contacts),
+                      inertial,
+                      floor_sum / static_cast<double>(n),
+                      scene.time_s(),
+                      static_cast<double>(j)});
+      if (next_checkpoint < options.checkpoints_percent.size() &&
+          j >= CheckpointStep(next_checkpoint)) {
+        MicroAnalysis(options.checkpoints_percent[next_checkpoint]);
+        ++next_checkpoint;
+        WriteCurve();
+        WriteCheckpoint();
+      }
+      Notify(static_cast<double>(j) / static_cast<double>(compress_steps));
+      MaybeCheckpoint();
+    }
+    while (next_checkpoint < options.checkpoints_percent.size()) {
+      MicroAnalysis(options.checkpoints_percent[next_checkpoint]);
+      ++next_checkpoint;
+    }
+    WriteCurve();
+    EndStage(Stage::kDone);
+  }
+
+  double KineticEnergy() const {
+    const EnergyReport e = scene.Energy();
+    return e.kinetic_translational + e.kinetic_rotational;
+  }
+
+  void WriteCurve() const {
+    WriteFileAtomically(run / "pressure_strain.csv", [this](std::ostream& out) {
+      out << "strain_percent,penetration_mm,pressure_kPa,plate_force_N,kinetic_energy_J,"
+             "unbalanced_force_ratio,contacts,plate_contacts,inertial_number,floor_force_N,"
+             "time_s,step\n";
+      for (const auto& r : rows) {
+        const std::string inertial = r[8] >= 0.0 ? fmt::format("{:.6g}", r[8]) : std::string();
+        out << fmt::format(
+            "{:.6f},{:.6f},{:.9g},{:.9g},{:.9g},{:.6g},{:.0f},{:.0f},{},{:.9g},"
+            "{:.9g},{:.0f}\n",
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            r[5],
+            r[6],
+            r[7],
+            inertial,
+            r[9],
+            r[10],
+            r[11]);
+      }
+    });
+  }
+
+  void EndStage(Stage next) {
+    stage = next;
+    stage_start_time_s = scene.time_s();
+    if (next != Stage::kDone) WriteCheckpoint();
+  }
+
+  // --- restart files -------------------------------------------------------------------------
+
+  fs::path CheckpointDir() const { return run / "checkpoint"; }
+
+  json DriverState() const {
+    std::ostringstream rng_state;
+    rng_state << rng;
+    json j;
+    j["format_version"] = kDriverFormatVersion;
+    j["library"] = LibraryFingerprint();
+    j["options"] = OptionsFingerprint();
+    j["stage"] = static_cast<int>(stage);
+    j["rng"] = rng_state.str();
+    j["target_volume_m3"] = target_volume_m3;
+    j["rained_volume_m3"] = rained_volume_m3;
+    j["round"] = round;
+    j["batch_start_time_s"] = batch_start_time_s;
+    j["batch_bottom_m"] = batch_bottom_m;
+    j["batch_in_air"] = batch_in_air;
+    j["stage_start_time_s"] = stage_start_time_s;
+    j["plate"] = plate;
+    j["plate_start_z_m"] = plate_start_z_m;
+    j["compress_start_step"] = compress_start_step;
+    j["compress_steps"] = compress_steps;
+    j["record_steps"] = record_steps;
+    j["next_checkpoint"] = next_checkpoint;
+    // Row by row (gcc 12 warns of a null dereference inside nlohmann's array-of-arrays path).
+    json rows_json = json::array();
+    for (const auto& r : rows) {
+      json row = json::array();
+      for (double x : r) row.push_back(x);
+      rows_json.push_back(std::move(row));
+    }
+    j["rows"] = std::move(rows_json);
+    json t = json::array();
+    for (const auto& s : table) t.push_back(ToJson(s));
+    j["table"] = t;
+    j["specimen"] = ToJson(specimen);
+    j["dt_soft"] = dt_soft;
+    j["dt_test"] = dt_test;
+    j["warnings"] = warnings;
+    return j;
+  }
+
+  void LoadDriverState(const json& j, const fs::path& file) {
+    if (j.value("format_version", 0) != kDriverFormatVersion) {
+      throw Error::BadField(
+          file.string(), "format_version", fmt::format("expected {}", kDriverFormatVersion));
+    }
+    if (j.at("library") != LibraryFingerprint()) {
+      throw Error::BadField(file.string(),
+                            "library",
+                            "the checkpoint was written for another clump library (templates "
+                            "differ); resume with the library the run started with");
+    }
+    if (j.at("options") != OptionsFingerprint()) {
+      throw Error::BadField(file.string(),
+                            "options",
+                            "the checkpoint was written with another configuration; resume "
+                            "with the run's own config.toml");
+    }
+    stage = static_cast<Stage>(j.at("stage").get<int>());
+    std::istringstream rng_state(j.at("rng").get<std::string>());
+    rng_state >> rng;
+    target_volume_m3 = j.at("target_volume_m3");
+    rained_volume_m3 = j.at("rained_volume_m3");
+    round = j.at("round");
+    batch_start_time_s = j.at("batch_start_time_s");
+    batch_bottom_m = j.at("batch_bottom_m");
+    batch_in_air = j.at("batch_in_air");
+    stage_start_time_s = j.at("stage_start_time_s");
+    plate = j.at("plate");
+    plate_start_z_m = j.at("plate_start_z_m");
+    compress_start_step = j.at("compress_start_step");
+    compress_steps = j.at("compress_steps");
+    record_steps = j.at("record_steps");
+    next_checkpoint = j.at("next_checkpoint");
+    rows = j.at("rows").get<std::vector<std::array<double, 12>>>();
+    table.clear();
+    for (const auto& t : j.at("table")) table.push_back(ContactForceSummaryFromJson(t));
+    specimen = SpecimenFromJson(j.at("specimen"));
+    dt_soft = j.at("dt_soft");
+    dt_test = j.at("dt_test");
+    warnings = j.at("warnings").get<std::vector<std::string>>();
+  }
+
+  json LibraryFingerprint() const {
+    json ids = json::array();
+    for (const auto& t : library->clumps) {
+      ids.push_back({t.id, t.spheres.size(), t.volume_m3});
+    }
+    return ids;
+  }
+
+  json OptionsFingerprint() const {
+    // Everything that decides the physics; the checkpoint cadence and outputs may change.
+    const auto& o = options;
+    return json{o.seed,
+                o.container_length_m,
+                o.container_width_m,
+                o.container_height_m,
+                o.layer_thickness_m,
+                o.size_ratio,
+                static_cast<int>(o.draw),
+                o.level_by_top,
+                o.size_diameters_mm,
+                o.size_mass_fractions,
+                o.plate_length_m,
+                o.plate_width_m,
+                o.plate_thickness_m,
+                o.plate_speed_mm_per_min,
+                o.final_strain_percent,
+                o.density_kg_m3,
+                o.kn_N_per_m,
+                o.ks_N_per_m,
+                o.friction,
+                o.wall_friction,
+                o.local_damping,
+                o.deposition_stiffness_factor,
+                o.deposition_region_height_m,
+                o.deposition_gap_m,
+                o.deposition_porosity_guess,
+                o.deposition_overfill,
+                o.deposition_max_rounds,
+                o.deposition_max_batch_time_s,
+                o.settle_max_unbalanced_ratio,
+                o.settle_max_kinetic_energy_J_per_kg,
+                o.settle_max_time_s,
+                o.checkpoints_percent,
+                o.record_every_percent,
+                o.time_step_fraction,
+                o.skin_fraction};
+  }
+
+  // Scene and driver state go into a new folder that replaces the old one by renames, so a kill
+  // at any moment leaves one complete checkpoint (checkpoint/ or, between the renames,
+  // checkpoint.old/).
+  void WriteCheckpoint() {
+    const fs::path dir = CheckpointDir();
+    const fs::path fresh = run / "checkpoint.new";
+    const fs::path old = run / "checkpoint.old";
+    fs::remove_all(fresh);
+    fs::create_directories(fresh);
+    scene.WriteCheckpoint(fresh / "scene.bin");
+    WriteTextAtomically(fresh / "driver.json", DriverState().dump(1));
+    fs::remove_all(old);
+    if (fs::exists(dir)) fs::rename(dir, old);
+    fs::rename(fresh, dir);
+    fs::remove_all(old);
+    last_checkpoint_wall = std::chrono::steady_clock::now();
+    last_checkpoint_step = scene.step_count();
+  }
+
+  void MaybeCheckpoint() {
+    const bool by_steps =
+        options.checkpoint_every_steps > 0 &&
+        scene.step_count() - last_checkpoint_step >= options.checkpoint_every_steps;
+    if (by_steps || SecondsSince(last_checkpoint_wall) >= options.checkpoint_interval_s) {
+      WriteCheckpoint();
+    }
+  }
+
+  void ReadCheckpoint() {
+    fs::path dir = CheckpointDir();
+    if (!fs::exists(dir / "driver.json") && fs::exists(run / "checkpoint.old" / "driver.json")) {
+      dir = run / "checkpoint.old";
+    }
+    const fs::path driver = dir / "driver.json";
+    std::ifstream in(driver);
+    if (!in) {
+      throw Error::BadFile(run.string(),
+                           "holds no restart files (checkpoint/driver.json): "
+                           "nothing to resume");
+    }
+    json j;
+    try {
+      j = json::parse(in);
+    } catch (const json::exception& e) {
+      throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
+    }
+    LoadDriverState(j, driver);
+    scene = Scene::ReadCheckpoint(dir / "scene.bin", MakeSceneOptions());
+    last_checkpoint_step = scene.step_count();
+  }
+
+  CompressionTestSummary Summary() const {
+    CompressionTestSummary s;
+    s.specimen = specimen;
+    // The inertial number of the second half of the test, from its mean pressure (rows are
+    // noisy: one row with the plate momentarily free would read as a fast flow).
+    double pressure_sum = 0.0;
+    int second_half = 0;
+    for (const auto& r : rows) {
+      s.peak_pressure_kPa = std::max(s.peak_pressure_kPa, r[2]);
+      if (r[0] >= 0.5 * options.final_strain_percent) {
+        pressure_sum += 1e3 * r[2];
+        ++second_half;
+      }
+    }
+    if (!rows.empty()) s.final_pressure_kPa = rows.back()[2];
+    const double mean_pressure = second_half > 0 ? pressure_sum / second_half : 0.0;
+    s.inertial_number = mean_pressure > 0.0
+                            ? PlateSpeed() / options.layer_thickness_m * MeanDiameter() *
+                                  std::sqrt(options.density_kg_m3 / mean_pressure)
+                            : std::numeric_limits<double>::infinity();
+    s.quasi_static = s.inertial_number <= options.max_inertial_number;
+    s.time_step_deposition_s = dt_soft;
+    s.time_step_test_s = dt_test;
+    s.steps = scene.step_count();
+    s.warnings = warnings;
+    if (!s.quasi_static) {
+      s.warnings.push_back(fmt::format(
+          "the test was not quasi-static: inertial number {:.3g} over the second half, at a "
+          "mean pressure of {:.3g} kPa and {} mm/min (limit compression.max_inertial_number = "
+          "{}); the curve carries inertia as well as the bed's resistance: lower "
+          "plate.speed_mm_per_min",
+          s.inertial_number,
+          1e-3 * mean_pressure,
+          options.plate_speed_mm_per_min,
+          options.max_inertial_number));
+    }
+    s.timings_s = timings;
+    const auto& o = options;
+    s.assumptions = {
+        fmt::format("rainfall: clumps appear without overlap (bounding spheres) at uniform random "
+                    "positions and orientations in a layer {} m thick, {} m above the highest "
+                    "sphere, at rest, in batches; the container's side walls extend above the rim",
+                    o.deposition_region_height_m,
+                    o.deposition_gap_m),
+        fmt::format("deposition ran with kn and ks times {} (time step {:.3g} s), the test with "
+                    "the full stiffness (time step {:.3g} s, {} of the critical step)",
+                    o.deposition_stiffness_factor,
+                    dt_soft,
+                    dt_test,
+                    o.time_step_fraction),
+        fmt::format("settled when the mean unbalanced-force ratio < {} and the kinetic energy < "
+                    "{} J/kg, checked every {} steps",
+                    o.settle_max_unbalanced_ratio,
+                    o.settle_max_kinetic_energy_J_per_kg,
+                    kChunkSteps),
+        fmt::format("levelling removed the clumps whose {} lay above {} m",
+                    o.level_by_top ? "highest point" : "centroid",
+                    o.layer_thickness_m),
+        fmt::format("pebble-wall and pebble-plate friction {}, stiffness as between pebbles",
+                    o.wall_friction),
+        "the plate starts with its bottom face on the highest sphere under its footprint; strain "
+        "= penetration / layer thickness (the configured one)",
+        fmt::format("pressure is the mean vertical plate force over each row's {} steps, divided "
+                    "by the plate area",
+                    record_steps),
+        "contact statistics count every sphere-sphere contact between different clumps "
+        "(walls and plate excluded)",
+        fmt::format("inertial number I = (v / layer) d_mean sqrt(density / pressure), d_mean = "
+                    "{:.4g} m, volume-equivalent",
+                    MeanDiameter()),
+    };
+    return s;
+  }
+};
+
+CompressionTest::CompressionTest(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CompressionTest::~CompressionTest() = default;
+CompressionTest::CompressionTest(CompressionTest&&) noexcept = default;
+CompressionTest& CompressionTest::operator=(CompressionTest&&) noexcept = default;
+
+CompressionTest::CompressionTest(const CompressionTestOptions& options,
+                                 const clump::Library& library,
+                                 fs::path run_folder,
+                                 CompressionTestHooks hooks)
+    : impl_(std::make_unique<Impl>()) {
+  if (library.clumps.empty()) {
+    throw Error::BadFile(library.folder.string(), "holds no readable clump template");
+  }
+  Impl& m = *impl_;
+  m.options = options;
+  m.library = &library;
+  m.run = std::move(run_folder);
+  m.hooks = std::move(hooks);
+  fs::create_directories(m.run);
+  m.BuildEmptyScene();
+  m.target_volume_m3 =
+      m.options.deposition_overfill * m.BulkVolume() * (1.0 - m.options.deposition_porosity_guess);
+}
+
+CompressionTest CompressionTest::Resume(const CompressionTestOptions& options,
+                                        const clump::Library& library,
+                                        fs::path run_folder,
+                                        CompressionTestHooks hooks) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->library = &library;
+  impl->run = std::move(run_folder);
+  impl->hooks = std::move(hooks);
+  impl->ReadCheckpoint();
+  return CompressionTest(std::move(impl));
+}
+
+bool CompressionTest::HasCheckpoint(const fs::path& run_folder) {
+  return fs::exists(run_folder / "checkpoint" / "driver.json") ||
+         fs::exists(run_folder / "checkpoint.old" / "driver.json");
+}
+
+CompressionTestSummary CompressionTest::Run() {
+  Impl& m = *impl_;
+  while (m.stage != Stage::kDone) {
+    const auto start = std::chrono::steady_clock::now();
+    const Stage stage = m.stage;
+    switch (stage) {
+      case Stage::kRain:
+        if (m.dt_soft == 0.0 && m.scene.num_clumps() == 0) {
+          m.InsertBatch();
+          m.dt_soft = m.options.time_step_fraction * m.scene.CriticalTimeStep();
+          m.scene.SetTimeStep(m.dt_soft);
+        }
+        m.RunRain();
+        break;
+      case Stage::kSettleSoft:
+        m.RunSettle(Stage::kLevel);
+        break;
+      case Stage::kLevel:
+        m.RunLevel();
+        break;
+      case Stage::kSettleLevelled:
+        m.RunSettle(Stage::kStiffen);
+        break;
+      case Stage::kStiffen:
+        m.RunStiffen();
+        break;
+      case Stage::kSettleStiff:
+        m.RunSettle(Stage::kCompress);
+        break;
+      case Stage::kCompress:
+        m.RunCompression();
+        break;
+      case Stage::kDone:
+        break;
+    }
+    const std::string name(StageName(stage));
+    if (!m.timings.empty() && m.timings.back().first == name) {
+      m.timings.back().second += SecondsSince(start);
+    } else {
+      m.timings.emplace_back(name, SecondsSince(start));
+    }
+  }
+  const CompressionTestSummary summary = m.Summary();
+  WriteTextAtomically(m.run / "specimen.json", ToJson(summary.specimen).dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace pebbledem::solver

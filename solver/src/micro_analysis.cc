@@ -1,0 +1,323 @@
+#include "micro_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <ostream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "pebbledem/core/atomic_file.h"
+
+namespace pebbledem::solver {
+
+using Eigen::Vector3d;
+
+SurfaceHeight MeasureSurface(const Scene& scene, double length_m, double width_m, double cell_m) {
+  const int nx = std::max(1, static_cast<int>(std::round(length_m / cell_m)));
+  const int ny = std::max(1, static_cast<int>(std::round(width_m / cell_m)));
+  std::vector<double> top(static_cast<std::size_t>(nx * ny), -1.0);
+  for (const auto& s : scene.SpherePositions()) {
+    const int i = std::clamp(static_cast<int>(s.x() / length_m * nx), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(s.y() / width_m * ny), 0, ny - 1);
+    double& t = top[static_cast<std::size_t>(i * ny + j)];
+    t = std::max(t, s.z() + s.w());
+  }
+  SurfaceHeight out;
+  int cells = 0;
+  for (double t : top) {
+    if (t < 0.0) continue;
+    out.mean_m += t;
+    out.max_m = std::max(out.max_m, t);
+    ++cells;
+  }
+  if (cells > 0) out.mean_m /= cells;
+  return out;
+}
+
+double MeasurePorosity(const Scene& scene, double length_m, double width_m, double height_m) {
+  const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+  if (spheres.empty() || !(height_m > 0.0)) return 1.0;
+  double r_min = spheres.front().w();
+  for (const auto& s : spheres) r_min = std::min(r_min, s.w());
+  const double volume = length_m * width_m * height_m;
+  const double h = std::max(0.5 * r_min, std::cbrt(volume / 2e7));
+  const int nx = std::max(1, static_cast<int>(std::ceil(length_m / h)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(width_m / h)));
+  const int nz = std::max(1, static_cast<int>(std::ceil(height_m / h)));
+  const double hx = length_m / nx, hy = width_m / ny, hz = height_m / nz;
+  std::vector<char> solid(static_cast<std::size_t>(nx) * ny * nz, 0);
+  for (const auto& s : spheres) {
+    const double r = s.w();
+    auto range = [&](double c, double step, int n, int& lo, int& hi) {
+      lo = std::max(0, static_cast<int>(std::floor((c - r) / step)));
+      hi = std::min(n - 1, static_cast<int>(std::floor((c + r) / step)));
+    };
+    int i0, i1, j0, j1, k0, k1;
+    range(s.x(), hx, nx, i0, i1);
+    range(s.y(), hy, ny, j0, j1);
+    range(s.z(), hz, nz, k0, k1);
+    for (int i = i0; i <= i1; ++i) {
+      const double dx = (i + 0.5) * hx - s.x();
+      for (int j = j0; j <= j1; ++j) {
+        const double dy = (j + 0.5) * hy - s.y();
+        for (int k = k0; k <= k1; ++k) {
+          const double dz = (k + 0.5) * hz - s.z();
+          if (dx * dx + dy * dy + dz * dz <= r * r) {
+            solid[(static_cast<std::size_t>(i) * ny + j) * nz + k] = 1;
+          }
+        }
+      }
+    }
+  }
+  const auto filled = static_cast<double>(std::count(solid.begin(), solid.end(), 1));
+  return 1.0 - filled / static_cast<double>(solid.size());
+}
+
+SpecimenReport MeasureSpecimen(const Scene& scene,
+                               const CompressionTestOptions& options,
+                               double mean_diameter_m,
+                               int removed_by_levelling) {
+  SpecimenReport r;
+  r.clumps = scene.num_clumps();
+  r.spheres = scene.num_spheres();
+  r.clumps_removed_by_levelling = removed_by_levelling;
+  r.mean_diameter_m = mean_diameter_m;
+  const SurfaceHeight s =
+      MeasureSurface(scene, options.container_length_m, options.container_width_m, mean_diameter_m);
+  r.surface_mean_m = s.mean_m;
+  r.surface_max_m = s.max_m;
+  r.porosity = MeasurePorosity(scene,
+                               options.container_length_m,
+                               options.container_width_m,
+                               std::min(options.layer_thickness_m, s.mean_m));
+  const std::vector<ContactRecord> contacts = scene.Contacts();
+  std::vector<std::pair<int, int>> pairs;
+  double overlap_sum = 0.0;
+  int overlap_count = 0;
+  for (const auto& c : contacts) {
+    if (c.clump_b >= 0)
+      pairs.emplace_back(std::min(c.clump_a, c.clump_b), std::max(c.clump_a, c.clump_b));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  r.coordination_number = r.clumps > 0 ? 2.0 * static_cast<double>(pairs.size()) / r.clumps : 0.0;
+  for (const auto& c : contacts) {
+    overlap_sum += c.overlap_fraction;
+    ++overlap_count;
+  }
+  r.mean_overlap_fraction = overlap_count > 0 ? overlap_sum / overlap_count : 0.0;
+  for (int c = 0; c < r.clumps; ++c) r.mass_kg += scene.clump(c).mass_kg;
+  const double weight = r.mass_kg * std::abs(scene.options().gravity_m_s2.z());
+  r.floor_force_over_weight = -scene.wall_load(0).force.z() / weight;
+  double walls = 0.0;
+  for (int w = 0; w < scene.num_walls(); ++w) walls -= scene.wall_load(w).force.z();
+  r.walls_force_over_weight = walls / weight;
+  r.max_overlap_fraction = scene.statistics().max_overlap_fraction;
+  return r;
+}
+
+ContactForceSummary SummariseContactForces(double strain_percent,
+                                           const std::vector<ContactRecord>& contacts) {
+  ContactForceSummary s;
+  s.strain_percent = strain_percent;
+  double ft2 = 0.0, fn2 = 0.0;
+  for (const auto& c : contacts) {
+    if (c.clump_b < 0) continue;
+    s.mean_tangential_N += c.tangential_force;
+    s.mean_normal_N += c.normal_force;
+    s.mean_resultant_N += c.force_on_a.norm();
+    ft2 += c.tangential_force * c.tangential_force;
+    fn2 += c.normal_force * c.normal_force;
+    ++s.contacts;
+  }
+  if (s.contacts > 0) {
+    s.mean_tangential_N /= s.contacts;
+    s.mean_normal_N /= s.contacts;
+    s.mean_resultant_N /= s.contacts;
+    s.share_tangential_sq = ft2 / (ft2 + fn2);
+    s.share_normal_sq = fn2 / (ft2 + fn2);
+  }
+  return s;
+}
+
+ForcePdf NormalisedForcePdf(const std::vector<ContactRecord>& contacts) {
+  ForcePdf pdf;
+  const int bins = 60;
+  pdf.counts.assign(bins, 0);
+  double mean = 0.0;
+  for (const auto& c : contacts) {
+    if (c.clump_b < 0) continue;
+    mean += c.force_on_a.norm();
+    ++pdf.total;
+  }
+  if (pdf.total == 0) return pdf;
+  mean /= pdf.total;
+  for (const auto& c : contacts) {
+    if (c.clump_b < 0) continue;
+    const int bin = static_cast<int>(c.force_on_a.norm() / mean / pdf.bin_width);
+    ++pdf.counts[static_cast<std::size_t>(std::min(bin, bins - 1))];
+  }
+  return pdf;
+}
+
+DirectionHistogram ForceDirections(const std::vector<ContactRecord>& contacts, int plane) {
+  const int axes[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  const int u = axes[plane][0], v = axes[plane][1];
+  const int bins = 36;
+  DirectionHistogram h;
+  h.counts.assign(bins, 0);
+  h.force_sum_N.assign(bins, 0.0);
+  for (const auto& c : contacts) {
+    if (c.clump_b < 0) continue;
+    const double fu = c.force_on_a[u], fv = c.force_on_a[v];
+    const double magnitude = std::hypot(fu, fv);
+    if (magnitude == 0.0) continue;
+    for (double sense : {1.0, -1.0}) {
+      double angle = std::atan2(sense * fv, sense * fu) * 180.0 / std::numbers::pi;
+      if (angle < 0.0) angle += 360.0;
+      const int bin = std::min(bins - 1, static_cast<int>(angle / 10.0));
+      ++h.counts[static_cast<std::size_t>(bin)];
+      h.force_sum_N[static_cast<std::size_t>(bin)] += magnitude;
+    }
+  }
+  return h;
+}
+
+void WriteContactsCsv(const std::filesystem::path& file, const std::vector<ContactRecord>& c) {
+  WriteFileAtomically(file, [&](std::ostream& out) {
+    out << "clump_a,clump_b,kind,x_m,y_m,z_m,nx,ny,nz,fx_N,fy_N,fz_N,normal_N,tangential_N\n";
+    for (const auto& r : c) {
+      out << fmt::format(
+          "{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
+          "{:.9g},{:.9g}\n",
+          r.clump_a,
+          r.clump_b >= 0 ? r.clump_b : -1 - r.clump_b,
+          r.clump_b >= 0 ? "clump" : "wall",
+          r.point.x(),
+          r.point.y(),
+          r.point.z(),
+          r.normal.x(),
+          r.normal.y(),
+          r.normal.z(),
+          r.force_on_a.x(),
+          r.force_on_a.y(),
+          r.force_on_a.z(),
+          r.normal_force,
+          r.tangential_force);
+    }
+  });
+}
+
+void WriteForcePdfCsv(const std::filesystem::path& file, const std::vector<ContactRecord>& c) {
+  const ForcePdf pdf = NormalisedForcePdf(c);
+  WriteFileAtomically(file, [&](std::ostream& out) {
+    out << "f_over_mean_from,f_over_mean_to,count,probability,probability_density\n";
+    for (std::size_t b = 0; b < pdf.counts.size(); ++b) {
+      const double p = pdf.total > 0 ? static_cast<double>(pdf.counts[b]) / pdf.total : 0.0;
+      const bool last = b + 1 == pdf.counts.size();
+      out << fmt::format("{:.1f},{},{},{:.6g},{:.6g}\n",
+                         static_cast<double>(b) * pdf.bin_width,
+                         last ? std::string("inf")
+                              : fmt::format("{:.1f}", static_cast<double>(b + 1) * pdf.bin_width),
+                         pdf.counts[b],
+                         p,
+                         last ? 0.0 : p / pdf.bin_width);
+    }
+  });
+}
+
+void WriteDirectionsCsv(const std::filesystem::path& file, const std::vector<ContactRecord>& c) {
+  WriteFileAtomically(file, [&](std::ostream& out) {
+    out << "plane,angle_from_deg,angle_to_deg,count,force_sum_N\n";
+    const char* names[3] = {"XOY", "XOZ", "YOZ"};
+    for (int plane = 0; plane < 3; ++plane) {
+      const DirectionHistogram h = ForceDirections(c, plane);
+      for (std::size_t b = 0; b < h.counts.size(); ++b) {
+        out << fmt::format("{},{},{},{},{:.9g}\n",
+                           names[plane],
+                           10 * b,
+                           10 * (b + 1),
+                           h.counts[b],
+                           h.force_sum_N[b]);
+      }
+    }
+  });
+}
+
+void WriteContactForceTable(const std::filesystem::path& file,
+                            const std::vector<ContactForceSummary>& rows) {
+  WriteFileAtomically(file, [&](std::ostream& out) {
+    out << "strain_percent,mean_tangential_N,mean_normal_N,mean_resultant_N,share_tangential_sq,"
+           "share_normal_sq,contacts\n";
+    for (const auto& r : rows) {
+      out << fmt::format("{:.2f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n",
+                         r.strain_percent,
+                         r.mean_tangential_N,
+                         r.mean_normal_N,
+                         r.mean_resultant_N,
+                         r.share_tangential_sq,
+                         r.share_normal_sq,
+                         r.contacts);
+    }
+  });
+}
+
+nlohmann::json ToJson(const ContactForceSummary& s) {
+  return {{"strain_percent", s.strain_percent},
+          {"mean_tangential_N", s.mean_tangential_N},
+          {"mean_normal_N", s.mean_normal_N},
+          {"mean_resultant_N", s.mean_resultant_N},
+          {"share_tangential_sq", s.share_tangential_sq},
+          {"share_normal_sq", s.share_normal_sq},
+          {"contacts", s.contacts}};
+}
+
+ContactForceSummary ContactForceSummaryFromJson(const nlohmann::json& j) {
+  ContactForceSummary s;
+  s.strain_percent = j.at("strain_percent");
+  s.mean_tangential_N = j.at("mean_tangential_N");
+  s.mean_normal_N = j.at("mean_normal_N");
+  s.mean_resultant_N = j.at("mean_resultant_N");
+  s.share_tangential_sq = j.at("share_tangential_sq");
+  s.share_normal_sq = j.at("share_normal_sq");
+  s.contacts = j.at("contacts");
+  return s;
+}
+
+nlohmann::json ToJson(const SpecimenReport& s) {
+  return {{"clumps", s.clumps},
+          {"spheres", s.spheres},
+          {"clumps_removed_by_levelling", s.clumps_removed_by_levelling},
+          {"surface_mean_m", s.surface_mean_m},
+          {"surface_max_m", s.surface_max_m},
+          {"porosity", s.porosity},
+          {"coordination_number", s.coordination_number},
+          {"mass_kg", s.mass_kg},
+          {"floor_force_over_weight", s.floor_force_over_weight},
+          {"walls_force_over_weight", s.walls_force_over_weight},
+          {"max_overlap_fraction", s.max_overlap_fraction},
+          {"mean_overlap_fraction", s.mean_overlap_fraction},
+          {"mean_diameter_m", s.mean_diameter_m}};
+}
+
+SpecimenReport SpecimenFromJson(const nlohmann::json& j) {
+  SpecimenReport s;
+  s.clumps = j.at("clumps");
+  s.spheres = j.at("spheres");
+  s.clumps_removed_by_levelling = j.at("clumps_removed_by_levelling");
+  s.surface_mean_m = j.at("surface_mean_m");
+  s.surface_max_m = j.at("surface_max_m");
+  s.porosity = j.at("porosity");
+  s.coordination_number = j.at("coordination_number");
+  s.mass_kg = j.at("mass_kg");
+  s.floor_force_over_weight = j.at("floor_force_over_weight");
+  s.walls_force_over_weight = j.at("walls_force_over_weight");
+  s.max_overlap_fraction = j.at("max_overlap_fraction");
+  s.mean_overlap_fraction = j.at("mean_overlap_fraction");
+  s.mean_diameter_m = j.at("mean_diameter_m");
+  return s;
+}
+
+}  // namespace pebbledem::solver

@@ -1,0 +1,243 @@
+// The compression test end to end on a small bed of simple clumps: statics before the plate
+// moves, the pressure's trend, restart files that give the same bits as an uninterrupted run,
+// and the softened deposition against one at the test's stiffness.
+
+#include "pebbledem/solver/compression_test.h"
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "scene_fixtures.h"
+
+namespace pebbledem::solver {
+namespace {
+
+namespace fs = std::filesystem;
+using pebbledem::testing::TempDir;
+
+// A ball and two dumbbells of touching spheres (exact mass properties), 9-18 mm long.
+clump::Library SmallLibrary() {
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.005));
+  clump::ClumpTemplate d = Dumbbell(0.0045);
+  d.id = "dumbbell";
+  lib.clumps.push_back(d);
+  clump::ClumpTemplate t = Dumbbell(0.004);
+  t.id = "dumbbell-small";
+  lib.clumps.push_back(t);
+  return lib;
+}
+
+CompressionTestOptions SmallBed() {
+  CompressionTestOptions o;
+  o.library = "in-memory";
+  o.seed = 11;
+  o.container_length_m = 0.08;
+  o.container_width_m = 0.07;
+  o.container_height_m = 0.07;
+  o.layer_thickness_m = 0.035;
+  o.plate_length_m = 0.05;
+  o.plate_width_m = 0.045;
+  o.plate_thickness_m = 0.005;
+  // Deeper than the paper's 5.65 %: the pebbles here are a third of the layer, and the plate
+  // must go past the seating on the few highest ones.
+  o.final_strain_percent = 15.0;
+  o.checkpoints_percent = {0.0, 5.0, 10.0, 15.0};
+  // Ten times softer than the paper's springs (same kn : ks): a longer step, a test in seconds.
+  o.kn_N_per_m = 4.8e5;
+  o.ks_N_per_m = 2.4e6;
+  o.plate_speed_mm_per_min = 3000.0;
+  o.deposition_region_height_m = 0.03;
+  o.record_every_percent = 0.05;
+  o.write_vtk = false;
+  return o;
+}
+
+std::vector<std::vector<double>> ReadCsv(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) {
+      // Empty fields (an undefined inertial number) read as -1, words (a plane's name) as NaN.
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      row.push_back(cell.empty() ? -1.0 : (end == cell.c_str() ? std::nan("") : v));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string Slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CompressionTest, AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain) {
+  TempDir dir;
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  o.wall_friction = 0.0;  // smooth side walls: all of the weight goes to the floor
+  CompressionTest test(o, lib, dir.path());
+  const CompressionTestSummary s = test.Run();
+  EXPECT_GT(s.specimen.clumps, 100);
+  // Statics (the 1 %): the bed at rest presses the floor with its weight.
+  EXPECT_NEAR(s.specimen.floor_force_over_weight, 1.0, 0.01);
+  // Rained, levelled: the surface within a pebble of the layer, a random loose packing.
+  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.008);
+  EXPECT_GT(s.specimen.porosity, 0.3);
+  EXPECT_LT(s.specimen.porosity, 0.6);
+  EXPECT_GT(s.specimen.coordination_number, 2.0);
+
+  const auto rows = ReadCsv(dir / "pressure_strain.csv");
+  ASSERT_GT(rows.size(), 100u);
+  EXPECT_NEAR(rows.back()[0], o.final_strain_percent, 0.01);
+  // strain = penetration / layer, pressure = force / area, in the files' units.
+  for (const auto& r : rows) {
+    EXPECT_NEAR(r[0], 100.0 * r[1] * 1e-3 / o.layer_thickness_m, 1e-5);
+    EXPECT_NEAR(r[2], r[3] / (o.plate_length_m * o.plate_width_m) / 1e3, 1e-6 * (1 + r[2]));
+  }
+  // The trend: least-squares slope of pressure on strain positive, and the last quarter's mean
+  // above twice the first quarter's.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& r : rows) {
+    sx += r[0];
+    sy += r[2];
+    sxx += r[0] * r[0];
+    sxy += r[0] * r[2];
+  }
+  const double n = static_cast<double>(rows.size());
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  EXPECT_GT(slope, 0.0);
+  const std::size_t q = rows.size() / 4;
+  double first = 0, last = 0;
+  for (std::size_t i = 0; i < q; ++i) {
+    first += rows[i][2];
+    last += rows[rows.size() - 1 - i][2];
+  }
+  EXPECT_GT(last, 2.0 * first);
+  EXPECT_GT(s.peak_pressure_kPa, 0.0);
+
+  // Every checkpoint's micro-analysis, and Table 2's shares adding up to one.
+  const auto table = ReadCsv(dir / "contact_forces.csv");
+  ASSERT_EQ(table.size(), o.checkpoints_percent.size());
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    EXPECT_NEAR(table[i][0], o.checkpoints_percent[i], 0.005);
+    EXPECT_NEAR(table[i][4] + table[i][5], 1.0, 1e-5);
+    // The mean resultant lies between the mean normal force and the sum of the two means.
+    EXPECT_GE(table[i][3], table[i][2] - 1e-9);
+    EXPECT_LE(table[i][3], table[i][1] + table[i][2] + 1e-9);
+    const std::string label = StrainLabel(o.checkpoints_percent[i]);
+    const auto pdf = ReadCsv(dir / ("force_pdf_" + label + ".csv"));
+    double total = 0.0;
+    for (const auto& b : pdf) total += b[3];
+    EXPECT_NEAR(total, 1.0, 1e-4) << label;
+    const auto dirs = ReadCsv(dir / ("directions_" + label + ".csv"));
+    EXPECT_EQ(dirs.size(), 3u * 36u);
+  }
+}
+
+TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
+  omp_set_num_threads(2);
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  o.checkpoint_every_steps = 4000;
+  TempDir whole, killed;
+  const CompressionTestSummary s = CompressionTest(o, lib, whole.path()).Run();
+
+  // Two kills: one while the bed forms, one during the compression (its first step is known
+  // from the rows: the last row's step count is the compression's length).
+  const auto rows = ReadCsv(whole / "pressure_strain.csv");
+  const auto compression_steps = static_cast<std::int64_t>(rows.back()[11]);
+  const std::int64_t deposition_steps = s.steps - compression_steps;
+  std::mt19937_64 rng(std::random_device{}());
+  const std::int64_t kill_a = std::uniform_int_distribution<std::int64_t>(1, deposition_steps)(rng);
+  const std::int64_t kill_b =
+      std::uniform_int_distribution<std::int64_t>(deposition_steps + 1, s.steps - 1)(rng);
+  SCOPED_TRACE(::testing::Message() << "kills after steps " << kill_a << " and " << kill_b);
+  struct Killed {};
+  auto kill_at = [](std::int64_t step) {
+    CompressionTestHooks hooks;
+    hooks.on_chunk = [step](std::string_view, double, std::int64_t now) {
+      if (now >= step) throw Killed{};
+    };
+    return hooks;
+  };
+  EXPECT_THROW(CompressionTest(o, lib, killed.path(), kill_at(kill_a)).Run(), Killed);
+  ASSERT_TRUE(CompressionTest::HasCheckpoint(killed.path()));
+  EXPECT_THROW(CompressionTest::Resume(o, lib, killed.path(), kill_at(kill_b)).Run(), Killed);
+  const CompressionTestSummary r = CompressionTest::Resume(o, lib, killed.path()).Run();
+  EXPECT_EQ(r.steps, s.steps);
+  EXPECT_EQ(Slurp(killed / "pressure_strain.csv"), Slurp(whole / "pressure_strain.csv"));
+  EXPECT_EQ(Slurp(killed / "contact_forces.csv"), Slurp(whole / "contact_forces.csv"));
+  EXPECT_EQ(Slurp(killed / "specimen.json"), Slurp(whole / "specimen.json"));
+  for (double c : o.checkpoints_percent) {
+    const std::string name = "contacts_" + StrainLabel(c) + ".csv";
+    EXPECT_EQ(Slurp(killed / name), Slurp(whole / name)) << name;
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST(CompressionTest, ResumingWithAnotherConfigurationIsRefused) {
+  TempDir dir;
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  struct Killed {};
+  CompressionTestHooks hooks;
+  // Stopped in the first settle: the rain's end wrote the restart files.
+  hooks.on_chunk = [](std::string_view stage, double, std::int64_t) {
+    if (stage == "settle") throw Killed{};
+  };
+  EXPECT_THROW(CompressionTest(o, lib, dir.path(), hooks).Run(), Killed);
+  o.friction = 0.5;
+  const std::string message =
+      pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, dir.path()); });
+  EXPECT_NE(message.find("driver.json: options"), std::string::npos) << message;
+  TempDir empty;
+  const std::string none =
+      pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, empty.path()); });
+  EXPECT_NE(none.find("nothing to resume"), std::string::npos) << none;
+}
+
+TEST(CompressionTest, SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness) {
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions soft = SmallBed();
+  soft.final_strain_percent = 0.5;  // the specimen is the point here
+  soft.checkpoints_percent = {0.0};
+  CompressionTestOptions stiff = soft;
+  stiff.deposition_stiffness_factor = 1.0;
+  TempDir a, b;
+  const SpecimenReport s = CompressionTest(soft, lib, a.path()).Run().specimen;
+  const SpecimenReport t = CompressionTest(stiff, lib, b.path()).Run().specimen;
+  // The two beds differ at random (the same rain, different bounces); the stated tolerances:
+  // surface height within half a pebble, porosity within 0.03, coordination within 15 %, and
+  // the overlaps at the test's stiffness alike (both carry the same weight on the same springs)
+  // within a factor 1.5 on the mean.
+  EXPECT_NEAR(s.surface_mean_m, t.surface_mean_m, 0.5 * t.mean_diameter_m);
+  EXPECT_NEAR(s.porosity, t.porosity, 0.03);
+  EXPECT_NEAR(s.coordination_number, t.coordination_number, 0.15 * t.coordination_number);
+  EXPECT_LT(s.mean_overlap_fraction, 1.5 * t.mean_overlap_fraction);
+  EXPECT_GT(s.mean_overlap_fraction, t.mean_overlap_fraction / 1.5);
+  EXPECT_NEAR(s.floor_force_over_weight, t.floor_force_over_weight, 0.03);
+}
+
+}  // namespace
+}  // namespace pebbledem::solver
