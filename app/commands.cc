@@ -1,6 +1,11 @@
 #include "commands.h"
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -9,13 +14,23 @@
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/config.h"
+#include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/core/progress.h"
 #include "pebbledem/solver/compression_config.h"
+#include "pebbledem/solver/compression_test.h"
 
 namespace pebbledem::app {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The process's peak resident memory so far (getrusage reports kilobytes on Linux).
+double PeakResidentMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -49,40 +64,194 @@ std::string LibrarySummaryCsv(const clump::Library& lib, double density_kg_m3) {
 
 }  // namespace
 
-int RunSimulate(const Context& /*ctx*/, const fs::path& config_path, const fs::path& /*run*/) {
+namespace {
+
+// The files a run writes; --force removes these and nothing else from the folder.
+void RemoveRunOutputs(const fs::path& run) {
+  for (const char* dir : {"checkpoint", "checkpoint.new", "checkpoint.old", "vtk"}) {
+    fs::remove_all(run / dir);
+  }
+  for (const auto& entry : fs::directory_iterator(run)) {
+    const std::string name = entry.path().filename().string();
+    const std::string ext = entry.path().extension().string();
+    if (entry.is_regular_file() && (ext == ".csv" || ext == ".json" || name == "config.toml")) {
+      fs::remove(entry.path());
+    }
+  }
+}
+
+// One progress bar per stage of the test.
+class StageProgress {
+ public:
+  explicit StageProgress(bool quiet) : quiet_(quiet) {}
+  void operator()(std::string_view stage, double fraction) {
+    if (quiet_) return;
+    if (!bar_ || stage != stage_) {
+      if (bar_) bar_->Finish();
+      stage_ = std::string(stage);
+      bar_ = std::make_unique<Progress>(stage_, "%", 100);
+    }
+    bar_->Set(static_cast<std::uint64_t>(std::clamp(100.0 * fraction, 0.0, 100.0)));
+  }
+  void Finish() {
+    if (bar_) bar_->Finish();
+  }
+
+ private:
+  bool quiet_;
+  std::string stage_;
+  std::unique_ptr<Progress> bar_;
+};
+
+}  // namespace
+
+int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path run = sim.run;
+  const fs::path config_path = sim.resume ? run / "config.toml" : sim.config;
+  if (sim.resume && fs::exists(run / "metadata.json")) {
+    throw Error::BadFile(run.string(), "holds a finished run: nothing to resume");
+  }
+  if (sim.resume && !solver::CompressionTest::HasCheckpoint(run)) {
+    throw Error::BadFile(run.string(), "holds no restart files (checkpoint/): nothing to resume");
+  }
   ConfigReader config = ConfigReader::FromFile(config_path);
   const solver::CompressionTestOptions options = solver::LoadCompressionTestOptions(config);
-  LoadLibraryReportingFailures(options.library);
-  spdlog::info("{}: configuration valid", config_path.string());
-  spdlog::error(
-      "`pebbledem simulate` is not available in version {}: the compression test is "
-      "not built yet; nothing was written",
-      Version());
-  return 2;
+  const clump::Library lib = LoadLibraryReportingFailures(options.library);
+  if (!sim.resume && fs::exists(run)) {
+    const bool finished = fs::exists(run / "metadata.json");
+    const bool started = solver::CompressionTest::HasCheckpoint(run);
+    if ((finished || started) && !sim.force) {
+      throw Error::BadFile(run.string(),
+                           finished ? "holds a finished run; choose another folder or pass "
+                                      "--force to overwrite it"
+                                    : "holds an unfinished run; continue it with `pebbledem "
+                                      "simulate --resume " +
+                                          run.string() + "` or pass --force to start again");
+    }
+    if (sim.force) RemoveRunOutputs(run);
+  }
+  fs::create_directories(run);
+  if (!sim.resume) WriteTextAtomically(run / "config.toml", config.EffectiveToml());
+  spdlog::info("{} {}: {} clump templates, seed {}",
+               sim.resume ? "resuming" : "running",
+               run.string(),
+               lib.clumps.size(),
+               options.seed);
+
+  StageProgress progress(ctx.quiet);
+  solver::CompressionTestHooks hooks;
+  hooks.on_chunk = [&progress](std::string_view stage, double fraction, std::int64_t) {
+    progress(stage, fraction);
+  };
+  solver::CompressionTest test = sim.resume
+                                     ? solver::CompressionTest::Resume(options, lib, run, hooks)
+                                     : solver::CompressionTest(options, lib, run, hooks);
+  const solver::CompressionTestSummary summary = test.Run();
+  progress.Finish();
+  for (const auto& w : summary.warnings) spdlog::warn("{}", w);
+
+  const solver::SpecimenReport& sp = summary.specimen;
+  RunMetadata meta;
+  meta.command = "simulate";
+  meta.arguments = ctx.arguments;
+  meta.seed = options.seed;
+  meta.threads = ctx.threads;
+  meta.config_toml = config.EffectiveToml();
+  meta.timings_s = summary.timings_s;
+  meta.timings_s.emplace_back("total", SecondsSince(start));
+  meta.assumptions = summary.assumptions;
+  meta.notes = {{"resumed", sim.resume ? "yes (timings are this session's)" : "no"},
+                {"clumps", std::to_string(sp.clumps)},
+                {"spheres", std::to_string(sp.spheres)},
+                {"clumps_removed_by_levelling", std::to_string(sp.clumps_removed_by_levelling)},
+                {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_m)},
+                {"surface_max_mm", fmt::format("{:.2f}", 1e3 * sp.surface_max_m)},
+                {"porosity", fmt::format("{:.4f}", sp.porosity)},
+                {"coordination_number", fmt::format("{:.3f}", sp.coordination_number)},
+                {"floor_force_over_weight", fmt::format("{:.4f}", sp.floor_force_over_weight)},
+                {"peak_pressure_kPa", fmt::format("{:.4g}", summary.peak_pressure_kPa)},
+                {"inertial_number", fmt::format("{:.3g}", summary.inertial_number)},
+                {"quasi_static", summary.quasi_static ? "yes" : "no"},
+                {"time_step_deposition_s", fmt::format("{:.4g}", summary.time_step_deposition_s)},
+                {"time_step_test_s", fmt::format("{:.4g}", summary.time_step_test_s)},
+                {"steps", std::to_string(summary.steps)},
+                {"peak_resident_MB", fmt::format("{:.0f}", PeakResidentMegabytes())},
+                {"warnings", std::to_string(summary.warnings.size())}};
+  for (std::size_t i = 0; i < summary.warnings.size(); ++i) {
+    meta.notes.emplace_back(fmt::format("warning_{}", i + 1), summary.warnings[i]);
+  }
+  WriteRunMetadata(run / "metadata.json", meta);
+
+  fmt::print(
+      "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f}, "
+      "coordination number {:.2f}\n",
+      sp.clumps,
+      sp.spheres,
+      1e3 * sp.surface_mean_m,
+      1e3 * options.layer_thickness_m,
+      sp.porosity,
+      sp.coordination_number);
+  fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa, {}\n",
+             options.final_strain_percent,
+             summary.peak_pressure_kPa,
+             summary.quasi_static ? "quasi-static"
+                                  : fmt::format("NOT quasi-static (inertial number {:.2g})",
+                                                summary.inertial_number));
+  fmt::print(
+      "wrote {}/pressure_strain.csv, contact_forces.csv and the micro-analysis at {} "
+      "checkpoints\n",
+      run.string(),
+      options.checkpoints_percent.size());
+  return 0;
 }
 
 int RunDemo(const Context& ctx, const DemoOptions& options) {
-  // The vision stage on the shipped photo sets, as `pebbledem process` runs it.
+  const auto start = std::chrono::steady_clock::now();
+  // The vision stage and the clump builder on the shipped photo sets, as `pebbledem process`.
   ProcessOptions vision_options;
   vision_options.photos = options.samples / "photosets";
   vision_options.output = options.output;
   const int vision_rc = RunProcess(ctx, vision_options);
   if (vision_rc != 0) return vision_rc;
+  const double process_s = SecondsSince(start);
 
-  const auto start = std::chrono::steady_clock::now();
-  const fs::path config_path = options.samples / "demo" / "compression.toml";
-  ConfigReader config = ConfigReader::FromFile(config_path);
-  const solver::CompressionTestOptions test = solver::LoadCompressionTestOptions(config);
-  const double load_config_s = SecondsSince(start);
-
-  const auto lib_start = std::chrono::steady_clock::now();
   // The library the chain just built from the photographs, through the solver's reader.
   const clump::Library lib = LoadLibraryReportingFailures(options.output);
-  const double load_library_s = SecondsSince(lib_start);
 
-  WriteTextAtomically(options.output / "config.toml", config.EffectiveToml());
+  // The shipped demo configuration, pointed at that library, written beside it as used.
+  const fs::path shipped = options.samples / "demo.toml";
+  std::ifstream in(shipped);
+  if (!in) throw Error::BadFile(shipped.string(), "cannot be read");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string library_line =
+      fmt::format("library = \"{}\"", fs::absolute(options.output).lexically_normal().string());
+  std::string config_text;
+  bool replaced = false;
+  for (std::string line; std::getline(text, line);) {
+    if (!replaced && line.rfind("library", 0) == 0 && line.find('=') != std::string::npos) {
+      line = library_line;
+      replaced = true;
+    }
+    config_text += line + "\n";
+  }
+  if (!replaced) throw Error::BadField(shipped.string(), "library", "missing: expected a path");
+  const fs::path config_path = options.output / "demo.toml";
+  WriteTextAtomically(config_path, config_text);
+  ConfigReader config = ConfigReader::FromFile(config_path);
+  const solver::CompressionTestOptions test = solver::LoadCompressionTestOptions(config);
   WriteTextAtomically(options.output / "library_summary.csv",
                       LibrarySummaryCsv(lib, test.density_kg_m3));
+
+  SimulateOptions sim;
+  sim.config = config_path;
+  sim.run = options.output / "run";
+  sim.force = true;  // the demo's own folder: a rerun replaces it
+  const auto sim_start = std::chrono::steady_clock::now();
+  const int sim_rc = RunSimulate(ctx, sim);
+  if (sim_rc != 0) return sim_rc;
+  const double simulate_s = SecondsSince(sim_start);
 
   RunMetadata meta;
   meta.command = "demo";
@@ -90,25 +259,24 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.seed = test.seed;
   meta.threads = ctx.threads;
   meta.config_toml = config.EffectiveToml();
-  meta.timings_s = {{"load_config", load_config_s}, {"load_library", load_library_s}};
-  meta.notes = {
-      {"clumps", std::to_string(lib.clumps.size())},
-      {"stages_not_built", "CGAL validation and meshes, compression test, studies, report"}};
+  meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}};
+  meta.notes = {{"clumps", std::to_string(lib.clumps.size())},
+                {"run", sim.run.string()},
+                {"stages_not_built", "CGAL validation and meshes, studies, report"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
-      "pebbledem {} demo: built {} clump templates from the sample photographs and read the "
-      "compression-test configuration\n",
+      "pebbledem {} demo: built {} clump templates from the sample photographs and ran the "
+      "compression test on them in {:.0f} s\n",
       Version(),
-      lib.clumps.size());
+      lib.clumps.size(),
+      SecondsSince(start));
   fmt::print(
-      "wrote {0}/contours/ (curves, masks, QA images of the sample photo sets), the clump "
-      "library {0}/library.json with clumps.csv and count_table.csv, {0}/config.toml, "
-      "library_summary.csv, metadata.json\n",
+      "wrote {0}/contours/ (curves, masks, QA images), the clump library {0}/library.json with "
+      "clumps.csv, count_table.csv and figures/, and the run {0}/run/ (pressure_strain.csv, "
+      "contact_forces.csv, the micro-analysis at each checkpoint, vtk/ for ParaView)\n",
       options.output.string());
-  fmt::print(
-      "not built yet in this version: CGAL validation and meshes, compression test, studies, "
-      "report\n");
+  fmt::print("not built yet in this version: CGAL validation and meshes, studies, report\n");
   return 0;
 }
 

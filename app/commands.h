@@ -30,9 +30,14 @@ struct ProcessOptions {
 };
 
 int RunProcess(const Context& ctx, const ProcessOptions& options);
-int RunSimulate(const Context& ctx,
-                const std::filesystem::path& config,
-                const std::filesystem::path& run);
+struct SimulateOptions {
+  std::filesystem::path config;  // empty with resume: the run folder's own config.toml
+  std::filesystem::path run;
+  bool resume = false;  // continue the run in `run` from its restart files
+  bool force = false;   // overwrite a run folder that holds a run
+};
+
+int RunSimulate(const Context& ctx, const SimulateOptions& options);
 int RunDemo(const Context& ctx, const DemoOptions& options);
 
 }  // namespace pebbledem::app

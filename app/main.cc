@@ -124,11 +124,16 @@ int main(int argc, char** argv) {
   exporter->add_option("-o,--output", export_dir, "Folder for the meshes");
 
   // simulate
-  std::filesystem::path sim_config, sim_run;
+  pebbledem::app::SimulateOptions sim;
+  std::filesystem::path sim_resume;
   auto* simulate = app.add_subcommand(
       "simulate", "Open-top box compression test on a clump library (paper, section 2.2)");
-  simulate->add_option("CONFIG", sim_config, "Run configuration (TOML)")->required();
-  simulate->add_option("-o,--output", sim_run, "Run folder to write")->required();
+  auto* sim_config = simulate->add_option("CONFIG", sim.config, "Run configuration (TOML)");
+  auto* sim_output = simulate->add_option("-o,--output", sim.run, "Run folder to write");
+  auto* sim_resume_opt = simulate->add_option(
+      "--resume", sim_resume, "Continue the run in this folder from its restart files");
+  sim_resume_opt->excludes(sim_config)->excludes(sim_output);
+  simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
 
   // calibrate
   std::filesystem::path cal_config, cal_reference;
@@ -173,7 +178,16 @@ int main(int argc, char** argv) {
   ctx.threads = omp_get_max_threads();
 
   try {
-    if (*simulate) return pebbledem::app::RunSimulate(ctx, sim_config, sim_run);
+    if (*simulate) {
+      if (!sim_resume.empty()) {
+        sim.run = sim_resume;
+        sim.resume = true;
+      } else if (sim.config.empty() || sim.run.empty()) {
+        spdlog::error("simulate: give CONFIG and -o RUN, or --resume RUN");
+        return 1;
+      }
+      return pebbledem::app::RunSimulate(ctx, sim);
+    }
     if (*demo) return pebbledem::app::RunDemo(ctx, demo_options);
     if (*process) {
       process_options.builder.builder = pebbledem::geometry::BuilderFromString(builder_name);

@@ -95,14 +95,35 @@ check "missing file: no output folder" test ! -e "$work/run"
 run --threads -3 demo -o "$work/demo"
 check "bad --threads: exit 1" test "$rc" -eq 1
 
-# The demo smoke: reads the shipped samples and writes its folder.
-run --quiet demo -o "$work/demo"
-check "demo exits 0" test "$rc" -eq 0
-check "demo wrote metadata" grep -q '"command": "demo"' "$work/demo/metadata.json"
-check "demo wrote the config as used" grep -q "kn_N_per_m = 4.8e+06" "$work/demo/config.toml"
-check "demo built and read twelve clumps" test "$(wc -l <"$work/demo/library_summary.csv")" -eq 13
-check "demo ran the vision stage on every sample" test "$(wc -l <"$work/demo/contours/summary.csv")" -eq 13
-check "demo left no temporary file" test -z "$(find "$work/demo" -name '.*tmp*')"
+# A bad value of a test-procedure key: named with its file and key.
+cat >"$work/bad2.toml" <<TOML
+library = "$(dirname "$0")/../../samples/library"
+[deposition]
+stiffness_factor = 2
+TOML
+run simulate "$work/bad2.toml" -o "$work/run"
+check "bad deposition key: exit 1" test "$rc" -eq 1
+check "bad deposition key: named" grep -q "bad2.toml: deposition.stiffness_factor = 2: expected a number in (0, 1]" <<<"$err"
+
+# simulate needs CONFIG and -o, or --resume; resuming needs restart files.
+run simulate "$work/bad2.toml"
+check "simulate without -o: exit 1" test "$rc" -eq 1
+check "simulate without -o: says what is needed" grep -q "give CONFIG and -o RUN, or --resume RUN" <<<"$err"
+mkdir -p "$work/empty-run"
+run simulate --resume "$work/empty-run"
+check "resume without restart files: exit 1" test "$rc" -eq 1
+check "resume without restart files: says so" grep -q "nothing to resume" <<<"$err"
+
+# A folder that holds a finished run is not overwritten without --force.
+cat >"$work/ok.toml" <<TOML
+library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
+TOML
+mkdir -p "$work/done-run"
+echo '{"command": "simulate"}' >"$work/done-run/metadata.json"
+run simulate "$work/ok.toml" -o "$work/done-run"
+check "finished run: exit 1" test "$rc" -eq 1
+check "finished run: refused, --force named" grep -q "holds a finished run; choose another folder or pass --force" <<<"$err"
+check "finished run: left as it was" grep -q '"simulate"' "$work/done-run/metadata.json"
 
 echo "$passes passed, $failures failed"
 test "$failures" -eq 0

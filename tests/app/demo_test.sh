@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# `pebbledem demo`, the README's main command: the whole chain on the shipped samples, from the
+# photographs to the compression test's curve and micro-analysis.
+# Usage: demo_test.sh PATH/TO/pebbledem
+set -uo pipefail
+bin=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name" >&2; failures=$((failures + 1)); fi
+}
+
+"$bin" --quiet demo -o "$work/demo" >"$work/out" 2>"$work/err"
+check "demo exits 0" test "$?" -eq 0
+cat "$work/err" >&2
+d=$work/demo
+check "demo wrote metadata" grep -q '"command": "demo"' "$d/metadata.json"
+check "demo ran the vision stage on every sample" test "$(wc -l <"$d/contours/summary.csv")" -eq 13
+check "demo built and read twelve clumps" test "$(wc -l <"$d/library_summary.csv")" -eq 13
+check "demo config points at the built library" grep -q "^library = \"$d\"" "$d/demo.toml"
+check "run config as used" grep -q "kn_N_per_m = 4.8e+06" "$d/run/config.toml"
+check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$d/run/pressure_strain.csv"
+check "Table 2 at six checkpoints" test "$(wc -l <"$d/run/contact_forces.csv")" -eq 7
+for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
+  check "contacts at $s %" test -s "$d/run/contacts_$s.csv"
+  check "force chains at $s %" grep -q "</VTKFile>" "$d/run/vtk/force_chains_$s.vtp"
+done
+check "demo printed the peak" grep -q "peak pressure" "$work/out"
+check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"
+
+echo "$passes passed, $failures failed"
+test "$failures" -eq 0

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# `pebbledem simulate` as a user runs it, on a small bed of the shipped analytic clumps: the run
+# folder's files, the refusal to overwrite, and a run killed (kill -9) at a random moment and
+# resumed with --resume, whose curve and statistics must equal the uninterrupted run's, byte for
+# byte. Usage: simulate_test.sh PATH/TO/pebbledem
+set -uo pipefail
+bin=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name" >&2; failures=$((failures + 1)); fi
+}
+
+# Ten-times softer springs and a fast plate: a run of seconds (the physics is tested in
+# compression_slow_test; this is the command).
+cat >"$work/small.toml" <<TOML
+library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
+seed = 5
+[container]
+length_m = 0.08
+width_m = 0.07
+height_m = 0.08
+[specimen]
+layer_thickness_m = 0.04
+[plate]
+length_m = 0.05
+width_m = 0.045
+thickness_m = 0.005
+speed_mm_per_min = 3000
+[material]
+kn_N_per_m = 4.8e5
+ks_N_per_m = 2.4e6
+[deposition]
+region_height_m = 0.03
+[compression]
+record_every_percent = 0.05
+[run]
+checkpoint_every_steps = 3000
+TOML
+
+"$bin" --quiet --threads 2 simulate "$work/small.toml" -o "$work/whole" >"$work/out" 2>"$work/err"
+rc=$?
+check "simulate exits 0" test "$rc" -eq 0
+cat "$work/err" >&2
+check "summary printed" grep -q "peak pressure" "$work/out"
+for f in config.toml metadata.json pressure_strain.csv contact_forces.csv specimen.json; do
+  check "wrote $f" test -s "$work/whole/$f"
+done
+for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
+  for f in contacts force_pdf directions; do check "wrote ${f}_$s.csv" test -s "$work/whole/${f}_$s.csv"; done
+  for f in spheres_$s.vtu velocity_$s.vtp force_chains_$s.vtp; do
+    check "wrote vtk/$f" grep -q "</VTKFile>" "$work/whole/vtk/$f"
+  done
+done
+check "curve header" grep -q "^strain_percent,penetration_mm,pressure_kPa,plate_force_N" "$work/whole/pressure_strain.csv"
+check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$work/whole/pressure_strain.csv"
+check "Table 2: six checkpoints" test "$(wc -l <"$work/whole/contact_forces.csv")" -eq 7
+check "metadata: seed" grep -q '"seed": 5' "$work/whole/metadata.json"
+check "metadata: assumptions" grep -q "rainfall: clumps appear" "$work/whole/metadata.json"
+check "no temporary file left" test -z "$(find "$work/whole" -name '.*tmp*')"
+
+"$bin" --quiet simulate "$work/small.toml" -o "$work/whole" 2>"$work/err"
+check "rerun into a finished run: exit 1" test "$?" -eq 1
+check "rerun into a finished run: --force named" grep -q "pass --force" "$work/err"
+"$bin" --quiet simulate --resume "$work/whole" 2>"$work/err"
+check "resume of a finished run: exit 1" test "$?" -eq 1
+
+# Kill -9 at a random moment after the first restart files, resume, compare.
+"$bin" --quiet --threads 2 simulate "$work/small.toml" -o "$work/killed" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 600); do
+  test -e "$work/killed/checkpoint/driver.json" && break
+  sleep 0.05
+done
+sleep "$(awk -v r="$RANDOM" 'BEGIN { printf "%.2f", r / 32768 * 4 }')"
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+check "killed run left no metadata" test ! -e "$work/killed/metadata.json"
+"$bin" --quiet simulate "$work/small.toml" -o "$work/killed" 2>"$work/err"
+check "unfinished run: refused without --resume" grep -q "simulate --resume" "$work/err"
+"$bin" --quiet --threads 2 simulate --resume "$work/killed" >/dev/null 2>"$work/err"
+check "resume exits 0" test "$?" -eq 0
+for f in pressure_strain.csv contact_forces.csv specimen.json contacts_5.65.csv; do
+  check "resumed $f identical" cmp -s "$work/whole/$f" "$work/killed/$f"
+done
+check "resume recorded" grep -q '"resumed": "yes' "$work/killed/metadata.json"
+
+echo "$passes passed, $failures failed"
+test "$failures" -eq 0
