@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -109,6 +110,8 @@ struct CompressionTest::Impl {
   double batch_start_time_s = 0.0;
   double batch_bottom_m = 0.0;  // lowest point of the batch's insertion layer
   bool batch_in_air = false;
+  int pending_template = -1;  // a drawn clump still to be placed, and its scale
+  double pending_scale = 1.0;
   // Settling.
   double stage_start_time_s = 0.0;
   // Compression.
@@ -217,9 +220,13 @@ struct CompressionTest::Impl {
       if (st.position.z() + r > bottom) placed.push_back({st.position, r});
     }
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    int inserted = 0, failures = 0;
-    while (rained_volume_m3 < target_volume_m3 && failures < 200) {
-      const auto [t, scale] = Draw();
+    int inserted = 0;
+    while (rained_volume_m3 < target_volume_m3) {
+      // A clump that found no room keeps its turn for the next batch, so that the mix rained
+      // is the mix drawn (large clumps find room less often).
+      if (pending_template < 0) std::tie(pending_template, pending_scale) = Draw();
+      const int t = pending_template;
+      const double scale = pending_scale;
       const auto& tmpl = library->clumps[static_cast<std::size_t>(t)];
       const double r = scale * tmpl.BoundingRadius();
       if (2.0 * r >= std::min(L, W) || 2.0 * r > height) {
@@ -233,10 +240,10 @@ struct CompressionTest::Impl {
             W,
             height));
       }
-      // Up to 50 tries for this clump; the draw above is kept so the size mix stays as drawn.
+      // Up to 200 tries for this clump; if none has room, the layer is full.
       bool ok = false;
       Vector3d p;
-      for (int attempt = 0; attempt < 50 && !ok; ++attempt) {
+      for (int attempt = 0; attempt < 200 && !ok; ++attempt) {
         p = {r + (L - 2 * r) * unit(rng),
              r + (W - 2 * r) * unit(rng),
              bottom + r + (height - 2 * r) * unit(rng)};
@@ -245,11 +252,8 @@ struct CompressionTest::Impl {
         });
       }
       const Eigen::Quaterniond q = RandomOrientation(rng);
-      if (!ok) {
-        ++failures;
-        continue;
-      }
-      failures = 0;
+      if (!ok) break;
+      pending_template = -1;
       scene.AddClump({.template_index = t, .position = p, .orientation = q, .scale = scale});
       placed.push_back({p, r});
       rained_volume_m3 += tmpl.volume_m3 * scale * scale * scale;
@@ -415,6 +419,8 @@ struct CompressionTest::Impl {
       if (dz2 > 0.0) z0 = std::max(z0, s.z() + std::sqrt(dz2));
     }
     plate_start_z_m = z0;
+    // The bed as the plate finds it: every clump's template, scale, position and orientation.
+    scene.WriteState(run / "specimen_clumps.csv");
     ContactProperties wall;
     wall.kn_N_per_m = options.kn_N_per_m;
     wall.ks_N_per_m = options.ks_N_per_m;
@@ -596,6 +602,8 @@ struct CompressionTest::Impl {
     j["batch_start_time_s"] = batch_start_time_s;
     j["batch_bottom_m"] = batch_bottom_m;
     j["batch_in_air"] = batch_in_air;
+    j["pending_template"] = pending_template;
+    j["pending_scale"] = pending_scale;
     j["stage_start_time_s"] = stage_start_time_s;
     j["plate"] = plate;
     j["plate_start_z_m"] = plate_start_z_m;
@@ -647,6 +655,8 @@ struct CompressionTest::Impl {
     batch_start_time_s = j.at("batch_start_time_s");
     batch_bottom_m = j.at("batch_bottom_m");
     batch_in_air = j.at("batch_in_air");
+    pending_template = j.at("pending_template");
+    pending_scale = j.at("pending_scale");
     stage_start_time_s = j.at("stage_start_time_s");
     plate = j.at("plate");
     plate_start_z_m = j.at("plate_start_z_m");

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
@@ -237,6 +238,35 @@ TEST(CompressionTest, SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness) {
   EXPECT_LT(s.mean_overlap_fraction, 1.5 * t.mean_overlap_fraction);
   EXPECT_GT(s.mean_overlap_fraction, t.mean_overlap_fraction / 1.5);
   EXPECT_NEAR(s.floor_force_over_weight, t.floor_force_over_weight, 0.03);
+}
+
+TEST(CompressionTest, ASizeTableDrawsEachClassByMass) {
+  TempDir dir;
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  o.final_strain_percent = 0.5;  // the specimen is the point here
+  o.checkpoints_percent = {0.0};
+  o.draw = DrawMode::kTable;
+  o.size_diameters_mm = {9.0, 12.0};
+  o.size_mass_fractions = {0.5, 0.5};
+  CompressionTest(o, lib, dir.path()).Run();
+  // Every clump scaled to one of the two volume-equivalent diameters; their masses near half
+  // and half (about 150 clumps: a binomial spread of a few per cent; 0.35-0.65 allowed, and
+  // levelling takes clumps of both classes alike).
+  const auto rows = ReadCsv(dir / "specimen_clumps.csv");
+  ASSERT_GT(rows.size(), 50u);
+  double small = 0.0, all = 0.0;
+  for (const auto& r : rows) {
+    const auto& t = lib.clumps[static_cast<std::size_t>(r[1])];
+    const double d = r[2] * std::cbrt(6.0 * t.volume_m3 / std::numbers::pi);
+    const bool is_small = std::abs(d - 0.009) < 1e-12;
+    EXPECT_TRUE(is_small || std::abs(d - 0.012) < 1e-12) << d;
+    const double mass = d * d * d;
+    all += mass;
+    if (is_small) small += mass;
+  }
+  EXPECT_GT(small / all, 0.35);
+  EXPECT_LT(small / all, 0.65);
 }
 
 }  // namespace
