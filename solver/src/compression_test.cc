@@ -154,13 +154,19 @@ struct CompressionTest::Impl {
     return s;
   }
 
-  void BuildEmptyScene() {
-    scene = Scene(MakeSceneOptions());
-    for (const auto& t : library->clumps) scene.AddTemplate(t);
+  // The law between pebbles and the container or the plate, at the test's stiffness.
+  ContactProperties WallContact() const {
     ContactProperties wall;
     wall.kn_N_per_m = options.kn_N_per_m;
     wall.ks_N_per_m = options.ks_N_per_m;
     wall.friction = options.wall_friction;
+    return wall;
+  }
+
+  void BuildEmptyScene() {
+    scene = Scene(MakeSceneOptions());
+    for (const auto& t : library->clumps) scene.AddTemplate(t);
+    const ContactProperties wall = WallContact();
     const double L = options.container_length_m, W = options.container_width_m;
     scene.AddPlane({0, 0, 0}, {0, 0, 1}, wall);
     scene.AddPlane({0, 0, 0}, {1, 0, 0}, wall);
@@ -421,10 +427,7 @@ struct CompressionTest::Impl {
     plate_start_z_m = z0;
     // The bed as the plate finds it: every clump's template, scale, position and orientation.
     scene.WriteState(run / "specimen_clumps.csv");
-    ContactProperties wall;
-    wall.kn_N_per_m = options.kn_N_per_m;
-    wall.ks_N_per_m = options.ks_N_per_m;
-    wall.friction = options.wall_friction;
+    const ContactProperties wall = WallContact();
     plate = scene.AddBox({cx, cy, z0 + 0.5 * options.plate_thickness_m},
                          {hx, hy, 0.5 * options.plate_thickness_m},
                          wall);
