@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 
 #include "pebbledem/core/error.h"
@@ -32,6 +33,8 @@ std::string Range::Describe() const {
 
 struct ConfigReader::Impl {
   std::string source;
+  std::string file_source;             // the source before any Override
+  std::vector<std::string> overrides;  // "key = value", in the order given
   fs::path base_dir;
   toml::table root;
   toml::table used;
@@ -162,6 +165,44 @@ const std::string& ConfigReader::source() const {
 }
 const fs::path& ConfigReader::base_dir() const {
   return impl_->base_dir;
+}
+
+void ConfigReader::Override(std::string_view key, std::string_view value) {
+  if (key.empty() || key.front() == '.' || key.back() == '.') {
+    throw Error::BadValue(
+        "command line", "key", std::string(key), "a dotted key, e.g. material.friction");
+  }
+  toml::table parsed;
+  bool is_value = true;
+  try {
+    parsed = toml::parse("v = " + std::string(value));
+  } catch (const toml::parse_error&) {
+    is_value = false;
+  }
+  toml::table* table = &impl_->root;
+  std::string_view rest = key;
+  for (std::size_t dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+    const std::string part(rest.substr(0, dot));
+    auto [it, inserted] = table->emplace<toml::table>(part);
+    (void)inserted;
+    table = it->second.as_table();
+    if (table == nullptr) {
+      throw Error::BadValue(impl_->source,
+                            key,
+                            std::string(value),
+                            fmt::format("a key under a table, but {} is a value", part));
+    }
+    rest = rest.substr(dot + 1);
+  }
+  if (is_value) {
+    table->insert_or_assign(std::string(rest), *parsed.get("v"));
+  } else {
+    table->insert_or_assign(std::string(rest), std::string(value));
+  }
+  if (impl_->overrides.empty()) impl_->file_source = impl_->source;
+  impl_->overrides.push_back(fmt::format("{} = {}", key, value));
+  impl_->source =
+      fmt::format("{} (with {})", impl_->file_source, fmt::join(impl_->overrides, ", "));
 }
 
 bool ConfigReader::Has(std::string_view key) const {

@@ -104,5 +104,24 @@ TEST(Range, DescribesItsBounds) {
   EXPECT_FALSE(Range::Any().Contains(std::numeric_limits<double>::quiet_NaN()));
 }
 
+TEST(ConfigReader, OverrideReplacesAddsAndNamesTheChangeInMessages) {
+  auto c = ConfigReader::FromString("seed = 1\n[material]\nfriction = 0.37\n", "base.toml");
+  c.Override("material.friction", "0.5");
+  c.Override("specimen.size_ratio", "1.3");      // a table that was not in the file
+  c.Override("specimen.levelling", "centroid");  // not a TOML value: taken as a string
+  c.Override("seed", "9");
+  EXPECT_DOUBLE_EQ(c.Number("material.friction", 0.37), 0.5);
+  EXPECT_DOUBLE_EQ(c.Number("specimen.size_ratio", 1.0), 1.3);
+  EXPECT_EQ(c.String("specimen.levelling", "top"), "centroid");
+  EXPECT_EQ(c.Integer("seed", 1), 9);
+  c.Override("material.kn_N_per_m", "-1");
+  EXPECT_EQ(ErrorOf([&] { c.Number("material.kn_N_per_m", 1.0, Range::Positive()); }),
+            "base.toml (with material.friction = 0.5, specimen.size_ratio = 1.3, "
+            "specimen.levelling = centroid, seed = 9, material.kn_N_per_m = -1): "
+            "material.kn_N_per_m = -1: expected a number > 0");
+  EXPECT_NE(ErrorOf([&] { c.Override("seed.value", "1"); }).find("seed is a value"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace pebbledem

@@ -52,6 +52,12 @@ class ConfigReader {
   // The folder of the file, for resolving relative paths in it ("." for a string source).
   const std::filesystem::path& base_dir() const;
 
+  // Sets the dotted `key` (tables created as needed) to `value`, written as a TOML value
+  // ("0.3", "[1, 2]", "\"top\""); text that is not a TOML value is taken as a string (so
+  // `top` works unquoted). For studies: one file, many runs each with a key changed. The source
+  // named in messages becomes "<file> (with <key> = <value>, ...)".
+  void Override(std::string_view key, std::string_view value);
+
   // True if the dotted key is present (whatever its type).
   bool Has(std::string_view key) const;
 
