@@ -113,6 +113,12 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.wall_friction = config.Number("material.wall_friction", o.friction, Range::NonNegative());
   o.local_damping =
       config.Number("material.local_damping", o.local_damping, Range::HalfOpen(0.0, 1.0));
+  const bool deposition_friction_given = config.Has("deposition.friction");
+  o.deposition_friction = config.Number("deposition.friction", o.friction, Range::NonNegative());
+  o.deposition_wall_friction =
+      config.Number("deposition.wall_friction",
+                    deposition_friction_given ? o.deposition_friction : o.wall_friction,
+                    Range::NonNegative());
 
   o.deposition_stiffness_factor = config.Number(
       "deposition.stiffness_factor", o.deposition_stiffness_factor, Range{0.0, 1.0, false, true});

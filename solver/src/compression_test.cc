@@ -146,7 +146,7 @@ struct CompressionTest::Impl {
     s.density_kg_m3 = options.density_kg_m3;
     s.contact.kn_N_per_m = options.kn_N_per_m;
     s.contact.ks_N_per_m = options.ks_N_per_m;
-    s.contact.friction = options.friction;
+    s.contact.friction = options.deposition_friction;  // the test's from the last settle
     s.local_damping = options.local_damping;
     s.time_step_fraction = options.time_step_fraction;
     s.skin_fraction = options.skin_fraction;
@@ -166,7 +166,8 @@ struct CompressionTest::Impl {
   void BuildEmptyScene() {
     scene = Scene(MakeSceneOptions());
     for (const auto& t : library->clumps) scene.AddTemplate(t);
-    const ContactProperties wall = WallContact();
+    ContactProperties wall = WallContact();
+    wall.friction = options.deposition_wall_friction;
     const double L = options.container_length_m, W = options.container_width_m;
     scene.AddPlane({0, 0, 0}, {0, 0, 1}, wall);
     scene.AddPlane({0, 0, 0}, {1, 0, 0}, wall);
@@ -406,6 +407,8 @@ struct CompressionTest::Impl {
       Notify(static_cast<double>(i + 1) / kStiffeningSteps);
     }
     dt_test = scene.time_step();
+    // The test's friction (the specimen may have been made with another), then the last settle.
+    scene.SetFriction(options.friction, options.wall_friction);
     EndStage(Stage::kSettleStiff);
   }
 
@@ -708,6 +711,8 @@ struct CompressionTest::Impl {
                 o.friction,
                 o.wall_friction,
                 o.local_damping,
+                o.deposition_friction,
+                o.deposition_wall_friction,
                 o.deposition_stiffness_factor,
                 o.deposition_region_height_m,
                 o.deposition_gap_m,
@@ -834,6 +839,12 @@ struct CompressionTest::Impl {
                     o.level_by_top ? "highest point" : "centroid",
                     o.layer_thickness_m),
         fmt::format("pebble-wall and pebble-plate friction {}, stiffness as between pebbles",
+                    o.wall_friction),
+        fmt::format("the specimen was made with friction {} between pebbles and {} at the walls; "
+                    "the test's ({}, {}) was set before the last settle",
+                    o.deposition_friction,
+                    o.deposition_wall_friction,
+                    o.friction,
                     o.wall_friction),
         "the plate starts with its bottom face on the highest sphere under its footprint; strain "
         "= penetration / layer thickness (the configured one)",

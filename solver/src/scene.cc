@@ -1065,6 +1065,18 @@ void Scene::ScaleStiffness(double factor) {
   }
 }
 
+void Scene::SetFriction(double between_clumps, double walls) {
+  if (!(between_clumps >= 0.0) || !(walls >= 0.0) || !std::isfinite(between_clumps) ||
+      !std::isfinite(walls)) {
+    throw Error(
+        fmt::format("SetFriction: {} and {}: expected numbers >= 0", between_clumps, walls));
+  }
+  Impl& m = *impl_;
+  m.law.friction = between_clumps;
+  m.options.contact.friction = between_clumps;
+  for (Wall& w : m.walls) w.law.friction = walls;
+}
+
 namespace {
 
 constexpr char kCheckpointMagic[16] = "PEBBLEDEM-SCENE";

@@ -49,6 +49,23 @@ TEST(CompressionConfig, InconsistentGeometryIsRejected) {
             "run.toml: material.local_damping = 1.0: expected a number in [0, 1)");
 }
 
+TEST(CompressionConfig, DepositionFrictionFollowsTheTestsUnlessGiven) {
+  // Not given: the specimen is made with the test's friction (the paper's one friction).
+  auto a = ConfigReader::FromString(
+      "library = \"lib\"\n[material]\nfriction = 0.5\nwall_friction = 0.2\n", "run.toml");
+  const CompressionTestOptions oa = LoadCompressionTestOptions(a);
+  EXPECT_DOUBLE_EQ(oa.deposition_friction, 0.5);
+  EXPECT_DOUBLE_EQ(oa.deposition_wall_friction, 0.2);
+  // Given: both pebble-pebble and pebble-wall take it while the specimen is made.
+  auto b = ConfigReader::FromString(
+      "library = \"lib\"\n[material]\nfriction = 0.5\n[deposition]\nfriction = 0.3\n", "run.toml");
+  const CompressionTestOptions ob = LoadCompressionTestOptions(b);
+  EXPECT_DOUBLE_EQ(ob.deposition_friction, 0.3);
+  EXPECT_DOUBLE_EQ(ob.deposition_wall_friction, 0.3);
+  EXPECT_DOUBLE_EQ(ob.friction, 0.5);
+  EXPECT_DOUBLE_EQ(ob.wall_friction, 0.5);
+}
+
 TEST(CompressionConfig, UnknownKeyIsRejected) {
   auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nfirction = 0.3\n", "run.toml");
   EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),

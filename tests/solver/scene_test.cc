@@ -206,10 +206,13 @@ struct SlopeRun {
   std::int64_t rebuilds = 0;  // neighbour-list rebuilds the shear history had to survive
 };
 
+// With mu_after >= 0, the friction (between clumps and of the plane) is set to it after the
+// first step.
 SlopeRun OnSlope(const clump::ClumpTemplate& tmpl,
                  double theta_deg,
                  double mu,
-                 double rest_height) {
+                 double rest_height,
+                 double mu_after = -1.0) {
   SceneOptions o;
   const double g = 9.81, theta = theta_deg * kPi / 180.0;
   o.gravity_m_s2 = Vector3d(g * std::sin(theta), 0.0, -g * std::cos(theta));
@@ -226,6 +229,8 @@ SlopeRun OnSlope(const clump::ClumpTemplate& tmpl,
   scene.AddClump({.template_index = t, .position = Vector3d(0, 0, rest_height - overlap)});
   const double t1 = 0.05, t2 = 0.15;
   double v1 = 0.0;
+  scene.Step();
+  if (mu_after >= 0.0) scene.SetFriction(mu_after, mu_after);
   while (scene.time_s() < t1) scene.Step();
   v1 = scene.clump(0).velocity.x();
   const double time1 = scene.time_s();
@@ -688,6 +693,15 @@ TEST(Statistics, UnbalancedForceRatioIsZeroAtRestAndLargeOnImpact) {
   while (scene.time_s() < 0.5) scene.Step(100);
   // At rest each sphere's contacts carry its weight exactly: 1e-6 as the column's floor force.
   EXPECT_LT(scene.statistics().UnbalancedForceRatio(), 1e-6);
+}
+
+TEST(Slope, FrictionSetDuringTheRunTakesOverAtOnce) {
+  // mu = 0.8 would hold the tile on 30 deg; set to 0.37 it slides at g (sin - 0.37 cos), 1 %.
+  const double r = 0.01, theta = 30.0 * kPi / 180;
+  const SlopeRun slide = OnSlope(Tile(r), 30.0, 0.8, r, 0.37);
+  EXPECT_NEAR(slide.acceleration / (9.81 * (std::sin(theta) - 0.37 * std::cos(theta))), 1.0, 0.01);
+  const SlopeRun stay = OnSlope(Tile(r), 30.0, 0.8, r);
+  EXPECT_LT(std::abs(stay.acceleration), 1e-3);
 }
 
 TEST(Stiffness, ScalingHalvesTheCriticalStepForFourTimesTheStiffness) {

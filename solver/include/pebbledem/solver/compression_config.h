@@ -64,6 +64,14 @@ struct CompressionTestOptions {
   double wall_friction = 0.37;    // pebble-wall and pebble-plate (not stated: as pebble-pebble)
   double local_damping = 0.7;     // PFC local damping coefficient, paper 2.2
 
+  // Friction while the specimen is made (rain, settle, level, stiffen); the test's friction and
+  // wall friction are set before the last settle. Default: the test's (as the paper). A study of
+  // the friction that fixes these compares one specimen under every friction, not a new
+  // specimen each time (the deposition otherwise changes with the friction).
+  double deposition_friction = 0.37;       // between pebbles (default material.friction)
+  double deposition_wall_friction = 0.37;  // pebble-wall (default: deposition.friction if given,
+                                           // else material.wall_friction)
+
   // Rainfall (not stated in the paper beyond "rainfall").
   double deposition_stiffness_factor = 0.01;  // kn, ks times this while raining (then 1)
   double deposition_region_height_m = 0.06;   // clumps appear in a layer this thick

@@ -204,6 +204,10 @@ class Scene {
   // SetTimeStep() after it (a softer law allows a larger step; a stiffer one requires a smaller).
   void ScaleStiffness(double factor);
 
+  // Sets the Coulomb coefficient between clumps and that of every wall there now (both >= 0),
+  // keeping the stored shear forces (capped at the new limit on the next step).
+  void SetFriction(double between_clumps, double walls);
+
   // The critical time step of the scene now: min over clumps of sqrt(m / k) and
   // sqrt(I_min / (k R^2)), with k the largest stiffness of any contact law and R the clump's
   // bounding radius. Throws if the scene holds no clump.
