@@ -1,6 +1,6 @@
-add_executable(pebbledem main.cc commands.cc process.cc)
+add_executable(pebbledem main.cc commands.cc process.cc study_commands.cc)
 target_compile_definitions(pebbledem PRIVATE
   PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 target_link_libraries(pebbledem PRIVATE
-  pebbledem::vision pebbledem::geometry pebbledem::solver pebbledem::clump pebbledem::core
+  pebbledem::vision pebbledem::geometry pebbledem::solver pebbledem::study pebbledem::clump pebbledem::core
   CLI11::CLI11 spdlog::spdlog fmt::fmt OpenMP::OpenMP_CXX)

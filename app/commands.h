@@ -38,6 +38,21 @@ struct SimulateOptions {
 };
 
 int RunSimulate(const Context& ctx, const SimulateOptions& options);
+
+// `pebbledem calibrate` (values: the friction sweep) and `pebbledem study` (key and values).
+struct StudyCommandOptions {
+  std::filesystem::path config;     // the base configuration
+  std::filesystem::path output;     // the study folder
+  std::string key;                  // study: the varied key ("size": specimen.size_ratio)
+  std::string values;               // a list a,b,c or a range FROM:TO:STEP
+  std::string seeds;                // empty: the configuration's seed
+  std::string reference = "paper";  // calibrate: "paper", a CSV or an eq. (5) TOML
+  int refine_steps = 0;             // calibrate: golden-section evaluations after the sweep
+  int jobs = 0;                     // runs at once (0: one per core)
+  bool force = false;               // rerun runs whose configuration changed
+};
+int RunCalibrate(const Context& ctx, const StudyCommandOptions& options);
+int RunStudy(const Context& ctx, const StudyCommandOptions& options);
 int RunDemo(const Context& ctx, const DemoOptions& options);
 
 }  // namespace pebbledem::app

@@ -136,18 +136,54 @@ int main(int argc, char** argv) {
   simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
 
   // calibrate
-  std::filesystem::path cal_config, cal_reference;
+  pebbledem::app::StudyCommandOptions cal;
+  cal.values = "0.1:0.7:0.15";
   auto* calibrate = app.add_subcommand(
       "calibrate", "Sweep the friction coefficient against a laboratory pressure-strain curve");
-  calibrate->add_option("CONFIG", cal_config, "Run configuration (TOML)")->required();
-  calibrate->add_option("--reference", cal_reference, "Reference curve (CSV or eq. (5) TOML)");
+  calibrate->add_option("CONFIG", cal.config, "Run configuration (TOML)")->required();
+  calibrate->add_option("-o,--output", cal.output, "Study folder to write")->required();
+  calibrate
+      ->add_option("--reference",
+                   cal.reference,
+                   "Reference curve: paper (Table 1, laboratory), a CSV of strain_percent and "
+                   "pressure_kPa, or a TOML with eq. (5) coefficients")
+      ->capture_default_str();
+  calibrate->add_option("--friction", cal.values, "Friction values: a list a,b,c or FROM:TO:STEP")
+      ->capture_default_str();
+  calibrate->add_option(
+      "--seeds", cal.seeds, "Seeds, each value run with each (default: CONFIG's)");
+  calibrate
+      ->add_option("--refine",
+                   cal.refine_steps,
+                   "Golden-section evaluations on the mean RMSE after the sweep (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  calibrate->add_option("--jobs", cal.jobs, "Runs at once (0: one per core)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  calibrate->add_flag("--force", cal.force, "Run again runs whose configuration changed");
 
   // study
-  std::string study_key;
-  std::filesystem::path study_config;
-  auto* study = app.add_subcommand("study", "Runs of the compression test over one varied key");
-  study->add_option("KEY", study_key, "The varied key, e.g. size or material.friction")->required();
-  study->add_option("CONFIG", study_config, "Run configuration (TOML)")->required();
+  pebbledem::app::StudyCommandOptions stu;
+  std::string study_ratios;
+  auto* study = app.add_subcommand(
+      "study", "Runs of the compression test over one varied key (size: the paper's size study)");
+  study
+      ->add_option("KEY",
+                   stu.key,
+                   "The varied config key, e.g. material.friction, or size (specimen.size_ratio)")
+      ->required();
+  study->add_option("CONFIG", stu.config, "Run configuration (TOML)")->required();
+  study->add_option("-o,--output", stu.output, "Study folder to write")->required();
+  auto* study_values =
+      study->add_option("--values", stu.values, "The key's values: a list a,b,c or FROM:TO:STEP");
+  study->add_option("--ratios", study_ratios, "study size: the size ratios (as --values)")
+      ->excludes(study_values);
+  study->add_option("--seeds", stu.seeds, "Seeds, each value run with each (default: CONFIG's)");
+  study->add_option("--jobs", stu.jobs, "Runs at once (0: one per core)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  study->add_flag("--force", stu.force, "Run again runs whose configuration changed");
 
   // report
   std::filesystem::path report_dir;
@@ -194,8 +230,15 @@ int main(int argc, char** argv) {
       return pebbledem::app::RunProcess(ctx, process_options);
     }
     if (*exporter) return NotAvailable("export", "mesh export");
-    if (*calibrate) return NotAvailable("calibrate", "the friction calibration study");
-    if (*study) return NotAvailable("study", "the study runner");
+    if (*calibrate) return pebbledem::app::RunCalibrate(ctx, cal);
+    if (*study) {
+      if (!study_ratios.empty()) stu.values = study_ratios;
+      if (stu.values.empty()) {
+        spdlog::error("study: give the values with --values (or --ratios for study size)");
+        return 1;
+      }
+      return pebbledem::app::RunStudy(ctx, stu);
+    }
     if (*report) return NotAvailable("report", "the report stage");
     std::fputs(app.help().c_str(), stdout);
     return 0;

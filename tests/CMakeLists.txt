@@ -58,12 +58,19 @@ pebbledem_add_test(compression_slow_test MODULE solver SLOW
   SOURCES solver/compression_test_slow_test.cc
   LIBS pebbledem::solver)
 
+pebbledem_add_test(study_test MODULE study
+  SOURCES study/study_test.cc
+  LIBS pebbledem::study pebbledem::core fmt::fmt)
+
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)
 # `pebbledem simulate` end to end with a kill -9 and --resume, and the README's main command.
 add_test(NAME app.simulate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/simulate_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)
+# `pebbledem calibrate` and `study`: a synthetic reference recovered, refinement, kill and restart.
+add_test(NAME app.calibrate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/calibrate_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.calibrate PROPERTIES LABELS "slow;app" TIMEOUT 1200)
 add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.demo PROPERTIES LABELS "slow;app" TIMEOUT 1800)
 

@@ -3,21 +3,7 @@
 # partial output. Usage: cli_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then
-    passes=$((passes + 1))
-  else
-    echo "FAILED: $name" >&2
-    failures=$((failures + 1))
-  fi
-}
+source "$(dirname "$0")/lib.sh"
 
 run() {  # run ARGS...: sets rc, out, err
   out=$("$bin" "$@" 2>"$work/stderr") && rc=0 || rc=$?
@@ -125,5 +111,4 @@ check "finished run: exit 1" test "$rc" -eq 1
 check "finished run: refused, --force named" grep -q "holds a finished run; choose another folder or pass --force" <<<"$err"
 check "finished run: left as it was" grep -q '"simulate"' "$work/done-run/metadata.json"
 
-echo "$passes passed, $failures failed"
-test "$failures" -eq 0
+finish

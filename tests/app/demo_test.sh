@@ -4,15 +4,7 @@
 # Usage: demo_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name" >&2; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 
 "$bin" --quiet demo -o "$work/demo" >"$work/out" 2>"$work/err"
 check "demo exits 0" test "$?" -eq 0
@@ -32,5 +24,4 @@ done
 check "demo printed the peak" grep -q "peak pressure" "$work/out"
 check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"
 
-echo "$passes passed, $failures failed"
-test "$failures" -eq 0
+finish

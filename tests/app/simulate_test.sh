@@ -5,15 +5,7 @@
 # byte. Usage: simulate_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name" >&2; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 
 # Ten-times softer springs and a fast plate: a run of seconds (the physics is tested in
 # compression_slow_test; this is the command).
@@ -89,5 +81,4 @@ for f in pressure_strain.csv contact_forces.csv specimen.json contacts_5.65.csv;
 done
 check "resume recorded" grep -q '"resumed": "yes' "$work/killed/metadata.json"
 
-echo "$passes passed, $failures failed"
-test "$failures" -eq 0
+finish

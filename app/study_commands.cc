@@ -1,0 +1,222 @@
+// `pebbledem calibrate` and `pebbledem study`: the study library's runs, each one
+// `pebbledem simulate` in a child process (a crash or a bad run stops that run only), with
+// their output in the study's logs/.
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "commands.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
+#include "pebbledem/study/curve.h"
+#include "pebbledem/study/study.h"
+
+extern char** environ;
+
+namespace pebbledem::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path SelfExecutable() {
+  std::array<char, 4096> buffer{};
+  const ssize_t n = ::readlink("/proc/self/exe", buffer.data(), buffer.size() - 1);
+  if (n <= 0) throw Error("cannot find this program's own path (/proc/self/exe)");
+  return fs::path(std::string(buffer.data(), static_cast<std::size_t>(n)));
+}
+
+// `pebbledem --threads T simulate CONFIG -o RUN` (or `simulate --resume RUN`) as a child
+// process with stdout and stderr appended to the run's log; returns its exit code.
+study::RunExecutor ChildProcessExecutor() {
+  const std::string self = SelfExecutable().string();
+  return [self](const study::RunRequest& r) {
+    std::vector<std::string> args = {self, "--threads", std::to_string(r.threads), "simulate"};
+    if (r.resume) {
+      args.insert(args.end(), {"--resume", r.folder.string()});
+    } else {
+      args.insert(args.end(), {r.config.string(), "-o", r.folder.string()});
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(
+        &actions, STDOUT_FILENO, r.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, STDIN_FILENO);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw Error(fmt::format("cannot start {}: {}", self, std::strerror(rc)));
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0) {
+      if (errno != EINTR)
+        throw Error(fmt::format("waiting for run {}: {}", r.folder.string(), std::strerror(errno)));
+    }
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  };
+}
+
+study::RunObserver LogEachRun() {
+  return [](const study::RunOutcome& o, int done, int total) {
+    if (o.finished) {
+      spdlog::info("[{}/{}] {}: peak {:.3g} kPa{}",
+                   done,
+                   total,
+                   o.spec.name,
+                   o.peak_kPa,
+                   o.skipped ? " (finished before: kept)" : "");
+    } else {
+      spdlog::error("[{}/{}] {}: failed: {}", done, total, o.spec.name, o.error);
+    }
+  };
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void WriteStudyMetadata(const Context& ctx,
+                        const StudyCommandOptions& options,
+                        const std::string& command,
+                        double seconds,
+                        std::vector<std::pair<std::string, std::string>> notes) {
+  RunMetadata meta;
+  meta.command = command;
+  meta.arguments = ctx.arguments;
+  meta.threads = ctx.threads;
+  meta.timings_s = {{"total", seconds}};
+  notes.emplace_back("base_config", fs::absolute(options.config).lexically_normal().string());
+  notes.emplace_back("jobs", options.jobs > 0 ? std::to_string(options.jobs) : "one per core");
+  meta.notes = std::move(notes);
+  meta.assumptions = {
+      "each run is `pebbledem simulate` on configs/<run>.toml in its own process; the runs are "
+      "independent, so their order and the number at once do not change any result"};
+  WriteRunMetadata(options.output / "metadata.json", meta);
+}
+
+int ReportFailures(const std::vector<std::string>& failures, std::size_t total) {
+  if (failures.empty()) return 0;
+  spdlog::error("{} of {} runs did not finish:", failures.size(), total);
+  for (const auto& f : failures) spdlog::error("  {}", f);
+  return 1;
+}
+
+}  // namespace
+
+int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const study::ReferenceCurve reference = study::LoadReference(options.reference);
+  study::CalibrationOptions cal;
+  cal.values = study::ParseValues("--friction", options.values);
+  if (!options.seeds.empty()) cal.seeds = study::ParseSeeds("--seeds", options.seeds);
+  cal.refine_steps = options.refine_steps;
+  study::Study s(options.config,
+                 options.output,
+                 {ctx.threads, options.jobs, options.force},
+                 ChildProcessExecutor(),
+                 LogEachRun());
+  spdlog::info(
+      "calibrating {} against {} ({:.2f} - {:.2f} % strain): {} values x {} seeds{}",
+      cal.key,
+      reference.name,
+      reference.min_strain_percent,
+      reference.max_strain_percent,
+      cal.values.size(),
+      cal.seeds.empty() ? 1 : cal.seeds.size(),
+      cal.refine_steps > 0 ? fmt::format(", then {} refinement steps", cal.refine_steps) : "");
+  const study::CalibrationResult result = study::Calibrate(s, reference, cal);
+  study::WriteCalibration(s, reference, cal, result);
+
+  fmt::print("friction   mean RMSE (kPa)   mean peak (kPa)\n");
+  for (const auto& p : result.points) {
+    fmt::print("{:<10.4g} {:<17.4g} {:.4g}{}\n",
+               p.friction,
+               p.mean_rmse_kPa,
+               p.mean_peak_kPa,
+               p.refinement ? "   (refinement)" : "");
+  }
+  const auto& best = result.points.at(result.best);
+  fmt::print("best friction {:.4g}: RMSE {:.3f} kPa against {}; per seed {:.4g} +- {:.2g}\n",
+             best.friction,
+             best.mean_rmse_kPa,
+             reference.name,
+             result.best_per_seed_mean,
+             result.best_per_seed_std);
+  fmt::print(
+      "wrote {0}/calibration.csv, calibration_summary.csv, coefficients.csv, "
+      "calibration.json, comparison.md\n",
+      options.output.string());
+  std::size_t total = 0;
+  for (const auto& p : result.points) total += p.runs.size();
+  WriteStudyMetadata(ctx,
+                     options,
+                     "calibrate",
+                     SecondsSince(start),
+                     {{"reference", reference.name},
+                      {"best_friction", fmt::format("{:.4g}", best.friction)},
+                      {"best_mean_rmse_kPa", fmt::format("{:.4g}", best.mean_rmse_kPa)},
+                      {"runs", std::to_string(total)},
+                      {"failed_runs", std::to_string(result.failures.size())}});
+  return ReportFailures(result.failures, total);
+}
+
+int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  study::SweepOptions sweep;
+  sweep.key = options.key == "size" ? "specimen.size_ratio" : options.key;
+  sweep.values =
+      study::ParseValues(options.key == "size" ? "--ratios" : "--values", options.values);
+  if (!options.seeds.empty()) sweep.seeds = study::ParseSeeds("--seeds", options.seeds);
+  study::Study s(options.config,
+                 options.output,
+                 {ctx.threads, options.jobs, options.force},
+                 ChildProcessExecutor(),
+                 LogEachRun());
+  spdlog::info("study of {}: {} values x {} seeds",
+               sweep.key,
+               sweep.values.size(),
+               sweep.seeds.empty() ? 1 : sweep.seeds.size());
+  const std::vector<study::RunOutcome> outcomes = study::RunSweep(s, sweep);
+  study::WriteSweep(s, sweep, outcomes);
+
+  fmt::print("{:<14} seed   peak (kPa)\n", study::ShortKey(sweep.key));
+  std::vector<std::string> failures;
+  for (const auto& o : outcomes) {
+    fmt::print("{:<14} {:<6} {}\n",
+               o.spec.value,
+               o.spec.seed,
+               o.finished ? fmt::format("{:.4g}", o.peak_kPa) : "failed");
+    if (!o.finished) failures.push_back(o.spec.name + ": " + o.error);
+  }
+  fmt::print(
+      "wrote {0}/study.csv, study_summary.csv, study_curves.csv, study_contact_forces.csv, "
+      "study_force_pdf.csv, study_directions.csv{1}\n",
+      options.output.string(),
+      sweep.key == "specimen.size_ratio" ? ", comparison.md" : "");
+  WriteStudyMetadata(ctx,
+                     options,
+                     "study",
+                     SecondsSince(start),
+                     {{"key", sweep.key},
+                      {"runs", std::to_string(outcomes.size())},
+                      {"failed_runs", std::to_string(failures.size())}});
+  return ReportFailures(failures, outcomes.size());
+}
+
+}  // namespace pebbledem::app

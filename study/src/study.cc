@@ -1,0 +1,299 @@
+#include "pebbledem/study/study.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/config.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/solver/compression_config.h"
+#include "pebbledem/solver/compression_test.h"
+#include "study_tables.h"
+
+namespace pebbledem::study {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string SafeForFileName(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '-' || c == '+';
+    out += ok ? c : '_';
+  }
+  return out;
+}
+
+std::string Trimmed(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return std::string(s);
+}
+
+}  // namespace
+
+std::string ShortKey(std::string_view key) {
+  const std::size_t dot = key.rfind('.');
+  return std::string(dot == std::string_view::npos ? key : key.substr(dot + 1));
+}
+
+double ParseNumber(std::string_view text) {
+  const std::string s = Trimmed(text);
+  std::size_t used = 0;
+  double v = std::numeric_limits<double>::quiet_NaN();
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return used == s.size() ? v : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<std::string> ParseValues(std::string_view option, std::string_view text) {
+  std::vector<std::string> values;
+  if (text.find(':') != std::string_view::npos) {
+    std::vector<double> parts;
+    std::stringstream s{std::string(text)};
+    for (std::string p; std::getline(s, p, ':');) parts.push_back(ParseNumber(p));
+    const bool ok = parts.size() == 3 && std::isfinite(parts[0]) && std::isfinite(parts[1]) &&
+                    std::isfinite(parts[2]) && parts[2] > 0.0 && parts[1] >= parts[0];
+    if (!ok) {
+      throw Error::BadValue(
+          option, "range", std::string(text), "FROM:TO:STEP with FROM <= TO and STEP > 0");
+    }
+    const auto n = static_cast<long>(std::floor((parts[1] - parts[0]) / parts[2] + 1e-9));
+    if (n > 1000) throw Error::BadValue(option, "range", std::string(text), "at most 1000 values");
+    for (long i = 0; i <= n; ++i) {
+      values.push_back(fmt::format("{:.10g}", parts[0] + static_cast<double>(i) * parts[2]));
+    }
+  } else {
+    std::stringstream s{std::string(text)};
+    for (std::string p; std::getline(s, p, ',');) {
+      p = Trimmed(p);
+      if (!p.empty()) values.push_back(p);
+    }
+  }
+  if (values.empty()) {
+    throw Error::BadValue(
+        option, "values", std::string(text), "a list a,b,c or a range FROM:TO:STEP");
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[i] == values[j]) {
+        throw Error::BadValue(option, "values", std::string(text), "each value once");
+      }
+    }
+  }
+  return values;
+}
+
+std::vector<std::uint64_t> ParseSeeds(std::string_view option, std::string_view text) {
+  std::vector<std::uint64_t> seeds;
+  for (const std::string& v : ParseValues(option, text)) {
+    const double x = ParseNumber(v);
+    if (!(x >= 0.0) || x != std::floor(x) || x > 9.0e15) {
+      throw Error::BadValue(option, "seed", v, "a non-negative integer");
+    }
+    seeds.push_back(static_cast<std::uint64_t>(x));
+  }
+  return seeds;
+}
+
+Study::Study(fs::path base_config,
+             fs::path folder,
+             QueueOptions queue,
+             RunExecutor executor,
+             RunObserver observer)
+    : base_config_(std::move(base_config)),
+      folder_(std::move(folder)),
+      queue_(queue),
+      executor_(std::move(executor)),
+      observer_(std::move(observer)) {
+  ConfigReader config = ConfigReader::FromFile(base_config_);
+  base_seed_ = solver::LoadCompressionTestOptions(config).seed;
+  queue_.cores = std::max(queue_.cores, 1);
+}
+
+RunSpec Study::Spec(const std::string& key, const std::string& value, std::uint64_t seed) const {
+  RunSpec spec;
+  spec.key = key;
+  spec.value = value;
+  // A study of the seed itself: the value is the seed.
+  spec.seed = key == "seed" ? ParseSeeds("seed", value).front() : seed;
+  spec.number = ParseNumber(value);
+  spec.name = key == "seed"
+                  ? fmt::format("seed{}", spec.seed)
+                  : fmt::format("{}={}_seed{}", ShortKey(key), SafeForFileName(value), seed);
+  (void)ConfigText(spec);  // a bad key or value is refused now, before any run starts
+  return spec;
+}
+
+std::string Study::ConfigText(const RunSpec& spec) const {
+  ConfigReader config = ConfigReader::FromFile(base_config_);
+  config.Override("seed", std::to_string(spec.seed));
+  if (spec.key != "seed") config.Override(spec.key, spec.value);
+  (void)solver::LoadCompressionTestOptions(config);
+  return fmt::format("# {} of the study in {}: {} with {} = {}, seed {}\n{}",
+                     spec.name,
+                     fs::absolute(folder_).lexically_normal().string(),
+                     fs::absolute(base_config_).lexically_normal().string(),
+                     spec.key,
+                     spec.value,
+                     spec.seed,
+                     config.EffectiveToml());
+}
+
+std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
+  fs::create_directories(folder_ / "configs");
+  fs::create_directories(folder_ / "runs");
+  fs::create_directories(folder_ / "logs");
+
+  std::vector<RunOutcome> outcomes(specs.size());
+  std::vector<RunRequest> requests(specs.size());
+  std::vector<std::size_t> pending;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const RunSpec& spec = specs[i];
+    const std::string text = ConfigText(spec);
+    RunRequest& req = requests[i];
+    req.config = folder_ / "configs" / (spec.name + ".toml");
+    req.folder = folder_ / "runs" / spec.name;
+    req.log = folder_ / "logs" / (spec.name + ".log");
+    const bool finished = fs::exists(req.folder / "metadata.json");
+    const bool started = solver::CompressionTest::HasCheckpoint(req.folder);
+    if (fs::exists(req.config) && ReadText(req.config) != text && (finished || started)) {
+      if (!queue_.force) {
+        throw Error::BadFile(req.config.string(),
+                             "holds another configuration than this study gives the run " +
+                                 spec.name +
+                                 " (another study's folder?): choose another output folder or "
+                                 "pass --force to run it again");
+      }
+      fs::remove_all(req.folder);
+    }
+    WriteTextAtomically(req.config, text);
+    outcomes[i].spec = spec;
+    outcomes[i].folder = req.folder;
+    if (fs::exists(req.folder / "metadata.json")) {
+      outcomes[i].skipped = true;
+    } else {
+      req.resume = solver::CompressionTest::HasCheckpoint(req.folder);
+      pending.push_back(i);
+    }
+  }
+
+  const int total = static_cast<int>(specs.size());
+  int done = 0;
+  std::mutex mutex;
+  auto collect = [&](std::size_t i, int exit_code) {
+    RunOutcome& out = outcomes[i];
+    if (exit_code != 0) {
+      out.error = fmt::format("exit code {}; see {}", exit_code, requests[i].log.string());
+    } else {
+      try {
+        out.curve = ReadPressureStrain(out.folder);
+        out.peak_kPa = out.curve.Peak();
+        out.finished = fs::exists(out.folder / "metadata.json");
+        if (!out.finished) out.error = "no metadata.json: the run did not finish";
+      } catch (const Error& e) {
+        out.error = e.what();
+      }
+    }
+    const std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (observer_) observer_(out, done, total);
+  };
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (outcomes[i].skipped) collect(i, 0);
+  }
+
+  const int jobs = std::max(
+      1, std::min(queue_.jobs > 0 ? queue_.jobs : queue_.cores, static_cast<int>(pending.size())));
+  const int threads = std::max(1, queue_.cores / jobs);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&]() {
+    for (std::size_t k = next++; k < pending.size(); k = next++) {
+      const std::size_t i = pending[k];
+      requests[i].threads = threads;
+      int rc = 1;
+      try {
+        rc = executor_(requests[i]);
+      } catch (const std::exception& e) {
+        outcomes[i].error = e.what();
+      }
+      collect(i, rc);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs && !pending.empty(); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  return outcomes;
+}
+
+// --- sweeps ---
+
+std::vector<RunOutcome> RunSweep(Study& study, const SweepOptions& options) {
+  const std::vector<std::uint64_t> seeds =
+      options.seeds.empty() ? std::vector<std::uint64_t>{study.base_seed()} : options.seeds;
+  if (options.key == "seed" && seeds.size() > 1) {
+    throw Error::BadValue("--seeds",
+                          "seeds",
+                          fmt::format("{} seeds", seeds.size()),
+                          "no --seeds in a study of the seed (its values are the seeds)");
+  }
+  std::vector<RunSpec> specs;
+  for (const std::string& value : options.values) {
+    for (std::uint64_t seed : seeds) specs.push_back(study.Spec(options.key, value, seed));
+  }
+  return study.Execute(specs);
+}
+
+void WriteSweep(const Study& study,
+                const SweepOptions& options,
+                const std::vector<RunOutcome>& outcomes) {
+  const fs::path& dir = study.folder();
+  const std::string key = options.key;
+  std::string table = fmt::format("{},seed,peak_kPa,final_kPa,run,status\n", key);
+  for (const RunOutcome& o : outcomes) {
+    table += fmt::format("{},{},{},{},{},{}\n",
+                         CsvCell(o.spec.value),
+                         o.spec.seed,
+                         o.finished ? fmt::format("{:.6g}", o.peak_kPa) : "",
+                         o.finished ? fmt::format("{:.6g}", o.curve.pressure_kPa.back()) : "",
+                         CsvCell(fs::relative(o.folder, dir).string()),
+                         CsvCell(o.finished ? "finished" : "failed: " + o.error));
+  }
+  WriteTextAtomically(dir / "study.csv", table);
+  WriteTextAtomically(dir / "study_summary.csv", SummaryTable(key, outcomes));
+  WriteTextAtomically(dir / "study_curves.csv", CurvesTable(key, outcomes));
+  WriteTextAtomically(dir / "study_contact_forces.csv",
+                      ConcatenatedRunTables(key, outcomes, {"contact_forces.csv"}, {}));
+  std::vector<std::string> pdfs;
+  std::vector<std::string> directions;
+  for (double s : options.strains_percent) {
+    pdfs.push_back("force_pdf_" + solver::StrainLabel(s) + ".csv");
+    directions.push_back("directions_" + solver::StrainLabel(s) + ".csv");
+  }
+  WriteTextAtomically(dir / "study_force_pdf.csv",
+                      ConcatenatedRunTables(key, outcomes, pdfs, options.strains_percent));
+  WriteTextAtomically(dir / "study_directions.csv",
+                      ConcatenatedRunTables(key, outcomes, directions, options.strains_percent));
+  if (key == "specimen.size_ratio") WriteSizeComparison(dir, outcomes);
+}
+
+}  // namespace pebbledem::study
