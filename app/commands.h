@@ -50,6 +50,7 @@ struct StudyCommandOptions {
   int refine_steps = 0;             // calibrate: golden-section evaluations after the sweep
   int jobs = 0;                     // runs at once (0: one per core)
   bool force = false;               // rerun runs whose configuration changed
+  std::vector<std::string> sets;    // KEY=VALUE set in the base configuration of every run
 };
 int RunCalibrate(const Context& ctx, const StudyCommandOptions& options);
 int RunStudy(const Context& ctx, const StudyCommandOptions& options);

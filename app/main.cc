@@ -162,6 +162,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   calibrate->add_flag("--force", cal.force, "Run again runs whose configuration changed");
+  calibrate->add_option(
+      "--set", cal.sets, "KEY=VALUE in CONFIG for every run (e.g. deposition.friction=0.37)");
 
   // study
   pebbledem::app::StudyCommandOptions stu;
@@ -184,6 +186,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   study->add_flag("--force", stu.force, "Run again runs whose configuration changed");
+  study->add_option("--set", stu.sets, "KEY=VALUE in CONFIG for every run");
 
   // report
   std::filesystem::path report_dir;

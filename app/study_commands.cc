@@ -110,6 +110,22 @@ void WriteStudyMetadata(const Context& ctx,
   WriteRunMetadata(options.output / "metadata.json", meta);
 }
 
+// --set KEY=VALUE, each applied to the study's base configuration.
+void ApplySets(study::Study& s, const std::vector<std::string>& sets) {
+  for (const std::string& set : sets) {
+    const std::size_t eq = set.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw Error::BadValue("--set", "KEY=VALUE", set, "a config key, '=' and a value");
+    }
+    auto trim = [](std::string t) {
+      while (!t.empty() && t.front() == ' ') t.erase(t.begin());
+      while (!t.empty() && t.back() == ' ') t.pop_back();
+      return t;
+    };
+    s.SetBase(trim(set.substr(0, eq)), trim(set.substr(eq + 1)));
+  }
+}
+
 int ReportFailures(const std::vector<std::string>& failures, std::size_t total) {
   if (failures.empty()) return 0;
   spdlog::error("{} of {} runs did not finish:", failures.size(), total);
@@ -131,6 +147,7 @@ int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
                  {ctx.threads, options.jobs, options.force},
                  ChildProcessExecutor(),
                  LogEachRun());
+  ApplySets(s, options.sets);
   spdlog::info(
       "calibrating {} against {} ({:.2f} - {:.2f} % strain): {} values x {} seeds{}",
       cal.key,
@@ -188,6 +205,7 @@ int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
                  {ctx.threads, options.jobs, options.force},
                  ChildProcessExecutor(),
                  LogEachRun());
+  ApplySets(s, options.sets);
   spdlog::info("study of {}: {} values x {} seeds",
                sweep.key,
                sweep.values.size(),

@@ -130,6 +130,15 @@ Study::Study(fs::path base_config,
   queue_.cores = std::max(queue_.cores, 1);
 }
 
+void Study::SetBase(const std::string& key, const std::string& value) {
+  auto overrides = base_overrides_;
+  overrides.emplace_back(key, value);
+  ConfigReader config = ConfigReader::FromFile(base_config_);
+  for (const auto& [k, v] : overrides) config.Override(k, v);
+  base_seed_ = solver::LoadCompressionTestOptions(config).seed;  // throws: nothing changed
+  base_overrides_ = std::move(overrides);
+}
+
 RunSpec Study::Spec(const std::string& key, const std::string& value, std::uint64_t seed) const {
   RunSpec spec;
   spec.key = key;
@@ -146,13 +155,17 @@ RunSpec Study::Spec(const std::string& key, const std::string& value, std::uint6
 
 std::string Study::ConfigText(const RunSpec& spec) const {
   ConfigReader config = ConfigReader::FromFile(base_config_);
+  for (const auto& [k, v] : base_overrides_) config.Override(k, v);
   config.Override("seed", std::to_string(spec.seed));
   if (spec.key != "seed") config.Override(spec.key, spec.value);
   (void)solver::LoadCompressionTestOptions(config);
-  return fmt::format("# {} of the study in {}: {} with {} = {}, seed {}\n{}",
+  std::string set;
+  for (const auto& [k, v] : base_overrides_) set += fmt::format("{} = {}, ", k, v);
+  return fmt::format("# {} of the study in {}: {} with {}{} = {}, seed {}\n{}",
                      spec.name,
                      fs::absolute(folder_).lexically_normal().string(),
                      fs::absolute(base_config_).lexically_normal().string(),
+                     set,
                      spec.key,
                      spec.value,
                      spec.seed,

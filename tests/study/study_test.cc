@@ -270,5 +270,25 @@ TEST(Study, ResumesFinishedRunsAndRefusesAnotherStudysFolder) {
             std::string::npos);
 }
 
+TEST(Study, SetBaseChangesEveryRunAndIsCheckedAtOnce) {
+  TempDir dir;
+  WriteBase(dir / "base.toml");
+  FakeRuns fake;
+  Study study(dir / "base.toml", dir / "s", {1, 0, false}, fake.Executor());
+  study.SetBase("specimen.size_ratio", "2");
+  const auto runs = study.Execute({study.Spec("material.friction", "0.3", 1)});
+  ASSERT_TRUE(runs[0].finished);
+  EXPECT_NEAR(runs[0].peak_kPa, 10.0 * 0.3 * 5.65 * 5.65 / 2.0, 1e-3);
+  EXPECT_NE(ReadFile(dir / "s" / "configs" / "friction=0.3_seed1.toml")
+                .find("with specimen.size_ratio = 2, material.friction = 0.3, seed 1"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              study.SetBase("material.kn_N_per_m", "-5");
+            }).find("material.kn_N_per_m = -5: expected a number > 0"),
+            std::string::npos);
+  // The refused value is not kept: the next run is made as before.
+  EXPECT_TRUE(study.Execute({study.Spec("material.friction", "0.4", 1)})[0].finished);
+}
+
 }  // namespace
 }  // namespace pebbledem::study

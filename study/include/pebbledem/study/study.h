@@ -78,6 +78,10 @@ class Study {
   std::uint64_t base_seed() const { return base_seed_; }
   const std::filesystem::path& base_config() const { return base_config_; }
 
+  // Sets `key` = `value` in the base configuration of every run (the command's --set), before
+  // the varied key. Throws pebbledem::Error if the result is not a valid configuration.
+  void SetBase(const std::string& key, const std::string& value);
+
   // A run of the base configuration with `key` = `value` and `seed`. Throws pebbledem::Error
   // naming the key and value if the result is not a valid configuration.
   RunSpec Spec(const std::string& key, const std::string& value, std::uint64_t seed) const;
@@ -96,6 +100,7 @@ class Study {
   RunExecutor executor_;
   RunObserver observer_;
   std::uint64_t base_seed_ = 1;
+  std::vector<std::pair<std::string, std::string>> base_overrides_;
 };
 
 // "0.3" -> 0.3; "top" -> NaN.
