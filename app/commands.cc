@@ -262,7 +262,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}};
   meta.notes = {{"clumps", std::to_string(lib.clumps.size())},
                 {"run", sim.run.string()},
-                {"stages_not_built", "CGAL validation and meshes, studies, report"}};
+                {"stages_not_built", "CGAL validation and meshes, report, LIGGGHTS export"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
@@ -276,7 +276,10 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
       "clumps.csv, count_table.csv and figures/, and the run {0}/run/ (pressure_strain.csv, "
       "contact_forces.csv, the micro-analysis at each checkpoint, vtk/ for ParaView)\n",
       options.output.string());
-  fmt::print("not built yet in this version: CGAL validation and meshes, studies, report\n");
+  fmt::print(
+      "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml (see the README); "
+      "not built yet in this version: CGAL validation and meshes, report, LIGGGHTS export\n",
+      options.output.string());
   return 0;
 }
 

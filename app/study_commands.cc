@@ -175,6 +175,12 @@ int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
              reference.name,
              result.best_per_seed_mean,
              result.best_per_seed_std);
+  if (result.best_at_sweep_end) {
+    spdlog::warn(
+        "the least RMSE is at the end of the sweep ({:.4g}): the best friction may lie beyond it; "
+        "widen --friction",
+        best.friction);
+  }
   fmt::print(
       "wrote {0}/calibration.csv, calibration_summary.csv, coefficients.csv, "
       "calibration.json, comparison.md\n",

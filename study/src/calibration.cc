@@ -165,6 +165,16 @@ CalibrationResult Calibrate(Study& study,
       result.best = i;
     }
   }
+  {
+    double lo = result.points.front().friction;
+    double hi = lo;
+    for (const auto& p : result.points) {
+      lo = std::min(lo, p.friction);
+      hi = std::max(hi, p.friction);
+    }
+    const double f = result.points[result.best].friction;
+    result.best_at_sweep_end = result.points.size() > 1 && (f == lo || f == hi);
+  }
   for (std::size_t s = 0; s < seeds.size(); ++s) {
     double best_rmse = std::numeric_limits<double>::quiet_NaN();
     double best_friction = std::numeric_limits<double>::quiet_NaN();
@@ -285,6 +295,7 @@ void WriteCalibration(const Study& study,
   j["best_friction_per_seed"] = result.best_per_seed;
   j["best_friction_per_seed_mean"] = result.best_per_seed_mean;
   j["best_friction_per_seed_std"] = result.best_per_seed_std;
+  j["best_at_sweep_end"] = result.best_at_sweep_end;
   j["failures"] = result.failures;
   WriteTextAtomically(dir / "calibration.json", j.dump(2) + "\n");
 

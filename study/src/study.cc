@@ -182,6 +182,11 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
+    for (std::size_t j = 0; j < i; ++j) {
+      if (specs[j].name == spec.name) {  // two workers must never share a run folder
+        throw Error(fmt::format("the study lists the run {} twice", spec.name));
+      }
+    }
     const std::string text = ConfigText(spec);
     RunRequest& req = requests[i];
     req.config = folder_ / "configs" / (spec.name + ".toml");

@@ -104,6 +104,13 @@ check "study: PDFs at 3.39 %" grep -q '^1.0,5,3.39,' "$work/size/study_force_pdf
 check "study: directions at 5.65 %" grep -q '^1.2,5,5.65,XOY' "$work/size/study_directions.csv"
 check "study: comparison with the paper" grep -q "38.8" "$work/size/comparison.md"
 
+# A study of the library itself (e.g. one library per sphere count): a path per value, relative
+# to the configuration's folder.
+cp -r "$(dirname "$0")/../../samples/library" "$work/library-copy"
+"$bin" --quiet study library "$work/small.toml" --values library-copy -o "$work/libs" >/dev/null 2>"$work/err"
+check "study library exits 0" test "$?" -eq 0
+check "study library: the run" grep -q "^library-copy,5,[0-9.]*,[0-9.]*,runs/library=library-copy_seed5,finished" "$work/libs/study.csv"
+
 # Mistakes: one line naming the option or file, exit 1, no run started.
 "$bin" calibrate "$work/small.toml" --friction 0.1,abc -o "$work/bad" 2>"$work/err"
 check "bad friction: exit 1" test "$?" -eq 1

@@ -194,6 +194,7 @@ TEST(Calibrate, SweepFindsTheNearestValueAndRefinementNarrowsIt) {
   const CalibrationResult sweep = Calibrate(study, QuadraticReference(0.47), options);
   ASSERT_EQ(sweep.points.size(), 5u);
   EXPECT_DOUBLE_EQ(sweep.points[sweep.best].friction, 0.5);
+  EXPECT_FALSE(sweep.best_at_sweep_end);
   // RMSE = 10 |mu - 0.47| rms(x^2) over the grid: at mu = 0.5, 0.3 rms(x^2).
   double sum = 0.0;
   for (int i = 0; i <= 565; ++i) sum += std::pow(0.01 * i, 4);
@@ -231,6 +232,7 @@ TEST(Calibrate, AFailedRunIsReportedAndTheOthersGoOn) {
   ASSERT_EQ(r.failures.size(), 2u);
   EXPECT_NE(r.failures[0].find("friction=0.5_seed1: exit code 3"), std::string::npos);
   EXPECT_DOUBLE_EQ(r.points[r.best].friction, 0.1);  // |0.1 - 0.47| < |0.9 - 0.47|
+  EXPECT_TRUE(r.best_at_sweep_end);
   EXPECT_EQ(r.best_per_seed, (std::vector<double>{0.1, 0.1}));
 }
 

@@ -136,6 +136,8 @@ struct CalibrationResult {
   double best_per_seed_mean = 0.0;
   double best_per_seed_std = 0.0;
   std::vector<std::string> failures;  // runs that did not finish
+  // The best value is the sweep's lowest or highest: the minimum may lie outside the sweep.
+  bool best_at_sweep_end = false;
 };
 
 CalibrationResult Calibrate(Study& study,
