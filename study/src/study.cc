@@ -221,7 +221,9 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
   auto collect = [&](std::size_t i, int exit_code) {
     RunOutcome& out = outcomes[i];
     if (exit_code != 0) {
-      out.error = fmt::format("exit code {}; see {}", exit_code, requests[i].log.string());
+      if (out.error.empty()) {  // else the executor itself failed and said why
+        out.error = fmt::format("exit code {}; see {}", exit_code, requests[i].log.string());
+      }
     } else {
       try {
         out.curve = ReadPressureStrain(out.folder);

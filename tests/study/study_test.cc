@@ -137,7 +137,7 @@ TEST(Values, ListsAndRangesWithoutRoundingNoise) {
 struct FakeRuns {
   std::mutex mutex;
   int calls = 0;
-  std::map<double, int> fail_at;  // friction -> exit code
+  std::map<double, int> fail_at;  // friction -> exit code (-1: the executor throws)
 
   RunExecutor Executor() {
     return [this](const RunRequest& r) {
@@ -148,6 +148,7 @@ struct FakeRuns {
         const std::lock_guard<std::mutex> lock(mutex);
         ++calls;
         for (const auto& [f, code] : fail_at) {
+          if (std::abs(f - mu) < 1e-12 && code < 0) throw Error("cannot start the run");
           if (std::abs(f - mu) < 1e-12) return code;
         }
       }
@@ -224,13 +225,15 @@ TEST(Calibrate, AFailedRunIsReportedAndTheOthersGoOn) {
   WriteBase(dir / "base.toml");
   FakeRuns fake;
   fake.fail_at[0.5] = 3;
+  fake.fail_at[0.7] = -1;
   Study study(dir / "base.toml", dir / "cal", {1, 0, false}, fake.Executor());
   CalibrationOptions options;
-  options.values = {"0.1", "0.5", "0.9"};
+  options.values = {"0.1", "0.5", "0.7", "0.9"};
   options.seeds = {1, 2};
   const CalibrationResult r = Calibrate(study, QuadraticReference(0.47), options);
-  ASSERT_EQ(r.failures.size(), 2u);
+  ASSERT_EQ(r.failures.size(), 4u);
   EXPECT_NE(r.failures[0].find("friction=0.5_seed1: exit code 3"), std::string::npos);
+  EXPECT_NE(r.failures[2].find("friction=0.7_seed1: cannot start the run"), std::string::npos);
   EXPECT_DOUBLE_EQ(r.points[r.best].friction, 0.1);  // |0.1 - 0.47| < |0.9 - 0.47|
   EXPECT_TRUE(r.best_at_sweep_end);
   EXPECT_EQ(r.best_per_seed, (std::vector<double>{0.1, 0.1}));

@@ -5,8 +5,8 @@
 // The RMSE is the root mean square difference of the two curves sampled on a uniform strain grid
 // of step 0.01 % over their common range, both ends included. This is the definition that gives
 // the paper's 3.37 and 3.43 kPa from its Table 1 polynomials (reference/paper.md): coarser grids
-// do not (0.5 % steps give 3.36 and 3.51), and 0.01 % is the compression test's own record
-// resolution.
+// do not (0.1 % steps, 57 points, give 3.36 and 3.45), and 0.01 % is the compression test's own
+// record resolution.
 
 #include <array>
 #include <filesystem>
