@@ -208,13 +208,39 @@ struct CompressionTest::Impl {
         options.size_ratio * d / EquivalentDiameter(library->clumps[static_cast<std::size_t>(t)])};
   }
 
+  // The largest clump the draw can produce (bounding diameter, m).
+  double LargestClumpDiameter() const {
+    double d = 0.0;
+    for (std::size_t t = 0; t < library->clumps.size(); ++t) {
+      const double bounding = 2.0 * library->clumps[t].BoundingRadius();
+      if (options.draw == DrawMode::kTable) {
+        for (double class_mm : options.size_diameters_mm) {
+          d = std::max(d,
+                       options.size_ratio * 1e-3 * class_mm /
+                           EquivalentDiameter(library->clumps[t]) * bounding);
+        }
+      } else {
+        d = std::max(d, options.size_ratio * bounding);
+      }
+    }
+    return d;
+  }
+
+  // The insertion layer's thickness: deposition.region_height_m, or 1.25 x the largest clump
+  // where that does not fit in it (large size ratios).
+  double RegionHeight() const {
+    const double largest = LargestClumpDiameter();
+    return largest <= options.deposition_region_height_m ? options.deposition_region_height_m
+                                                         : 1.25 * largest;
+  }
+
   // Fills the insertion layer above the bed with clumps that overlap neither each other nor
   // anything already there (bounding spheres), until the round's volume is rained or the layer
   // is full. Returns the number inserted.
   int InsertBatch() {
     const double L = options.container_length_m, W = options.container_width_m;
     const double bottom = HighestSphereTop() + options.deposition_gap_m;
-    const double height = options.deposition_region_height_m;
+    const double height = RegionHeight();
     struct Ball {
       Vector3d c;
       double r;
@@ -239,13 +265,12 @@ struct CompressionTest::Impl {
       if (2.0 * r >= std::min(L, W) || 2.0 * r > height) {
         throw Error(fmt::format(
             "clump template '{}' at scale {:.3g} is {:.1f} mm across: too large for the "
-            "container ({} x {} m) or for deposition.region_height_m = {} m",
+            "container ({} x {} m)",
             tmpl.id,
             scale,
             2e3 * r,
             L,
-            W,
-            height));
+            W));
       }
       // Up to 200 tries for this clump; if none has room, the layer is full.
       bool ok = false;
@@ -316,8 +341,7 @@ struct CompressionTest::Impl {
       // Fallen: below the layer it appeared in, or, once it has had the time to fall through
       // that layer, nothing moving faster than 0.1 m/s (it lies on a heap that rose into it).
       const double elapsed = scene.time_s() - batch_start_time_s;
-      const double fall_time =
-          std::sqrt(2.0 * (options.deposition_region_height_m + options.deposition_gap_m) / 9.81);
+      const double fall_time = std::sqrt(2.0 * (RegionHeight() + options.deposition_gap_m) / 9.81);
       const bool fallen =
           HighestCentroid() < batch_bottom_m || (elapsed > fall_time && MaxSpeed() < 0.1);
       if (fallen || elapsed > options.deposition_max_batch_time_s) {
@@ -821,9 +845,16 @@ struct CompressionTest::Impl {
     s.assumptions = {
         fmt::format("rainfall: clumps appear without overlap (bounding spheres) at uniform random "
                     "positions and orientations in a layer {} m thick, {} m above the highest "
-                    "sphere, at rest, in batches; the container's side walls extend above the rim",
-                    o.deposition_region_height_m,
-                    o.deposition_gap_m),
+                    "sphere, at rest, in batches; the container's side walls extend above the "
+                    "rim{}",
+                    RegionHeight(),
+                    o.deposition_gap_m,
+                    RegionHeight() > o.deposition_region_height_m
+                        ? fmt::format(" (deposition.region_height_m = {} m raised to 1.25 x the "
+                                      "largest clump, {:.1f} mm)",
+                                      o.deposition_region_height_m,
+                                      1e3 * LargestClumpDiameter())
+                        : std::string()),
         fmt::format("deposition ran with kn and ks times {} (time step {:.3g} s), the test with "
                     "the full stiffness (time step {:.3g} s, {} of the critical step)",
                     o.deposition_stiffness_factor,

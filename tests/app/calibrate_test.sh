@@ -93,16 +93,19 @@ head -6 "$work/cal/calibration.csv" | grep sweep >"$work/a"
 grep sweep "$work/killed/calibration.csv" >"$work/b"
 check "restarted: the same table as uninterrupted" cmp -s "$work/a" "$work/b"
 
-# The size study: two ratios, its tables and the comparison with the paper.
-"$bin" --quiet study size "$work/small.toml" --ratios 1.0,1.2 -o "$work/size" >"$work/out" 2>"$work/err"
+# The size study: two ratios, its tables and the comparison with the paper. At 1.6 the 20 mm
+# dumbbell (32 mm) no longer fits the 30 mm rain layer: the layer is raised for it, and said so.
+"$bin" --quiet study size "$work/small.toml" --ratios 1.0,1.6 -o "$work/size" >"$work/out" 2>"$work/err"
 check "study size exits 0" test "$?" -eq 0
 cat "$work/err" >&2
 check "study.csv: 2 runs" test "$(grep -c finished "$work/size/study.csv")" -eq 2
 check "study.csv header" grep -q "^specimen.size_ratio,seed,peak_kPa,final_kPa,run" "$work/size/study.csv"
-check "study: Table 2 of both" test "$(grep -c '^1.2,5,' "$work/size/study_contact_forces.csv")" -eq 6
+check "study: Table 2 of both" test "$(grep -c '^1.6,5,' "$work/size/study_contact_forces.csv")" -eq 6
 check "study: PDFs at 3.39 %" grep -q '^1.0,5,3.39,' "$work/size/study_force_pdf.csv"
-check "study: directions at 5.65 %" grep -q '^1.2,5,5.65,XOY' "$work/size/study_directions.csv"
+check "study: directions at 5.65 %" grep -q '^1.6,5,5.65,XOY' "$work/size/study_directions.csv"
 check "study: comparison with the paper" grep -q "38.8" "$work/size/comparison.md"
+check "study: rain layer raised at 1.6" grep -q "raised to 1.25 x the largest clump, 32.0 mm" "$work/size/runs/size_ratio=1.6_seed5/metadata.json"
+check "study: not at 1.0" grep -q "above the rim\"" "$work/size/runs/size_ratio=1.0_seed5/metadata.json"
 
 # A study of the library itself (e.g. one library per sphere count): a path per value, relative
 # to the configuration's folder.

@@ -74,7 +74,8 @@ struct CompressionTestOptions {
 
   // Rainfall (not stated in the paper beyond "rainfall").
   double deposition_stiffness_factor = 0.01;  // kn, ks times this while raining (then 1)
-  double deposition_region_height_m = 0.06;   // clumps appear in a layer this thick
+  double deposition_region_height_m = 0.06;   // clumps appear in a layer this thick (1.25 x
+                                              // the largest clump where that is larger)
   double deposition_gap_m = 0.005;            // above the highest sphere already there
   double deposition_porosity_guess = 0.42;    // to size the amount rained
   double deposition_overfill = 1.15;          // rain this much more than the layer holds
