@@ -110,20 +110,18 @@ void WriteStudyMetadata(const Context& ctx,
   WriteRunMetadata(options.output / "metadata.json", meta);
 }
 
-// --set KEY=VALUE, each applied to the study's base configuration.
-void ApplySets(study::Study& s, const std::vector<std::string>& sets) {
-  for (const std::string& set : sets) {
-    const std::size_t eq = set.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      throw Error::BadValue("--set", "KEY=VALUE", set, "a config key, '=' and a value");
-    }
-    auto trim = [](std::string t) {
-      while (!t.empty() && t.front() == ' ') t.erase(t.begin());
-      while (!t.empty() && t.back() == ' ') t.pop_back();
-      return t;
-    };
-    s.SetBase(trim(set.substr(0, eq)), trim(set.substr(eq + 1)));
+// The study of `options`: runs as child processes, logged as they end, with every --set applied.
+study::Study MakeStudy(const Context& ctx, const StudyCommandOptions& options) {
+  study::Study s(options.config,
+                 options.output,
+                 {ctx.threads, options.jobs, options.force},
+                 ChildProcessExecutor(),
+                 LogEachRun());
+  for (const std::string& set : options.sets) {
+    const auto [key, value] = study::ParseSetting("--set", set);
+    s.SetBase(key, value);
   }
+  return s;
 }
 
 int ReportFailures(const std::vector<std::string>& failures, std::size_t total) {
@@ -142,12 +140,7 @@ int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
   cal.values = study::ParseValues("--friction", options.values);
   if (!options.seeds.empty()) cal.seeds = study::ParseSeeds("--seeds", options.seeds);
   cal.refine_steps = options.refine_steps;
-  study::Study s(options.config,
-                 options.output,
-                 {ctx.threads, options.jobs, options.force},
-                 ChildProcessExecutor(),
-                 LogEachRun());
-  ApplySets(s, options.sets);
+  study::Study s = MakeStudy(ctx, options);
   spdlog::info(
       "calibrating {} against {} ({:.2f} - {:.2f} % strain): {} values x {} seeds{}",
       cal.key,
@@ -206,12 +199,7 @@ int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
   sweep.values =
       study::ParseValues(options.key == "size" ? "--ratios" : "--values", options.values);
   if (!options.seeds.empty()) sweep.seeds = study::ParseSeeds("--seeds", options.seeds);
-  study::Study s(options.config,
-                 options.output,
-                 {ctx.threads, options.jobs, options.force},
-                 ChildProcessExecutor(),
-                 LogEachRun());
-  ApplySets(s, options.sets);
+  study::Study s = MakeStudy(ctx, options);
   spdlog::info("study of {}: {} values x {} seeds",
                sweep.key,
                sweep.values.size(),

@@ -31,6 +31,33 @@ std::string Range::Describe() const {
   return "a finite number";
 }
 
+namespace {
+
+// The table that holds the last part of the dotted `key` under `root`, tables created as
+// needed; nullptr if a value stands where a table should, with that part in `blocked_by`.
+toml::table* ParentTable(toml::table& root, std::string_view key, std::string& blocked_by) {
+  toml::table* table = &root;
+  std::string_view rest = key;
+  for (std::size_t dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+    const std::string part(rest.substr(0, dot));
+    table = table->emplace<toml::table>(part).first->second.as_table();
+    if (table == nullptr) {
+      blocked_by = part;
+      return nullptr;
+    }
+    rest = rest.substr(dot + 1);
+  }
+  return table;
+}
+
+// The last part of a dotted key.
+std::string LeafKey(std::string_view key) {
+  const std::size_t dot = key.rfind('.');
+  return std::string(dot == std::string_view::npos ? key : key.substr(dot + 1));
+}
+
+}  // namespace
+
 struct ConfigReader::Impl {
   std::string source;
   std::string file_source;             // the source before any Override
@@ -60,17 +87,10 @@ struct ConfigReader::Impl {
   template <typename T>
   void Remember(std::string_view key, T&& value) {
     read_keys.insert(std::string(key));
-    toml::table* table = &used;
-    std::string_view rest = key;
-    for (std::size_t dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
-      const std::string part(rest.substr(0, dot));
-      auto [it, inserted] = table->emplace<toml::table>(part);
-      (void)inserted;
-      table = it->second.as_table();
-      if (table == nullptr) return;  // a scalar already stands there; keep the first
-      rest = rest.substr(dot + 1);
-    }
-    table->insert_or_assign(std::string(rest), std::forward<T>(value));
+    std::string blocked_by;
+    toml::table* table = ParentTable(used, key, blocked_by);
+    if (table == nullptr) return;  // a scalar already stands there; keep the first
+    table->insert_or_assign(LeafKey(key), std::forward<T>(value));
   }
 
   std::optional<double> ReadNumber(std::string_view key, const Range& range) const {
@@ -179,25 +199,18 @@ void ConfigReader::Override(std::string_view key, std::string_view value) {
   } catch (const toml::parse_error&) {
     is_value = false;
   }
-  toml::table* table = &impl_->root;
-  std::string_view rest = key;
-  for (std::size_t dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
-    const std::string part(rest.substr(0, dot));
-    auto [it, inserted] = table->emplace<toml::table>(part);
-    (void)inserted;
-    table = it->second.as_table();
-    if (table == nullptr) {
-      throw Error::BadValue(impl_->source,
-                            key,
-                            std::string(value),
-                            fmt::format("a key under a table, but {} is a value", part));
-    }
-    rest = rest.substr(dot + 1);
+  std::string blocked_by;
+  toml::table* table = ParentTable(impl_->root, key, blocked_by);
+  if (table == nullptr) {
+    throw Error::BadValue(impl_->source,
+                          key,
+                          std::string(value),
+                          fmt::format("a key under a table, but {} is a value", blocked_by));
   }
   if (is_value) {
-    table->insert_or_assign(std::string(rest), *parsed.get("v"));
+    table->insert_or_assign(LeafKey(key), *parsed.get("v"));
   } else {
-    table->insert_or_assign(std::string(rest), std::string(value));
+    table->insert_or_assign(LeafKey(key), std::string(value));
   }
   if (impl_->overrides.empty()) impl_->file_source = impl_->source;
   impl_->overrides.push_back(fmt::format("{} = {}", key, value));

@@ -335,13 +335,13 @@ struct CompressionTest::Impl {
         return;
       }
     }
+    // Fallen: below the layer it appeared in, or, once it has had the time to fall through
+    // that layer, nothing moving faster than 0.1 m/s (it lies on a heap that rose into it).
+    const double fall_time = std::sqrt(2.0 * (RegionHeight() + options.deposition_gap_m) / 9.81);
     while (batch_in_air) {
       StepChunk(kChunkSteps);
       Notify(std::min(1.0, rained_volume_m3 / target_volume_m3));
-      // Fallen: below the layer it appeared in, or, once it has had the time to fall through
-      // that layer, nothing moving faster than 0.1 m/s (it lies on a heap that rose into it).
       const double elapsed = scene.time_s() - batch_start_time_s;
-      const double fall_time = std::sqrt(2.0 * (RegionHeight() + options.deposition_gap_m) / 9.81);
       const bool fallen =
           HighestCentroid() < batch_bottom_m || (elapsed > fall_time && MaxSpeed() < 0.1);
       if (fallen || elapsed > options.deposition_max_batch_time_s) {

@@ -41,19 +41,14 @@ CalibrationPoint Evaluate(double friction,
   std::vector<double> rmse;
   std::vector<double> peak;
   for (const RunOutcome& r : runs) {
+    p.rmse_kPa.push_back(r.finished ? Rmse(r.curve, reference, step)
+                                    : std::numeric_limits<double>::quiet_NaN());
     if (!r.finished) continue;
-    rmse.push_back(Rmse(r.curve, reference, step));
+    rmse.push_back(p.rmse_kPa.back());
     peak.push_back(r.peak_kPa);
   }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto mean = [nan](const std::vector<double>& v) {
-    if (v.empty()) return nan;
-    double s = 0.0;
-    for (double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  };
-  p.mean_rmse_kPa = mean(rmse);
-  p.mean_peak_kPa = mean(peak);
+  p.mean_rmse_kPa = Mean(rmse);
+  p.mean_peak_kPa = Mean(peak);
   p.runs = std::move(runs);
   return p;
 }
@@ -179,9 +174,7 @@ CalibrationResult Calibrate(Study& study,
     double best_rmse = std::numeric_limits<double>::quiet_NaN();
     double best_friction = std::numeric_limits<double>::quiet_NaN();
     for (const auto& p : result.points) {
-      const RunOutcome& r = p.runs[s];
-      if (!r.finished) continue;
-      const double e = Rmse(r.curve, reference, options.grid_step_percent);
+      const double e = p.rmse_kPa[s];  // NaN if the run did not finish
       if (Better(e, best_rmse)) {
         best_rmse = e;
         best_friction = p.friction;
@@ -190,17 +183,8 @@ CalibrationResult Calibrate(Study& study,
     if (std::isfinite(best_friction)) result.best_per_seed.push_back(best_friction);
   }
   if (!result.best_per_seed.empty()) {
-    double sum = 0.0;
-    for (double f : result.best_per_seed) sum += f;
-    result.best_per_seed_mean = sum / static_cast<double>(result.best_per_seed.size());
-    double var = 0.0;
-    for (double f : result.best_per_seed) {
-      var += (f - result.best_per_seed_mean) * (f - result.best_per_seed_mean);
-    }
-    result.best_per_seed_std =
-        result.best_per_seed.size() > 1
-            ? std::sqrt(var / static_cast<double>(result.best_per_seed.size() - 1))
-            : 0.0;
+    result.best_per_seed_mean = Mean(result.best_per_seed);
+    result.best_per_seed_std = StandardDeviation(result.best_per_seed);
   }
   for (const auto& p : result.points) {
     for (const auto& r : p.runs) {
@@ -230,14 +214,15 @@ void WriteCalibration(const Study& study,
   std::string summary = "friction,stage,seeds_finished,mean_rmse_kPa,mean_peak_kPa\n";
   for (const CalibrationPoint& p : result.points) {
     int finished = 0;
-    for (const RunOutcome& r : p.runs) {
+    for (std::size_t k = 0; k < p.runs.size(); ++k) {
+      const RunOutcome& r = p.runs[k];
       const std::string rel = fs::relative(r.folder, dir).string();
       if (r.finished) {
         ++finished;
         runs += fmt::format("{},{},{:.6g},{:.6g},{},{},finished\n",
                             FrictionText(p.friction),
                             r.spec.seed,
-                            Rmse(r.curve, reference, step),
+                            p.rmse_kPa[k],
                             r.peak_kPa,
                             CsvCell(rel),
                             p.refinement ? "refinement" : "sweep");
@@ -333,15 +318,10 @@ void WriteCalibration(const Study& study,
     for (const RunOutcome& r : best.runs) {
       if (r.finished) at.push_back(r.curve.At(kPaperStrains[s]));
     }
-    double mean = std::numeric_limits<double>::quiet_NaN();
-    if (!at.empty()) {
-      mean = 0.0;
-      for (double x : at) mean += x / static_cast<double>(at.size());
-    }
     rows.push_back({"simulated pressure at the calibrated friction (paper: the laboratory's)",
                     fmt::format("strain {} %", kPaperStrains[s]),
                     kPaperLaboratoryAt[s],
-                    mean,
+                    Mean(at),
                     "kPa"});
   }
   WriteComparison(dir,

@@ -12,6 +12,7 @@
 
 #include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
+#include "study_tables.h"
 
 namespace pebbledem::study {
 namespace fs = std::filesystem;
@@ -23,14 +24,6 @@ constexpr Polynomial5 kPaperLaboratory{{0.02614, -0.1935, -0.02807, 3.908, -2.67
 constexpr Polynomial5 kPaperSimulation1{{0.1836, -2.635, 13.05, -24.02, 18.15, -2.664}};
 constexpr Polynomial5 kPaperSimulation2{{0.06367, -0.8841, 4.241, -5.78, 3.305, -0.1568}};
 constexpr double kPaperFinalStrainPercent = 5.65;
-
-std::string Trim(std::string_view s) {
-  std::size_t b = 0;
-  std::size_t e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
 
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -214,7 +207,8 @@ NumericTable ReadNumericCsv(const fs::path& file) {
   for (std::string line; std::getline(in, line);) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (Trim(line).empty() || Trim(line).front() == '#') continue;
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed.front() == '#') continue;
     std::vector<std::string> cells = SplitCsv(line);
     if (table.columns.empty()) {
       table.columns = std::move(cells);

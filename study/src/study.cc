@@ -40,12 +40,6 @@ std::string SafeForFileName(std::string_view text) {
   return out;
 }
 
-std::string Trimmed(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return std::string(s);
-}
-
 }  // namespace
 
 std::string ShortKey(std::string_view key) {
@@ -54,7 +48,7 @@ std::string ShortKey(std::string_view key) {
 }
 
 double ParseNumber(std::string_view text) {
-  const std::string s = Trimmed(text);
+  const std::string s = Trim(text);
   std::size_t used = 0;
   double v = std::numeric_limits<double>::quiet_NaN();
   try {
@@ -85,7 +79,7 @@ std::vector<std::string> ParseValues(std::string_view option, std::string_view t
   } else {
     std::stringstream s{std::string(text)};
     for (std::string p; std::getline(s, p, ',');) {
-      p = Trimmed(p);
+      p = Trim(p);
       if (!p.empty()) values.push_back(p);
     }
   }
@@ -101,6 +95,16 @@ std::vector<std::string> ParseValues(std::string_view option, std::string_view t
     }
   }
   return values;
+}
+
+std::pair<std::string, std::string> ParseSetting(std::string_view option, std::string_view text) {
+  const std::size_t eq = text.find('=');
+  std::pair<std::string, std::string> kv;
+  if (eq != std::string_view::npos) kv = {Trim(text.substr(0, eq)), Trim(text.substr(eq + 1))};
+  if (kv.first.empty()) {
+    throw Error::BadValue(option, "KEY=VALUE", std::string(text), "a config key, '=' and a value");
+  }
+  return kv;
 }
 
 std::vector<std::uint64_t> ParseSeeds(std::string_view option, std::string_view text) {

@@ -1,5 +1,6 @@
 #include "study_tables.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -48,6 +49,16 @@ std::vector<std::string> Lines(const fs::path& file) {
   return out;
 }
 
+}  // namespace
+
+std::string Trim(std::string_view s) {
+  std::size_t b = 0;
+  std::size_t e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
 double Mean(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -61,8 +72,6 @@ double StandardDeviation(const std::vector<double>& v) {
   for (double x : v) s += (x - m) * (x - m);
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
-
-}  // namespace
 
 std::string FormatNumber(double v) {
   return std::isfinite(v) ? fmt::format("{:.6g}", v) : "";

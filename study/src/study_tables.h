@@ -15,6 +15,12 @@ namespace pebbledem::study {
 // A CSV cell: quoted if it holds a comma, a quote or a line break.
 std::string CsvCell(std::string_view text);
 
+// `s` without spaces and tabs at either end.
+std::string Trim(std::string_view s);
+// The mean (NaN for none) and the sample standard deviation (0 for fewer than two).
+double Mean(const std::vector<double>& v);
+double StandardDeviation(const std::vector<double>& v);
+
 // "%.6g", or an empty cell for NaN.
 std::string FormatNumber(double v);
 

@@ -10,31 +10,8 @@ source "$(dirname "$0")/lib.sh"
 
 # The specimen is made at friction 0.4 whatever the test's friction (deposition.friction), so
 # every run of the sweep presses the same bed and the friction alone changes the curve.
-cat >"$work/small.toml" <<TOML
-library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
-seed = 5
-[container]
-length_m = 0.08
-width_m = 0.07
-height_m = 0.08
-[specimen]
-layer_thickness_m = 0.04
-[plate]
-length_m = 0.05
-width_m = 0.045
-thickness_m = 0.005
-speed_mm_per_min = 3000
-[material]
-kn_N_per_m = 4.8e5
-ks_N_per_m = 2.4e6
-[deposition]
-region_height_m = 0.03
-friction = 0.4
-[compression]
-record_every_percent = 0.05
-[output]
-vtk = false
-TOML
+small_bed "$work/small.toml" "friction = 0.4"
+printf '[output]\nvtk = false\n' >>"$work/small.toml"
 best() {  # best STUDY: the calibrated friction in calibration.json
   sed -n 's/^ *"best_friction": \([0-9.]*\),*$/\1/p' "$1/calibration.json"
 }

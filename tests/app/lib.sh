@@ -21,3 +21,37 @@ finish() {
   echo "$passes passed, $failures failed"
   test "$failures" -eq 0
 }
+
+# small_bed FILE [LINE...]: the command tests' small bed of the shipped analytic clumps, ten times
+# softer springs and a fast plate (runs of seconds; the physics is tested in
+# compression_slow_test), with LINEs added to its [deposition] table. Tables may be appended.
+small_bed() {
+  local file=$1
+  shift
+  local extra=""
+  for line in "$@"; do extra+="$line"$'\n'; done
+  cat >"$file" <<TOML
+library = "$(cd "$(dirname "${BASH_SOURCE[0]}")/../../samples/library" && pwd)"
+seed = 5
+[container]
+length_m = 0.08
+width_m = 0.07
+height_m = 0.08
+[specimen]
+layer_thickness_m = 0.04
+[plate]
+length_m = 0.05
+width_m = 0.045
+thickness_m = 0.005
+speed_mm_per_min = 3000
+[material]
+kn_N_per_m = 4.8e5
+ks_N_per_m = 2.4e6
+[compression]
+record_every_percent = 0.05
+[deposition]
+region_height_m = 0.03
+${extra}
+TOML
+}
+

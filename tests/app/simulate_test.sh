@@ -7,32 +7,8 @@ set -uo pipefail
 bin=$1
 source "$(dirname "$0")/lib.sh"
 
-# Ten-times softer springs and a fast plate: a run of seconds (the physics is tested in
-# compression_slow_test; this is the command).
-cat >"$work/small.toml" <<TOML
-library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
-seed = 5
-[container]
-length_m = 0.08
-width_m = 0.07
-height_m = 0.08
-[specimen]
-layer_thickness_m = 0.04
-[plate]
-length_m = 0.05
-width_m = 0.045
-thickness_m = 0.005
-speed_mm_per_min = 3000
-[material]
-kn_N_per_m = 4.8e5
-ks_N_per_m = 2.4e6
-[deposition]
-region_height_m = 0.03
-[compression]
-record_every_percent = 0.05
-[run]
-checkpoint_every_steps = 3000
-TOML
+small_bed "$work/small.toml"
+printf '[run]\ncheckpoint_every_steps = 3000\n' >>"$work/small.toml"
 
 "$bin" --quiet --threads 2 simulate "$work/small.toml" -o "$work/whole" >"$work/out" 2>"$work/err"
 rc=$?

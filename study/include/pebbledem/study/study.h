@@ -109,6 +109,8 @@ double ParseNumber(std::string_view text);
 // values. Throws pebbledem::Error naming `option` if it is neither.
 std::vector<std::string> ParseValues(std::string_view option, std::string_view text);
 std::vector<std::uint64_t> ParseSeeds(std::string_view option, std::string_view text);
+// "KEY=VALUE" (spaces around either trimmed). Throws pebbledem::Error naming `option` otherwise.
+std::pair<std::string, std::string> ParseSetting(std::string_view option, std::string_view text);
 
 // --- friction calibration (paper, section 3.1) ---
 
@@ -123,6 +125,7 @@ struct CalibrationOptions {
 struct CalibrationPoint {
   double friction = 0.0;
   std::vector<RunOutcome> runs;  // one per seed
+  std::vector<double> rmse_kPa;  // each run's against the reference (NaN: did not finish)
   double mean_rmse_kPa = 0.0;    // over the seeds whose run finished
   double mean_peak_kPa = 0.0;
   bool refinement = false;  // added by the refinement, not the sweep
