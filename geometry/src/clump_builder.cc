@@ -14,6 +14,7 @@
 
 #include "pebbledem/core/check.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/geometry/mass_properties.h"
 
 namespace pebbledem::geometry {
 using Eigen::Vector2d;
@@ -712,52 +713,15 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
 
 clump::ClumpTemplate MakeTemplate(const std::string& id,
                                   Builder builder,
-                                  const Grid& fine,
-                                  const std::vector<Sphere3>& spheres) {
-  std::vector<std::uint8_t> in(fine.size(), 0);
-  for (const Sphere3& s : spheres)
-    fine.ForEachIn(s, [&](std::size_t idx, int, int, int) { in[idx] = 1; });
-  const double dv = std::pow(fine.h, 3);
-  double volume = 0.0;
-  Vector3d first = Vector3d::Zero();
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
-  for (int k = 0; k < fine.nz; ++k) {
-    for (int j = 0; j < fine.ny; ++j) {
-      for (int i = 0; i < fine.nx; ++i) {
-        if (!in[fine.Index(i, j, k)]) continue;
-        const Vector3d p = fine.Center(i, j, k);
-        volume += dv;
-        first += dv * p;
-        second += dv * p * p.transpose();
-      }
-    }
-  }
-  PEBBLEDEM_CHECK(volume > 0.0, "a clump has volume");
-  const Vector3d centroid = first / volume;
-  // Second moments about the centroid, each voxel's own (h^2 / 12 per axis) included.
-  const Eigen::Matrix3d m2 = second - volume * centroid * centroid.transpose() +
-                             Eigen::Matrix3d::Identity() * volume * fine.h * fine.h / 12.0;
-  const Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity() * m2.trace() - m2;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
-  // Principal axes ordered to stay closest to the build frame's X, Y, Z, right-handed.
-  Eigen::Matrix3d axes;
-  std::array<bool, 3> used{};
-  Eigen::Vector3d moments;
-  for (int a = 0; a < 3; ++a) {
-    int best = -1;
-    for (int e = 0; e < 3; ++e) {
-      if (used[static_cast<std::size_t>(e)]) continue;
-      if (best < 0 || std::abs(eig.eigenvectors()(a, e)) > std::abs(eig.eigenvectors()(a, best))) {
-        best = e;
-      }
-    }
-    used[static_cast<std::size_t>(best)] = true;
-    Vector3d axis = eig.eigenvectors().col(best);
-    if (axis[a] < 0) axis = -axis;
-    axes.col(a) = axis;
-    moments[a] = eig.eigenvalues()[best];
-  }
-  if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+                                  const std::vector<Sphere3>& spheres,
+                                  UnionMassProperties& mass) {
+  std::vector<Eigen::Vector4d> balls;
+  for (const Sphere3& s : spheres) balls.emplace_back(s.c.x(), s.c.y(), s.c.z(), s.r);
+  mass = ComputeUnionMassProperties(balls);
+  const Vector3d centroid = mass.centroid;
+  const Eigen::Matrix3d& axes = mass.principal_axes;
+  const Vector3d moments = mass.principal_moments;
+  const double volume = mass.volume;
 
   clump::ClumpTemplate c;
   c.id = id;
@@ -773,6 +737,22 @@ clump::ClumpTemplate MakeTemplate(const std::string& id,
   c.volume_m3 = volume * 1e-9;
   c.inertia_over_density_m5 = moments * 1e-15;
   return c;
+}
+
+nlohmann::ordered_json MassPropertiesJson(const UnionMassProperties& mass) {
+  auto row = [](const Eigen::Matrix3d& m, int r) {
+    return std::vector<double>{m(r, 0), m(r, 1), m(r, 2)};
+  };
+  return {
+      {"method", "exact slices: union-of-discs moments by Green's theorem, Gauss-Legendre along Z"},
+      {"relative_error_estimate", mass.relative_error},
+      {"centroid_build_frame_mm", {mass.centroid.x(), mass.centroid.y(), mass.centroid.z()}},
+      {"inertia_over_density_build_frame_mm5",
+       {row(mass.inertia, 0), row(mass.inertia, 1), row(mass.inertia, 2)}},
+      {"principal_axes_build_frame",
+       {row(mass.principal_axes.transpose(), 0),
+        row(mass.principal_axes.transpose(), 1),
+        row(mass.principal_axes.transpose(), 2)}}};
 }
 
 nlohmann::ordered_json FitJson(const HalfContourFit& h) {
@@ -984,13 +964,8 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
   sum.hull_volume_mm3 = ctx.hull_volume_mm3;
   sum.section_volume_mm3 = ctx.section_volume_mm3;
 
-  // Mass properties on a grid twice as fine.
-  Grid fine = ctx.grid;
-  fine.h = h / 2.0;
-  fine.nx *= 2;
-  fine.ny *= 2;
-  fine.nz *= 2;
-  out.clump = MakeTemplate(contours.id, o.builder, fine, final_spheres);
+  UnionMassProperties mass;
+  out.clump = MakeTemplate(contours.id, o.builder, final_spheres, mass);
   clump::Validation val;
   val.silhouette_iou_front = m.iou[0];
   val.silhouette_iou_left = m.iou[1];
@@ -1027,6 +1002,7 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
                                            {"lower", FitJson(sum.fits[k].lower)}};
   }
   d["flags"] = sum.flags;
+  d["mass_properties"] = MassPropertiesJson(mass);
   d["volume_mm3"] = sum.volume_mm3;
   d["visual_hull_volume_mm3"] = sum.hull_volume_mm3;
   d["scaled_section_volume_mm3"] = sum.section_volume_mm3;
