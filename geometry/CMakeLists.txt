@@ -9,9 +9,12 @@ target_link_libraries(pebbledem_clump
 
 # pebbledem::geometry: contour fits (Ceres), clump building, validation (CGAL), meshes (assimp).
 add_library(pebbledem_geometry STATIC
-  src/contour_polynomial.cc src/contour_fit.cc src/clump_builder.cc src/mass_properties.cc)
+  src/contour_polynomial.cc src/contour_fit.cc src/clump_builder.cc src/mass_properties.cc
+  src/mesh_cgal.cc src/mesh_io.cc)
 add_library(pebbledem::geometry ALIAS pebbledem_geometry)
 target_include_directories(pebbledem_geometry PUBLIC include)
 target_link_libraries(pebbledem_geometry
   PUBLIC pebbledem::clump pebbledem::vision_data pebbledem::core Eigen3::Eigen
-  PRIVATE Ceres::ceres fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE Ceres::ceres CGAL::CGAL assimp::assimp fmt::fmt nlohmann_json::nlohmann_json)
+# CGAL's own containers trip GCC's flow-based null-dereference warning once inlined here.
+set_source_files_properties(src/mesh_cgal.cc PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

@@ -34,7 +34,7 @@ pebbledem_add_test(clump_test MODULE clump
   LIBS pebbledem::clump)
 pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
-          geometry/clump_builder_test.cc geometry/mass_properties_test.cc
+          geometry/clump_builder_test.cc geometry/mass_properties_test.cc geometry/mesh_test.cc
   LIBS pebbledem::geometry nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc

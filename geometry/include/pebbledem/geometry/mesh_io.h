@@ -1,0 +1,41 @@
+#pragma once
+// Mesh files through assimp (src/mesh_io.cc, the one translation unit that includes it):
+// binary STL, OBJ, binary PLY and glTF 2.0 binary (.glb) out; anything assimp reads in.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "pebbledem/geometry/mesh.h"
+
+namespace pebbledem::geometry {
+
+enum class MeshFormat { kStl, kObj, kPly, kGlb };
+std::string_view ToString(MeshFormat format);            // "stl", "obj", "ply", "glb"
+MeshFormat MeshFormatFromString(std::string_view name);  // throws pebbledem::Error
+std::string_view Extension(MeshFormat format);           // ".stl", ...
+
+// One scene: named shapes, each drawn at any number of placements (a clump library on a grid,
+// a bed of clumps as the solver placed them). glTF keeps one mesh per shape and one node per
+// placement (instancing); STL, OBJ and PLY get the placed triangles written out.
+struct SceneShape {
+  std::string name;
+  TriangleMesh mesh;
+  std::vector<Eigen::Affine3d> placements = {Eigen::Affine3d::Identity()};
+};
+
+// Writes the scene atomically (a temporary file, then a rename). Throws pebbledem::Error naming
+// the file when assimp cannot write it.
+void WriteScene(const std::filesystem::path& file,
+                MeshFormat format,
+                const std::vector<SceneShape>& shapes);
+
+// Reads every mesh of a file as one triangle mesh (node transforms applied, identical vertices
+// joined, polygons triangulated). Throws pebbledem::Error naming the file when it cannot be read
+// or holds no triangle.
+TriangleMesh ReadMesh(const std::filesystem::path& file);
+
+}  // namespace pebbledem::geometry

@@ -1,0 +1,199 @@
+// Every use of CGAL in pebbledem, in one translation unit (CGAL is header-only and slow to
+// compile). The public API speaks in plain Eigen data (mesh.h).
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Union_of_balls_3.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/convex_hull_3.h>
+#include <CGAL/mesh_union_of_balls_3.h>
+#include <CGAL/subdivide_union_of_balls_mesh_3.h>
+#include <list>
+
+#include "pebbledem/core/error.h"
+#include "pebbledem/geometry/mesh.h"
+
+namespace pebbledem::geometry {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+// The mesh as a CGAL surface mesh; false when the triangles do not make an oriented 2-manifold
+// (an edge shared by more than two triangles, inconsistent orientation, a repeated vertex).
+bool ToSurfaceMesh(const TriangleMesh& mesh, SurfaceMesh& out) {
+  std::vector<Point> points;
+  points.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    for (int i : t) {
+      if (i < 0 || static_cast<std::size_t>(i) >= points.size()) return false;
+    }
+    polygons.push_back({static_cast<std::size_t>(t[0]),
+                        static_cast<std::size_t>(t[1]),
+                        static_cast<std::size_t>(t[2])});
+  }
+  if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) return false;
+  PMP::polygon_soup_to_polygon_mesh(points, polygons, out);
+  return true;
+}
+
+TriangleMesh FromPolyhedron(const CGAL::Polyhedron_3<Kernel>& p) {
+  TriangleMesh out;
+  std::map<CGAL::Polyhedron_3<Kernel>::Vertex_const_handle, int> index;
+  for (auto v = p.vertices_begin(); v != p.vertices_end(); ++v) {
+    index[v] = static_cast<int>(out.vertices.size());
+    out.vertices.emplace_back(CGAL::to_double(v->point().x()),
+                              CGAL::to_double(v->point().y()),
+                              CGAL::to_double(v->point().z()));
+  }
+  for (auto f = p.facets_begin(); f != p.facets_end(); ++f) {
+    auto h = f->facet_begin();
+    std::vector<int> corners;
+    do {
+      corners.push_back(index.at(h->vertex()));
+    } while (++h != f->facet_begin());
+    for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+      out.triangles.push_back({corners[0], corners[k], corners[k + 1]});
+    }
+  }
+  return out;
+}
+
+// Vertices and triangle centroids: the sample points of a surface.
+std::vector<Point> Samples(const TriangleMesh& m) {
+  std::vector<Point> s;
+  s.reserve(m.vertices.size() + m.triangles.size());
+  for (const Eigen::Vector3d& v : m.vertices) s.emplace_back(v.x(), v.y(), v.z());
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d c =
+        (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
+         m.vertices[static_cast<std::size_t>(t[2])]) /
+        3.0;
+    s.emplace_back(c.x(), c.y(), c.z());
+  }
+  return s;
+}
+
+// The largest distance from the sample points of `from` to the triangles of `to`.
+double OneSided(const TriangleMesh& from, const TriangleMesh& to) {
+  // A triangle soup is enough for distances: build the surface mesh face by face.
+  SurfaceMesh target;
+  std::vector<SurfaceMesh::Vertex_index> vi;
+  for (const Eigen::Vector3d& v : to.vertices)
+    vi.push_back(target.add_vertex(Point(v.x(), v.y(), v.z())));
+  std::vector<std::array<int, 3>> skipped;
+  for (const auto& t : to.triangles) {
+    if (target.add_face(vi[static_cast<std::size_t>(t[0])],
+                        vi[static_cast<std::size_t>(t[1])],
+                        vi[static_cast<std::size_t>(t[2])]) == SurfaceMesh::null_face()) {
+      skipped.push_back(t);
+    }
+  }
+  // Triangles that break the manifold structure get their own copies of the vertices.
+  for (const auto& t : skipped) {
+    std::array<SurfaceMesh::Vertex_index, 3> corner;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& v = to.vertices[static_cast<std::size_t>(t[k])];
+      corner[k] = target.add_vertex(Point(v.x(), v.y(), v.z()));
+    }
+    target.add_face(corner[0], corner[1], corner[2]);
+  }
+  AabbTree tree(faces(target).first, faces(target).second, target);
+  tree.accelerate_distance_queries();
+  double worst = 0.0;
+  for (const Point& p : Samples(from)) worst = std::max(worst, tree.squared_distance(p));
+  return std::sqrt(worst);
+}
+
+}  // namespace
+
+TriangleMesh MeshUnionOfSpheres(const std::vector<Eigen::Vector4d>& spheres, int subdivisions) {
+  if (spheres.empty()) throw Error("union-of-spheres mesh: no sphere");
+  using Traits = CGAL::Skin_surface_traits_3<Kernel>;
+  using Union = CGAL::Union_of_balls_3<Traits>;
+  std::list<Union::Weighted_point> balls;
+  for (const Eigen::Vector4d& s : spheres) {
+    balls.emplace_back(Union::Weighted_point::Point(s[0], s[1], s[2]), s[3] * s[3]);
+  }
+  Union union_of_balls(balls.begin(), balls.end());
+  CGAL::Polyhedron_3<Kernel> polyhedron;
+  CGAL::mesh_union_of_balls_3(union_of_balls, polyhedron);
+  if (subdivisions > 0)
+    CGAL::subdivide_union_of_balls_mesh_3(union_of_balls, polyhedron, subdivisions);
+  return FromPolyhedron(polyhedron);
+}
+
+MeshProperties MeasureMesh(const TriangleMesh& mesh) {
+  MeshProperties p;
+  if (mesh.vertices.empty()) return p;
+  p.lo = p.hi = mesh.vertices.front();
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    p.lo = p.lo.cwiseMin(v);
+    p.hi = p.hi.cwiseMax(v);
+  }
+  SurfaceMesh sm;
+  if (!ToSurfaceMesh(mesh, sm) || sm.number_of_faces() == 0) return p;
+  p.area = PMP::area(sm);
+  p.closed = CGAL::is_closed(sm);
+  if (p.closed) {
+    p.self_intersecting = PMP::does_self_intersect(sm);
+    const double signed_volume = PMP::volume(sm);
+    p.outward = signed_volume > 0.0;
+    p.volume = std::abs(signed_volume);
+  }
+  std::vector<Point> points;
+  for (const Eigen::Vector3d& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  if (points.size() >= 4) {
+    SurfaceMesh hull;
+    CGAL::convex_hull_3(points.begin(), points.end(), hull);
+    if (CGAL::is_closed(hull) && hull.number_of_faces() > 0)
+      p.convex_hull_volume = std::abs(PMP::volume(hull));
+  }
+  return p;
+}
+
+double ApproximateHausdorffDistance(const TriangleMesh& a, const TriangleMesh& b) {
+  if (a.triangles.empty() || b.triangles.empty()) {
+    throw Error("Hausdorff distance: a mesh has no triangle");
+  }
+  return std::max(OneSided(a, b), OneSided(b, a));
+}
+
+std::vector<bool> InsideMesh(const TriangleMesh& closed_mesh,
+                             const std::vector<Eigen::Vector3d>& points) {
+  SurfaceMesh sm;
+  if (!ToSurfaceMesh(closed_mesh, sm) || !CGAL::is_closed(sm)) {
+    throw Error("inside test: the mesh is not a closed 2-manifold");
+  }
+  CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel> side(sm);
+  std::vector<bool> inside(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    inside[i] = side(Point(points[i].x(), points[i].y(), points[i].z())) == CGAL::ON_BOUNDED_SIDE;
+  }
+  return inside;
+}
+
+TriangleMesh Transformed(const TriangleMesh& mesh,
+                         const Eigen::Matrix3d& rotation,
+                         const Eigen::Vector3d& translation) {
+  TriangleMesh out = mesh;
+  for (Eigen::Vector3d& v : out.vertices) v = rotation * v + translation;
+  return out;
+}
+
+}  // namespace pebbledem::geometry

@@ -1,0 +1,236 @@
+// Every use of assimp in pebbledem, in one translation unit.
+#include "pebbledem/geometry/mesh_io.h"
+
+#include <array>
+#include <map>
+#include <memory>
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <fmt/format.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+
+#include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/error.h"
+
+namespace pebbledem::geometry {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::array<MeshFormat, 4> kFormats = {
+    MeshFormat::kStl, MeshFormat::kObj, MeshFormat::kPly, MeshFormat::kGlb};
+
+// assimp's exporter ids.
+const char* AssimpId(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::kStl:
+      return "stlb";
+    case MeshFormat::kObj:
+      return "obj";
+    case MeshFormat::kPly:
+      return "plyb";
+    case MeshFormat::kGlb:
+      return "glb2";
+  }
+  return "";
+}
+
+aiMesh* MakeMesh(const std::string& name, const TriangleMesh& m) {
+  auto* mesh = new aiMesh();
+  mesh->mName = aiString(name);
+  mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  mesh->mMaterialIndex = 0;
+  mesh->mNumVertices = static_cast<unsigned>(m.vertices.size());
+  mesh->mVertices = new aiVector3D[m.vertices.size()];
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = m.vertices[i];
+    mesh->mVertices[i] = aiVector3D(
+        static_cast<ai_real>(v.x()), static_cast<ai_real>(v.y()), static_cast<ai_real>(v.z()));
+  }
+  mesh->mNumFaces = static_cast<unsigned>(m.triangles.size());
+  mesh->mFaces = new aiFace[m.triangles.size()];
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    aiFace& face = mesh->mFaces[f];
+    face.mNumIndices = 3;
+    face.mIndices = new unsigned[3];
+    for (std::size_t k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(m.triangles[f][k]);
+  }
+  return mesh;
+}
+
+aiMatrix4x4 ToAssimp(const Eigen::Affine3d& t) {
+  const Eigen::Matrix4d m = t.matrix();
+  aiMatrix4x4 out;
+  for (unsigned r = 0; r < 4; ++r) {
+    for (unsigned c = 0; c < 4; ++c) out[r][c] = static_cast<ai_real>(m(r, c));
+  }
+  return out;
+}
+
+// The scene assimp exports. glTF: one mesh per shape, one node per placement. Others: each
+// placement's triangles baked into a mesh of their own under the root (their exporters do not
+// all apply node transforms).
+std::unique_ptr<aiScene> MakeScene(MeshFormat format, const std::vector<SceneShape>& shapes) {
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode("pebbledem");
+  scene->mNumMaterials = 1;
+  scene->mMaterials = new aiMaterial*[1];
+  scene->mMaterials[0] = new aiMaterial();
+  const aiColor4D stone(0.62f, 0.58f, 0.52f, 1.0f);
+  scene->mMaterials[0]->AddProperty(&stone, 1, AI_MATKEY_COLOR_DIFFUSE);
+  const aiString name("stone");
+  scene->mMaterials[0]->AddProperty(&name, AI_MATKEY_NAME);
+
+  std::vector<aiMesh*> meshes;
+  std::vector<aiNode*> nodes;
+  if (format == MeshFormat::kGlb) {
+    for (const SceneShape& s : shapes) {
+      const auto index = static_cast<unsigned>(meshes.size());
+      meshes.push_back(MakeMesh(s.name, s.mesh));
+      for (std::size_t p = 0; p < s.placements.size(); ++p) {
+        auto* node =
+            new aiNode(s.placements.size() == 1 ? s.name : fmt::format("{}#{}", s.name, p));
+        node->mTransformation = ToAssimp(s.placements[p]);
+        node->mNumMeshes = 1;
+        node->mMeshes = new unsigned[1]{index};
+        nodes.push_back(node);
+      }
+    }
+  } else {
+    for (const SceneShape& s : shapes) {
+      for (std::size_t p = 0; p < s.placements.size(); ++p) {
+        TriangleMesh placed = s.mesh;
+        for (Eigen::Vector3d& v : placed.vertices) v = s.placements[p] * v;
+        const auto index = static_cast<unsigned>(meshes.size());
+        const std::string mesh_name =
+            s.placements.size() == 1 ? s.name : fmt::format("{}_{}", s.name, p);
+        meshes.push_back(MakeMesh(mesh_name, placed));
+        auto* node = new aiNode(mesh_name);
+        node->mNumMeshes = 1;
+        node->mMeshes = new unsigned[1]{index};
+        nodes.push_back(node);
+      }
+    }
+  }
+  scene->mNumMeshes = static_cast<unsigned>(meshes.size());
+  scene->mMeshes = new aiMesh*[meshes.size()];
+  std::copy(meshes.begin(), meshes.end(), scene->mMeshes);
+  scene->mRootNode->mNumChildren = static_cast<unsigned>(nodes.size());
+  scene->mRootNode->mChildren = new aiNode*[nodes.size()];
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    nodes[n]->mParent = scene->mRootNode;
+    scene->mRootNode->mChildren[n] = nodes[n];
+  }
+  return scene;
+}
+
+}  // namespace
+
+std::string_view ToString(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::kStl:
+      return "stl";
+    case MeshFormat::kObj:
+      return "obj";
+    case MeshFormat::kPly:
+      return "ply";
+    case MeshFormat::kGlb:
+      return "glb";
+  }
+  return "?";
+}
+
+MeshFormat MeshFormatFromString(std::string_view name) {
+  for (MeshFormat f : kFormats) {
+    if (name == ToString(f)) return f;
+  }
+  throw Error(fmt::format("mesh format '{}': expected stl, obj, ply or glb", name));
+}
+
+std::string_view Extension(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::kStl:
+      return ".stl";
+    case MeshFormat::kObj:
+      return ".obj";
+    case MeshFormat::kPly:
+      return ".ply";
+    case MeshFormat::kGlb:
+      return ".glb";
+  }
+  return "";
+}
+
+void WriteScene(const fs::path& file, MeshFormat format, const std::vector<SceneShape>& shapes) {
+  if (shapes.empty()) throw Error::BadFile(file.string(), "nothing to write: no mesh");
+  const std::unique_ptr<aiScene> scene = MakeScene(format, shapes);
+  // The exporter writes to a path of its own; the rename makes the file appear whole. OBJ also
+  // writes a material library beside it, named after the file.
+  Assimp::Exporter exporter;
+  Assimp::ExportProperties properties;
+  const aiExportDataBlob* blob =
+      exporter.ExportToBlob(scene.get(), AssimpId(format), 0, &properties);
+  if (blob == nullptr) {
+    throw Error::BadFile(
+        file.string(),
+        fmt::format(
+            "assimp could not write it as {}: {}", ToString(format), exporter.GetErrorString()));
+  }
+  // The first blob is the file; OBJ's second is its material library.
+  std::string main(static_cast<const char*>(blob->data), blob->size);
+  if (format == MeshFormat::kObj && blob->next != nullptr) {
+    const fs::path mtl = fs::path(file).replace_extension(".mtl");
+    const std::string library(static_cast<const char*>(blob->next->data), blob->next->size);
+    WriteTextAtomically(mtl, library);
+    // assimp names the material library after its blob; point the OBJ at the file written.
+    const std::string default_name = "mtllib $blobfile.mtl";
+    const std::size_t at = main.find(default_name);
+    if (at != std::string::npos) {
+      main.replace(at, default_name.size(), "mtllib " + mtl.filename().string());
+    }
+  }
+  WriteTextAtomically(file, main);
+}
+
+TriangleMesh ReadMesh(const fs::path& file) {
+  if (!fs::is_regular_file(file)) {
+    throw Error::BadFile(file.string(),
+                         "cannot be read (expected a mesh file: STL, OBJ, PLY, glTF)");
+  }
+  Assimp::Importer importer;
+  // Keep vertices where the file put them: no normals or other processing beyond these.
+  const aiScene* scene = importer.ReadFile(
+      file.string(),
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  if (scene == nullptr) {
+    throw Error::BadFile(file.string(),
+                         fmt::format("not a mesh assimp can read: {}", importer.GetErrorString()));
+  }
+  // Vertices at the same position are one vertex (STL stores each triangle's corners apart, and
+  // assimp keeps corners with different normals apart), so a closed surface reads as closed.
+  TriangleMesh out;
+  std::map<std::array<float, 3>, int> index_of;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    std::vector<int> index(mesh->mNumVertices);
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& p = mesh->mVertices[v];
+      const auto [it, added] = index_of.try_emplace(std::array<float, 3>{p.x, p.y, p.z},
+                                                    static_cast<int>(out.vertices.size()));
+      if (added) out.vertices.emplace_back(p.x, p.y, p.z);
+      index[v] = it->second;
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines
+      out.triangles.push_back(
+          {index[face.mIndices[0]], index[face.mIndices[1]], index[face.mIndices[2]]});
+    }
+  }
+  if (out.triangles.empty()) throw Error::BadFile(file.string(), "holds no triangle");
+  return out;
+}
+
+}  // namespace pebbledem::geometry

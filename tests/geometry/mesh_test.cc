@@ -1,0 +1,138 @@
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/geometry/mass_properties.h"
+#include "pebbledem/geometry/mesh.h"
+#include "pebbledem/geometry/mesh_io.h"
+
+namespace pebbledem::geometry {
+namespace {
+
+using Eigen::Vector3d;
+using Eigen::Vector4d;
+constexpr double kPi = std::numbers::pi;
+
+TEST(UnionMesh, OneSphereIsAClosedSolidOfTheSphereVolumeAndArea) {
+  const double r = 0.01;
+  const TriangleMesh mesh = MeshUnionOfSpheres({Vector4d(0.02, 0.0, -0.01, r)}, 2);
+  const MeshProperties p = MeasureMesh(mesh);
+  EXPECT_TRUE(p.closed);
+  EXPECT_FALSE(p.self_intersecting);
+  EXPECT_TRUE(p.outward);
+  const double v = 4.0 / 3.0 * kPi * r * r * r, a = 4.0 * kPi * r * r;
+  // An inscribed polyhedron: a little less than the sphere.
+  EXPECT_LT(p.volume, v);
+  EXPECT_NEAR(p.volume, v, 0.02 * v);
+  EXPECT_NEAR(p.area, a, 0.02 * a);
+  EXPECT_NEAR(p.convex_hull_volume, p.volume, 1e-3 * v);  // a sphere's mesh is near convex
+  EXPECT_NEAR(p.lo.x(), 0.01, 2e-4);
+  EXPECT_NEAR(p.hi.x(), 0.03, 2e-4);
+}
+
+TEST(UnionMesh, RefinedMeshVolumesExtrapolateToTheExactUnionVolume) {
+  // Three overlapping spheres: the mesh volume's deficit quarters with each subdivision, so the
+  // Richardson extrapolation of two levels is a second, independent method for the volume.
+  const std::vector<Vector4d> spheres = {
+      Vector4d(0, 0, 0, 1.0), Vector4d(0.9, 0.5, 0.2, 0.7), Vector4d(-0.3, 0.8, 0.6, 0.6)};
+  const double exact = ComputeUnionMassProperties(spheres).volume;
+  const MeshProperties p1 = MeasureMesh(MeshUnionOfSpheres(spheres, 1));
+  const MeshProperties p2 = MeasureMesh(MeshUnionOfSpheres(spheres, 2));
+  EXPECT_TRUE(p2.closed);
+  EXPECT_FALSE(p2.self_intersecting);
+  EXPECT_LT(std::abs(p2.volume - exact), std::abs(p1.volume - exact));
+  const double extrapolated = p2.volume + (p2.volume - p1.volume) / 3.0;
+  EXPECT_NEAR(extrapolated, exact, 2e-3 * exact);
+  // Not convex: the hull holds more.
+  EXPECT_GT(p2.convex_hull_volume, 1.01 * p2.volume);
+}
+
+TEST(UnionMesh, HausdorffDistanceBetweenConcentricSpheresIsTheirRadiusDifference) {
+  const TriangleMesh a = MeshUnionOfSpheres({Vector4d(0, 0, 0, 1.0)}, 2);
+  const TriangleMesh b = MeshUnionOfSpheres({Vector4d(0, 0, 0, 1.2)}, 2);
+  // Sampled at vertices and centroids of meshes with edges ~0.1: within the edge length.
+  EXPECT_NEAR(ApproximateHausdorffDistance(a, b), 0.2, 0.02);
+  EXPECT_NEAR(ApproximateHausdorffDistance(a, a), 0.0, 1e-9);
+}
+
+TEST(UnionMesh, InsideTestAgreesWithTheSphere) {
+  const TriangleMesh m = MeshUnionOfSpheres({Vector4d(0, 0, 0, 1.0)}, 2);
+  const auto inside = InsideMesh(m, {Vector3d(0, 0, 0), Vector3d(0.9, 0, 0), Vector3d(1.1, 0, 0)});
+  EXPECT_TRUE(inside[0]);
+  EXPECT_TRUE(inside[1]);
+  EXPECT_FALSE(inside[2]);
+}
+
+TEST(UnionMesh, AnOpenMeshIsNotClosedAndHasNoVolume) {
+  TriangleMesh m = MeshUnionOfSpheres({Vector4d(0, 0, 0, 1.0)}, 1);
+  m.triangles.pop_back();
+  const MeshProperties p = MeasureMesh(m);
+  EXPECT_FALSE(p.closed);
+  EXPECT_EQ(p.volume, 0.0);
+  EXPECT_THROW(InsideMesh(m, {Vector3d::Zero()}), Error);
+}
+
+class MeshRoundTrip : public ::testing::TestWithParam<MeshFormat> {};
+
+TEST_P(MeshRoundTrip, VertexCountVolumeAndBoundingBoxSurvive) {
+  const std::vector<Vector4d> spheres = {Vector4d(0, 0, 0, 0.010),
+                                         Vector4d(0.012, 0.003, 0, 0.008)};
+  const TriangleMesh mesh = MeshUnionOfSpheres(spheres, 1);
+  const MeshProperties before = MeasureMesh(mesh);
+  const pebbledem::testing::TempDir dir;
+  const auto file = dir.path() / ("clump" + std::string(Extension(GetParam())));
+  WriteScene(file, GetParam(), {{"clump", mesh}});
+  const TriangleMesh back = ReadMesh(file);
+  EXPECT_EQ(back.vertices.size(), mesh.vertices.size());
+  EXPECT_EQ(back.triangles.size(), mesh.triangles.size());
+  const MeshProperties after = MeasureMesh(back);
+  EXPECT_TRUE(after.closed);
+  EXPECT_NEAR(after.volume, before.volume, 1e-5 * before.volume);  // float storage
+  EXPECT_NEAR((after.lo - before.lo).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((after.hi - before.hi).norm(), 0.0, 1e-8);
+}
+
+TEST_P(MeshRoundTrip, PlacementsAreWrittenWhereTheyWereAsked) {
+  const TriangleMesh mesh = MeshUnionOfSpheres({Vector4d(0, 0, 0, 1.0)}, 0);
+  SceneShape shape{"ball", mesh, {}};
+  for (int k = 0; k < 3; ++k) {
+    shape.placements.push_back(Eigen::Affine3d(Eigen::Translation3d(5.0 * k, 0, 0)));
+  }
+  const pebbledem::testing::TempDir dir;
+  const auto file = dir.path() / ("bed" + std::string(Extension(GetParam())));
+  WriteScene(file, GetParam(), {shape});
+  const TriangleMesh back = ReadMesh(file);
+  EXPECT_EQ(back.vertices.size(), 3 * mesh.vertices.size());
+  const MeshProperties p = MeasureMesh(back), one = MeasureMesh(mesh);
+  EXPECT_NEAR(p.lo.x(), one.lo.x(), 1e-5);
+  EXPECT_NEAR(p.hi.x(), one.hi.x() + 10.0, 1e-5);
+  EXPECT_TRUE(p.closed);
+  EXPECT_NEAR(p.volume, 3.0 * one.volume, 1e-5 * one.volume);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryFormat,
+    MeshRoundTrip,
+    ::testing::Values(MeshFormat::kStl, MeshFormat::kObj, MeshFormat::kPly, MeshFormat::kGlb),
+    [](const auto& param_info) { return std::string(ToString(param_info.param)); });
+
+TEST(MeshFiles, BadFilesAreRefusedNamingTheFile) {
+  const pebbledem::testing::TempDir dir;
+  EXPECT_THROW(ReadMesh(dir.path() / "missing.stl"), Error);
+  std::ofstream(dir.path() / "junk.stl") << "not a mesh at all";
+  try {
+    ReadMesh(dir.path() / "junk.stl");
+    FAIL() << "a junk file was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("junk.stl"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MeshFormatFromString("fbx"), Error);
+}
+
+}  // namespace
+}  // namespace pebbledem::geometry
