@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pebbledem/geometry/clump_builder.h"
+#include "pebbledem/geometry/validation.h"
 #include "pebbledem/vision/contour.h"
 
 namespace pebbledem::app {
@@ -27,9 +28,31 @@ struct ProcessOptions {
   std::filesystem::path output;
   vision::ContourOptions contour;
   geometry::ClumpBuilderOptions builder;
+  geometry::ValidationOptions validation;
 };
 
 int RunProcess(const Context& ctx, const ProcessOptions& options);
+
+// `pebbledem export`: a library's clumps as meshes, each alone and all on a grid, and a bed.
+struct ExportOptions {
+  std::filesystem::path library;
+  std::filesystem::path output;  // empty: LIBRARY/meshes
+  std::string format = "stl";    // stl, obj, ply, glb
+  std::string unit = "m";        // m or mm
+  int subdivisions = 2;          // union-of-balls mesh refinements
+  std::filesystem::path bed;     // a run folder (its specimen_clumps.csv) or such a CSV
+};
+int RunExport(const Context& ctx, const ExportOptions& options);
+
+// `pebbledem import`: closed meshes (3D scans) to a clump library.
+struct ImportOptions {
+  std::vector<std::filesystem::path> meshes;
+  std::filesystem::path output;
+  std::string unit = "mm";  // the meshes' length unit: mm or m
+  geometry::ClumpBuilderOptions builder;
+  geometry::ValidationOptions validation;
+};
+int RunImport(const Context& ctx, const ImportOptions& options);
 struct SimulateOptions {
   std::filesystem::path config;  // empty with resume: the run folder's own config.toml
   std::filesystem::path run;

@@ -113,15 +113,53 @@ int main(int argc, char** argv) {
                    "Streamlining keeps at least 1 - this of the union's volume")
       ->capture_default_str();
 
+  process
+      ->add_option("--mesh-subdivisions",
+                   process_options.validation.mesh_subdivisions,
+                   "Refinements of the CGAL union-of-spheres mesh used for validation")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
+
   // export
-  std::filesystem::path export_library, export_dir;
-  std::string export_format = "stl";
-  auto* exporter = app.add_subcommand("export", "Clump library to meshes (STL, OBJ, PLY, glTF)");
-  exporter->add_option("LIBRARY", export_library, "Clump library folder")->required();
-  exporter->add_option("--format", export_format, "Mesh format")
+  pebbledem::app::ExportOptions export_options;
+  auto* exporter = app.add_subcommand(
+      "export", "Clump library to meshes (STL, OBJ, PLY, glTF): each clump, all on a grid, a bed");
+  exporter->add_option("LIBRARY", export_options.library, "Clump library folder")->required();
+  exporter->add_option("--format", export_options.format, "Mesh format")
       ->check(CLI::IsMember({"stl", "obj", "ply", "glb"}))
       ->capture_default_str();
-  exporter->add_option("-o,--output", export_dir, "Folder for the meshes");
+  exporter->add_option(
+      "-o,--output", export_options.output, "Folder for the meshes (default: LIBRARY/meshes)");
+  exporter->add_option("--unit", export_options.unit, "Length unit of the meshes")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  exporter
+      ->add_option("--subdivisions",
+                   export_options.subdivisions,
+                   "Refinements of the union-of-spheres mesh (each about x4 triangles)")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
+  exporter->add_option(
+      "--bed",
+      export_options.bed,
+      "Also the placed bed: a run folder (its specimen_clumps.csv) or such a CSV, as one scene");
+
+  // import
+  pebbledem::app::ImportOptions import_options;
+  auto* importer = app.add_subcommand(
+      "import", "Closed meshes (STL, OBJ, PLY: 3D scans of pebbles) to a clump library");
+  importer->add_option("MESHES", import_options.meshes, "Mesh files, one pebble each")->required();
+  importer->add_option("-o,--output", import_options.output, "Library folder to write")->required();
+  importer->add_option("--unit", import_options.unit, "Length unit of the meshes")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  importer->add_option("--spheres", import_options.builder.target_spheres, "Spheres per clump")
+      ->capture_default_str();
+  importer
+      ->add_option("--voxels",
+                   import_options.builder.voxels_along_length,
+                   "Voxels along the length for the sphere placement")
+      ->capture_default_str();
 
   // simulate
   pebbledem::app::SimulateOptions sim;
@@ -232,7 +270,8 @@ int main(int argc, char** argv) {
       process_options.builder.builder = pebbledem::geometry::BuilderFromString(builder_name);
       return pebbledem::app::RunProcess(ctx, process_options);
     }
-    if (*exporter) return NotAvailable("export", "mesh export");
+    if (*exporter) return pebbledem::app::RunExport(ctx, export_options);
+    if (*importer) return pebbledem::app::RunImport(ctx, import_options);
     if (*calibrate) return pebbledem::app::RunCalibrate(ctx, cal);
     if (*study) {
       if (!study_ratios.empty()) stu.values = study_ratios;

@@ -1,14 +1,17 @@
 // `pebbledem process`: photo sets to scaled contours (the vision stage), with progress, in
 // parallel over pebbles; a bad photo set is listed at the end and the others go on.
 #include <chrono>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "meshes.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
@@ -88,6 +91,26 @@ std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
     }
   }
   return out.str();
+}
+
+// A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
+// samples do); a malformed file is said and skipped.
+std::optional<double> TruthVolume(const fs::path& photo_set) {
+  const fs::path file = photo_set / "truth.json";
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  try {
+    std::ifstream in(file);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.contains("volume_mm3") && j["volume_mm3"].is_number() && j["volume_mm3"] > 0) {
+      return j["volume_mm3"].get<double>();
+    }
+    spdlog::warn("{}: volume_mm3: expected a number > 0; no true volume for this pebble",
+                 file.string());
+  } catch (const nlohmann::json::exception& e) {
+    spdlog::warn(
+        "{}: not valid JSON ({}); no true volume for this pebble", file.string(), e.what());
+  }
+  return std::nullopt;
 }
 
 // The clump builder over the pebbles the vision stage finished, in parallel; a pebble that
@@ -179,33 +202,54 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
   std::vector<clump::ClumpTemplate> clumps;
   std::vector<geometry::ClumpBuild> built;
-  for (const auto& b : builds) {
-    if (!b) continue;
-    for (const std::string& flag : b->summary.flags) spdlog::warn("{}: {}", b->clump.id, flag);
-    clumps.push_back(b->clump);
-    built.push_back(*b);
+  std::vector<std::optional<double>> truth_volumes;
+  for (std::size_t i = 0; i < builds.size(); ++i) {
+    if (!builds[i]) continue;
+    built.push_back(*builds[i]);
+    truth_volumes.push_back(TruthVolume(summary.pebbles[i].photo_set));
+  }
+  const auto validate_start = std::chrono::steady_clock::now();
+  const std::vector<geometry::TriangleMesh> meshes =
+      ValidateAll(built, options.validation, truth_volumes, batch.threads);
+  const double validate_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - validate_start).count();
+  std::vector<std::string> ids;
+  for (const auto& b : built) {
+    for (const std::string& flag : b.summary.flags) spdlog::warn("{}: {}", b.clump.id, flag);
+    for (const std::string& w : b.clump.validation->warnings) spdlog::warn("{}: {}", b.clump.id, w);
+    clumps.push_back(b.clump);
+    ids.push_back(b.clump.id);
   }
   if (!clumps.empty()) {
-    // Clump files, then library.json last (WriteLibrary), then the tables.
+    // Clump files, then library.json last (WriteLibrary), then the tables and meshes.
     clump::WriteLibrary(options.output, fmt::format("photos: {}", options.photos.string()), clumps);
     WriteTextAtomically(options.output / "clumps.csv", ClumpsCsv(clumps));
+    WriteValidationTables(options.output, clumps, options.validation);
+    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, 1.0);
     WriteTextAtomically(options.output / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
       WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
                           geometry::ClumpFigureSvg(b));
     }
     meta.timings_s.emplace_back("clump builder", build_s);
+    meta.timings_s.emplace_back("validation", validate_s);
     meta.notes.emplace_back("clumps", std::to_string(clumps.size()));
     meta.assumptions.push_back(fmt::format(
         "Clump builder {}: {} x {} circles, {} spheres at most, streamlining stops before the "
-        "union loses {:.0f} % of its volume; mass properties of the union on a voxel grid of "
-        "length / {}.",
+        "union loses {:.0f} % of its volume; IoU and volume figures on a voxel grid of "
+        "length / {}; mass properties of the union exact (slices, stated error estimate).",
         ToString(options.builder.builder),
         options.builder.circles_front,
         options.builder.circles_left,
         options.builder.target_spheres,
         100.0 * options.builder.volume_tolerance,
-        2 * options.builder.voxels_along_length));
+        options.builder.voxels_along_length));
+    meta.assumptions.push_back(fmt::format(
+        "Validation: CGAL union-of-balls mesh refined {} times; Hausdorff distances sampled at "
+        "mesh vertices and triangle centroids against the visual hull's voxel surface; a photo "
+        "set's truth.json volume_mm3, where present, is the true volume; thresholds in "
+        "validation_thresholds.csv.",
+        options.validation.mesh_subdivisions));
     WriteRunMetadata(options.output / "metadata.json", meta);
     double mean_spheres = 0.0;
     for (const auto& c : clumps) mean_spheres += static_cast<double>(c.spheres.size());

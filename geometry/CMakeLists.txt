@@ -10,7 +10,7 @@ target_link_libraries(pebbledem_clump
 # pebbledem::geometry: contour fits (Ceres), clump building, validation (CGAL), meshes (assimp).
 add_library(pebbledem_geometry STATIC
   src/contour_polynomial.cc src/contour_fit.cc src/clump_builder.cc src/mass_properties.cc
-  src/mesh_cgal.cc src/mesh_io.cc)
+  src/mesh_cgal.cc src/mesh_io.cc src/validation.cc)
 add_library(pebbledem::geometry ALIAS pebbledem_geometry)
 target_include_directories(pebbledem_geometry PUBLIC include)
 target_link_libraries(pebbledem_geometry

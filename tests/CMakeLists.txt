@@ -37,7 +37,7 @@ pebbledem_add_test(geometry_test MODULE geometry
           geometry/clump_builder_test.cc geometry/mass_properties_test.cc geometry/mesh_test.cc
   LIBS pebbledem::geometry nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
-  SOURCES geometry/clump_samples_slow_test.cc
+  SOURCES geometry/clump_samples_slow_test.cc geometry/mesh_import_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core
        opencv_imgcodecs nlohmann_json::nlohmann_json)
 pebbledem_add_test(vision_test MODULE vision

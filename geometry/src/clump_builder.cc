@@ -15,6 +15,7 @@
 #include "pebbledem/core/check.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/geometry/mass_properties.h"
+#include "pebbledem/geometry/mesh.h"
 
 namespace pebbledem::geometry {
 using Eigen::Vector2d;
@@ -712,7 +713,7 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
 // --- mass properties and the template -----------------------------------------------------------
 
 clump::ClumpTemplate MakeTemplate(const std::string& id,
-                                  Builder builder,
+                                  const std::string& builder,
                                   const std::vector<Sphere3>& spheres,
                                   UnionMassProperties& mass) {
   std::vector<Eigen::Vector4d> balls;
@@ -725,7 +726,7 @@ clump::ClumpTemplate MakeTemplate(const std::string& id,
 
   clump::ClumpTemplate c;
   c.id = id;
-  c.builder = std::string(ToString(builder));
+  c.builder = builder;
   Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
   for (const Sphere3& s : spheres) {
     const Vector3d body = axes.transpose() * (s.c - centroid);
@@ -737,6 +738,90 @@ clump::ClumpTemplate MakeTemplate(const std::string& id,
   c.volume_m3 = volume * 1e-9;
   c.inertia_over_density_m5 = moments * 1e-15;
   return c;
+}
+
+// The surface of a voxel solid: a square per face between a solid voxel and an empty one (or
+// the grid's edge), as two triangles with vertices of their own. Build frame, mm.
+TriangleMesh VoxelSurface(const Grid& g, const std::vector<std::uint8_t>& solid) {
+  TriangleMesh out;
+  auto at = [&](int i, int j, int k) {
+    if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) return false;
+    return solid[g.Index(i, j, k)] != 0;
+  };
+  for (int k = 0; k < g.nz; ++k) {
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        if (!at(i, j, k)) continue;
+        const Vector3d c = g.Center(i, j, k);
+        for (int axis = 0; axis < 3; ++axis) {
+          for (int side : {-1, 1}) {
+            Eigen::Vector3i n = Eigen::Vector3i::Zero();
+            n[axis] = side;
+            if (at(i + n.x(), j + n.y(), k + n.z())) continue;
+            Vector3d u = Vector3d::Zero(), w = Vector3d::Zero(), f = Vector3d::Zero();
+            f[axis] = 0.5 * side * g.h;
+            u[(axis + 1) % 3] = 0.5 * g.h;
+            w[(axis + 2) % 3] = 0.5 * g.h;
+            const int base = static_cast<int>(out.vertices.size());
+            const std::array<Vector3d, 4> corners = {Vector3d(c + f - u - w),
+                                                     Vector3d(c + f + u - w),
+                                                     Vector3d(c + f + u + w),
+                                                     Vector3d(c + f - u + w)};
+            out.vertices.insert(out.vertices.end(), corners.begin(), corners.end());
+            out.triangles.push_back({base, base + 1, base + 2});
+            out.triangles.push_back({base, base + 2, base + 3});
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The steps every builder ends with: the figures of merit of the final spheres, the template in
+// its principal frame with the union's exact mass properties, the first validation figures, and
+// the visual hull's surface in the body frame (for the Hausdorff distance, validation.h).
+void Finish(const Context& ctx,
+            const std::string& id,
+            const std::string& builder_name,
+            const std::vector<Sphere3>& final_spheres,
+            const std::vector<std::uint8_t>& hull,
+            ClumpBuild& out,
+            UnionMassProperties& mass) {
+  ClumpBuildSummary& sum = out.summary;
+  sum.spheres_after = static_cast<int>(final_spheres.size());
+  const Measures m = Measure(ctx, final_spheres);
+  sum.iou = m.iou;
+  for (const Sphere3& sp : final_spheres)
+    sum.spheres_mm.emplace_back(sp.c.x(), sp.c.y(), sp.c.z(), sp.r);
+  sum.hull_volume_mm3 = ctx.hull_volume_mm3;
+  sum.section_volume_mm3 = ctx.section_volume_mm3;
+  out.clump = MakeTemplate(id, builder_name, final_spheres, mass);
+  sum.volume_mm3 = mass.volume;
+  sum.centroid_mm = mass.centroid;
+  sum.principal_axes = mass.principal_axes;
+  clump::Validation val;
+  val.silhouette_iou_front = m.iou[0];
+  val.silhouette_iou_left = m.iou[1];
+  val.silhouette_iou_top = m.iou[2];
+  val.volume_error_vs_visual_hull = mass.volume / ctx.hull_volume_mm3 - 1.0;
+  out.clump.validation = val;
+  const Eigen::Matrix3d to_body = mass.principal_axes.transpose();
+  sum.visual_hull_surface_mm =
+      Transformed(VoxelSurface(ctx.grid, hull), to_body, -to_body * mass.centroid);
+}
+
+nlohmann::ordered_json CountTableJson(const std::vector<CountRow>& rows) {
+  nlohmann::ordered_json table = nlohmann::ordered_json::array();
+  for (const CountRow& r : rows) {
+    table.push_back(
+        {{"spheres", r.spheres},
+         {"volume_mm3", r.volume_mm3},
+         {"volume_error_vs_visual_hull", r.volume_error_vs_hull},
+         {"volume_error_vs_scaled_sections", r.volume_error_vs_section},
+         {"silhouette_iou", {{"front", r.iou[0]}, {"left", r.iou[1]}, {"top", r.iou[2]}}}});
+  }
+  return table;
 }
 
 nlohmann::ordered_json MassPropertiesJson(const UnionMassProperties& mass) {
@@ -768,6 +853,57 @@ nlohmann::ordered_json FitJson(const HalfContourFit& h) {
 }
 
 }  // namespace
+
+// The visual-hull builder's spheres (also the mesh import's): inscribed in `solid`, placed
+// greedily, the target count or fewer if they already hold ctx.section_volume_mm3; fills the
+// count table.
+std::vector<Sphere3> GreedyClump(const Context& ctx,
+                                 const std::vector<std::uint8_t>& solid,
+                                 const ClumpBuilderOptions& o,
+                                 ClumpBuildSummary& sum,
+                                 const std::string& id) {
+  const int table_max =
+      o.table_counts.empty() ? 0 : *std::max_element(o.table_counts.begin(), o.table_counts.end());
+  std::vector<double> covered;
+  std::vector<Sphere3> extremes;
+  const std::vector<Sphere3> ranked =
+      HullSpheres(ctx, solid, std::max(table_max, o.target_spheres), covered, extremes);
+  if (ranked.empty()) throw Error(fmt::format("{}: the visual hull is empty", id));
+  // A clump of n spheres: the first n greedy ones, or, from 12 spheres on, the first n - 6 and
+  // the six extremal ones (which keep the dimensions; below 12 they would cost too much cover).
+  auto compose = [&](int n) {
+    const bool with_extremes = n >= 12 && static_cast<int>(extremes.size()) < n;
+    const std::size_t greedy = std::min(
+        ranked.size(),
+        static_cast<std::size_t>(with_extremes ? n - static_cast<int>(extremes.size()) : n));
+    std::vector<Sphere3> spheres(ranked.begin(),
+                                 ranked.begin() + static_cast<std::ptrdiff_t>(greedy));
+    if (with_extremes) spheres.insert(spheres.end(), extremes.begin(), extremes.end());
+    return spheres;
+  };
+  // The clump: the target count, or fewer if they already hold the scaled-section solid's
+  // volume (the hull's excess lies in its corners, which the greedy cover fills last).
+  int n = o.target_spheres;
+  int lo = 1, hi = o.target_spheres;
+  while (lo < hi) {  // the smallest count whose union reaches the section volume
+    const int mid = (lo + hi) / 2;
+    if (Measure(ctx, compose(mid)).volume_mm3 >= ctx.section_volume_mm3) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  if (Measure(ctx, compose(lo)).volume_mm3 >= ctx.section_volume_mm3) n = lo;
+  sum.spheres_before = static_cast<int>(ranked.size() + extremes.size());
+  std::vector<Sphere3> final_spheres = compose(n);
+  std::vector<int> counts = o.table_counts;
+  std::sort(counts.begin(), counts.end());
+  for (int c : counts) {
+    sum.table.push_back(Row(ctx, compose(c)));
+    sum.table.back().spheres = c;
+  }
+  return final_spheres;
+}
 
 ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilderOptions& o) {
   o.Validate();
@@ -870,8 +1006,6 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
   }
 
   std::vector<Sphere3> final_spheres;
-  const int table_max =
-      o.table_counts.empty() ? 0 : *std::max_element(o.table_counts.begin(), o.table_counts.end());
   if (o.builder == Builder::kThreeView) {
     const std::vector<Sphere3> all = ThreeViewSpheres(ctx, o);
     if (all.empty()) throw Error(fmt::format("{}: the three views make no sphere", contours.id));
@@ -912,66 +1046,14 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
       return a.spheres < b.spheres;
     });
   } else {
-    std::vector<double> covered;
-    std::vector<Sphere3> extremes;
-    const std::vector<Sphere3> ranked =
-        HullSpheres(ctx, hull, std::max(table_max, o.target_spheres), covered, extremes);
-    if (ranked.empty()) throw Error(fmt::format("{}: the visual hull is empty", contours.id));
-    // A clump of n spheres: the first n greedy ones, or, from 12 spheres on, the first n - 6 and
-    // the six extremal ones (which keep the dimensions; below 12 they would cost too much cover).
-    auto compose = [&](int n) {
-      const bool with_extremes = n >= 12 && static_cast<int>(extremes.size()) < n;
-      const std::size_t greedy = std::min(
-          ranked.size(),
-          static_cast<std::size_t>(with_extremes ? n - static_cast<int>(extremes.size()) : n));
-      std::vector<Sphere3> spheres(ranked.begin(),
-                                   ranked.begin() + static_cast<std::ptrdiff_t>(greedy));
-      if (with_extremes) spheres.insert(spheres.end(), extremes.begin(), extremes.end());
-      return spheres;
-    };
-    // The clump: the target count, or fewer if they already hold the scaled-section solid's
-    // volume (the hull's excess lies in its corners, which the greedy cover fills last).
-    int n = o.target_spheres;
-    int lo = 1, hi = o.target_spheres;
-    while (lo < hi) {  // the smallest count whose union reaches the section volume
-      const int mid = (lo + hi) / 2;
-      if (Measure(ctx, compose(mid)).volume_mm3 >= ctx.section_volume_mm3) {
-        hi = mid;
-      } else {
-        lo = mid + 1;
-      }
-    }
-    if (Measure(ctx, compose(lo)).volume_mm3 >= ctx.section_volume_mm3) n = lo;
-    sum.spheres_before = static_cast<int>(ranked.size() + extremes.size());
-    final_spheres = compose(n);
-    std::vector<int> counts = o.table_counts;
-    std::sort(counts.begin(), counts.end());
-    for (int c : counts) {
-      sum.table.push_back(Row(ctx, compose(c)));
-      sum.table.back().spheres = c;
-    }
+    final_spheres = GreedyClump(ctx, hull, o, sum, contours.id);
   }
-  sum.spheres_after = static_cast<int>(final_spheres.size());
-  const Measures m = Measure(ctx, final_spheres);
-  sum.volume_mm3 = m.volume_mm3;
-  sum.iou = m.iou;
   for (View v : vision::kAllViews) {
     const auto k = static_cast<std::size_t>(v);
     sum.silhouettes_mm[k] = ctx.views[k].detected;
   }
-  for (const Sphere3& sp : final_spheres)
-    sum.spheres_mm.emplace_back(sp.c.x(), sp.c.y(), sp.c.z(), sp.r);
-  sum.hull_volume_mm3 = ctx.hull_volume_mm3;
-  sum.section_volume_mm3 = ctx.section_volume_mm3;
-
   UnionMassProperties mass;
-  out.clump = MakeTemplate(contours.id, o.builder, final_spheres, mass);
-  clump::Validation val;
-  val.silhouette_iou_front = m.iou[0];
-  val.silhouette_iou_left = m.iou[1];
-  val.silhouette_iou_top = m.iou[2];
-  val.volume_error_vs_visual_hull = m.volume_mm3 / ctx.hull_volume_mm3 - 1.0;
-  out.clump.validation = val;
+  Finish(ctx, contours.id, std::string(ToString(o.builder)), final_spheres, hull, out, mass);
 
   nlohmann::ordered_json d;
   d["builder"] = std::string(ToString(o.builder));
@@ -1006,16 +1088,200 @@ ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilder
   d["volume_mm3"] = sum.volume_mm3;
   d["visual_hull_volume_mm3"] = sum.hull_volume_mm3;
   d["scaled_section_volume_mm3"] = sum.section_volume_mm3;
-  nlohmann::ordered_json table = nlohmann::ordered_json::array();
-  for (const CountRow& r : sum.table) {
-    table.push_back(
-        {{"spheres", r.spheres},
-         {"volume_mm3", r.volume_mm3},
-         {"volume_error_vs_visual_hull", r.volume_error_vs_hull},
-         {"volume_error_vs_scaled_sections", r.volume_error_vs_section},
-         {"silhouette_iou", {{"front", r.iou[0]}, {"left", r.iou[1]}, {"top", r.iou[2]}}}});
+  d["count_table"] = CountTableJson(sum.table);
+  out.clump.details_json = d.dump();
+  return out;
+}
+
+// --- mesh import --------------------------------------------------------------------------------
+
+namespace {
+
+// Volume, centroid and second moments of a closed mesh's solid, by the divergence theorem: the
+// signed tetrahedra from the origin to each triangle (Tonon's closed forms).
+struct SolidMoments {
+  double volume = 0.0;
+  Vector3d centroid = Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the centroid, over density
+};
+
+SolidMoments MomentsOfClosedMesh(const TriangleMesh& mesh) {
+  double v = 0.0;
+  Vector3d first = Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& t : mesh.triangles) {
+    const Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3d& b = mesh.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3d& c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const double det = a.dot(b.cross(c));
+    const Vector3d sum = a + b + c;
+    v += det / 6.0;
+    first += det / 24.0 * sum;
+    second += det / 120.0 *
+              (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
   }
-  d["count_table"] = std::move(table);
+  if (v < 0.0) {  // inward-facing triangles
+    v = -v;
+    first = -first;
+    second = -second;
+  }
+  SolidMoments m;
+  m.volume = v;
+  if (!(v > 0.0)) return m;
+  m.centroid = first / v;
+  const Eigen::Matrix3d m2 = second - v * m.centroid * m.centroid.transpose();
+  m.inertia = Eigen::Matrix3d::Identity() * m2.trace() - m2;
+  return m;
+}
+
+// Fills the raster cells whose centres lie in the projection of a triangle (a, b: 2D corners).
+void FillTriangle(Raster& r, const Vector2d& a, const Vector2d& b, const Vector2d& c) {
+  const Vector2d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+  const int x0 = std::max(0, static_cast<int>(std::floor((lo.x() - r.lo.x()) / r.cell - 0.5)));
+  const int x1 = std::min(r.nx - 1, static_cast<int>(std::ceil((hi.x() - r.lo.x()) / r.cell)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((lo.y() - r.lo.y()) / r.cell - 0.5)));
+  const int y1 = std::min(r.ny - 1, static_cast<int>(std::ceil((hi.y() - r.lo.y()) / r.cell)));
+  auto edge = [](const Vector2d& p, const Vector2d& q, const Vector2d& x) {
+    return (q.x() - p.x()) * (x.y() - p.y()) - (q.y() - p.y()) * (x.x() - p.x());
+  };
+  const double area = edge(a, b, c);
+  if (area == 0.0) return;  // seen edge-on
+  for (int iy = y0; iy <= y1; ++iy) {
+    for (int ix = x0; ix <= x1; ++ix) {
+      const Vector2d p = r.Center(ix, iy);
+      const double w0 = edge(b, c, p) / area, w1 = edge(c, a, p) / area, w2 = edge(a, b, p) / area;
+      if (w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0) r.at(ix, iy) = 1;
+    }
+  }
+}
+
+}  // namespace
+
+ClumpBuild BuildClumpFromMesh(const TriangleMesh& input,
+                              const std::string& id,
+                              const std::string& source,
+                              const ClumpBuilderOptions& o) {
+  o.Validate();
+  const MeshProperties props = MeasureMesh(input);
+  if (!props.closed) {
+    throw Error::BadFile(source,
+                         fmt::format("the mesh ({} vertices, {} triangles) is not closed: expected "
+                                     "a closed, manifold surface (a watertight scan), every edge "
+                                     "shared by exactly two triangles",
+                                     input.vertices.size(),
+                                     input.triangles.size()));
+  }
+  const SolidMoments solid = MomentsOfClosedMesh(input);
+  const double extent = (props.hi - props.lo).norm();
+  if (!(solid.volume > 1e-9 * extent * extent * extent)) {
+    throw Error::BadFile(source, "the mesh encloses no volume: expected a solid");
+  }
+  ClumpBuild out;
+  ClumpBuildSummary& sum = out.summary;
+  sum.builder = Builder::kVisualHull;
+  if (props.self_intersecting) {
+    sum.flags.push_back("the mesh intersects itself: the inside test may misjudge some voxels");
+  }
+  // Its principal frame: X along the smallest moment (the length), Z along the largest.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(solid.inertia);
+  Eigen::Matrix3d axes = eig.eigenvectors();  // ascending moments: X, Y, Z
+  if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+  const Eigen::Matrix3d to_frame = axes.transpose();
+  const TriangleMesh mesh = Transformed(input, to_frame, -to_frame * solid.centroid);
+  const MeshProperties placed = MeasureMesh(mesh);
+  const Vector3d size = placed.hi - placed.lo;
+  const double h = size.x() / o.voxels_along_length;
+
+  Context ctx;
+  ctx.grid.h = h;
+  ctx.grid.lo = placed.lo - Vector3d::Constant(3 * h);
+  ctx.grid.nx = static_cast<int>(std::ceil((size.x() + 6 * h) / h));
+  ctx.grid.ny = static_cast<int>(std::ceil((size.y() + 6 * h) / h));
+  ctx.grid.nz = static_cast<int>(std::ceil((size.z() + 6 * h) / h));
+  // The three silhouettes: the projected triangles, on the IoU rasters.
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto [a, b] = kViewAxes[k];
+    const Vector2d lo(ctx.grid.lo[a], ctx.grid.lo[b]);
+    const Vector2d hi(lo.x() + ctx.grid.h * (a == 0 ? ctx.grid.nx : ctx.grid.ny),
+                      lo.y() + ctx.grid.h * (b == 1 ? ctx.grid.ny : ctx.grid.nz));
+    ctx.detected[k] = Raster(lo, hi, h / 2.0);
+    for (const auto& t : mesh.triangles) {
+      const Vector3d& p = mesh.vertices[static_cast<std::size_t>(t[0])];
+      const Vector3d& q = mesh.vertices[static_cast<std::size_t>(t[1])];
+      const Vector3d& r = mesh.vertices[static_cast<std::size_t>(t[2])];
+      FillTriangle(ctx.detected[k], {p[a], p[b]}, {q[a], q[b]}, {r[a], r[b]});
+    }
+  }
+  // The solid on the voxel grid, and the visual hull of its silhouettes.
+  const std::vector<std::uint8_t> inside =
+      InsideGrid(mesh, ctx.grid.lo, h, ctx.grid.nx, ctx.grid.ny, ctx.grid.nz);
+  std::vector<std::uint8_t> hull(ctx.grid.size(), 0);
+  std::size_t hull_count = 0;
+  for (int k = 0; k < ctx.grid.nz; ++k) {
+    for (int j = 0; j < ctx.grid.ny; ++j) {
+      for (int i = 0; i < ctx.grid.nx; ++i) {
+        const Vector3d p = ctx.grid.Center(i, j, k);
+        if (ctx.detected[0].Contains({p.x(), p.z()}) && ctx.detected[1].Contains({p.y(), p.z()}) &&
+            ctx.detected[2].Contains({p.x(), p.y()})) {
+          hull[ctx.grid.Index(i, j, k)] = 1;
+          ++hull_count;
+        }
+      }
+    }
+  }
+  ctx.hull_volume_mm3 = static_cast<double>(hull_count) * std::pow(h, 3);
+  ctx.section_volume_mm3 = solid.volume;  // the truth: the greedy cover stops short of it
+  std::vector<Sphere3> final_spheres = GreedyClump(ctx, inside, o, sum, id);
+  // Volume matching: inscribed spheres leave the solid's edges and corners empty (6 % of an
+  // ellipsoid with 80 spheres). Every sphere but the extremal ones (which hold the dimensions)
+  // grows by one factor, found by bisection on the voxel volume, until the union holds the
+  // solid's volume, each no further than the solid's bounding box; the factor is recorded.
+  double inflation = 1.0;
+  {
+    const std::vector<std::size_t> extremes = Extremes(final_spheres);
+    auto inflated = [&](double f) {
+      std::vector<Sphere3> grown = final_spheres;
+      for (std::size_t i = 0; i < grown.size(); ++i) {
+        if (std::find(extremes.begin(), extremes.end(), i) != extremes.end()) continue;
+        const Vector3d room = (placed.hi - grown[i].c).cwiseMin(grown[i].c - placed.lo);
+        grown[i].r = std::min(grown[i].r * f, std::max(grown[i].r, room.minCoeff()));
+      }
+      return grown;
+    };
+    if (Measure(ctx, final_spheres).volume_mm3 < solid.volume) {
+      double lo = 1.0, hi = 1.25;
+      for (int step = 0; step < 14; ++step) {
+        const double mid = 0.5 * (lo + hi);
+        (Measure(ctx, inflated(mid)).volume_mm3 < solid.volume ? lo : hi) = mid;
+      }
+      inflation = 0.5 * (lo + hi);
+      final_spheres = inflated(inflation);
+    }
+  }
+  UnionMassProperties mass;
+  Finish(ctx, id, "mesh-import", final_spheres, hull, out, mass);
+  sum.truth_volume_mm3 = solid.volume;
+  const Eigen::Matrix3d to_body = mass.principal_axes.transpose();
+  sum.truth_surface_mm = Transformed(mesh, to_body, -to_body * mass.centroid);
+
+  nlohmann::ordered_json d;
+  d["builder"] = "mesh-import";
+  d["source"] = {{"mesh", source},
+                 {"vertices", input.vertices.size()},
+                 {"triangles", input.triangles.size()},
+                 {"volume_mm3", solid.volume},
+                 {"self_intersecting", props.self_intersecting},
+                 {"dimensions_mm_along_principal_axes", {size.x(), size.y(), size.z()}}};
+  d["options"] = {{"target_spheres", o.target_spheres},
+                  {"voxels_along_length", o.voxels_along_length}};
+  d["volume_matching_radius_factor"] = inflation;
+  d["spheres_before_streamlining"] = sum.spheres_before;
+  d["spheres"] = sum.spheres_after;
+  d["flags"] = sum.flags;
+  d["mass_properties"] = MassPropertiesJson(mass);
+  d["volume_mm3"] = sum.volume_mm3;
+  d["visual_hull_volume_mm3"] = sum.hull_volume_mm3;
+  d["count_table"] = CountTableJson(sum.table);
   out.clump.details_json = d.dump();
   return out;
 }

@@ -188,6 +188,61 @@ std::vector<bool> InsideMesh(const TriangleMesh& closed_mesh,
   return inside;
 }
 
+std::vector<std::uint8_t> InsideGrid(
+    const TriangleMesh& closed_mesh, const Eigen::Vector3d& lo, double h, int nx, int ny, int nz) {
+  SurfaceMesh sm;
+  if (!ToSurfaceMesh(closed_mesh, sm) || !CGAL::is_closed(sm)) {
+    throw Error("inside test: the mesh is not a closed 2-manifold");
+  }
+  AabbTree tree(faces(sm).first, faces(sm).second, sm);
+  CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel> side(sm);
+  std::vector<std::uint8_t> inside(
+      static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz),
+      0);
+  const double x0 = lo.x() - h, x1 = lo.x() + (nx + 1) * h;
+  std::vector<double> hits;
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      const double y = lo.y() + (j + 0.5) * h, z = lo.z() + (k + 0.5) * h;
+      const std::size_t row = (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) +
+                               static_cast<std::size_t>(j)) *
+                              static_cast<std::size_t>(nx);
+      hits.clear();
+      std::vector<AabbTree::Intersection_and_primitive_id<Kernel::Segment_3>::Type> found;
+      tree.all_intersections(Kernel::Segment_3(Point(x0, y, z), Point(x1, y, z)),
+                             std::back_inserter(found));
+      bool degenerate = false;
+      for (const auto& f : found) {
+        if (const Point* p = boost::get<Point>(&f.first)) {
+          hits.push_back(p->x());
+        } else {
+          degenerate = true;  // the row runs within a triangle's plane
+        }
+      }
+      std::sort(hits.begin(), hits.end());
+      // A ray through an edge or a vertex meets each triangle there: one crossing.
+      std::vector<double> crossings;
+      for (double x : hits) {
+        if (crossings.empty() || x - crossings.back() > 1e-9 * h) crossings.push_back(x);
+      }
+      if (degenerate || crossings.size() % 2 != 0) {
+        for (int i = 0; i < nx; ++i) {
+          const Point p(lo.x() + (i + 0.5) * h, y, z);
+          inside[row + static_cast<std::size_t>(i)] = side(p) == CGAL::ON_BOUNDED_SIDE ? 1 : 0;
+        }
+        continue;
+      }
+      for (std::size_t c = 0; c + 1 < crossings.size(); c += 2) {
+        const int i0 = std::max(0, static_cast<int>(std::ceil((crossings[c] - lo.x()) / h - 0.5)));
+        const int i1 =
+            std::min(nx - 1, static_cast<int>(std::floor((crossings[c + 1] - lo.x()) / h - 0.5)));
+        for (int i = i0; i <= i1; ++i) inside[row + static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  }
+  return inside;
+}
+
 TriangleMesh Transformed(const TriangleMesh& mesh,
                          const Eigen::Matrix3d& rotation,
                          const Eigen::Vector3d& translation) {

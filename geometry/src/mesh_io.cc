@@ -2,6 +2,7 @@
 #include "pebbledem/geometry/mesh_io.h"
 
 #include <array>
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -161,6 +162,30 @@ std::string_view Extension(MeshFormat format) {
       return ".glb";
   }
   return "";
+}
+
+void LayOutOnGrid(std::vector<SceneShape>& shapes, double gap) {
+  if (shapes.empty()) return;
+  const auto columns =
+      static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(shapes.size()))));
+  double y = 0.0;
+  for (std::size_t row_start = 0; row_start < shapes.size(); row_start += columns) {
+    const std::size_t row_end = std::min(shapes.size(), row_start + columns);
+    double x = 0.0, depth = 0.0;
+    for (std::size_t i = row_start; i < row_end; ++i) {
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+      for (const Eigen::Vector3d& v : shapes[i].mesh.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      const Eigen::Vector3d size = hi - lo;
+      shapes[i].placements = {
+          Eigen::Affine3d(Eigen::Translation3d(x - lo.x(), y - lo.y(), -lo.z()))};
+      x += size.x() + gap;
+      depth = std::max(depth, size.y());
+    }
+    y += depth + gap;
+  }
 }
 
 void WriteScene(const fs::path& file, MeshFormat format, const std::vector<SceneShape>& shapes) {

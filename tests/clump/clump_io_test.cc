@@ -22,7 +22,17 @@ ClumpTemplate Dumbbell() {
   c.builder = "test";
   c.spheres = {{Eigen::Vector3d(-0.004, 0, 0), 0.004}, {Eigen::Vector3d(0.004, 0, 0), 0.004}};
   c.volume_m3 *= 2.0;
-  c.validation = Validation{0.91, 0.92, 0.93, -0.04};
+  c.validation = Validation{};
+  c.validation->silhouette_iou_front = 0.91;
+  c.validation->silhouette_iou_left = 0.92;
+  c.validation->silhouette_iou_top = 0.93;
+  c.validation->volume_error_vs_visual_hull = -0.04;
+  c.validation->volume_error_vs_truth = 0.012;
+  c.validation->hausdorff_to_visual_hull_mm = 1.5;
+  c.validation->mesh = MeshCheck{120, 236, true, false, 5.1e-7, 3.2e-4};
+  c.validation->shape = ShapeDescriptors{0.5, 1.0, 0.79, 0.88};
+  c.validation->status = "warn";
+  c.validation->warnings = {"silhouette IoU 0.91 (front) < 0.95"};
   return c;
 }
 
@@ -55,6 +65,17 @@ TEST(ClumpJson, RoundTripsEveryField) {
   ASSERT_TRUE(back.validation.has_value());
   EXPECT_DOUBLE_EQ(back.validation->silhouette_iou_left, 0.92);
   EXPECT_DOUBLE_EQ(back.validation->volume_error_vs_visual_hull, -0.04);
+  EXPECT_EQ(back.validation->volume_error_vs_truth, 0.012);
+  EXPECT_EQ(back.validation->hausdorff_to_visual_hull_mm, 1.5);
+  EXPECT_FALSE(back.validation->hausdorff_to_truth_mm.has_value());
+  ASSERT_TRUE(back.validation->mesh.has_value());
+  EXPECT_EQ(back.validation->mesh->triangles, 236);
+  EXPECT_TRUE(back.validation->mesh->closed);
+  EXPECT_DOUBLE_EQ(back.validation->mesh->area_m2, 3.2e-4);
+  ASSERT_TRUE(back.validation->shape.has_value());
+  EXPECT_DOUBLE_EQ(back.validation->shape->sphericity, 0.79);
+  EXPECT_EQ(back.validation->status, "warn");
+  EXPECT_EQ(back.validation->warnings, c.validation->warnings);
   EXPECT_DOUBLE_EQ(back.BoundingRadius(), 0.008);
 }
 

@@ -162,6 +162,46 @@ ClumpTemplate ReadClump(const fs::path& file) {
     val.silhouette_iou_top = Number(iou, "top", file, false, "validation.silhouette_iou.top");
     val.volume_error_vs_visual_hull = Number(
         v, "volume_error_vs_visual_hull", file, false, "validation.volume_error_vs_visual_hull");
+    auto optional_number = [&](const Json& o, const char* key, const std::string& name) {
+      return o.contains(key) ? std::optional<double>(Number(o, key, file, false, name))
+                             : std::nullopt;
+    };
+    val.volume_error_vs_truth =
+        optional_number(v, "volume_error_vs_truth", "validation.volume_error_vs_truth");
+    if (v.contains("hausdorff_mm")) {
+      const Json& h = v.at("hausdorff_mm");
+      val.hausdorff_to_visual_hull_mm =
+          optional_number(h, "visual_hull", "validation.hausdorff_mm.visual_hull");
+      val.hausdorff_to_truth_mm = optional_number(h, "truth", "validation.hausdorff_mm.truth");
+    }
+    if (v.contains("mesh")) {
+      const Json& m = v.at("mesh");
+      MeshCheck mesh;
+      mesh.vertices =
+          static_cast<int>(Number(m, "vertices", file, false, "validation.mesh.vertices"));
+      mesh.triangles =
+          static_cast<int>(Number(m, "triangles", file, false, "validation.mesh.triangles"));
+      mesh.closed = m.value("closed", false);
+      mesh.self_intersecting = m.value("self_intersecting", false);
+      mesh.volume_m3 = Number(m, "volume_m3", file, false, "validation.mesh.volume_m3");
+      mesh.area_m2 = Number(m, "area_m2", file, false, "validation.mesh.area_m2");
+      val.mesh = mesh;
+    }
+    if (v.contains("shape")) {
+      const Json& d = v.at("shape");
+      ShapeDescriptors shape;
+      shape.elongation = Number(d, "elongation", file, false, "validation.shape.elongation");
+      shape.flatness = Number(d, "flatness", file, false, "validation.shape.flatness");
+      shape.sphericity = Number(d, "sphericity", file, false, "validation.shape.sphericity");
+      shape.convexity = Number(d, "convexity", file, false, "validation.shape.convexity");
+      val.shape = shape;
+    }
+    if (v.contains("status") && v.at("status").is_string()) val.status = v.at("status");
+    if (v.contains("warnings") && v.at("warnings").is_array()) {
+      for (const Json& w : v.at("warnings")) {
+        if (w.is_string()) val.warnings.push_back(w.get<std::string>());
+      }
+    }
     c.validation = val;
   }
   if (j.contains("details")) {
@@ -196,6 +236,30 @@ void WriteClump(const fs::path& file, const ClumpTemplate& c) {
                          {"left", v.silhouette_iou_left},
                          {"top", v.silhouette_iou_top}}},
                        {"volume_error_vs_visual_hull", v.volume_error_vs_visual_hull}};
+    Json& out = j["validation"];
+    if (v.volume_error_vs_truth) out["volume_error_vs_truth"] = *v.volume_error_vs_truth;
+    if (v.hausdorff_to_visual_hull_mm || v.hausdorff_to_truth_mm) {
+      Json h = Json::object();
+      if (v.hausdorff_to_visual_hull_mm) h["visual_hull"] = *v.hausdorff_to_visual_hull_mm;
+      if (v.hausdorff_to_truth_mm) h["truth"] = *v.hausdorff_to_truth_mm;
+      out["hausdorff_mm"] = std::move(h);
+    }
+    if (v.mesh) {
+      out["mesh"] = {{"vertices", v.mesh->vertices},
+                     {"triangles", v.mesh->triangles},
+                     {"closed", v.mesh->closed},
+                     {"self_intersecting", v.mesh->self_intersecting},
+                     {"volume_m3", v.mesh->volume_m3},
+                     {"area_m2", v.mesh->area_m2}};
+    }
+    if (v.shape) {
+      out["shape"] = {{"elongation", v.shape->elongation},
+                      {"flatness", v.shape->flatness},
+                      {"sphericity", v.shape->sphericity},
+                      {"convexity", v.shape->convexity}};
+    }
+    if (!v.status.empty()) out["status"] = v.status;
+    if (!v.warnings.empty()) out["warnings"] = v.warnings;
   }
   if (!c.details_json.empty()) j["details"] = Json::parse(c.details_json);
   WriteTextAtomically(file, j.dump(2) + "\n");

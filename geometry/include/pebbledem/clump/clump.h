@@ -27,11 +27,37 @@ struct DimensionsMm {
   double height = 0.0;  // Z, mm
 };
 
+// The closed triangle mesh of the union of the spheres, as checked (geometry/validation.h).
+struct MeshCheck {
+  int vertices = 0;
+  int triangles = 0;
+  bool closed = false;
+  bool self_intersecting = false;
+  double volume_m3 = 0.0;  // enclosed by the mesh (a little under the union's: it is inscribed)
+  double area_m2 = 0.0;
+};
+
+// Shape descriptors of the clump, from its dimensions along the principal axes and its mesh.
+struct ShapeDescriptors {
+  double elongation = 0.0;  // W / L
+  double flatness = 0.0;    // H / W
+  double sphericity = 0.0;  // Wadell's: area of the sphere of equal volume / area, (0, 1]
+  double convexity = 0.0;   // volume / volume of the convex hull, (0, 1]
+};
+
 struct Validation {
   double silhouette_iou_front = 0.0;         // X-Z view, intersection over union, [0, 1]
   double silhouette_iou_left = 0.0;          // Y-Z view
   double silhouette_iou_top = 0.0;           // X-Y view
   double volume_error_vs_visual_hull = 0.0;  // (V_clump - V_hull) / V_hull
+  // Against the true solid where one is known: a sample's ground truth, an imported mesh.
+  std::optional<double> volume_error_vs_truth;
+  std::optional<double> hausdorff_to_visual_hull_mm;  // clump mesh to the hull's surface
+  std::optional<double> hausdorff_to_truth_mm;        // clump mesh to an imported mesh
+  std::optional<MeshCheck> mesh;
+  std::optional<ShapeDescriptors> shape;
+  std::string status;                 // "pass" or "warn" against the thresholds; empty: unjudged
+  std::vector<std::string> warnings;  // why not "pass", one line each
 };
 
 // A rigid multi-sphere template. Mass properties are those of the union of the spheres (never

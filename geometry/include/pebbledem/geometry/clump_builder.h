@@ -29,6 +29,7 @@
 // same clump.
 
 #include <array>
+#include <optional>
 
 #include <Eigen/Core>
 #include <string>
@@ -37,6 +38,7 @@
 
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/geometry/contour_fit.h"
+#include "pebbledem/geometry/mesh.h"
 #include "pebbledem/vision/contour_types.h"
 
 namespace pebbledem::geometry {
@@ -95,6 +97,14 @@ struct ClumpBuildSummary {
   // and the clump's spheres there (x, y, z, r in mm), before the move to the principal frame.
   std::array<std::vector<Eigen::Vector2d>, 3> silhouettes_mm;
   std::vector<Eigen::Vector4d> spheres_mm;
+  // The body frame in the build frame: the union's centroid (mm) and principal axes (columns).
+  Eigen::Vector3d centroid_mm = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d principal_axes = Eigen::Matrix3d::Identity();
+  // Target surfaces in the body frame, mm, for validation.h: the visual hull's voxel faces, and
+  // for a mesh import the imported surface with its volume.
+  TriangleMesh visual_hull_surface_mm;
+  TriangleMesh truth_surface_mm;
+  std::optional<double> truth_volume_mm3;
 
   std::string BriefReport() const;
 };
@@ -106,6 +116,18 @@ struct ClumpBuild {
 
 // Throws pebbledem::Error for contours that cannot make a clump (a view with no width).
 ClumpBuild BuildClump(const vision::PebbleContours& contours, const ClumpBuilderOptions& options);
+
+// A clump from a closed triangle mesh in mm (a 3D scan of a pebble, say), with the visual-hull
+// builder's sphere placement inscribed in the solid itself: the mesh is moved to its own
+// centroid and principal axes (X the longest), voxelised at options.voxels_along_length, and
+// filled with options.target_spheres spheres; its three orthographic silhouettes and their
+// visual hull give the same validation figures as photographs do, and the mesh is the truth.
+// `source` names the file in messages. Throws pebbledem::Error for a mesh that is not closed
+// or has no volume.
+ClumpBuild BuildClumpFromMesh(const TriangleMesh& mesh_mm,
+                              const std::string& id,
+                              const std::string& source,
+                              const ClumpBuilderOptions& options);
 
 // An SVG figure of a built clump: for each view, the detected silhouette (outline) and the
 // spheres' projections (discs), with the view's IoU, so a person checks a clump at a glance.

@@ -4,6 +4,7 @@
 // solid must pass, volume, area, convex hull, and the distance between two surfaces.
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -42,6 +43,12 @@ double ApproximateHausdorffDistance(const TriangleMesh& a, const TriangleMesh& b
 // Whether each point lies inside a closed mesh (CGAL's Side_of_triangle_mesh).
 std::vector<bool> InsideMesh(const TriangleMesh& closed_mesh,
                              const std::vector<Eigen::Vector3d>& points);
+
+// Whether each voxel centre lo + (i + 1/2, j + 1/2, k + 1/2) h of an nx x ny x nz grid lies
+// inside a closed mesh, index (k ny + j) nx + i: one ray along X per row, crossings by parity
+// (an AABB tree); a row whose crossings do not pair up is decided point by point.
+std::vector<std::uint8_t> InsideGrid(
+    const TriangleMesh& closed_mesh, const Eigen::Vector3d& lo, double h, int nx, int ny, int nz);
 
 // The mesh with every vertex mapped by x -> rotation * x + translation.
 TriangleMesh Transformed(const TriangleMesh& mesh,

@@ -27,6 +27,11 @@ struct SceneShape {
   std::vector<Eigen::Affine3d> placements = {Eigen::Affine3d::Identity()};
 };
 
+// Lays the shapes out side by side in rows on the XY plane, `gap` apart (each keeps its own
+// orientation; its one placement becomes a translation), about as many rows as columns, so a
+// whole library can be looked at in one scene.
+void LayOutOnGrid(std::vector<SceneShape>& shapes, double gap);
+
 // Writes the scene atomically (a temporary file, then a rename). Throws pebbledem::Error naming
 // the file when assimp cannot write it.
 void WriteScene(const std::filesystem::path& file,

@@ -1,0 +1,338 @@
+// `pebbledem export` and `pebbledem import`, and the validation and mesh helpers that `process`
+// shares with them.
+#include "meshes.h"
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "commands.h"
+#include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
+#include "pebbledem/core/parallel.h"
+#include "pebbledem/core/progress.h"
+#include "pebbledem/study/curve.h"
+
+namespace pebbledem::app {
+namespace fs = std::filesystem;
+
+std::vector<geometry::TriangleMesh> ValidateAll(
+    std::vector<geometry::ClumpBuild>& builds,
+    const geometry::ValidationOptions& options,
+    const std::vector<std::optional<double>>& truth_volumes_mm3,
+    int threads) {
+  std::vector<geometry::TriangleMesh> meshes(builds.size());
+  ParallelForEach(builds.size(), threads, [&](std::size_t i) {
+    const std::optional<double> truth =
+        i < truth_volumes_mm3.size() ? truth_volumes_mm3[i] : std::nullopt;
+    meshes[i] = geometry::ValidateClump(builds[i], options, truth);
+  });
+  return meshes;
+}
+
+namespace {
+
+std::string Flag(bool pass) {
+  return pass ? "pass" : "warn";
+}
+
+std::string Optional(const std::optional<double>& v, const char* format) {
+  return v ? fmt::format(fmt::runtime(format), *v) : "";
+}
+
+std::string Quoted(const std::vector<std::string>& lines) {
+  std::string joined;
+  for (const std::string& l : lines) joined += (joined.empty() ? "" : "; ") + l;
+  std::string out = "\"";
+  for (char ch : joined) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
+}  // namespace
+
+void WriteValidationTables(const fs::path& folder,
+                           const std::vector<clump::ClumpTemplate>& clumps,
+                           const geometry::ValidationOptions& o) {
+  std::ostringstream out;
+  out << "id,builder,status,iou_front,iou_left,iou_top,iou_flag,volume_error_vs_visual_hull,"
+         "visual_hull_flag,volume_error_vs_truth,truth_flag,hausdorff_to_visual_hull_mm,"
+         "hausdorff_to_truth_mm,hausdorff_flag,mesh_closed,mesh_self_intersecting,"
+         "mesh_volume_error,mesh_flag,mesh_triangles,elongation,flatness,sphericity,convexity,"
+         "warnings\n";
+  for (const clump::ClumpTemplate& c : clumps) {
+    if (!c.validation) continue;
+    const clump::Validation& v = *c.validation;
+    const double min_iou =
+        std::min({v.silhouette_iou_front, v.silhouette_iou_left, v.silhouette_iou_top});
+    const double e = v.volume_error_vs_visual_hull;
+    const bool hull_ok =
+        e <= o.max_volume_excess_vs_visual_hull && e >= -o.max_volume_deficit_vs_visual_hull;
+    const bool truth_ok = !v.volume_error_vs_truth ||
+                          std::abs(*v.volume_error_vs_truth) <= o.max_volume_error_vs_truth;
+    const double length = c.dimensions_mm.length;
+    const bool hausdorff_ok =
+        (!v.hausdorff_to_visual_hull_mm ||
+         *v.hausdorff_to_visual_hull_mm <= o.max_hausdorff_to_visual_hull_over_length * length) &&
+        (!v.hausdorff_to_truth_mm ||
+         *v.hausdorff_to_truth_mm <= o.max_hausdorff_to_truth_over_length * length);
+    const clump::MeshCheck mesh = v.mesh.value_or(clump::MeshCheck{});
+    const double mesh_error = mesh.volume_m3 / c.volume_m3 - 1.0;
+    const bool mesh_ok =
+        mesh.closed && !mesh.self_intersecting && std::abs(mesh_error) <= o.max_mesh_volume_error;
+    const clump::ShapeDescriptors shape = v.shape.value_or(clump::ShapeDescriptors{});
+    out << fmt::format(
+        "{},{},{},{:.4f},{:.4f},{:.4f},{},{:.4f},{},{},{},{},{},{},{},{},{:.4f},{},{},{:.4f},{:.4f}"
+        ","
+        "{:.4f},{:.4f},{}\n",
+        c.id,
+        c.builder,
+        v.status.empty() ? "unjudged" : v.status,
+        v.silhouette_iou_front,
+        v.silhouette_iou_left,
+        v.silhouette_iou_top,
+        Flag(min_iou >= o.min_silhouette_iou),
+        e,
+        Flag(hull_ok),
+        Optional(v.volume_error_vs_truth, "{:.4f}"),
+        v.volume_error_vs_truth ? Flag(truth_ok) : "",
+        Optional(v.hausdorff_to_visual_hull_mm, "{:.3f}"),
+        Optional(v.hausdorff_to_truth_mm, "{:.3f}"),
+        Flag(hausdorff_ok),
+        mesh.closed ? "yes" : "no",
+        mesh.self_intersecting ? "yes" : "no",
+        mesh_error,
+        Flag(mesh_ok),
+        mesh.triangles,
+        shape.elongation,
+        shape.flatness,
+        shape.sphericity,
+        shape.convexity,
+        Quoted(v.warnings));
+  }
+  WriteTextAtomically(folder / "validation.csv", out.str());
+  const std::string thresholds = fmt::format(
+      "check,limit,meaning\n"
+      "iou_flag,{},every view's silhouette IoU at least this\n"
+      "visual_hull_flag,{:+},volume error against the visual hull at least this\n"
+      "visual_hull_flag,{:+},volume error against the visual hull at most this\n"
+      "truth_flag,{},|volume error| against the true solid at most this\n"
+      "hausdorff_flag,{},Hausdorff distance to the visual hull at most this x length\n"
+      "hausdorff_flag,{},Hausdorff distance to an imported mesh at most this x length\n"
+      "mesh_flag,{},closed; no self-intersection; |mesh volume / union volume - 1| at most this\n",
+      o.min_silhouette_iou,
+      -o.max_volume_deficit_vs_visual_hull,
+      o.max_volume_excess_vs_visual_hull,
+      o.max_volume_error_vs_truth,
+      o.max_hausdorff_to_visual_hull_over_length,
+      o.max_hausdorff_to_truth_over_length,
+      o.max_mesh_volume_error);
+  WriteTextAtomically(folder / "validation_thresholds.csv", thresholds);
+}
+
+void WriteLibraryMeshes(const fs::path& folder,
+                        geometry::MeshFormat format,
+                        const std::vector<std::string>& ids,
+                        const std::vector<geometry::TriangleMesh>& meshes_m,
+                        double scale) {
+  std::vector<geometry::SceneShape> shapes;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    geometry::SceneShape shape;
+    shape.name = ids[i];
+    shape.mesh = geometry::Transformed(
+        meshes_m[i], Eigen::Matrix3d::Identity() * scale, Eigen::Vector3d::Zero());
+    geometry::WriteScene(
+        folder / (ids[i] + std::string(geometry::Extension(format))), format, {shape});
+    shapes.push_back(std::move(shape));
+  }
+  // A tenth of the largest clump between neighbours.
+  double largest = 0.0;
+  for (const auto& s : shapes) {
+    for (const auto& v : s.mesh.vertices) largest = std::max(largest, v.norm());
+  }
+  geometry::LayOutOnGrid(shapes, 0.4 * largest);
+  geometry::WriteScene(
+      folder / ("library" + std::string(geometry::Extension(format))), format, shapes);
+}
+
+namespace {
+
+ProgressOptions QuietProgress(bool quiet) {
+  ProgressOptions p;
+  p.quiet = quiet;
+  return p;
+}
+
+double UnitScale(const std::string& unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "mm") return 1000.0;
+  throw Error(fmt::format("--unit {}: expected m or mm", unit));
+}
+
+// The placements of a bed: a run folder's specimen_clumps.csv (or that file itself).
+std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed, std::size_t templates) {
+  const fs::path csv = fs::is_directory(bed) ? bed / "specimen_clumps.csv" : bed;
+  const study::NumericTable table = study::ReadNumericCsv(csv);
+  const std::size_t t = table.Column("template"), s = table.Column("scale");
+  const std::size_t x = table.Column("x_m"), y = table.Column("y_m"), z = table.Column("z_m");
+  const std::size_t qw = table.Column("qw"), qx = table.Column("qx"), qy = table.Column("qy"),
+                    qz = table.Column("qz");
+  std::vector<std::vector<Eigen::Affine3d>> placements(templates);
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const auto& row = table.rows[r];
+    const double index = row[t];
+    if (!(index >= 0.0) || index >= static_cast<double>(templates) || index != std::floor(index)) {
+      throw Error::BadValue(csv.string(),
+                            fmt::format("template (line {})", r + 2),
+                            fmt::format("{}", index),
+                            fmt::format("an index into the library's {} clumps", templates));
+    }
+    const Eigen::Quaterniond q(row[qw], row[qx], row[qy], row[qz]);
+    Eigen::Affine3d a =
+        Eigen::Translation3d(row[x], row[y], row[z]) * q.normalized() * Eigen::Scaling(row[s]);
+    placements[static_cast<std::size_t>(index)].push_back(a);
+  }
+  return placements;
+}
+
+}  // namespace
+
+int RunExport(const Context& ctx, const ExportOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const geometry::MeshFormat format = geometry::MeshFormatFromString(options.format);
+  const double scale = UnitScale(options.unit);
+  const clump::Library library = clump::ReadLibrary(options.library);
+  for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
+  const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;
+  std::vector<geometry::TriangleMesh> meshes(library.clumps.size());
+  std::vector<std::string> ids;
+  {
+    Progress progress("meshes", "clumps", library.clumps.size(), QuietProgress(ctx.quiet));
+    std::mutex mutex;
+    ParallelForEach(library.clumps.size(), ctx.threads, [&](std::size_t i) {
+      std::vector<Eigen::Vector4d> spheres;
+      for (const clump::Sphere& s : library.clumps[i].spheres) {
+        spheres.emplace_back(s.center.x(), s.center.y(), s.center.z(), s.radius);
+      }
+      meshes[i] = geometry::MeshUnionOfSpheres(spheres, options.subdivisions);
+      std::lock_guard lock(mutex);
+      progress.Advance();
+    });
+    progress.Finish();
+  }
+  for (const auto& c : library.clumps) ids.push_back(c.id);
+  WriteLibraryMeshes(out, format, ids, meshes, scale);
+  std::size_t placed = 0;
+  if (!options.bed.empty()) {
+    const auto placements = ReadBed(options.bed, library.clumps.size());
+    std::vector<geometry::SceneShape> shapes;
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      if (placements[i].empty()) continue;
+      geometry::SceneShape shape{ids[i], meshes[i], placements[i]};
+      for (Eigen::Affine3d& a : shape.placements) a = Eigen::Scaling(scale) * a;
+      placed += placements[i].size();
+      shapes.push_back(std::move(shape));
+    }
+    if (shapes.empty()) throw Error::BadFile(options.bed.string(), "places no clump");
+    geometry::WriteScene(out / ("bed" + std::string(geometry::Extension(format))), format, shapes);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spdlog::info("{} clump meshes{} as {} ({}) in {:.2f} s ({} threads): {}",
+               meshes.size(),
+               placed > 0 ? fmt::format(" and a bed of {} clumps", placed) : "",
+               options.format,
+               options.unit,
+               seconds,
+               ctx.threads,
+               out.string());
+  return library.failures.empty() ? 0 : 1;
+}
+
+int RunImport(const Context& ctx, const ImportOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  options.builder.Validate();
+  options.validation.Validate();
+  const double to_mm = 1000.0 / UnitScale(options.unit);
+  std::vector<std::optional<geometry::ClumpBuild>> builds(options.meshes.size());
+  std::vector<std::string> errors(options.meshes.size());
+  {
+    Progress progress("meshes", "meshes", options.meshes.size(), QuietProgress(ctx.quiet));
+    std::mutex mutex;
+    ParallelForEach(options.meshes.size(), ctx.threads, [&](std::size_t i) {
+      const fs::path& file = options.meshes[i];
+      try {
+        geometry::TriangleMesh mesh = geometry::ReadMesh(file);
+        for (Eigen::Vector3d& v : mesh.vertices) v *= to_mm;
+        builds[i] = geometry::BuildClumpFromMesh(
+            mesh, file.stem().string(), file.string(), options.builder);
+      } catch (const Error& e) {
+        errors[i] = e.what();
+      }
+      std::lock_guard lock(mutex);
+      progress.Advance();
+    });
+    progress.Finish();
+  }
+  std::vector<geometry::ClumpBuild> built;
+  for (auto& b : builds) {
+    if (b) built.push_back(std::move(*b));
+  }
+  std::size_t failures = 0;
+  for (const std::string& e : errors) {
+    if (!e.empty()) ++failures;
+  }
+  if (!built.empty()) {
+    const auto meshes = ValidateAll(built, options.validation, {}, ctx.threads);
+    std::vector<clump::ClumpTemplate> clumps;
+    std::vector<std::string> ids;
+    for (const auto& b : built) {
+      for (const std::string& flag : b.summary.flags) spdlog::warn("{}: {}", b.clump.id, flag);
+      for (const std::string& w : b.clump.validation->warnings) {
+        spdlog::warn("{}: {}", b.clump.id, w);
+      }
+      clumps.push_back(b.clump);
+      ids.push_back(b.clump.id);
+    }
+    clump::WriteLibrary(options.output, "meshes", clumps);
+    WriteValidationTables(options.output, clumps, options.validation);
+    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, 1.0);
+    for (const auto& b : built) {
+      WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
+                          geometry::ClumpFigureSvg(b));
+    }
+    RunMetadata meta;
+    meta.command = "import";
+    meta.arguments = ctx.arguments;
+    meta.threads = ctx.threads;
+    meta.timings_s = {
+        {"import",
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+    meta.assumptions = {
+        fmt::format("Mesh coordinates are in {}.", options.unit),
+        fmt::format("Each mesh is moved to its centroid and principal axes (X the longest), "
+                    "voxelised at length / {}, and filled with {} inscribed spheres, placed "
+                    "greedily.",
+                    options.builder.voxels_along_length,
+                    options.builder.target_spheres)};
+    meta.notes = {{"clumps", std::to_string(clumps.size())},
+                  {"failures", std::to_string(failures)}};
+    WriteRunMetadata(options.output / "metadata.json", meta);
+    spdlog::info(
+        "{} clumps from meshes: {}", clumps.size(), (options.output / "library.json").string());
+  }
+  if (failures > 0) {
+    spdlog::error("{} of {} meshes failed:", failures, options.meshes.size());
+    for (const std::string& e : errors) {
+      if (!e.empty()) spdlog::error("  {}", e);
+    }
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace pebbledem::app

@@ -1,0 +1,39 @@
+#pragma once
+// What `process`, `import` and `export` share: validating built clumps in parallel, the
+// library's validation tables, and its meshes.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pebbledem/clump/clump.h"
+#include "pebbledem/geometry/clump_builder.h"
+#include "pebbledem/geometry/mesh_io.h"
+#include "pebbledem/geometry/validation.h"
+
+namespace pebbledem::app {
+
+// Validates each build (ValidateClump) on `threads` threads; returns each clump's mesh in its
+// body frame, metres. `truth_volumes_mm3[i]`, where given, is build i's true volume.
+std::vector<geometry::TriangleMesh> ValidateAll(
+    std::vector<geometry::ClumpBuild>& builds,
+    const geometry::ValidationOptions& options,
+    const std::vector<std::optional<double>>& truth_volumes_mm3,
+    int threads);
+
+// validation.csv (one row per clump: the figures, a pass/warn flag per check, the status and
+// the warnings) and validation_thresholds.csv (each check's limit), atomically.
+void WriteValidationTables(const std::filesystem::path& folder,
+                           const std::vector<clump::ClumpTemplate>& clumps,
+                           const geometry::ValidationOptions& options);
+
+// `<id><ext>` per clump and `library<ext>` with all of them on a grid, in `folder`; vertices
+// scaled by `scale` (1: metres, 1000: millimetres).
+void WriteLibraryMeshes(const std::filesystem::path& folder,
+                        geometry::MeshFormat format,
+                        const std::vector<std::string>& ids,
+                        const std::vector<geometry::TriangleMesh>& meshes_m,
+                        double scale);
+
+}  // namespace pebbledem::app
