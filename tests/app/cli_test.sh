@@ -13,7 +13,7 @@ run() {  # run ARGS...: sets rc, out, err
 run --help
 check "--help exits 0" test "$rc" -eq 0
 top_help=$out
-for sub in process export simulate calibrate study report demo; do
+for sub in process export import simulate calibrate study report demo; do
   check "--help lists $sub" grep -q "$sub" <<<"$top_help"
   run "$sub" --help
   check "$sub --help exits 0" test "$rc" -eq 0
