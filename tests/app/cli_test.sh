@@ -48,6 +48,14 @@ check "process: library holds one clump" test "$(wc -l <"$work/lib/clumps.csv")"
 check "process: count table, five counts" test "$(wc -l <"$work/lib/count_table.csv")" -eq 6
 check "process: clump figure" grep -q "<svg" "$work/lib/figures/ellipsoid-01.svg"
 check "process: metadata" grep -q '"command": "process"' "$work/lib/contours/metadata.json"
+check "process: validation row" grep -q "^ellipsoid-01,three-view,pass," "$work/lib/validation.csv"
+check "process: thresholds" grep -q "^iou_flag,0.95," "$work/lib/validation_thresholds.csv"
+check "process: the sample's true volume used" grep -q '"volume_error_vs_truth"' "$work/lib/ellipsoid-01.json"
+check "process: mesh checked closed" grep -q '"closed": true' "$work/lib/ellipsoid-01.json"
+check "process: Hausdorff to the visual hull" grep -q '"visual_hull":' "$work/lib/ellipsoid-01.json"
+check "process: exact mass properties" grep -q '"relative_error_estimate"' "$work/lib/ellipsoid-01.json"
+check "process: the clump's glb" test "$(head -c 4 "$work/lib/meshes/ellipsoid-01.glb")" = "glTF"
+check "process: the library's glb" test -s "$work/lib/meshes/library.glb"
 run process "$work/photos/good" -o "$work/lib2" --sigma 2.0 --quiet
 check "process, one set with --sigma: exit 0" test "$rc" -eq 0
 check "process: --sigma used" grep -q '"sigma_px": 2.0' "$work/lib2/contours/ellipsoid-01/contours.json"
