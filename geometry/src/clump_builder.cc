@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <queue>
@@ -741,9 +742,10 @@ clump::ClumpTemplate MakeTemplate(const std::string& id,
 }
 
 // The surface of a voxel solid: a square per face between a solid voxel and an empty one (or
-// the grid's edge), as two triangles with vertices of their own. Build frame, mm.
+// the grid's edge), as two triangles. Build frame, mm.
 TriangleMesh VoxelSurface(const Grid& g, const std::vector<std::uint8_t>& solid) {
   TriangleMesh out;
+  std::map<std::array<int, 3>, int> corner_index;
   auto at = [&](int i, int j, int k) {
     if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) return false;
     return solid[g.Index(i, j, k)] != 0;
@@ -762,14 +764,23 @@ TriangleMesh VoxelSurface(const Grid& g, const std::vector<std::uint8_t>& solid)
             f[axis] = 0.5 * side * g.h;
             u[(axis + 1) % 3] = 0.5 * g.h;
             w[(axis + 2) % 3] = 0.5 * g.h;
-            const int base = static_cast<int>(out.vertices.size());
             const std::array<Vector3d, 4> corners = {Vector3d(c + f - u - w),
                                                      Vector3d(c + f + u - w),
                                                      Vector3d(c + f + u + w),
                                                      Vector3d(c + f - u + w)};
-            out.vertices.insert(out.vertices.end(), corners.begin(), corners.end());
-            out.triangles.push_back({base, base + 1, base + 2});
-            out.triangles.push_back({base, base + 2, base + 3});
+            std::array<int, 4> id{};
+            for (std::size_t q = 0; q < 4; ++q) {
+              // Grid corners are shared between faces: one vertex each.
+              const Eigen::Vector3i key =
+                  ((corners[q] - g.lo) / g.h).array().round().cast<int>().matrix();
+              const auto [it, added] =
+                  corner_index.try_emplace(std::array<int, 3>{key.x(), key.y(), key.z()},
+                                           static_cast<int>(out.vertices.size()));
+              if (added) out.vertices.push_back(corners[q]);
+              id[q] = it->second;
+            }
+            out.triangles.push_back({id[0], id[1], id[2]});
+            out.triangles.push_back({id[0], id[2], id[3]});
           }
         }
       }

@@ -3,6 +3,7 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -30,6 +31,9 @@ using SurfaceMesh = CGAL::Surface_mesh<Point>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
 using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+using SoupPrimitive =
+    CGAL::AABB_triangle_primitive<Kernel, std::vector<Kernel::Triangle_3>::const_iterator>;
+using SoupTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, SoupPrimitive>>;
 
 // The mesh as a CGAL surface mesh; false when the triangles do not make an oriented 2-manifold
 // (an edge shared by more than two triangles, inconsistent orientation, a repeated vertex).
@@ -74,46 +78,25 @@ TriangleMesh FromPolyhedron(const CGAL::Polyhedron_3<Kernel>& p) {
   return out;
 }
 
-// Vertices and triangle centroids: the sample points of a surface.
+// The sample points of a surface: its vertices.
 std::vector<Point> Samples(const TriangleMesh& m) {
   std::vector<Point> s;
-  s.reserve(m.vertices.size() + m.triangles.size());
+  s.reserve(m.vertices.size());
   for (const Eigen::Vector3d& v : m.vertices) s.emplace_back(v.x(), v.y(), v.z());
-  for (const auto& t : m.triangles) {
-    const Eigen::Vector3d c =
-        (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
-         m.vertices[static_cast<std::size_t>(t[2])]) /
-        3.0;
-    s.emplace_back(c.x(), c.y(), c.z());
-  }
   return s;
 }
 
-// The largest distance from the sample points of `from` to the triangles of `to`.
+// The largest distance from the sample points of `from` to the triangles of `to` (a triangle
+// soup is enough for distances).
 double OneSided(const TriangleMesh& from, const TriangleMesh& to) {
-  // A triangle soup is enough for distances: build the surface mesh face by face.
-  SurfaceMesh target;
-  std::vector<SurfaceMesh::Vertex_index> vi;
-  for (const Eigen::Vector3d& v : to.vertices)
-    vi.push_back(target.add_vertex(Point(v.x(), v.y(), v.z())));
-  std::vector<std::array<int, 3>> skipped;
-  for (const auto& t : to.triangles) {
-    if (target.add_face(vi[static_cast<std::size_t>(t[0])],
-                        vi[static_cast<std::size_t>(t[1])],
-                        vi[static_cast<std::size_t>(t[2])]) == SurfaceMesh::null_face()) {
-      skipped.push_back(t);
-    }
-  }
-  // Triangles that break the manifold structure get their own copies of the vertices.
-  for (const auto& t : skipped) {
-    std::array<SurfaceMesh::Vertex_index, 3> corner;
-    for (std::size_t k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& v = to.vertices[static_cast<std::size_t>(t[k])];
-      corner[k] = target.add_vertex(Point(v.x(), v.y(), v.z()));
-    }
-    target.add_face(corner[0], corner[1], corner[2]);
-  }
-  AabbTree tree(faces(target).first, faces(target).second, target);
+  std::vector<Kernel::Triangle_3> triangles;
+  triangles.reserve(to.triangles.size());
+  auto point = [&](int i) {
+    const Eigen::Vector3d& v = to.vertices[static_cast<std::size_t>(i)];
+    return Point(v.x(), v.y(), v.z());
+  };
+  for (const auto& t : to.triangles) triangles.emplace_back(point(t[0]), point(t[1]), point(t[2]));
+  SoupTree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
   double worst = 0.0;
   for (const Point& p : Samples(from)) worst = std::max(worst, tree.squared_distance(p));

@@ -35,9 +35,9 @@ struct MeshProperties {
 // closed = false and no volume.
 MeshProperties MeasureMesh(const TriangleMesh& mesh);
 
-// Symmetric Hausdorff distance, approximated by the vertices and triangle centroids of each
-// surface against the other surface (exact point-to-triangle distances through an AABB tree).
-// Its error is at most the longest edge of either mesh.
+// Symmetric Hausdorff distance, approximated by the vertices of each surface against the other
+// surface (exact point-to-triangle distances through an AABB tree). It can fall short of the
+// true distance by at most the longest edge of either mesh.
 double ApproximateHausdorffDistance(const TriangleMesh& a, const TriangleMesh& b);
 
 // Whether each point lies inside a closed mesh (CGAL's Side_of_triangle_mesh).
