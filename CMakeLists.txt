@@ -25,6 +25,7 @@ add_subdirectory(vision)
 add_subdirectory(geometry)
 add_subdirectory(solver)
 add_subdirectory(study)
+add_subdirectory(report)
 add_subdirectory(app)
 
 if(PEBBLEDEM_BUILD_TESTS)
@@ -38,6 +39,7 @@ endif()
 # The design's module table, enforced on the target graph at configure time: a forbidden
 # dependency stops the configure step with the path that brings it in.
 pebbledem_forbid_links(pebbledem_study FORBIDDEN opencv ceres cgal assimp gmp mpfr)
+pebbledem_forbid_links(pebbledem_report FORBIDDEN opencv ceres cgal assimp gmp mpfr)
 pebbledem_forbid_links(pebbledem_solver FORBIDDEN opencv ceres cgal assimp gmp mpfr)
 pebbledem_forbid_links(pebbledem_clump FORBIDDEN opencv ceres cgal assimp gmp mpfr)
 pebbledem_forbid_links(pebbledem_vision FORBIDDEN ceres cgal assimp pebbledem_solver pebbledem_geometry)

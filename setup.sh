@@ -16,7 +16,7 @@ packages=(
   libopencv-dev libeigen3-dev libceres-dev libcgal-dev libassimp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  clang-format
+  clang-format gnuplot-nox
 )
 
 install_missing() {

@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "pebbledem/report/report.h"
 
 #include <sys/resource.h>
 
@@ -252,6 +253,10 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   const int sim_rc = RunSimulate(ctx, sim);
   if (sim_rc != 0) return sim_rc;
   const double simulate_s = SecondsSince(sim_start);
+  const auto report_start = std::chrono::steady_clock::now();
+  const report::ReportSummary library_report = report::WriteReport(options.output);
+  const report::ReportSummary run_report = report::WriteReport(sim.run);
+  const double report_s = SecondsSince(report_start);
 
   RunMetadata meta;
   meta.command = "demo";
@@ -259,10 +264,10 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.seed = test.seed;
   meta.threads = ctx.threads;
   meta.config_toml = config.EffectiveToml();
-  meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}};
+  meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
   meta.notes = {{"clumps", std::to_string(lib.clumps.size())},
                 {"run", sim.run.string()},
-                {"stages_not_built", "CGAL validation and meshes, report, LIGGGHTS export"}};
+                {"stages_not_built", "the report's 3D viewer, LIGGGHTS export"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
@@ -273,12 +278,14 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
       SecondsSince(start));
   fmt::print(
       "wrote {0}/contours/ (curves, masks, QA images), the clump library {0}/library.json with "
-      "clumps.csv, count_table.csv and figures/, and the run {0}/run/ (pressure_strain.csv, "
-      "contact_forces.csv, the micro-analysis at each checkpoint, vtk/ for ParaView)\n",
+      "clumps.csv, count_table.csv, validation.csv, figures/ and meshes/ (glTF), and the run "
+      "{0}/run/ (pressure_strain.csv, contact_forces.csv, the micro-analysis at each checkpoint, "
+      "vtk/ for ParaView)\n",
       options.output.string());
+  fmt::print("reports: {} and {}\n", library_report.html.string(), run_report.html.string());
   fmt::print(
       "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml (see the README); "
-      "not built yet in this version: CGAL validation and meshes, report, LIGGGHTS export\n",
+      "not built yet in this version: the report's 3D viewer, LIGGGHTS export\n",
       options.output.string());
   return 0;
 }

@@ -17,20 +17,11 @@
 #include "commands.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/report/report.h"
 
 namespace {
 
 using pebbledem::app::Context;
-
-// Subcommands whose stage is not in this build yet: they parse their arguments (so --help shows
-// the real usage) and then say so, with exit code 2, rather than print a made-up result.
-int NotAvailable(const std::string& command, const std::string& stage) {
-  spdlog::error("`pebbledem {}` is not available in version {}: {} is not built yet",
-                command,
-                pebbledem::Version(),
-                stage);
-  return 2;
-}
 
 }  // namespace
 
@@ -281,7 +272,14 @@ int main(int argc, char** argv) {
       }
       return pebbledem::app::RunStudy(ctx, stu);
     }
-    if (*report) return NotAvailable("report", "the report stage");
+    if (*report) {
+      const auto summary = pebbledem::report::WriteReport(report_dir);
+      spdlog::info("{} report: {} figures, {}",
+                   pebbledem::report::ToString(summary.kind),
+                   summary.figures.size(),
+                   summary.html.string());
+      return 0;
+    }
     std::fputs(app.help().c_str(), stdout);
     return 0;
   } catch (const pebbledem::Error& e) {

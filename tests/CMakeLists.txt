@@ -62,6 +62,10 @@ pebbledem_add_test(study_test MODULE study
   SOURCES study/study_test.cc
   LIBS pebbledem::study pebbledem::core fmt::fmt)
 
+pebbledem_add_test(report_test MODULE report
+  SOURCES report/report_test.cc
+  LIBS pebbledem::report pebbledem::study pebbledem::core fmt::fmt)
+
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)

@@ -56,6 +56,13 @@ check "process: Hausdorff to the visual hull" grep -q '"visual_hull":' "$work/li
 check "process: exact mass properties" grep -q '"relative_error_estimate"' "$work/lib/ellipsoid-01.json"
 check "process: the clump's glb" test "$(head -c 4 "$work/lib/meshes/ellipsoid-01.glb")" = "glTF"
 check "process: the library's glb" test -s "$work/lib/meshes/library.glb"
+run report "$work/lib"
+check "report of a library: exit 0" test "$rc" -eq 0
+check "report of a library: report.html" grep -q "count_error" "$work/lib/report.html"
+check "report of a library: the figure as SVG and PNG" test -s "$work/lib/figures/report/count_error.png"
+run report "$work/photos"
+check "report of no known folder: exit 1" test "$rc" -eq 1
+check "report of no known folder: says what it expected" grep -q "is not a clump library" <<<"$err"
 run process "$work/photos/good" -o "$work/lib2" --sigma 2.0 --quiet
 check "process, one set with --sigma: exit 0" test "$rc" -eq 0
 check "process: --sigma used" grep -q '"sigma_px": 2.0' "$work/lib2/contours/ellipsoid-01/contours.json"

@@ -22,6 +22,13 @@ for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
   check "force chains at $s %" grep -q "</VTKFile>" "$d/run/vtk/force_chains_$s.vtp"
 done
 check "demo printed the peak" grep -q "peak pressure" "$work/out"
+check "demo printed where the reports are" grep -q "reports: .*report.html" "$work/out"
+check "run report: five figures inline" test "$(grep -c "<svg" "$d/run/report.html")" -ge 5
+check "run report: the curve against the laboratory, with its RMSE" \
+  grep -q "RMSE against the laboratory curve: [0-9.]* kPa" "$d/run/figures/report/pressure_strain.svg"
+check "run report: Table 2" grep -q "the paper's Table 2" "$d/run/report.html"
+check "library report: the count-versus-error figure" test -s "$d/figures/report/count_error.svg"
+check "library report: the validation table" grep -q "validation.csv" "$d/report.html"
 check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"
 
 finish

@@ -1,0 +1,46 @@
+#pragma once
+// Figures as data, drawn by gnuplot (Debian's gnuplot-nox: a well-kept plotting program whose
+// SVG and PNG terminals give print-quality figures from a few lines of script). A Figure holds
+// what a reader needs (series, axis labels with units, legends, notes written on the plot);
+// Draw writes `<name>.dat` (the data behind it), `<name>.gp` (the script), `<name>.svg` and
+// `<name>.png`.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pebbledem::report {
+
+enum class Style { kLines, kPoints, kLinesPoints, kDashed };
+
+struct Series {
+  std::string title;  // the legend entry
+  std::vector<double> x;
+  std::vector<double> y;
+  Style style = Style::kLines;
+};
+
+struct Figure {
+  std::string name;  // file stem
+  std::string title;
+  std::string x_label;  // with the unit, e.g. "strain (%)"
+  std::string y_label;
+  std::optional<std::pair<double, double>> x_range;
+  std::optional<std::pair<double, double>> y_range;
+  // Polar (a rose diagram): x is the angle in degrees, y the radius; axis labels unused.
+  bool polar = false;
+  std::vector<Series> series;
+  std::vector<std::string> notes;  // lines written in the plot's top left corner
+};
+
+// Draws the figure into `folder` (created if needed), each file atomically. Throws
+// pebbledem::Error if gnuplot is not installed (naming the Debian package) or fails (with its
+// message), or if the figure has no series or a series has no point.
+void Draw(const Figure& figure, const std::filesystem::path& folder);
+
+// The gnuplot program used: $PEBBLEDEM_GNUPLOT, or `gnuplot` on the PATH.
+std::string GnuplotProgram();
+
+}  // namespace pebbledem::report
