@@ -2,7 +2,6 @@
 
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -30,10 +29,11 @@ std::string Read(const fs::path& file) {
 // The texts an SVG shows (legend entries, axis labels, tick labels, notes).
 std::set<std::string> Texts(const std::string& svg) {
   std::set<std::string> out;
-  const std::regex text("<text>([^<]*)</text>");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), text); it != std::sregex_iterator();
-       ++it) {
-    std::string t = (*it)[1];
+  const std::string open = "<text>", close = "</text>";
+  for (std::size_t at = svg.find(open); at != std::string::npos; at = svg.find(open, at + 1)) {
+    const std::size_t from = at + open.size(), to = svg.find(close, from);
+    if (to == std::string::npos) break;
+    std::string t = svg.substr(from, to - from);
     t.erase(0, t.find_first_not_of(' '));  // tick labels come padded
     out.insert(t);
   }
@@ -43,10 +43,10 @@ std::set<std::string> Texts(const std::string& svg) {
 // How many plotted series an SVG holds (gnuplot's groups gnuplot_plot_1, _2, ...).
 int PlotCount(const std::string& svg) {
   std::set<std::string> ids;
-  const std::regex id("id=\"(gnuplot_plot_[0-9]+)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), id); it != std::sregex_iterator();
-       ++it) {
-    ids.insert((*it)[1]);
+  const std::string key = "id=\"gnuplot_plot_";
+  for (std::size_t at = svg.find(key); at != std::string::npos; at = svg.find(key, at + 1)) {
+    const std::size_t from = at + key.size();
+    ids.insert(svg.substr(from, svg.find('"', from) - from));
   }
   return static_cast<int>(ids.size());
 }
