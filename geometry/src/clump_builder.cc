@@ -1199,13 +1199,14 @@ ClumpBuild BuildClumpFromMesh(const TriangleMesh& input,
   if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
   const Eigen::Matrix3d to_frame = axes.transpose();
   const TriangleMesh mesh = Transformed(input, to_frame, -to_frame * solid.centroid);
-  const MeshProperties placed = MeasureMesh(mesh);
-  const Vector3d size = placed.hi - placed.lo;
+  // Only its box is needed here: the mesh was measured and checked above.
+  const Eigen::AlignedBox3d placed = BoundingBox(mesh);
+  const Vector3d size = placed.sizes();
   const double h = size.x() / o.voxels_along_length;
 
   Context ctx;
   ctx.grid.h = h;
-  ctx.grid.lo = placed.lo - Vector3d::Constant(3 * h);
+  ctx.grid.lo = placed.min() - Vector3d::Constant(3 * h);
   ctx.grid.nx = static_cast<int>(std::ceil((size.x() + 6 * h) / h));
   ctx.grid.ny = static_cast<int>(std::ceil((size.y() + 6 * h) / h));
   ctx.grid.nz = static_cast<int>(std::ceil((size.z() + 6 * h) / h));
@@ -1254,7 +1255,7 @@ ClumpBuild BuildClumpFromMesh(const TriangleMesh& input,
       std::vector<Sphere3> grown = final_spheres;
       for (std::size_t i = 0; i < grown.size(); ++i) {
         if (std::find(extremes.begin(), extremes.end(), i) != extremes.end()) continue;
-        const Vector3d room = (placed.hi - grown[i].c).cwiseMin(grown[i].c - placed.lo);
+        const Vector3d room = (placed.max() - grown[i].c).cwiseMin(grown[i].c - placed.min());
         grown[i].r = std::min(grown[i].r * f, std::max(grown[i].r, room.minCoeff()));
       }
       return grown;

@@ -121,14 +121,19 @@ TriangleMesh MeshUnionOfSpheres(const std::vector<Eigen::Vector4d>& spheres, int
   return FromPolyhedron(polyhedron);
 }
 
+Eigen::AlignedBox3d BoundingBox(const TriangleMesh& mesh) {
+  if (mesh.vertices.empty()) return {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::AlignedBox3d box;  // empty
+  for (const Eigen::Vector3d& v : mesh.vertices) box.extend(v);
+  return box;
+}
+
 MeshProperties MeasureMesh(const TriangleMesh& mesh) {
   MeshProperties p;
   if (mesh.vertices.empty()) return p;
-  p.lo = p.hi = mesh.vertices.front();
-  for (const Eigen::Vector3d& v : mesh.vertices) {
-    p.lo = p.lo.cwiseMin(v);
-    p.hi = p.hi.cwiseMax(v);
-  }
+  const Eigen::AlignedBox3d box = BoundingBox(mesh);
+  p.lo = box.min();
+  p.hi = box.max();
   SurfaceMesh sm;
   if (!ToSurfaceMesh(mesh, sm) || sm.number_of_faces() == 0) return p;
   p.area = PMP::area(sm);

@@ -173,12 +173,8 @@ void LayOutOnGrid(std::vector<SceneShape>& shapes, double gap) {
     const std::size_t row_end = std::min(shapes.size(), row_start + columns);
     double x = 0.0, depth = 0.0;
     for (std::size_t i = row_start; i < row_end; ++i) {
-      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-      for (const Eigen::Vector3d& v : shapes[i].mesh.vertices) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-      }
-      const Eigen::Vector3d size = hi - lo;
+      const Eigen::AlignedBox3d box = BoundingBox(shapes[i].mesh);
+      const Eigen::Vector3d lo = box.min(), size = box.sizes();
       shapes[i].placements = {
           Eigen::Affine3d(Eigen::Translation3d(x - lo.x(), y - lo.y(), -lo.z()))};
       x += size.x() + gap;

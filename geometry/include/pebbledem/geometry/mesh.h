@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace pebbledem::geometry {
 
@@ -30,6 +31,9 @@ struct MeshProperties {
   double convex_hull_volume = 0.0;                                             // of the vertices
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // bounding box
 };
+
+// The smallest axis-aligned box holding every vertex (lo, hi); both zero for no vertex.
+Eigen::AlignedBox3d BoundingBox(const TriangleMesh& mesh);
 
 // Measures a mesh with CGAL's polygon mesh processing; an empty or non-manifold mesh reports
 // closed = false and no volume.
