@@ -18,6 +18,10 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   clang-format gnuplot-nox
 )
+# npm bundles the report page's 3D viewer at build time (a machine's own Node.js may bring it).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+# The browser test: the report pages in headless Chromium.
+test_packages=(chromium chromium-driver python3-selenium)
 
 install_missing() {
   local missing=()
@@ -58,6 +62,7 @@ case "$mode" in
     build/release/app/pebbledem demo -o "${PEBBLEDEM_DEMO_OUT:-demo-out}"
     ;;
   test)
+    packages+=("${test_packages[@]}")
     install_missing
     build release
     ctest --preset release

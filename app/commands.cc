@@ -267,7 +267,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
   meta.notes = {{"clumps", std::to_string(lib.clumps.size())},
                 {"run", sim.run.string()},
-                {"stages_not_built", "the report's 3D viewer, LIGGGHTS export"}};
+                {"stages_not_built", "LIGGGHTS export"}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
@@ -285,7 +285,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   fmt::print("reports: {} and {}\n", library_report.html.string(), run_report.html.string());
   fmt::print(
       "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml (see the README); "
-      "not built yet in this version: the report's 3D viewer, LIGGGHTS export\n",
+      "not built yet in this version: LIGGGHTS export\n",
       options.output.string());
   return 0;
 }

@@ -75,8 +75,20 @@ set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)
 # `pebbledem calibrate` and `study`: a synthetic reference recovered, refinement, kill and restart.
 add_test(NAME app.calibrate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/calibrate_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.calibrate PROPERTIES LABELS "slow;app" TIMEOUT 1200)
-add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem>)
-set_tests_properties(app.demo PROPERTIES LABELS "slow;app" TIMEOUT 1800)
+# The demo's output is kept in the build folder for the browser test.
+set(demo_out "${CMAKE_CURRENT_BINARY_DIR}/demo-out")
+add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem> "${demo_out}")
+set_tests_properties(app.demo PROPERTIES LABELS "slow;app" TIMEOUT 1800 FIXTURES_SETUP demo_output)
+# The demo's two report pages in headless Chromium (Debian's chromium, chromium-driver and
+# python3-selenium, which `./setup.sh test` installs): figures, images and the 3D viewer loaded,
+# nothing fetched, no console error, under 20 MB; screenshots in browser-screenshots/. Label
+# "browser": `ctest -L browser` runs it (and the demo it needs); `-LE browser` leaves it out.
+add_test(NAME report.browser
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/report/browser_test.py"
+          --max-mb 20 --screenshots "${CMAKE_CURRENT_BINARY_DIR}/browser-screenshots"
+          --expect-viewer "${demo_out}/report.html" "${demo_out}/report.html" "${demo_out}/run/report.html")
+set_tests_properties(report.browser PROPERTIES LABELS "slow;browser" TIMEOUT 600
+  FIXTURES_REQUIRED demo_output)
 
 # The design's module table on the built binaries: a program linking only pebbledem::solver
 # pulls in no image or mesh library. The vision probe is the negative control: the same check

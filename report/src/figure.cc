@@ -25,32 +25,61 @@ namespace {
 std::string Quote(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
+    if (c == '\n') {
+      out += "\\n";  // gnuplot's escape in a double-quoted string
+      continue;
+    }
     if (c == '"' || c == '\\') out += '\\';
     out += c;
   }
   return out + "\"";
 }
 
-std::string With(Style style) {
-  switch (style) {
+bool IsVectors(Style style) {
+  return style == Style::kSegments || style == Style::kArrows;
+}
+
+std::string With(const Series& s) {
+  std::string with;
+  double width = 2.0;
+  switch (s.style) {
     case Style::kLines:
-      return "lines lw 2";
+      with = "lines";
+      break;
     case Style::kPoints:
-      return "points pt 7 ps 0.8";
+      with = "points pt 7 ps 0.8";
+      width = 0.0;
+      break;
     case Style::kLinesPoints:
-      return "linespoints lw 2 pt 7 ps 0.8";
+      with = "linespoints pt 7 ps 0.8";
+      break;
     case Style::kDashed:
-      return "lines lw 2 dt 2";
+      with = "lines dt 2";
+      break;
+    case Style::kSegments:
+      with = "vectors nohead";
+      width = 1.0;
+      break;
+    case Style::kArrows:
+      with = "vectors head filled size screen 0.008,20";
+      width = 1.0;
+      break;
   }
-  return "lines";
+  if (s.line_width > 0.0) width = s.line_width;
+  if (width > 0.0) with += fmt::format(" lw {:.3g}", width);
+  if (!s.color.empty()) with += " lc rgb '" + s.color + "'";
+  return with;
 }
 
 std::string Data(const Figure& f) {
   std::ostringstream out;
   for (std::size_t s = 0; s < f.series.size(); ++s) {
-    out << "# " << f.series[s].title << "\n";
-    for (std::size_t i = 0; i < f.series[s].x.size(); ++i) {
-      out << fmt::format("{:.9g} {:.9g}\n", f.series[s].x[i], f.series[s].y[i]);
+    const Series& series = f.series[s];
+    out << "# " << series.title << "\n";
+    for (std::size_t i = 0; i < series.x.size(); ++i) {
+      out << fmt::format("{:.9g} {:.9g}", series.x[i], series.y[i]);
+      if (IsVectors(series.style)) out << fmt::format(" {:.9g} {:.9g}", series.dx[i], series.dy[i]);
+      out << "\n";
     }
     out << "\n\n";
   }
@@ -61,20 +90,29 @@ std::string Script(const Figure& f, const fs::path& folder) {
   std::ostringstream gp;
   const std::string dat = (folder / (f.name + ".dat")).string();
   gp << "set encoding utf8\n";
-  gp << "set terminal svg size 800,560 dynamic noenhanced font 'Helvetica,14' background "
-        "rgb 'white'\n";
+  gp << fmt::format(
+      "set terminal svg size {},{} dynamic noenhanced font 'Helvetica,14' background "
+      "rgb 'white'\n",
+      f.width_px,
+      f.height_px);
   gp << "set output " << Quote((folder / (f.name + ".svg.part")).string()) << "\n";
-  gp << "set title " << Quote(f.title) << "\n";
+  std::string title = f.title;
+  if (f.equal_axes) {
+    for (const std::string& note : f.notes) title += "\n" + note;
+  }
+  gp << "set title " << Quote(title) << "\n";
   if (f.polar) {
     gp << "set polar\nset angles degrees\nset size square\nunset border\nunset xtics\n"
           "unset ytics\nset grid polar 30\nunset rtics\nset rrange [0:*]\nset key below\n";
   } else {
     gp << "set xlabel " << Quote(f.x_label) << "\nset ylabel " << Quote(f.y_label) << "\n";
-    gp << "set grid\nset key top left box opaque\n";
+    gp << "set grid\n";
+    gp << (f.equal_axes ? "set key below horizontal\n" : "set key top left box opaque\n");
   }
+  if (f.equal_axes) gp << "set size ratio -1\n";
   if (f.x_range) gp << fmt::format("set xrange [{}:{}]\n", f.x_range->first, f.x_range->second);
   if (f.y_range) gp << fmt::format("set yrange [{}:{}]\n", f.y_range->first, f.y_range->second);
-  for (std::size_t n = 0; n < f.notes.size(); ++n) {
+  for (std::size_t n = 0; n < (f.equal_axes ? 0 : f.notes.size()); ++n) {
     gp << fmt::format("set label {} {} at graph 0.03, graph {} left front\n",
                       n + 1,
                       Quote(f.notes[n]),
@@ -82,11 +120,16 @@ std::string Script(const Figure& f, const fs::path& folder) {
   }
   gp << "plot ";
   for (std::size_t s = 0; s < f.series.size(); ++s) {
-    gp << (s ? ", \\\n     " : "") << Quote(dat) << " index " << s << " using 1:2 with "
-       << With(f.series[s].style) << " title " << Quote(f.series[s].title);
+    const Series& series = f.series[s];
+    gp << (s ? ", \\\n     " : "") << Quote(dat) << " index " << s << " using "
+       << (IsVectors(series.style) ? "1:2:3:4" : "1:2") << " with " << With(series) << " title "
+       << Quote(series.title);
   }
-  gp << "\nset terminal pngcairo size 1600,1120 noenhanced font 'Helvetica,26' background "
-        "rgb 'white'\n";
+  gp << fmt::format(
+      "\nset terminal pngcairo size {},{} noenhanced font 'Helvetica,26' background "
+      "rgb 'white'\n",
+      2 * f.width_px,
+      2 * f.height_px);
   gp << "set output " << Quote((folder / (f.name + ".png.part")).string()) << "\nreplot\n";
   gp << "set output\n";
   return gp.str();
@@ -122,6 +165,17 @@ std::string GnuplotProgram() {
 void Draw(const Figure& f, const fs::path& folder) {
   if (f.series.empty()) throw Error(fmt::format("figure {}: no series to draw", f.name));
   for (const Series& s : f.series) {
+    const bool vectors = IsVectors(s.style);
+    if (vectors && (s.dx.size() != s.x.size() || s.dy.size() != s.x.size())) {
+      throw Error(fmt::format(
+          "figure {}: series '{}' draws segments from {} points but has {} dx and {} dy values: "
+          "expected one of each per point",
+          f.name,
+          s.title,
+          s.x.size(),
+          s.dx.size(),
+          s.dy.size()));
+    }
     if (s.x.empty() || s.x.size() != s.y.size()) {
       throw Error(
           fmt::format("figure {}: series '{}' has {} x and {} y values: expected as many "

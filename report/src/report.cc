@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -15,6 +18,7 @@
 #include "pebbledem/core/error.h"
 #include "pebbledem/report/figure.h"
 #include "pebbledem/study/curve.h"
+#include "viewer_script.h"
 
 namespace pebbledem::report {
 namespace fs = std::filesystem;
@@ -115,7 +119,7 @@ std::string HtmlTable(const fs::path& file, const std::string& caption) {
   if (!fs::is_regular_file(file)) return "";
   const auto rows = ReadCsvCells(file);
   if (rows.empty()) return "";
-  std::string html = "<table><caption>" + Escape(caption) + " <small>(" +
+  std::string html = "<div class=\"table\"><table><caption>" + Escape(caption) + " <small>(" +
                      Escape(file.filename().string()) + ")</small></caption>\n<tr>";
   for (const std::string& h : rows.front()) html += "<th>" + Escape(h) + "</th>";
   html += "</tr>\n";
@@ -124,7 +128,26 @@ std::string HtmlTable(const fs::path& file, const std::string& caption) {
     for (const std::string& c : rows[r]) html += "<td>" + Escape(c) + "</td>";
     html += "</tr>\n";
   }
-  return html + "</table>\n";
+  return html + "</table></div>\n";
+}
+
+// RFC 4648 base64, for images and meshes placed inline (data: URLs).
+std::string Base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    }
+    for (std::size_t k = 0; k < 4; ++k) {
+      out += k <= n ? kAlphabet[(v >> (18 - 6 * k)) & 63u] : '=';
+    }
+  }
+  return out;
 }
 
 // An SVG file's markup, without the XML prologue, to place inline.
@@ -151,6 +174,183 @@ void AddFigure(Page& page, const Figure& f, const fs::path& folder, const std::s
       Escape(caption),
       f.name,
       f.name));
+}
+
+// The arrays of one of the solver's ASCII VTK XML files (vtk/*.vtp), each flattened and keyed by
+// its Name ("Points" for the unnamed points array). Throws pebbledem::Error naming the file for
+// a binary array or a number that does not parse.
+std::map<std::string, std::vector<double>> ReadVtkArrays(const fs::path& file) {
+  const std::string text = ReadText(file);
+  std::map<std::string, std::vector<double>> arrays;
+  const std::string open = "<DataArray", close = "</DataArray>";
+  for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+    const std::size_t tag_end = text.find('>', at);
+    const std::size_t end = text.find(close, at);
+    if (tag_end == std::string::npos || end == std::string::npos) {
+      throw Error::BadFile(file.string(), "ends inside a DataArray");
+    }
+    const std::string tag = text.substr(at, tag_end - at);
+    std::string name = "Points";
+    if (const std::size_t n = tag.find("Name=\""); n != std::string::npos) {
+      name = tag.substr(n + 6, tag.find('"', n + 6) - n - 6);
+    }
+    if (tag.find("format=\"ascii\"") == std::string::npos) {
+      throw Error::BadField(file.string(), name, "not an ASCII array (format=\"ascii\")");
+    }
+    std::vector<double>& values = arrays[name];
+    const char* p = text.c_str() + tag_end + 1;
+    const char* const stop = text.c_str() + end;
+    while (true) {
+      while (p < stop && std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (p >= stop) break;
+      char* next = nullptr;
+      values.push_back(std::strtod(p, &next));
+      if (next == p || next > stop) throw Error::BadField(file.string(), name, "a number");
+      p = next;
+    }
+    at = end;
+  }
+  return arrays;
+}
+
+const std::vector<double>& Array(const std::map<std::string, std::vector<double>>& arrays,
+                                 const std::string& name,
+                                 std::size_t size,
+                                 const fs::path& file) {
+  const auto it = arrays.find(name);
+  if (it == arrays.end()) throw Error::BadField(file.string(), name, "no such DataArray");
+  if (it->second.size() != size) {
+    throw Error::BadField(
+        file.string(), name, fmt::format("{} values, found {}", size, it->second.size()));
+  }
+  return it->second;
+}
+
+// A bed picture's frame: equal axes around the points drawn, 5 mm of margin, wide and low.
+void FrameBed(Figure& f) {
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  for (const Series& s : f.series) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double dx = s.dx.empty() ? 0.0 : s.dx[i], dy = s.dy.empty() ? 0.0 : s.dy[i];
+      x0 = std::min({x0, s.x[i], s.x[i] + dx});
+      x1 = std::max({x1, s.x[i], s.x[i] + dx});
+      y0 = std::min({y0, s.y[i], s.y[i] + dy});
+      y1 = std::max({y1, s.y[i], s.y[i] + dy});
+    }
+  }
+  if (x0 > x1) return;
+  f.x_range = std::pair{std::floor(x0 / 5.0) * 5.0 - 5.0, std::ceil(x1 / 5.0) * 5.0 + 5.0};
+  f.y_range = std::pair{std::floor(y0 / 5.0) * 5.0 - 5.0, std::ceil(y1 / 5.0) * 5.0 + 5.0};
+  f.equal_axes = true;
+  const double aspect =
+      (f.y_range->second - f.y_range->first) / (f.x_range->second - f.x_range->first);
+  f.width_px = 900;
+  f.height_px = static_cast<int>(std::clamp(900.0 * aspect + 190.0, 320.0, 900.0));
+}
+
+// The force chains at one checkpoint projected onto XOZ (the paper's Figure 10): each chain a
+// segment between clump centroids (or to a wall contact point), its width by its force against
+// the mean.
+std::optional<Figure> ForceChainFigure(const fs::path& vtp, const std::string& strain) {
+  if (!fs::is_regular_file(vtp)) return std::nullopt;
+  const auto arrays = ReadVtkArrays(vtp);
+  const auto& force = arrays.count("force_N") ? arrays.at("force_N") : std::vector<double>{};
+  if (force.empty()) return std::nullopt;
+  const auto& points = arrays.count("Points") ? arrays.at("Points") : std::vector<double>{};
+  const auto& cells = Array(arrays, "connectivity", 2 * force.size(), vtp);
+  double mean = 0.0, largest = 0.0;
+  for (double f : force) {
+    mean += f / static_cast<double>(force.size());
+    largest = std::max(largest, f);
+  }
+  struct Class {
+    double below;  // upper bound, in mean forces
+    const char* title;
+    double width;
+    const char* color;
+  };
+  constexpr std::array<Class, 4> kClasses = {{{0.5, "F < 0.5 mean", 0.6, "#b8b8b8"},
+                                              {1.0, "0.5-1 mean", 1.3, "#787878"},
+                                              {2.0, "1-2 mean", 2.6, "#202020"},
+                                              {HUGE_VAL, "F > 2 mean", 4.5, "#c41e1e"}}};
+  std::array<Series, 4> series;
+  for (std::size_t k = 0; k < kClasses.size(); ++k) {
+    series[k] = Series{kClasses[k].title, {}, {}, Style::kSegments};
+    series[k].line_width = kClasses[k].width;
+    series[k].color = kClasses[k].color;
+  }
+  for (std::size_t i = 0; i < force.size(); ++i) {
+    const auto a = static_cast<std::size_t>(cells[2 * i]),
+               b = static_cast<std::size_t>(cells[2 * i + 1]);
+    if (3 * std::max(a, b) + 2 >= points.size()) {
+      throw Error::BadField(vtp.string(), "connectivity", "indices of the points written");
+    }
+    const double ratio = mean > 0.0 ? force[i] / mean : 0.0;
+    std::size_t k = 0;
+    while (ratio >= kClasses[k].below) ++k;
+    Series& s = series[k];
+    s.x.push_back(1e3 * points[3 * a]);
+    s.y.push_back(1e3 * points[3 * a + 2]);
+    s.dx.push_back(1e3 * (points[3 * b] - points[3 * a]));
+    s.dy.push_back(1e3 * (points[3 * b + 2] - points[3 * a + 2]));
+  }
+  Figure f;
+  f.name = "force_chains_" + strain;
+  f.title = fmt::format("Force chains at strain {} % (XOZ projection)", strain);
+  f.x_label = "x (mm)";
+  f.y_label = "z (mm)";
+  f.equal_axes = true;
+  for (Series& s : series) {
+    if (!s.x.empty()) f.series.push_back(std::move(s));
+  }
+  f.notes = {
+      fmt::format("{} chains, mean {:.3g} N, largest {:.3g} N", force.size(), mean, largest)};
+  FrameBed(f);
+  return f;
+}
+
+// The clumps' velocities at one checkpoint projected onto XOZ (the paper's Figure 11): an arrow
+// from each centroid, its length in proportion to the speed in that plane.
+std::optional<Figure> VelocityFigure(const fs::path& vtp, const std::string& strain) {
+  if (!fs::is_regular_file(vtp)) return std::nullopt;
+  const auto arrays = ReadVtkArrays(vtp);
+  const auto& points = arrays.count("Points") ? arrays.at("Points") : std::vector<double>{};
+  if (points.empty()) return std::nullopt;
+  const std::size_t n = points.size() / 3;
+  const auto& velocity = Array(arrays, "velocity_m_s", 3 * n, vtp);
+  double fastest = 0.0, x_min = HUGE_VAL, x_max = -HUGE_VAL;
+  for (std::size_t i = 0; i < n; ++i) {
+    fastest = std::max(fastest, std::hypot(velocity[3 * i], velocity[3 * i + 2]));
+    x_min = std::min(x_min, 1e3 * points[3 * i]);
+    x_max = std::max(x_max, 1e3 * points[3 * i]);
+  }
+  // The fastest clump's arrow is a tenth of the bed's extent along x.
+  const double longest_mm = 0.1 * std::max(x_max - x_min, 1.0);
+  const double mm_per_m_s = fastest > 0.0 ? longest_mm / fastest : 0.0;
+  Series centroids{"clump centroids", {}, {}, Style::kPoints};
+  centroids.color = "#777777";
+  Series arrows{"velocity in XOZ", {}, {}, Style::kArrows};
+  arrows.color = "#204a87";
+  arrows.line_width = 1.5;
+  for (std::size_t i = 0; i < n; ++i) {
+    centroids.x.push_back(1e3 * points[3 * i]);
+    centroids.y.push_back(1e3 * points[3 * i + 2]);
+    arrows.x.push_back(centroids.x.back());
+    arrows.y.push_back(centroids.y.back());
+    arrows.dx.push_back(mm_per_m_s * velocity[3 * i]);
+    arrows.dy.push_back(mm_per_m_s * velocity[3 * i + 2]);
+  }
+  Figure f;
+  f.name = "velocity_" + strain;
+  f.title = fmt::format("Particle velocities at strain {} % (XOZ projection)", strain);
+  f.x_label = "x (mm)";
+  f.y_label = "z (mm)";
+  f.equal_axes = true;
+  f.series = {std::move(centroids), std::move(arrows)};
+  f.notes = {fmt::format(
+      "{} clumps; the longest arrow ({:.3g} mm) is {:.3g} mm/s", n, longest_mm, 1e3 * fastest)};
+  FrameBed(f);
+  return f;
 }
 
 // --- a run folder -------------------------------------------------------------------------------
@@ -247,6 +447,67 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   }
   page.sections.push_back(HtmlTable(dir / "contact_forces.csv",
                                     "Contact forces at the checkpoints (the paper's Table 2)"));
+  for (const char* s : kCheckpoints) {
+    if (auto f = ForceChainFigure(dir / "vtk" / fmt::format("force_chains_{}.vtp", s), s)) {
+      AddFigure(page,
+                *f,
+                out,
+                fmt::format("Force chains at strain {} %, every chain projected onto XOZ, width "
+                            "by force (Figure 10; vtk/force_chains_{}.vtp in ParaView for 3D).",
+                            s,
+                            s));
+    }
+    if (auto f = VelocityFigure(dir / "vtk" / fmt::format("velocity_{}.vtp", s), s)) {
+      AddFigure(page,
+                *f,
+                out,
+                fmt::format("Particle velocity field at strain {} % projected onto XOZ "
+                            "(Figure 11).",
+                            s));
+    }
+  }
+}
+
+// The interactive 3D viewer of the library's clumps: each clump's glTF file (meshes/<id>.glb)
+// inline as base64, the viewer's script inline after it.
+void ViewerSection(const fs::path& dir, Page& page) {
+  const fs::path meshes = dir / "meshes";
+  std::vector<fs::path> files;
+  if (fs::is_directory(meshes)) {
+    for (const auto& e : fs::directory_iterator(meshes)) {
+      if (e.path().extension() == ".glb" && e.path().stem() != "library") files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) return;
+  std::string html =
+      "<section id=\"viewer-section\"><h2>The clumps in 3D</h2>\n"
+      "<div id=\"viewer\" data-state=\"loading\"><label>clump <select></select></label> "
+      "<span class=\"viewer-info\"></span><canvas></canvas></div>\n"
+      "<p class=\"note\">Each clump's union-of-spheres surface from meshes/&lt;id&gt;.glb "
+      "(drag to turn, scroll to zoom, right-drag to pan).</p>\n";
+#ifdef PEBBLEDEM_HAS_VIEWER
+  html += "<script type=\"application/json\" id=\"viewer-meshes\">{";
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    html += fmt::format("{}\"{}\": \"{}\"",
+                        i ? ",\n" : "",
+                        Escape(files[i].stem().string()),
+                        Base64(ReadText(files[i])));
+  }
+  html += "}</script>\n<script>";
+  // A script's text ends at the first "</script"; the bundle holds none, but be sure.
+  std::string script = ViewerScript();
+  for (std::size_t at = script.find("</script"); at != std::string::npos;
+       at = script.find("</script", at)) {
+    script.replace(at, 2, "<\\/");
+  }
+  html += script + "</script>\n";
+#else
+  html +=
+      "<p class=\"note\">This pebbledem was built without the 3D viewer (npm was not found "
+      "at build time): open the meshes in any glTF viewer.</p>\n";
+#endif
+  page.sections.push_back(html + "</section>\n");
 }
 
 // --- a library ----------------------------------------------------------------------------------
@@ -275,10 +536,9 @@ void LibraryFigures(const fs::path& dir, const fs::path& out, Page& page) {
           page, f, out, "Each clump's volume error against its sphere count (count_table.csv).");
     }
   }
-  page.sections.push_back(HtmlTable(dir / "clumps.csv", "Clumps"));
-  page.sections.push_back(HtmlTable(dir / "validation.csv", "Validation"));
-  page.sections.push_back(HtmlTable(dir / "validation_thresholds.csv", "Validation thresholds"));
-  // Each clump's picture: its spheres' projections over the detected silhouettes.
+  ViewerSection(dir, page);
+  // Each clump's picture (its spheres' projections over the detected silhouettes) beside its
+  // three photographs with the detected contours drawn (the vision stage's QA thumbnails).
   const fs::path pictures = dir / "figures";
   if (fs::is_directory(pictures)) {
     std::vector<fs::path> svgs;
@@ -287,13 +547,34 @@ void LibraryFigures(const fs::path& dir, const fs::path& out, Page& page) {
     }
     std::sort(svgs.begin(), svgs.end());
     for (const fs::path& svg : svgs) {
+      const std::string id = svg.stem().string();
+      std::string photos;
+      for (const char* view : {"front", "left", "top"}) {
+        const fs::path jpg = dir / "contours" / id / fmt::format("{}_qa_small.jpg", view);
+        if (!fs::is_regular_file(jpg)) continue;
+        photos += fmt::format(
+            "<img class=\"qa\" alt=\"{} {} photograph with its contour\" "
+            "src=\"data:image/jpeg;base64,{}\">",
+            Escape(id),
+            view,
+            Base64(ReadText(jpg)));
+      }
       page.sections.push_back(fmt::format(
-          "<figure class=\"clump\">{}<figcaption>{}: the three views' detected silhouettes and "
-          "the clump's projections</figcaption></figure>\n",
+          "<figure class=\"clump\" id=\"clump-{}\">{}<div class=\"photos\">{}</div>"
+          "<figcaption>{}: the clump's projections over the three views' detected silhouettes; "
+          "{}</figcaption></figure>\n",
+          Escape(id),
           InlineSvg(svg),
-          Escape(svg.stem().string())));
+          photos,
+          Escape(id),
+          photos.empty() ? "no photographs in contours/ beside the library"
+                         : "the front, left and top photographs with the detected outline "
+                           "(green), upper and lower curves and chord"));
     }
   }
+  page.sections.push_back(HtmlTable(dir / "clumps.csv", "Clumps"));
+  page.sections.push_back(HtmlTable(dir / "validation.csv", "Validation"));
+  page.sections.push_back(HtmlTable(dir / "validation_thresholds.csv", "Validation thresholds"));
 }
 
 // --- a study ------------------------------------------------------------------------------------
@@ -370,10 +651,16 @@ std::string Html(const Page& page) {
 body {{ font-family: Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }}
 figure {{ display: inline-block; margin: 1em; vertical-align: top; }}
 figure svg {{ max-width: 100%; height: auto; }}
-figure.clump svg {{ max-width: 520px; }}
+figure.clump {{ display: block; border-top: 1px solid #ddd; padding-top: 0.5em; }}
+figure.clump svg {{ max-width: 520px; vertical-align: top; }}
+.photos {{ display: inline-block; vertical-align: top; }}
+#viewer canvas {{ display: block; width: 100%; height: 460px; border: 1px solid #ccc; margin-top: 0.4em; }}
+.viewer-info, .note {{ color: #555; font-size: 0.9em; }}
+img.qa {{ width: 240px; margin: 0 0.3em 0.3em 0; }}
 table {{ border-collapse: collapse; margin: 1.5em 0; font-size: 0.85em; }}
 caption {{ text-align: left; font-weight: bold; margin-bottom: 0.4em; }}
-td, th {{ border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; }}
+td, th {{ border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; white-space: nowrap; }}
+div.table {{ overflow-x: auto; max-width: 100%; }}
 </style></head><body>
 <h1>{}</h1>
 )",

@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # `pebbledem demo`, the README's main command: the whole chain on the shipped samples, from the
 # photographs to the compression test's curve and micro-analysis.
-# Usage: demo_test.sh PATH/TO/pebbledem
+# Usage: demo_test.sh PATH/TO/pebbledem [KEEP_DIR]   (KEEP_DIR: the demo's output, kept)
 set -uo pipefail
 bin=$1
 source "$(dirname "$0")/lib.sh"
+d=${2:-$work/demo}
+rm -rf "$d"
 
-"$bin" --quiet demo -o "$work/demo" >"$work/out" 2>"$work/err"
+"$bin" --quiet demo -o "$d" >"$work/out" 2>"$work/err"
 check "demo exits 0" test "$?" -eq 0
 cat "$work/err" >&2
-d=$work/demo
 check "demo wrote metadata" grep -q '"command": "demo"' "$d/metadata.json"
 check "demo ran the vision stage on every sample" test "$(wc -l <"$d/contours/summary.csv")" -eq 13
 check "demo built and read twelve clumps" test "$(wc -l <"$d/library_summary.csv")" -eq 13
@@ -29,6 +30,14 @@ check "run report: the curve against the laboratory, with its RMSE" \
 check "run report: Table 2" grep -q "the paper's Table 2" "$d/run/report.html"
 check "library report: the count-versus-error figure" test -s "$d/figures/report/count_error.svg"
 check "library report: the validation table" grep -q "validation.csv" "$d/report.html"
+check "QA thumbnails are small copies (under 100 kB)" \
+  test "$(stat -c %s "$d/contours/pebble-01/front_qa_small.jpg")" -lt 100000
+check "library report: every clump beside its three photographs" \
+  test "$(grep -o 'photograph with its contour' "$d/report.html" | wc -l)" -eq 36
+check "library report: the 3D viewer with twelve meshes" \
+  test "$(grep -o '": "Z2xURg' "$d/report.html" | wc -l)" -eq 12  # "glTF", the files' magic
+check "run report: force chains and velocities at six checkpoints" \
+  test "$(ls "$d"/run/figures/report/{force_chains,velocity}_*.svg | wc -l)" -eq 12
 check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"
 
 finish

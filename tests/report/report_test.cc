@@ -117,6 +117,40 @@ TEST(Figure, ABadFigureOrNoGnuplotIsAClearError) {
   unsetenv("PEBBLEDEM_GNUPLOT");
 }
 
+TEST(Figure, SegmentsAndArrowsCarryTheirEndsWidthsAndColours) {
+  TempDir dir;
+  Figure f;
+  f.name = "segments";
+  f.equal_axes = true;
+  f.notes = {"a note above"};
+  Series thin{"thin", {0, 1}, {0, 0}, Style::kSegments};
+  thin.dx = {1, 1};
+  thin.dy = {2, -2};
+  thin.line_width = 0.5;
+  thin.color = "#123456";
+  Series arrows{"arrows", {5}, {5}, Style::kArrows};
+  arrows.dx = {-1};
+  arrows.dy = {0};
+  f.series = {thin, arrows};
+  Draw(f, dir.path());
+  EXPECT_NE(Read(dir / "segments.dat").find("0 0 1 2\n1 0 1 -2\n\n\n# arrows\n5 5 -1 0\n"),
+            std::string::npos)
+      << Read(dir / "segments.dat");
+  const std::string gp = Read(dir / "segments.gp");
+  EXPECT_NE(gp.find("using 1:2:3:4 with vectors nohead lw 0.5 lc rgb '#123456'"), std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("set size ratio -1"), std::string::npos);
+  const std::string svg = Read(dir / "segments.svg");
+  EXPECT_EQ(PlotCount(svg), 2);
+  EXPECT_TRUE(Texts(svg).count("a note above"));                 // in the title, out of the picture
+  EXPECT_NE(svg.find("rgb( 18,  52,  86)"), std::string::npos);  // #123456
+  Series bad{"bad", {0, 1}, {0, 0}, Style::kSegments};
+  bad.dx = {1};
+  bad.dy = {1, 1};
+  f.series = {bad};
+  EXPECT_THROW(Draw(f, dir.path()), Error);
+}
+
 // A run folder whose curve is the paper's laboratory polynomial itself: the RMSE is 0.
 void FakeRun(const fs::path& run) {
   const study::ReferenceCurve lab = study::PaperLaboratoryReference();
@@ -137,6 +171,23 @@ void FakeRun(const fs::path& run) {
     }
     Write(run / fmt::format("directions_{}.csv", s), d);
   }
+  // Force chains at 3.39 %: three chains of 1, 2 and 6 N (mean 3 N), so one in each of the
+  // classes below 0.5, 0.5-1 and above 2 mean forces. Velocities: two clumps 50 mm apart along
+  // x, so the longest arrow is 5 mm, for the faster (2 mm/s, downwards).
+  Write(run / "vtk" / "force_chains_3.39.vtp",
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\">\n<PolyData>\n<Piece "
+        "NumberOfPoints=\"3\" NumberOfVerts=\"0\" NumberOfLines=\"3\">\n<CellData>\n"
+        "<DataArray type=\"Float64\" Name=\"force_N\" format=\"ascii\">\n1\n2\n6\n</DataArray>\n"
+        "</CellData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+        "format=\"ascii\">\n0.01 0 0.02\n0.03 0 0.02\n0.02 0.5 0.04\n</DataArray>\n</Points>\n"
+        "<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n0 1\n1 2\n"
+        "2 0\n</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+  Write(run / "vtk" / "velocity_3.39.vtp",
+        "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"2\"><PointData>\n"
+        "<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" "
+        "format=\"ascii\">\n0 7 -0.002\n0.001 0 0\n</DataArray></PointData><Points>"
+        "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+        "0.05 0 0.01\n0.1 0 0.01\n</DataArray></Points></Piece></PolyData></VTKFile>\n");
   Write(run / "contact_forces.csv",
         "strain_percent,mean_tangential_N,mean_normal_N,mean_resultant_N,share_tangential_sq,"
         "share_normal_sq,contacts\n3.39,1,2,2.2,0.1,0.9,100\n");
@@ -148,7 +199,7 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   FakeRun(run);
   EXPECT_EQ(DetectFolder(run), FolderKind::kRun);
   const ReportSummary summary = WriteReport(run);
-  EXPECT_EQ(summary.figures.size(), 5u);  // curve, PDF, three roses
+  EXPECT_EQ(summary.figures.size(), 7u);  // curve, PDF, three roses, chains, velocities
   const std::string ps = Read(run / "figures" / "report" / "pressure_strain.svg");
   EXPECT_EQ(PlotCount(ps), 2);
   const auto texts = Texts(ps);
@@ -166,13 +217,43 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   EXPECT_EQ(std::count_if(summary.figures.begin(),
                           summary.figures.end(),
                           [](const fs::path& p) { return fs::exists(p); }),
-            5);
+            7);
   std::size_t svgs = 0;
   for (std::size_t at = html.find("<svg"); at != std::string::npos;
        at = html.find("<svg", at + 1)) {
     ++svgs;
   }
-  EXPECT_EQ(svgs, 5u);
+  EXPECT_EQ(svgs, 7u);
+
+  // The bed at 3.39 %: each chain in its class, in mm, projected onto XOZ (y dropped).
+  const fs::path figures = run / "figures" / "report";
+  const std::string chains = Read(figures / "force_chains_3.39.svg");
+  EXPECT_EQ(PlotCount(chains), 3);
+  const auto chain_texts = Texts(chains);
+  for (const char* t : {"F &lt; 0.5 mean", "0.5-1 mean", "F > 2 mean", "x (mm)", "z (mm)"}) {
+    EXPECT_TRUE(chain_texts.count(t)) << t;
+  }
+  EXPECT_FALSE(chain_texts.count("1-2 mean"));
+  EXPECT_TRUE(chain_texts.count("3 chains, mean 3 N, largest 6 N"));
+  EXPECT_EQ(Read(figures / "force_chains_3.39.dat"),
+            "# F < 0.5 mean\n10 20 20 0\n\n\n# 0.5-1 mean\n30 20 -10 20\n\n\n"
+            "# F > 2 mean\n20 40 -10 -20\n\n\n");
+  const std::string arrows = Read(figures / "velocity_3.39.dat");
+  EXPECT_NE(arrows.find("# velocity in XOZ\n50 10 0 -5\n100 10 2.5 0\n"), std::string::npos)
+      << arrows;
+  EXPECT_TRUE(Texts(Read(figures / "velocity_3.39.svg"))
+                  .count("2 clumps; the longest arrow (5 mm) is 2 mm/s"));
+  // A binary array is named, with its file.
+  Write(run / "vtk" / "velocity_4.52.vtp",
+        "<DataArray type=\"Float64\" Name=\"velocity_m_s\" format=\"binary\">AAAA</DataArray>");
+  try {
+    WriteReport(run);
+    ADD_FAILURE() << "a binary VTK array was read";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("velocity_4.52.vtp"), std::string::npos) << what;
+    EXPECT_NE(what.find("velocity_m_s"), std::string::npos) << what;
+  }
   EXPECT_NE(html.find("the paper's Table 2"), std::string::npos);
   EXPECT_EQ(html.find("http"), html.find("http://www.w3.org"));  // nothing fetched but XML names
 }
@@ -205,6 +286,27 @@ TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   EXPECT_EQ(PlotCount(counts), 2);
   EXPECT_TRUE(Texts(counts).count("a"));
   EXPECT_TRUE(Texts(counts).count("spheres per clump"));
+
+  // A clump's picture beside its three photographs, and its mesh in the viewer: each inline in
+  // base64, checked against RFC 4648's own examples of the three paddings.
+  Write(dir / "lib" / "figures" / "a.svg", "<svg width=\"10\" height=\"10\"></svg>");
+  Write(dir / "lib" / "contours" / "a" / "front_qa_small.jpg", "any carnal pleas");
+  Write(dir / "lib" / "contours" / "a" / "left_qa_small.jpg", "any carnal pleasu");
+  Write(dir / "lib" / "contours" / "a" / "top_qa_small.jpg", "any carnal pleasur");
+  Write(dir / "lib" / "meshes" / "a.glb", "glTF");
+  Write(dir / "lib" / "meshes" / "library.glb", "the whole library: not shown");
+  const std::string html = Read(WriteReport(dir / "lib").html);
+  for (const char* b64 : {"data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhcw==\"",
+                          "data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhc3U=\"",
+                          "data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhc3Vy\"",
+                          "<figure class=\"clump\" id=\"clump-a\"><svg"}) {
+    EXPECT_NE(html.find(b64), std::string::npos) << b64;
+  }
+  EXPECT_NE(html.find("<canvas>"), std::string::npos);
+  if (html.find("id=\"viewer-meshes\"") != std::string::npos) {  // built with the viewer
+    EXPECT_NE(html.find("id=\"viewer-meshes\">{\"a\": \"Z2xURg==\"}</script>"), std::string::npos);
+    EXPECT_EQ(html.find("dGhlIHdob2xl"), std::string::npos);  // library.glb left out
+  }
 }
 
 TEST(Report, AFolderOfNothingKnownIsNamed) {

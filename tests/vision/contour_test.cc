@@ -246,6 +246,10 @@ TEST(Batch, WritesCurvesMasksAndQaImagesPerView) {
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 202);  // header + 201 samples
     const cv::Mat qa = cv::imread((out / fmt::format("{}_qa.png", view)).string());
     EXPECT_EQ(qa.cols, 480);
+    // Its small copy is never enlarged: a 480-pixel QA image is copied at its own size.
+    const cv::Mat small = cv::imread((out / fmt::format("{}_qa_small.jpg", view)).string());
+    EXPECT_EQ(small.cols, qa.cols);
+    EXPECT_EQ(small.rows, qa.rows);
     const cv::Mat mask =
         cv::imread((out / fmt::format("{}_mask.png", view)).string(), cv::IMREAD_GRAYSCALE);
     EXPECT_NEAR(

@@ -1,4 +1,5 @@
 // Writing a pebble's contours: the JSON summary, the sampled curves, the masks and the QA images.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -46,6 +47,8 @@ std::vector<cv::Point> Polyline(const ViewContour& v, const std::vector<double>&
 
 // The photograph with the outline (green), the chord (blue), the upper (red) and lower (orange)
 // curves, the extreme points and the measured dimensions.
+constexpr int kThumbnailWidthPx = 480;
+
 cv::Mat QaImage(const ViewContour& v) {
   cv::Mat image = ReadImage(v.image, cv::IMREAD_COLOR);
   const int thick = std::max(1, image.cols / 600);
@@ -118,7 +121,13 @@ void WriteContours(const PebbleContours& contours, const fs::path& folder) {
         v.mask.height, v.mask.width, CV_8U, const_cast<std::uint8_t*>(v.mask.pixels.data()));
     WriteImage(folder / (name + "_mask.png"), mask * 255, {cv::IMWRITE_PNG_BILEVEL, 1});
     WriteTextAtomically(folder / (name + "_curves.csv"), CurvesCsv(v));
-    WriteImage(folder / (name + "_qa.png"), QaImage(v));
+    const cv::Mat qa = QaImage(v);
+    WriteImage(folder / (name + "_qa.png"), qa);
+    // A small copy for pages that show many pebbles (the report): 480 px wide, JPEG.
+    cv::Mat small;
+    const double shrink = std::min(1.0, kThumbnailWidthPx / static_cast<double>(qa.cols));
+    cv::resize(qa, small, cv::Size(), shrink, shrink, cv::INTER_AREA);
+    WriteImage(folder / (name + "_qa_small.jpg"), small, {cv::IMWRITE_JPEG_QUALITY, 85});
     j["views"][name] = {
         {"image", fs::absolute(v.image).lexically_normal().string()},
         {"mm_per_pixel", v.mm_per_pixel},
@@ -136,7 +145,8 @@ void WriteContours(const PebbleContours& contours, const fs::path& folder) {
         {"log_noise_spread", v.noise_spread},
         {"curves", name + "_curves.csv"},
         {"mask", name + "_mask.png"},
-        {"qa_image", name + "_qa.png"}};
+        {"qa_image", name + "_qa.png"},
+        {"qa_thumbnail", name + "_qa_small.jpg"}};
   }
   // Last, so a folder with contours.json is a complete one.
   WriteTextAtomically(folder / "contours.json", j.dump(2) + "\n");

@@ -13,13 +13,18 @@
 
 namespace pebbledem::report {
 
-enum class Style { kLines, kPoints, kLinesPoints, kDashed };
+// kSegments and kArrows draw one line (one arrow) per point, from (x, y) to (x + dx, y + dy).
+enum class Style { kLines, kPoints, kLinesPoints, kDashed, kSegments, kArrows };
 
 struct Series {
   std::string title;  // the legend entry
   std::vector<double> x;
   std::vector<double> y;
   Style style = Style::kLines;
+  std::vector<double> dx = {};  // kSegments, kArrows: one per point
+  std::vector<double> dy = {};
+  double line_width = 0.0;  // 0: the style's own
+  std::string color = {};   // e.g. "#204a87"; empty: gnuplot's next colour
 };
 
 struct Figure {
@@ -31,6 +36,11 @@ struct Figure {
   std::optional<std::pair<double, double>> y_range;
   // Polar (a rose diagram): x is the angle in degrees, y the radius; axis labels unused.
   bool polar = false;
+  // One unit as long on both axes (pictures of the bed); the legend and notes go below and
+  // above the plot, out of the picture.
+  bool equal_axes = false;
+  int width_px = 800;  // the SVG's size; the PNG is twice as large
+  int height_px = 560;
   std::vector<Series> series;
   std::vector<std::string> notes;  // lines written in the plot's top left corner
 };

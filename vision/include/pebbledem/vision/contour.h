@@ -67,8 +67,9 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
 
 // Writes, into `folder`: contours.json (format_version, dimensions, per view the scale, chord,
 // rotation, area, sigma, curves file), <view>_curves.csv (x_units, z_upper_units, z_lower_units,
-// x_mm, z_upper_mm, z_lower_mm), <view>_mask.png and the QA image <view>_qa.png (the photo with
-// the outline, chord and curves drawn and the dimensions written). Every file atomically.
+// x_mm, z_upper_mm, z_lower_mm), <view>_mask.png, the QA image <view>_qa.png (the photo with
+// the outline, chord and curves drawn and the dimensions written) and a 480 px wide JPEG copy of
+// it, <view>_qa_small.jpg, for pages that show many pebbles. Every file atomically.
 void WriteContours(const PebbleContours& contours, const std::filesystem::path& folder);
 
 // Image operations run on the calling thread only (for callers that parallelise over pebbles).
