@@ -47,11 +47,11 @@ std::string With(const Series& s) {
       with = "lines";
       break;
     case Style::kPoints:
-      with = "points pt 7 ps 0.8";
+      with = "points pt 7";
       width = 0.0;
       break;
     case Style::kLinesPoints:
-      with = "linespoints pt 7 ps 0.8";
+      with = "linespoints pt 7";
       break;
     case Style::kDashed:
       with = "lines dt 2";
@@ -64,6 +64,9 @@ std::string With(const Series& s) {
       with = "vectors head filled size screen 0.008,20";
       width = 1.0;
       break;
+  }
+  if (s.style == Style::kPoints || s.style == Style::kLinesPoints) {
+    with += fmt::format(" ps {:.3g}", s.point_size > 0.0 ? s.point_size : 0.8);
   }
   if (s.line_width > 0.0) width = s.line_width;
   if (width > 0.0) with += fmt::format(" lw {:.3g}", width);
@@ -97,7 +100,8 @@ std::string Script(const Figure& f, const fs::path& folder) {
       f.height_px);
   gp << "set output " << Quote((folder / (f.name + ".svg.part")).string()) << "\n";
   std::string title = f.title;
-  if (f.equal_axes) {
+  const bool notes_in_title = f.equal_axes || f.polar;  // no corner free of data
+  if (notes_in_title) {
     for (const std::string& note : f.notes) title += "\n" + note;
   }
   gp << "set title " << Quote(title) << "\n";
@@ -112,7 +116,7 @@ std::string Script(const Figure& f, const fs::path& folder) {
   if (f.equal_axes) gp << "set size ratio -1\n";
   if (f.x_range) gp << fmt::format("set xrange [{}:{}]\n", f.x_range->first, f.x_range->second);
   if (f.y_range) gp << fmt::format("set yrange [{}:{}]\n", f.y_range->first, f.y_range->second);
-  for (std::size_t n = 0; n < (f.equal_axes ? 0 : f.notes.size()); ++n) {
+  for (std::size_t n = 0; n < (notes_in_title ? 0 : f.notes.size()); ++n) {
     gp << fmt::format("set label {} {} at graph 0.03, graph {} left front\n",
                       n + 1,
                       Quote(f.notes[n]),

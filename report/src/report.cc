@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -18,6 +19,7 @@
 #include "pebbledem/core/error.h"
 #include "pebbledem/report/figure.h"
 #include "pebbledem/study/curve.h"
+#include "pebbledem/study/study.h"
 #include "viewer_script.h"
 
 namespace pebbledem::report {
@@ -353,6 +355,66 @@ std::optional<Figure> VelocityFigure(const fs::path& vtp, const std::string& str
   return f;
 }
 
+using Rows = std::vector<std::vector<std::string>>;
+using Row = std::vector<std::string>;
+bool All(const Row&) {
+  return true;
+}
+
+// The probability density of normalised forces from the rows (header first) that `keep`
+// accepts, whose columns from `c` on are f_over_mean_from, f_over_mean_to ("inf" for the open
+// last bin, left out), count, probability, probability_density.
+Series PdfSeries(const Rows& rows,
+                 std::size_t c,
+                 const std::function<bool(const Row&)>& keep,
+                 std::string title) {
+  Series series{std::move(title), {}, {}, Style::kLinesPoints};
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    if (rows[r].size() < c + 5 || rows[r][c + 1] == "inf" || !keep(rows[r])) continue;
+    series.x.push_back(0.5 * (std::stod(rows[r][c]) + std::stod(rows[r][c + 1])));
+    series.y.push_back(std::stod(rows[r][c + 4]));
+  }
+  return series;
+}
+
+Figure RoseFigure(std::string name, const std::string& plane) {
+  Figure rose;
+  rose.name = std::move(name);
+  rose.title = fmt::format("Contact directions, {} plane", plane);
+  rose.polar = true;
+  return rose;
+}
+
+// One rose diagram in `plane`: each angle bin an arc at its share of the contacts, from
+// the rows `keep` accepts, whose columns from `c` on are plane, angle_from_deg, angle_to_deg,
+// count. Raises `largest` to the largest share.
+Series RosePetal(const Rows& rows,
+                 std::size_t c,
+                 const std::string& plane,
+                 const std::function<bool(const Row&)>& keep,
+                 std::string title,
+                 double& largest) {
+  Series petal{std::move(title), {}, {}, Style::kLines};
+  double total = 0.0;
+  std::vector<std::array<double, 3>> bins;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    if (rows[r].size() < c + 4 || rows[r][c] != plane || !keep(rows[r])) continue;
+    const double count = std::stod(rows[r][c + 3]);
+    bins.push_back({std::stod(rows[r][c + 1]), std::stod(rows[r][c + 2]), count});
+    total += count;
+  }
+  if (total <= 0.0) return petal;
+  // The outline of the bins (no spokes to the centre, so that several diagrams overlay).
+  for (const auto& [a0, a1, count] : bins) {
+    largest = std::max(largest, count / total);
+    petal.x.insert(petal.x.end(), {a0, a1});
+    petal.y.insert(petal.y.end(), {count / total, count / total});
+  }
+  petal.x.push_back(petal.x.front());
+  petal.y.push_back(petal.y.front());
+  return petal;
+}
+
 // --- a run folder -------------------------------------------------------------------------------
 
 void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
@@ -389,15 +451,7 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   for (const char* s : kCheckpoints) {
     const fs::path file = dir / fmt::format("force_pdf_{}.csv", s);
     if (!fs::is_regular_file(file)) continue;
-    // Columns f_over_mean_from, f_over_mean_to ("inf" for the open last bin), count,
-    // probability, probability_density.
-    const auto rows = ReadCsvCells(file);
-    Series series{fmt::format("strain {} %", s), {}, {}, Style::kLinesPoints};
-    for (std::size_t r = 1; r < rows.size(); ++r) {
-      if (rows[r].size() < 5 || rows[r][1] == "inf") continue;
-      series.x.push_back(0.5 * (std::stod(rows[r][0]) + std::stod(rows[r][1])));
-      series.y.push_back(std::stod(rows[r][4]));
-    }
+    Series series = PdfSeries(ReadCsvCells(file), 0, All, fmt::format("strain {} %", s));
     if (!series.x.empty()) pdf.series.push_back(std::move(series));
   }
   if (!pdf.series.empty()) {
@@ -409,34 +463,21 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   }
 
   for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
-    Figure rose;
-    rose.name = fmt::format("rose_{}", plane);
-    rose.title = fmt::format("Contact directions, {} plane", plane);
-    rose.polar = true;
+    Figure rose = RoseFigure(fmt::format("rose_{}", plane), plane);
+    double largest = 0.0;
     for (const char* s : {"3.39", "4.52", "5.65"}) {
       const fs::path file = dir / fmt::format("directions_{}.csv", s);
       if (!fs::is_regular_file(file)) continue;
-      const auto rows = ReadCsvCells(file);
-      Series petal{fmt::format("strain {} % (share of contacts)", s), {}, {}, Style::kLines};
-      double total = 0.0;
-      std::vector<std::array<double, 3>> bins;
-      for (std::size_t r = 1; r < rows.size(); ++r) {
-        if (rows[r].size() < 4 || rows[r][0] != plane) continue;
-        const double count = std::stod(rows[r][3]);
-        bins.push_back({std::stod(rows[r][1]), std::stod(rows[r][2]), count});
-        total += count;
-      }
-      if (bins.empty() || total <= 0.0) continue;
-      double largest = 0.0;
-      for (const auto& b : bins) largest = std::max(largest, b[2] / total);
-      rose.notes = {fmt::format("largest share {:.3f}", largest)};
-      for (const auto& [a0, a1, count] : bins) {  // each bin an arc of its share
-        petal.x.insert(petal.x.end(), {a0, a0, a1, a1});
-        petal.y.insert(petal.y.end(), {0.0, count / total, count / total, 0.0});
-      }
-      rose.series.push_back(std::move(petal));
+      Series petal = RosePetal(ReadCsvCells(file),
+                               0,
+                               plane,
+                               All,
+                               fmt::format("strain {} % (share of contacts)", s),
+                               largest);
+      if (!petal.x.empty()) rose.series.push_back(std::move(petal));
     }
     if (!rose.series.empty()) {
+      rose.notes = {fmt::format("largest share {:.3f}", largest)};
       AddFigure(page,
                 rose,
                 out,
@@ -579,6 +620,117 @@ void LibraryFigures(const fs::path& dir, const fs::path& out, Page& page) {
 
 // --- a study ------------------------------------------------------------------------------------
 
+std::size_t ColumnIndex(const Rows& rows, const std::string& name, const fs::path& file) {
+  if (rows.empty()) throw Error::BadFile(file.string(), "is empty: expected a header row");
+  const auto at = std::find(rows.front().begin(), rows.front().end(), name);
+  if (at == rows.front().end()) throw Error::BadField(file.string(), name, "no such column");
+  return static_cast<std::size_t>(at - rows.front().begin());
+}
+
+Figure CurvesFigure(std::string name, std::string title) {
+  Figure f;
+  f.name = std::move(name);
+  f.title = std::move(title);
+  f.x_label = "strain (%)";
+  f.y_label = "pressure (kPa)";
+  return f;
+}
+
+Series ReferenceSeries(const study::ReferenceCurve& reference, std::string title) {
+  Series ref{std::move(title), {}, {}, Style::kDashed};
+  ref.color = "#000000";
+  for (int k = 0; k <= 200; ++k) {
+    const double x = reference.min_strain_percent +
+                     (reference.max_strain_percent - reference.min_strain_percent) * k / 200.0;
+    ref.x.push_back(x);
+    ref.y.push_back(reference.pressure_kPa(x));
+  }
+  return ref;
+}
+
+// The reference curve a calibration was run against, from its calibration.json: the paper's
+// laboratory curve, or the file it names if that is still there.
+std::optional<study::ReferenceCurve> CalibrationReference(const fs::path& dir) {
+  const std::string json = fs::is_regular_file(dir / "calibration.json")
+                               ? ReadText(dir / "calibration.json")
+                               : std::string();
+  const std::size_t at = json.find("\"reference\"");
+  const std::size_t name = json.find("\"name\": \"", at == std::string::npos ? 0 : at);
+  if (at == std::string::npos || name == std::string::npos) return std::nullopt;
+  const std::size_t from = name + 9;
+  const std::string spec = json.substr(from, json.find('"', from) - from);
+  if (spec == "paper-laboratory") return study::PaperLaboratoryReference();
+  if (!fs::is_regular_file(spec)) return std::nullopt;
+  return study::LoadReference(spec);
+}
+
+// A study's PDFs and roses at its last strain: one series per key value and seed, from
+// study_force_pdf.csv and study_directions.csv (columns key, seed, strain_percent, then as a
+// run's files). The paper's Figures 20-22 for the size study.
+void StudyPdfAndRoses(const fs::path& dir, const fs::path& out, Page& page) {
+  const fs::path pdf_file = dir / "study_force_pdf.csv", rose_file = dir / "study_directions.csv";
+  if (!fs::is_regular_file(pdf_file) || !fs::is_regular_file(rose_file)) return;
+  const Rows pdf_rows = ReadCsvCells(pdf_file), rose_rows = ReadCsvCells(rose_file);
+  if (pdf_rows.size() < 2) return;
+  const std::string key = pdf_rows.front().front();
+  std::string last;                                       // the largest strain collected
+  std::vector<std::pair<std::string, std::string>> runs;  // key value, seed, in file order
+  for (std::size_t r = 1; r < pdf_rows.size(); ++r) {
+    if (pdf_rows[r].size() < 3) continue;
+    if (last.empty() || std::stod(pdf_rows[r][2]) > std::stod(last)) last = pdf_rows[r][2];
+    const std::pair<std::string, std::string> run{pdf_rows[r][0], pdf_rows[r][1]};
+    if (std::find(runs.begin(), runs.end(), run) == runs.end()) runs.push_back(run);
+  }
+  const std::string short_key = study::ShortKey(key);
+  Figure pdf;
+  pdf.name = "study_force_pdf";
+  pdf.title = fmt::format("Normalised contact forces at strain {} %, by {}", last, short_key);
+  pdf.x_label = "normal force / mean normal force (-)";
+  pdf.y_label = "probability density (-)";
+  for (const auto& [value, seed] : runs) {
+    const auto keep = [&](const Row& row) {
+      return row[0] == value && row[1] == seed && row[2] == last;
+    };
+    Series s = PdfSeries(pdf_rows, 3, keep, fmt::format("{} {} (seed {})", short_key, value, seed));
+    if (!s.x.empty()) pdf.series.push_back(std::move(s));
+  }
+  if (!pdf.series.empty()) {
+    AddFigure(page,
+              pdf,
+              out,
+              fmt::format("Probability density of normalised contact forces at {} % for each "
+                          "run (Figure 20 for the size study).",
+                          last));
+  }
+  for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
+    Figure rose = RoseFigure(fmt::format("study_rose_{}", plane), plane);
+    rose.title += fmt::format(" at strain {} %, by {}", last, short_key);
+    double largest = 0.0;
+    for (const auto& [value, seed] : runs) {
+      const auto keep = [&](const Row& row) {
+        return row[0] == value && row[1] == seed && row[2] == last;
+      };
+      Series petal = RosePetal(rose_rows,
+                               3,
+                               plane,
+                               keep,
+                               fmt::format("{} {} (seed {})", short_key, value, seed),
+                               largest);
+      if (!petal.x.empty()) rose.series.push_back(std::move(petal));
+    }
+    if (!rose.series.empty()) {
+      rose.notes = {fmt::format("largest share {:.3f}", largest)};
+      AddFigure(page,
+                rose,
+                out,
+                fmt::format("Contact directions in the {} plane at {} % for each run (Figures 21 "
+                            "and 22 for the size study).",
+                            plane,
+                            last));
+    }
+  }
+}
+
 void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
   const fs::path calibration = dir / "calibration.csv";
   if (fs::is_regular_file(calibration)) {
@@ -608,6 +760,38 @@ void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
       f.series = {std::move(runs), std::move(line)};
       AddFigure(page, f, out, "RMSE of each run's curve against the reference, by friction.");
     }
+    // Every finished run's curve with the reference (the paper's Figures 6-9).
+    Figure curves = CurvesFigure("calibration_curves", "Pressure-strain curve of every run");
+    const std::size_t c_run = ColumnIndex(rows, "run", calibration),
+                      c_status = ColumnIndex(rows, "status", calibration),
+                      c_seed = ColumnIndex(rows, "seed", calibration),
+                      c_friction = ColumnIndex(rows, "friction", calibration);
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      const Row& row = rows[r];
+      if (row.size() <= std::max({c_run, c_status, c_seed, c_friction})) continue;
+      if (row[c_status] != "finished" ||
+          !fs::is_regular_file(dir / row[c_run] / "pressure_strain.csv")) {
+        continue;
+      }
+      const study::Curve curve = study::ReadPressureStrain(dir / row[c_run]);
+      curves.series.push_back({fmt::format("friction {} (seed {})", row[c_friction], row[c_seed]),
+                               curve.strain_percent,
+                               curve.pressure_kPa,
+                               Style::kLines});
+    }
+    if (!curves.series.empty()) {
+      if (const auto reference = CalibrationReference(dir)) {
+        curves.series.push_back(ReferenceSeries(*reference,
+                                                reference->name == "paper-laboratory"
+                                                    ? "laboratory (paper, Table 1)"
+                                                    : "reference: " + reference->name));
+      }
+      AddFigure(page,
+                curves,
+                out,
+                "Each run's pressure-strain curve with the reference it was calibrated against "
+                "(Figures 6-9).");
+    }
     page.sections.push_back(HtmlTable(dir / "calibration_summary.csv", "Calibration summary"));
     page.sections.push_back(
         HtmlTable(dir / "coefficients.csv", "Eq. (5) coefficients (the paper's Table 1)"));
@@ -618,7 +802,7 @@ void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
     const std::string key = rows.empty() ? "" : rows.front().front();
     Figure f;
     f.name = "study_peaks";
-    f.title = fmt::format("Peak pressure against {}", key);
+    f.title = fmt::format("Peak pressure against {}", study::ShortKey(key));
     f.x_label = key == "specimen.size_ratio" || key == "size" ? "size ratio (-)" : key;
     f.y_label = "peak pressure (kPa)";
     Series runs{"each run",
@@ -634,8 +818,43 @@ void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
     }
     if (!x.empty()) {
       f.series.push_back({"each run", x, y, Style::kLinesPoints});
+      if (key == "specimen.size_ratio") {
+        Series paper{"paper (section 3.2, Figure 19)", {}, {}, Style::kPoints};
+        paper.color = "#000000";
+        paper.point_size = 2.0;
+        for (const auto& [ratio, peak] : study::PaperSizeStudyPeaks()) {
+          paper.x.push_back(ratio);
+          paper.y.push_back(peak);
+        }
+        f.series.push_back(std::move(paper));
+      }
       AddFigure(page, f, out, "Each run's peak pressure against the varied key.");
     }
+    // Every run's curve (Figure 19 for the size study), from study_curves.csv.
+    const fs::path curves_csv = dir / "study_curves.csv";
+    if (fs::is_regular_file(curves_csv)) {
+      const Rows crows = ReadCsvCells(curves_csv);
+      Figure curves = CurvesFigure(
+          "study_curves", fmt::format("Pressure-strain curves by {}", study::ShortKey(key)));
+      const std::size_t c_strain = ColumnIndex(crows, "strain_percent", curves_csv),
+                        c_pressure = ColumnIndex(crows, "pressure_kPa", curves_csv);
+      for (std::size_t r = 1; r < crows.size(); ++r) {
+        const Row& row = crows[r];
+        if (row.size() <= std::max(c_strain, c_pressure)) continue;
+        const std::string title =
+            fmt::format("{} {} (seed {})", study::ShortKey(key), row[0], row[1]);
+        if (curves.series.empty() || curves.series.back().title != title) {
+          curves.series.push_back({title, {}, {}, Style::kLines});
+        }
+        curves.series.back().x.push_back(std::stod(row[c_strain]));
+        curves.series.back().y.push_back(std::stod(row[c_pressure]));
+      }
+      if (!curves.series.empty()) {
+        AddFigure(
+            page, curves, out, "Each run's pressure-strain curve (Figure 19 for the size study).");
+      }
+    }
+    StudyPdfAndRoses(dir, out, page);
     page.sections.push_back(HtmlTable(dir / "study_summary.csv", "Study summary"));
     page.sections.push_back(
         HtmlTable(dir / "study_contact_forces.csv", "Contact forces of every run (Table 2)"));

@@ -51,6 +51,12 @@ std::vector<std::string> Lines(const fs::path& file) {
 
 }  // namespace
 
+std::vector<std::pair<double, double>> PaperSizeStudyPeaks() {
+  std::vector<std::pair<double, double>> out;
+  for (int k = 0; k < 3; ++k) out.emplace_back(kPaperRatios[k], kPaperPeaks_kPa[k]);
+  return out;
+}
+
 std::string Trim(std::string_view s) {
   std::size_t b = 0;
   std::size_t e = s.size();

@@ -261,17 +261,79 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
 TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   TempDir dir;
   Write(dir / "cal" / "calibration.csv",
-        "friction,seed,rmse_kPa,peak_kPa,run,stage,status\n0.3,1,9,5,a,sweep,done\n"
-        "0.3,2,11,5,b,sweep,done\n0.5,1,4,5,c,sweep,done\n0.5,2,6,5,d,sweep,done\n");
+        "friction,seed,rmse_kPa,peak_kPa,run,stage,status\n0.3,1,9,5,runs/a,sweep,finished\n"
+        "0.3,2,11,5,runs/b,sweep,finished\n0.5,1,4,5,runs/c,sweep,finished\n"
+        "0.5,2,6,5,runs/d,sweep,failed\n");
+  Write(dir / "cal" / "calibration.json",
+        R"({"key": "material.friction", "reference": {"name": "paper-laboratory"}})");
+  for (const char* run : {"a", "c", "d"}) {  // b's folder is gone, d failed: two curves
+    Write(dir / "cal" / "runs" / run / "pressure_strain.csv",
+          "strain_percent,penetration_mm,pressure_kPa,plate_force_N\n0,0,0,0\n5,3,20,1\n");
+  }
   const ReportSummary study = WriteReport(dir / "cal");
   EXPECT_EQ(study.kind, FolderKind::kStudy);
-  ASSERT_EQ(study.figures.size(), 1u);
+  ASSERT_EQ(study.figures.size(), 2u);  // RMSE against friction, the curves
+  const std::string curves = Read(study.figures[1]);
+  EXPECT_EQ(PlotCount(curves), 3);
+  for (const char* t : {"friction 0.3 (seed 1)",
+                        "friction 0.5 (seed 1)",
+                        "laboratory (paper, Table 1)",
+                        "strain (%)",
+                        "pressure (kPa)"}) {
+    EXPECT_TRUE(Texts(curves).count(t)) << t;
+  }
   const std::string svg = Read(study.figures[0]);
   EXPECT_EQ(PlotCount(svg), 2);
   EXPECT_TRUE(Texts(svg).count("mean over seeds"));
   EXPECT_NE(
       Read(dir / "cal" / "figures" / "report" / "calibration_rmse.dat").find("0.3 10\n0.5 5\n"),
       std::string::npos);
+
+  // A size study: its peaks beside the paper's, every curve, and the PDFs and roses at its last
+  // strain only (5.65 %, not 3.39 %), one series per run.
+  Write(dir / "size" / "study.csv",
+        "specimen.size_ratio,seed,peak_kPa,final_kPa,run,status\n1.1,7,30,20,runs/x,finished\n"
+        "1.5,7,4,3,runs/y,finished\n");
+  Write(dir / "size" / "study_curves.csv",
+        "specimen.size_ratio,seed,strain_percent,pressure_kPa\n1.1,7,0,0\n1.1,7,5.65,30\n"
+        "1.5,7,0,0\n1.5,7,5.65,4\n");
+  std::string pdf =
+      "specimen.size_ratio,seed,strain_percent,f_over_mean_from,f_over_mean_to,"
+      "count,probability,probability_density\n";
+  std::string directions =
+      "specimen.size_ratio,seed,strain_percent,plane,angle_from_deg,"
+      "angle_to_deg,count,force_sum_N\n";
+  for (const char* ratio : {"1.1", "1.5"}) {
+    for (const char* strain : {"3.39", "5.65"}) {
+      const int density = std::string(strain) == "5.65" ? 2 : 9;
+      pdf += fmt::format("{},7,{},0.0,0.5,1,0.5,{}\n{},7,{},0.5,inf,1,0.5,0\n",
+                         ratio,
+                         strain,
+                         density,
+                         ratio,
+                         strain);
+      for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
+        for (int b = 0; b < 4; ++b) {
+          directions += fmt::format(
+              "{},7,{},{},{},{},{},1\n", ratio, strain, plane, 90 * b, 90 * b + 90, 1 + b);
+        }
+      }
+    }
+  }
+  Write(dir / "size" / "study_force_pdf.csv", pdf);
+  Write(dir / "size" / "study_directions.csv", directions);
+  const ReportSummary size = WriteReport(dir / "size");
+  ASSERT_EQ(size.figures.size(), 6u);  // peaks, curves, PDF, three roses
+  const fs::path fig = dir / "size" / "figures" / "report";
+  EXPECT_TRUE(Texts(Read(fig / "study_peaks.svg")).count("paper (section 3.2, Figure 19)"));
+  EXPECT_NE(Read(fig / "study_peaks.dat").find("1.1 38.8\n1.3 17.72\n1.5 3.78\n"),
+            std::string::npos);
+  EXPECT_EQ(PlotCount(Read(fig / "study_curves.svg")), 2);
+  EXPECT_EQ(Read(fig / "study_force_pdf.dat"),
+            "# size_ratio 1.1 (seed 7)\n0.25 2\n\n\n# size_ratio 1.5 (seed 7)\n0.25 2\n\n\n");
+  const std::string rose = Read(fig / "study_rose_XOZ.svg");
+  EXPECT_EQ(PlotCount(rose), 2);
+  EXPECT_TRUE(Texts(rose).count("largest share 0.400"));  // 4 of 1 + 2 + 3 + 4
 
   Write(dir / "lib" / "library.json", R"({"format_version": 1, "clumps": []})");
   Write(

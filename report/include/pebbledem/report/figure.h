@@ -24,6 +24,7 @@ struct Series {
   std::vector<double> dx = {};  // kSegments, kArrows: one per point
   std::vector<double> dy = {};
   double line_width = 0.0;  // 0: the style's own
+  double point_size = 0.0;  // kPoints, kLinesPoints; 0: the style's own
   std::string color = {};   // e.g. "#204a87"; empty: gnuplot's next colour
 };
 
@@ -42,7 +43,9 @@ struct Figure {
   int width_px = 800;  // the SVG's size; the PNG is twice as large
   int height_px = 560;
   std::vector<Series> series;
-  std::vector<std::string> notes;  // lines written in the plot's top left corner
+  // Lines written in the plot's top left corner (under the title for polar and equal-axes
+  // figures, which have no free corner).
+  std::vector<std::string> notes;
 };
 
 // Draws the figure into `folder` (created if needed), each file atomically. Throws

@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pebbledem/study/curve.h"
@@ -170,6 +171,10 @@ std::vector<RunOutcome> RunSweep(Study& study, const SweepOptions& options);
 void WriteSweep(const Study& study,
                 const SweepOptions& options,
                 const std::vector<RunOutcome>& outcomes);
+
+// The paper's size study (section 3.2, Figure 19): the peak pressure at each size ratio, as
+// {ratio, peak kPa}.
+std::vector<std::pair<double, double>> PaperSizeStudyPeaks();
 
 // The short name of a key in file and run names: "material.friction" -> "friction".
 std::string ShortKey(std::string_view key);
