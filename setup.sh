@@ -20,8 +20,8 @@ packages=(
 )
 # npm bundles the report page's 3D viewer at build time (a machine's own Node.js may bring it).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
-# The browser test: the report pages in headless Chromium.
-test_packages=(chromium chromium-driver python3-selenium)
+# The browser test (the report pages in headless Chromium) and the LIGGGHTS comparison.
+test_packages=(chromium chromium-driver python3-selenium liggghts openmpi-bin)
 
 install_missing() {
   local missing=()

@@ -18,6 +18,7 @@
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
 #include "pebbledem/core/progress.h"
+#include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/solver/compression_config.h"
 #include "pebbledem/solver/compression_test.h"
 
@@ -69,7 +70,7 @@ namespace {
 
 // The files a run writes; --force removes these and nothing else from the folder.
 void RemoveRunOutputs(const fs::path& run) {
-  for (const char* dir : {"checkpoint", "checkpoint.new", "checkpoint.old", "vtk"}) {
+  for (const char* dir : {"checkpoint", "checkpoint.new", "checkpoint.old", "vtk", "liggghts"}) {
     fs::remove_all(run / dir);
   }
   for (const auto& entry : fs::directory_iterator(run)) {
@@ -106,7 +107,117 @@ class StageProgress {
 
 }  // namespace
 
+// The metadata every `simulate` run writes, either engine.
+RunMetadata SimulateMetadata(const Context& ctx,
+                             const solver::CompressionTestOptions& options,
+                             const ConfigReader& config) {
+  RunMetadata meta;
+  meta.command = "simulate";
+  meta.arguments = ctx.arguments;
+  meta.seed = options.seed;
+  meta.threads = ctx.threads;
+  meta.config_toml = config.EffectiveToml();
+  return meta;
+}
+
+// `pebbledem simulate CONFIG --engine liggghts -o RUN`: the deck in RUN/liggghts/, LIGGGHTS run
+// on it under mpirun, its output converted into RUN's files.
+int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
+  const auto start = std::chrono::steady_clock::now();
+  if (sim.resume) {
+    throw Error::BadFile(sim.run.string(),
+                         "is a LIGGGHTS run: it cannot be resumed; run it again with --force");
+  }
+  const fs::path run = sim.run;
+  const fs::path deck_folder = run / "liggghts";
+  if (sim.convert_only && !fs::is_regular_file(deck_folder / "deck.json")) {
+    throw Error::BadFile(deck_folder.string(),
+                         "holds no deck (deck.json): write it with --deck-only, run it, then "
+                         "convert");
+  }
+  ConfigReader config = ConfigReader::FromFile(sim.convert_only ? run / "config.toml" : sim.config);
+  const solver::CompressionTestOptions options = solver::LoadCompressionTestOptions(config);
+  const clump::Library lib = LoadLibraryReportingFailures(options.library);
+  if (sim.convert_only) {
+    const liggghts::LiggghtsRun r = liggghts::ConvertOutput(deck_folder, options, run);
+    fmt::print("converted {}: {} clumps, surface {:.1f} mm, peak pressure {:.2f} kPa\n",
+               deck_folder.string(),
+               r.clumps,
+               1e3 * r.surface_mean_m,
+               r.peak_pressure_kPa);
+    return 0;
+  }
+  if (fs::exists(run / "metadata.json") || fs::exists(run / "liggghts")) {
+    if (!sim.force) {
+      throw Error::BadFile(run.string(),
+                           "holds a run; choose another folder or pass --force to overwrite it");
+    }
+    RemoveRunOutputs(run);
+  }
+  fs::create_directories(run);
+  WriteTextAtomically(run / "config.toml", config.EffectiveToml());
+  const liggghts::DeckSummary deck = liggghts::WriteDeck(options, lib, deck_folder);
+  fmt::print(
+      "deck: {} ({} templates, {} clumps to rain, {:.3f} kg; time steps {:.3g} s deposition, "
+      "{:.3g} s test; {} plate steps)\n",
+      deck.deck.string(),
+      deck.templates,
+      deck.clumps,
+      deck.planned_mass_kg,
+      deck.time_step_deposition_s,
+      deck.time_step_test_s,
+      deck.plate_steps);
+  if (sim.deck_only) {
+    fmt::print("run it with: cd {} && mpirun -np {} liggghts -in in.pebbledem\n",
+               deck_folder.string(),
+               sim.processes);
+    return 0;
+  }
+  spdlog::info("running LIGGGHTS on {} MPI processes (output: {})",
+               sim.processes,
+               (deck_folder / "liggghts.out").string());
+  const auto engine_start = std::chrono::steady_clock::now();
+  liggghts::RunDeck(deck_folder, {.processes = sim.processes});
+  const double engine_s = SecondsSince(engine_start);
+  const liggghts::LiggghtsRun r = liggghts::ConvertOutput(deck_folder, options, run);
+
+  RunMetadata meta = SimulateMetadata(ctx, options, config);
+  meta.threads = sim.processes;
+  meta.timings_s = {{"liggghts", engine_s}, {"total", SecondsSince(start)}};
+  meta.assumptions = deck.differences;
+  meta.notes = {{"engine", "liggghts"},
+                {"mpi_processes", std::to_string(sim.processes)},
+                {"clumps", std::to_string(r.clumps)},
+                {"spheres", std::to_string(r.spheres)},
+                {"mass_kg", fmt::format("{:.6g}", r.mass_kg)},
+                {"planned_mass_kg", fmt::format("{:.6g}", deck.planned_mass_kg)},
+                {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * r.surface_mean_m)},
+                {"surface_max_mm", fmt::format("{:.2f}", 1e3 * r.surface_max_m)},
+                {"peak_pressure_kPa", fmt::format("{:.4g}", r.peak_pressure_kPa)},
+                {"time_step_deposition_s", fmt::format("{:.4g}", deck.time_step_deposition_s)},
+                {"time_step_test_s", fmt::format("{:.4g}", deck.time_step_test_s)}};
+  WriteRunMetadata(run / "metadata.json", meta);
+  fmt::print(
+      "specimen (LIGGGHTS): {} clumps ({} spheres, {:.3f} kg), surface {:.1f} mm (layer "
+      "{:.1f} mm)\n",
+      r.clumps,
+      r.spheres,
+      r.mass_kg,
+      1e3 * r.surface_mean_m,
+      1e3 * options.layer_thickness_m);
+  fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa\n",
+             options.final_strain_percent,
+             r.peak_pressure_kPa);
+  fmt::print(
+      "wrote {}/pressure_strain.csv, contact_forces.csv and the micro-analysis at {} "
+      "checkpoints (LIGGGHTS's own files in liggghts/)\n",
+      run.string(),
+      options.checkpoints_percent.size());
+  return 0;
+}
+
 int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
+  if (sim.engine == "liggghts") return RunSimulateLiggghts(ctx, sim);
   const auto start = std::chrono::steady_clock::now();
   const fs::path run = sim.run;
   const fs::path config_path = sim.resume ? run / "config.toml" : sim.config;
@@ -153,12 +264,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   for (const auto& w : summary.warnings) spdlog::warn("{}", w);
 
   const solver::SpecimenReport& sp = summary.specimen;
-  RunMetadata meta;
-  meta.command = "simulate";
-  meta.arguments = ctx.arguments;
-  meta.seed = options.seed;
-  meta.threads = ctx.threads;
-  meta.config_toml = config.EffectiveToml();
+  RunMetadata meta = SimulateMetadata(ctx, options, config);
   meta.timings_s = summary.timings_s;
   meta.timings_s.emplace_back("total", SecondsSince(start));
   meta.assumptions = summary.assumptions;

@@ -56,8 +56,12 @@ int RunImport(const Context& ctx, const ImportOptions& options);
 struct SimulateOptions {
   std::filesystem::path config;  // empty with resume: the run folder's own config.toml
   std::filesystem::path run;
-  bool resume = false;  // continue the run in `run` from its restart files
-  bool force = false;   // overwrite a run folder that holds a run
+  bool resume = false;              // continue the run in `run` from its restart files
+  bool force = false;               // overwrite a run folder that holds a run
+  std::string engine = "embedded";  // or "liggghts": the deck, run under mpirun, converted
+  int processes = 2;                // liggghts: MPI processes
+  bool deck_only = false;           // liggghts: write the deck and stop
+  bool convert_only = false;        // liggghts: convert the output already in RUN/liggghts
 };
 
 int RunSimulate(const Context& ctx, const SimulateOptions& options);

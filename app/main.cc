@@ -163,6 +163,22 @@ int main(int argc, char** argv) {
       "--resume", sim_resume, "Continue the run in this folder from its restart files");
   sim_resume_opt->excludes(sim_config)->excludes(sim_output);
   simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
+  simulate
+      ->add_option("--engine",
+                   sim.engine,
+                   "embedded (pebbledem's solver) or liggghts (LIGGGHTS-PUBLIC under MPI: the "
+                   "deck in RUN/liggghts/, its output converted into RUN's files)")
+      ->check(CLI::IsMember({"embedded", "liggghts"}))
+      ->capture_default_str();
+  simulate->add_option("--np", sim.processes, "MPI processes for --engine liggghts")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  simulate->add_flag(
+      "--deck-only", sim.deck_only, "With --engine liggghts: write the deck, do not run it");
+  simulate->add_flag("--convert-only",
+                     sim.convert_only,
+                     "With --engine liggghts: convert the LIGGGHTS output already in "
+                     "RUN/liggghts (a deck run elsewhere, e.g. on a cluster) into RUN's files");
 
   // calibrate
   pebbledem::app::StudyCommandOptions cal;
@@ -250,7 +266,7 @@ int main(int argc, char** argv) {
       if (!sim_resume.empty()) {
         sim.run = sim_resume;
         sim.resume = true;
-      } else if (sim.config.empty() || sim.run.empty()) {
+      } else if ((sim.config.empty() && !sim.convert_only) || sim.run.empty()) {
         spdlog::error("simulate: give CONFIG and -o RUN, or --resume RUN");
         return 1;
       }

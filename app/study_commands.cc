@@ -2,9 +2,6 @@
 // `pebbledem simulate` in a child process (a crash or a bad run stops that run only), with
 // their output in the study's logs/.
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -21,10 +18,9 @@
 #include "commands.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/core/process.h"
 #include "pebbledem/study/curve.h"
 #include "pebbledem/study/study.h"
-
-extern char** environ;
 
 namespace pebbledem::app {
 namespace fs = std::filesystem;
@@ -49,26 +45,9 @@ study::RunExecutor ChildProcessExecutor() {
     } else {
       args.insert(args.end(), {r.config.string(), "-o", r.folder.string()});
     }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(
-        &actions, STDOUT_FILENO, r.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawn_file_actions_addclose(&actions, STDIN_FILENO);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw Error(fmt::format("cannot start {}: {}", self, std::strerror(rc)));
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {
-      if (errno != EINTR)
-        throw Error(fmt::format("waiting for run {}: {}", r.folder.string(), std::strerror(errno)));
-    }
-    if (WIFEXITED(status)) return WEXITSTATUS(status);
-    return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    const int rc = RunProgram({.arguments = args, .log = r.log, .append = true});
+    if (rc == -1) throw Error(fmt::format("cannot start {}", self));
+    return rc;
   };
 }
 

@@ -1,6 +1,6 @@
 # pebbledem::core: the shared plumbing every stage uses, each piece in one place: the user-error
 # type and CHECK macro, atomic file writing, TOML config reading, run metadata, progress display,
-# a parallel for-each over batch items.
+# a parallel for-each over batch items, another program run as a child process.
 configure_file(src/pebbledem_build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/pebbledem_build_info.h" @ONLY)
 
 add_library(pebbledem_core STATIC
@@ -8,6 +8,7 @@ add_library(pebbledem_core STATIC
   src/config.cc
   src/error.cc
   src/metadata.cc
+  src/process.cc
   src/progress.cc)
 add_library(pebbledem::core ALIAS pebbledem_core)
 target_include_directories(pebbledem_core

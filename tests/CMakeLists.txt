@@ -66,6 +66,10 @@ pebbledem_add_test(report_test MODULE report
   SOURCES report/report_test.cc
   LIBS pebbledem::report pebbledem::study pebbledem::core fmt::fmt)
 
+pebbledem_add_test(liggghts_test MODULE liggghts
+  SOURCES liggghts/liggghts_test.cc
+  LIBS pebbledem::liggghts pebbledem::solver pebbledem::clump pebbledem::core fmt::fmt)
+
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)
@@ -75,6 +79,9 @@ set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)
 # `pebbledem calibrate` and `study`: a synthetic reference recovered, refinement, kill and restart.
 add_test(NAME app.calibrate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/calibrate_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.calibrate PROPERTIES LABELS "slow;app" TIMEOUT 1200)
+# `pebbledem simulate --engine liggghts` (LIGGGHTS under mpirun) against the embedded solver.
+add_test(NAME app.liggghts COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/liggghts_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.liggghts PROPERTIES LABELS "slow;app;liggghts" TIMEOUT 1800)
 # The demo's output is kept in the build folder for the browser test.
 set(demo_out "${CMAKE_CURRENT_BINARY_DIR}/demo-out")
 add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem> "${demo_out}")

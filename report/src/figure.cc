@@ -1,9 +1,5 @@
 #include "pebbledem/report/figure.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -13,8 +9,7 @@
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
-
-extern char** environ;
+#include "pebbledem/core/process.h"
 
 namespace pebbledem::report {
 namespace fs = std::filesystem;
@@ -141,22 +136,7 @@ std::string Script(const Figure& f, const fs::path& folder) {
 
 // Runs gnuplot on the script; its messages go to `log`. Returns the exit status (-1: not run).
 int RunGnuplot(const fs::path& script, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const std::string program = GnuplotProgram();
-  std::vector<std::string> args = {program, script.string()};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  return RunProgram({.arguments = {GnuplotProgram(), script.string()}, .log = log});
 }
 
 }  // namespace

@@ -13,10 +13,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "micro_analysis.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/check.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/solver/micro_analysis.h"
 #include "pebbledem/solver/scene.h"
 #include "pebbledem/solver/vtk.h"
 
@@ -373,8 +373,10 @@ struct CompressionTest::Impl {
     }
     if (stage == Stage::kSettleSoft) {
       // Rain again while the settled surface is below the layer (the guess of porosity was low).
-      const SurfaceHeight s = MeasureSurface(
-          scene, options.container_length_m, options.container_width_m, MeanDiameter());
+      const SurfaceHeight s = MeasureSurface(scene.SpherePositions(),
+                                             options.container_length_m,
+                                             options.container_width_m,
+                                             MeanDiameter());
       if (s.mean_m < options.layer_thickness_m && round + 1 < options.deposition_max_rounds) {
         ++round;
         const double deficit = (options.layer_thickness_m - s.mean_m) / options.layer_thickness_m *

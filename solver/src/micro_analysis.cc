@@ -1,4 +1,4 @@
-#include "micro_analysis.h"
+#include "pebbledem/solver/micro_analysis.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,11 +14,14 @@ namespace pebbledem::solver {
 
 using Eigen::Vector3d;
 
-SurfaceHeight MeasureSurface(const Scene& scene, double length_m, double width_m, double cell_m) {
+SurfaceHeight MeasureSurface(const std::vector<Eigen::Vector4d>& spheres,
+                             double length_m,
+                             double width_m,
+                             double cell_m) {
   const int nx = std::max(1, static_cast<int>(std::round(length_m / cell_m)));
   const int ny = std::max(1, static_cast<int>(std::round(width_m / cell_m)));
   std::vector<double> top(static_cast<std::size_t>(nx * ny), -1.0);
-  for (const auto& s : scene.SpherePositions()) {
+  for (const auto& s : spheres) {
     const int i = std::clamp(static_cast<int>(s.x() / length_m * nx), 0, nx - 1);
     const int j = std::clamp(static_cast<int>(s.y() / width_m * ny), 0, ny - 1);
     double& t = top[static_cast<std::size_t>(i * ny + j)];
@@ -84,8 +87,10 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   r.spheres = scene.num_spheres();
   r.clumps_removed_by_levelling = removed_by_levelling;
   r.mean_diameter_m = mean_diameter_m;
-  const SurfaceHeight s =
-      MeasureSurface(scene, options.container_length_m, options.container_width_m, mean_diameter_m);
+  const SurfaceHeight s = MeasureSurface(scene.SpherePositions(),
+                                         options.container_length_m,
+                                         options.container_width_m,
+                                         mean_diameter_m);
   r.surface_mean_m = s.mean_m;
   r.surface_max_m = s.max_m;
   r.porosity = MeasurePorosity(scene,

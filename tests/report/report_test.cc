@@ -16,15 +16,10 @@
 namespace pebbledem::report {
 namespace {
 
+using pebbledem::testing::ReadFile;
 using pebbledem::testing::TempDir;
+using pebbledem::testing::WriteFile;
 namespace fs = std::filesystem;
-
-std::string Read(const fs::path& file) {
-  std::ifstream in(file);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The texts an SVG shows (legend entries, axis labels, tick labels, notes).
 std::set<std::string> Texts(const std::string& svg) {
@@ -51,11 +46,6 @@ int PlotCount(const std::string& svg) {
   return static_cast<int>(ids.size());
 }
 
-void Write(const fs::path& file, const std::string& text) {
-  fs::create_directories(file.parent_path());
-  std::ofstream(file) << text;
-}
-
 TEST(Figure, DrawsEverySeriesWithItsLegendAxesAndRanges) {
   TempDir dir;
   Figure f;
@@ -74,7 +64,7 @@ TEST(Figure, DrawsEverySeriesWithItsLegendAxesAndRanges) {
   f.series = {a, b};
   f.notes = {"a note on the plot"};
   Draw(f, dir.path());
-  const std::string svg = Read(dir / "squares.svg");
+  const std::string svg = ReadFile(dir / "squares.svg");
   EXPECT_EQ(PlotCount(svg), 2);
   const auto texts = Texts(svg);
   for (const char* t : {"x squared",
@@ -90,7 +80,7 @@ TEST(Figure, DrawsEverySeriesWithItsLegendAxesAndRanges) {
   }
   EXPECT_GT(fs::file_size(dir / "squares.png"), 1000u);
   // The data behind it, as given.
-  const std::string dat = Read(dir / "squares.dat");
+  const std::string dat = ReadFile(dir / "squares.dat");
   EXPECT_NE(dat.find("# x squared\n0 0\n1 1\n2 4\n"), std::string::npos) << dat;
   EXPECT_FALSE(fs::exists(dir / "squares.svg.part"));
 }
@@ -133,14 +123,14 @@ TEST(Figure, SegmentsAndArrowsCarryTheirEndsWidthsAndColours) {
   arrows.dy = {0};
   f.series = {thin, arrows};
   Draw(f, dir.path());
-  EXPECT_NE(Read(dir / "segments.dat").find("0 0 1 2\n1 0 1 -2\n\n\n# arrows\n5 5 -1 0\n"),
+  EXPECT_NE(ReadFile(dir / "segments.dat").find("0 0 1 2\n1 0 1 -2\n\n\n# arrows\n5 5 -1 0\n"),
             std::string::npos)
-      << Read(dir / "segments.dat");
-  const std::string gp = Read(dir / "segments.gp");
+      << ReadFile(dir / "segments.dat");
+  const std::string gp = ReadFile(dir / "segments.gp");
   EXPECT_NE(gp.find("using 1:2:3:4 with vectors nohead lw 0.5 lc rgb '#123456'"), std::string::npos)
       << gp;
   EXPECT_NE(gp.find("set size ratio -1"), std::string::npos);
-  const std::string svg = Read(dir / "segments.svg");
+  const std::string svg = ReadFile(dir / "segments.svg");
   EXPECT_EQ(PlotCount(svg), 2);
   EXPECT_TRUE(Texts(svg).count("a note above"));                 // in the title, out of the picture
   EXPECT_NE(svg.find("rgb( 18,  52,  86)"), std::string::npos);  // #123456
@@ -159,38 +149,39 @@ void FakeRun(const fs::path& run) {
     const double x = k / 100.0;
     ps += fmt::format("{},{},{},{}\n", x, x, lab.pressure_kPa(x), 1.0);
   }
-  Write(run / "pressure_strain.csv", ps);
+  WriteFile(run / "pressure_strain.csv", ps);
   for (const char* s : {"0.00", "3.39", "5.65"}) {
-    Write(run / fmt::format("force_pdf_{}.csv", s),
-          "f_over_mean_from,f_over_mean_to,count,probability,probability_density\n"
-          "0.0,0.5,10,0.4,0.8\n0.5,1.0,10,0.4,0.8\n1.0,inf,5,0.2,0\n");
+    WriteFile(run / fmt::format("force_pdf_{}.csv", s),
+              "f_over_mean_from,f_over_mean_to,count,probability,probability_density\n"
+              "0.0,0.5,10,0.4,0.8\n0.5,1.0,10,0.4,0.8\n1.0,inf,5,0.2,0\n");
     std::string d = "plane,angle_from_deg,angle_to_deg,count,force_sum_N\n";
     for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
       for (int b = 0; b < 36; ++b)
         d += fmt::format("{},{},{},{},1\n", plane, 10 * b, 10 * b + 10, 1 + b % 3);
     }
-    Write(run / fmt::format("directions_{}.csv", s), d);
+    WriteFile(run / fmt::format("directions_{}.csv", s), d);
   }
   // Force chains at 3.39 %: three chains of 1, 2 and 6 N (mean 3 N), so one in each of the
   // classes below 0.5, 0.5-1 and above 2 mean forces. Velocities: two clumps 50 mm apart along
   // x, so the longest arrow is 5 mm, for the faster (2 mm/s, downwards).
-  Write(run / "vtk" / "force_chains_3.39.vtp",
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\">\n<PolyData>\n<Piece "
-        "NumberOfPoints=\"3\" NumberOfVerts=\"0\" NumberOfLines=\"3\">\n<CellData>\n"
-        "<DataArray type=\"Float64\" Name=\"force_N\" format=\"ascii\">\n1\n2\n6\n</DataArray>\n"
-        "</CellData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-        "format=\"ascii\">\n0.01 0 0.02\n0.03 0 0.02\n0.02 0.5 0.04\n</DataArray>\n</Points>\n"
-        "<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n0 1\n1 2\n"
-        "2 0\n</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n");
-  Write(run / "vtk" / "velocity_3.39.vtp",
-        "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"2\"><PointData>\n"
-        "<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" "
-        "format=\"ascii\">\n0 7 -0.002\n0.001 0 0\n</DataArray></PointData><Points>"
-        "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
-        "0.05 0 0.01\n0.1 0 0.01\n</DataArray></Points></Piece></PolyData></VTKFile>\n");
-  Write(run / "contact_forces.csv",
-        "strain_percent,mean_tangential_N,mean_normal_N,mean_resultant_N,share_tangential_sq,"
-        "share_normal_sq,contacts\n3.39,1,2,2.2,0.1,0.9,100\n");
+  WriteFile(
+      run / "vtk" / "force_chains_3.39.vtp",
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\">\n<PolyData>\n<Piece "
+      "NumberOfPoints=\"3\" NumberOfVerts=\"0\" NumberOfLines=\"3\">\n<CellData>\n"
+      "<DataArray type=\"Float64\" Name=\"force_N\" format=\"ascii\">\n1\n2\n6\n</DataArray>\n"
+      "</CellData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n0.01 0 0.02\n0.03 0 0.02\n0.02 0.5 0.04\n</DataArray>\n</Points>\n"
+      "<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n0 1\n1 2\n"
+      "2 0\n</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+  WriteFile(run / "vtk" / "velocity_3.39.vtp",
+            "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"2\"><PointData>\n"
+            "<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" "
+            "format=\"ascii\">\n0 7 -0.002\n0.001 0 0\n</DataArray></PointData><Points>"
+            "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+            "0.05 0 0.01\n0.1 0 0.01\n</DataArray></Points></Piece></PolyData></VTKFile>\n");
+  WriteFile(run / "contact_forces.csv",
+            "strain_percent,mean_tangential_N,mean_normal_N,mean_resultant_N,share_tangential_sq,"
+            "share_normal_sq,contacts\n3.39,1,2,2.2,0.1,0.9,100\n");
 }
 
 TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
@@ -200,7 +191,7 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   EXPECT_EQ(DetectFolder(run), FolderKind::kRun);
   const ReportSummary summary = WriteReport(run);
   EXPECT_EQ(summary.figures.size(), 7u);  // curve, PDF, three roses, chains, velocities
-  const std::string ps = Read(run / "figures" / "report" / "pressure_strain.svg");
+  const std::string ps = ReadFile(run / "figures" / "report" / "pressure_strain.svg");
   EXPECT_EQ(PlotCount(ps), 2);
   const auto texts = Texts(ps);
   EXPECT_TRUE(texts.count("laboratory (paper, Table 1)"));
@@ -208,12 +199,12 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   EXPECT_TRUE(texts.count("strain (%)"));
   EXPECT_TRUE(texts.count("pressure (kPa)"));
   // The PDF: one series per checkpoint written, the open last bin left out.
-  const std::string pdf = Read(run / "figures" / "report" / "force_pdf.svg");
+  const std::string pdf = ReadFile(run / "figures" / "report" / "force_pdf.svg");
   EXPECT_EQ(PlotCount(pdf), 3);
-  const std::string dat = Read(run / "figures" / "report" / "force_pdf.dat");
+  const std::string dat = ReadFile(run / "figures" / "report" / "force_pdf.dat");
   EXPECT_NE(dat.find("0.25 0.8\n0.75 0.8\n\n"), std::string::npos) << dat;
-  EXPECT_EQ(PlotCount(Read(run / "figures" / "report" / "rose_XOZ.svg")), 2);  // 3.39, 5.65
-  const std::string html = Read(summary.html);
+  EXPECT_EQ(PlotCount(ReadFile(run / "figures" / "report" / "rose_XOZ.svg")), 2);  // 3.39, 5.65
+  const std::string html = ReadFile(summary.html);
   EXPECT_EQ(std::count_if(summary.figures.begin(),
                           summary.figures.end(),
                           [](const fs::path& p) { return fs::exists(p); }),
@@ -227,7 +218,7 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
 
   // The bed at 3.39 %: each chain in its class, in mm, projected onto XOZ (y dropped).
   const fs::path figures = run / "figures" / "report";
-  const std::string chains = Read(figures / "force_chains_3.39.svg");
+  const std::string chains = ReadFile(figures / "force_chains_3.39.svg");
   EXPECT_EQ(PlotCount(chains), 3);
   const auto chain_texts = Texts(chains);
   for (const char* t : {"F &lt; 0.5 mean", "0.5-1 mean", "F > 2 mean", "x (mm)", "z (mm)"}) {
@@ -235,17 +226,17 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   }
   EXPECT_FALSE(chain_texts.count("1-2 mean"));
   EXPECT_TRUE(chain_texts.count("3 chains, mean 3 N, largest 6 N"));
-  EXPECT_EQ(Read(figures / "force_chains_3.39.dat"),
+  EXPECT_EQ(ReadFile(figures / "force_chains_3.39.dat"),
             "# F < 0.5 mean\n10 20 20 0\n\n\n# 0.5-1 mean\n30 20 -10 20\n\n\n"
             "# F > 2 mean\n20 40 -10 -20\n\n\n");
-  const std::string arrows = Read(figures / "velocity_3.39.dat");
+  const std::string arrows = ReadFile(figures / "velocity_3.39.dat");
   EXPECT_NE(arrows.find("# velocity in XOZ\n50 10 0 -5\n100 10 2.5 0\n"), std::string::npos)
       << arrows;
-  EXPECT_TRUE(Texts(Read(figures / "velocity_3.39.svg"))
+  EXPECT_TRUE(Texts(ReadFile(figures / "velocity_3.39.svg"))
                   .count("2 clumps; the longest arrow (5 mm) is 2 mm/s"));
   // A binary array is named, with its file.
-  Write(run / "vtk" / "velocity_4.52.vtp",
-        "<DataArray type=\"Float64\" Name=\"velocity_m_s\" format=\"binary\">AAAA</DataArray>");
+  WriteFile(run / "vtk" / "velocity_4.52.vtp",
+            "<DataArray type=\"Float64\" Name=\"velocity_m_s\" format=\"binary\">AAAA</DataArray>");
   try {
     WriteReport(run);
     ADD_FAILURE() << "a binary VTK array was read";
@@ -260,20 +251,20 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
 
 TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   TempDir dir;
-  Write(dir / "cal" / "calibration.csv",
-        "friction,seed,rmse_kPa,peak_kPa,run,stage,status\n0.3,1,9,5,runs/a,sweep,finished\n"
-        "0.3,2,11,5,runs/b,sweep,finished\n0.5,1,4,5,runs/c,sweep,finished\n"
-        "0.5,2,6,5,runs/d,sweep,failed\n");
-  Write(dir / "cal" / "calibration.json",
-        R"({"key": "material.friction", "reference": {"name": "paper-laboratory"}})");
+  WriteFile(dir / "cal" / "calibration.csv",
+            "friction,seed,rmse_kPa,peak_kPa,run,stage,status\n0.3,1,9,5,runs/a,sweep,finished\n"
+            "0.3,2,11,5,runs/b,sweep,finished\n0.5,1,4,5,runs/c,sweep,finished\n"
+            "0.5,2,6,5,runs/d,sweep,failed\n");
+  WriteFile(dir / "cal" / "calibration.json",
+            R"({"key": "material.friction", "reference": {"name": "paper-laboratory"}})");
   for (const char* run : {"a", "c", "d"}) {  // b's folder is gone, d failed: two curves
-    Write(dir / "cal" / "runs" / run / "pressure_strain.csv",
-          "strain_percent,penetration_mm,pressure_kPa,plate_force_N\n0,0,0,0\n5,3,20,1\n");
+    WriteFile(dir / "cal" / "runs" / run / "pressure_strain.csv",
+              "strain_percent,penetration_mm,pressure_kPa,plate_force_N\n0,0,0,0\n5,3,20,1\n");
   }
   const ReportSummary study = WriteReport(dir / "cal");
   EXPECT_EQ(study.kind, FolderKind::kStudy);
   ASSERT_EQ(study.figures.size(), 2u);  // RMSE against friction, the curves
-  const std::string curves = Read(study.figures[1]);
+  const std::string curves = ReadFile(study.figures[1]);
   EXPECT_EQ(PlotCount(curves), 3);
   for (const char* t : {"friction 0.3 (seed 1)",
                         "friction 0.5 (seed 1)",
@@ -282,21 +273,21 @@ TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
                         "pressure (kPa)"}) {
     EXPECT_TRUE(Texts(curves).count(t)) << t;
   }
-  const std::string svg = Read(study.figures[0]);
+  const std::string svg = ReadFile(study.figures[0]);
   EXPECT_EQ(PlotCount(svg), 2);
   EXPECT_TRUE(Texts(svg).count("mean over seeds"));
   EXPECT_NE(
-      Read(dir / "cal" / "figures" / "report" / "calibration_rmse.dat").find("0.3 10\n0.5 5\n"),
+      ReadFile(dir / "cal" / "figures" / "report" / "calibration_rmse.dat").find("0.3 10\n0.5 5\n"),
       std::string::npos);
 
   // A size study: its peaks beside the paper's, every curve, and the PDFs and roses at its last
   // strain only (5.65 %, not 3.39 %), one series per run.
-  Write(dir / "size" / "study.csv",
-        "specimen.size_ratio,seed,peak_kPa,final_kPa,run,status\n1.1,7,30,20,runs/x,finished\n"
-        "1.5,7,4,3,runs/y,finished\n");
-  Write(dir / "size" / "study_curves.csv",
-        "specimen.size_ratio,seed,strain_percent,pressure_kPa\n1.1,7,0,0\n1.1,7,5.65,30\n"
-        "1.5,7,0,0\n1.5,7,5.65,4\n");
+  WriteFile(dir / "size" / "study.csv",
+            "specimen.size_ratio,seed,peak_kPa,final_kPa,run,status\n1.1,7,30,20,runs/x,finished\n"
+            "1.5,7,4,3,runs/y,finished\n");
+  WriteFile(dir / "size" / "study_curves.csv",
+            "specimen.size_ratio,seed,strain_percent,pressure_kPa\n1.1,7,0,0\n1.1,7,5.65,30\n"
+            "1.5,7,0,0\n1.5,7,5.65,4\n");
   std::string pdf =
       "specimen.size_ratio,seed,strain_percent,f_over_mean_from,f_over_mean_to,"
       "count,probability,probability_density\n";
@@ -320,23 +311,23 @@ TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
       }
     }
   }
-  Write(dir / "size" / "study_force_pdf.csv", pdf);
-  Write(dir / "size" / "study_directions.csv", directions);
+  WriteFile(dir / "size" / "study_force_pdf.csv", pdf);
+  WriteFile(dir / "size" / "study_directions.csv", directions);
   const ReportSummary size = WriteReport(dir / "size");
   ASSERT_EQ(size.figures.size(), 6u);  // peaks, curves, PDF, three roses
   const fs::path fig = dir / "size" / "figures" / "report";
-  EXPECT_TRUE(Texts(Read(fig / "study_peaks.svg")).count("paper (section 3.2, Figure 19)"));
-  EXPECT_NE(Read(fig / "study_peaks.dat").find("1.1 38.8\n1.3 17.72\n1.5 3.78\n"),
+  EXPECT_TRUE(Texts(ReadFile(fig / "study_peaks.svg")).count("paper (section 3.2, Figure 19)"));
+  EXPECT_NE(ReadFile(fig / "study_peaks.dat").find("1.1 38.8\n1.3 17.72\n1.5 3.78\n"),
             std::string::npos);
-  EXPECT_EQ(PlotCount(Read(fig / "study_curves.svg")), 2);
-  EXPECT_EQ(Read(fig / "study_force_pdf.dat"),
+  EXPECT_EQ(PlotCount(ReadFile(fig / "study_curves.svg")), 2);
+  EXPECT_EQ(ReadFile(fig / "study_force_pdf.dat"),
             "# size_ratio 1.1 (seed 7)\n0.25 2\n\n\n# size_ratio 1.5 (seed 7)\n0.25 2\n\n\n");
-  const std::string rose = Read(fig / "study_rose_XOZ.svg");
+  const std::string rose = ReadFile(fig / "study_rose_XOZ.svg");
   EXPECT_EQ(PlotCount(rose), 2);
   EXPECT_TRUE(Texts(rose).count("largest share 0.400"));  // 4 of 1 + 2 + 3 + 4
 
-  Write(dir / "lib" / "library.json", R"({"format_version": 1, "clumps": []})");
-  Write(
+  WriteFile(dir / "lib" / "library.json", R"({"format_version": 1, "clumps": []})");
+  WriteFile(
       dir / "lib" / "count_table.csv",
       "id,builder,spheres,volume_mm3,volume_error_vs_visual_hull,volume_error_vs_scaled_sections,"
       "iou_front,iou_left,iou_top\na,three-view,5,1,0,-0.2,1,1,1\na,three-view,10,1,0,-0.1,1,1,1\n"
@@ -344,20 +335,20 @@ TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   const ReportSummary lib = WriteReport(dir / "lib");
   EXPECT_EQ(lib.kind, FolderKind::kLibrary);
   ASSERT_EQ(lib.figures.size(), 1u);
-  const std::string counts = Read(lib.figures[0]);
+  const std::string counts = ReadFile(lib.figures[0]);
   EXPECT_EQ(PlotCount(counts), 2);
   EXPECT_TRUE(Texts(counts).count("a"));
   EXPECT_TRUE(Texts(counts).count("spheres per clump"));
 
   // A clump's picture beside its three photographs, and its mesh in the viewer: each inline in
   // base64, checked against RFC 4648's own examples of the three paddings.
-  Write(dir / "lib" / "figures" / "a.svg", "<svg width=\"10\" height=\"10\"></svg>");
-  Write(dir / "lib" / "contours" / "a" / "front_qa_small.jpg", "any carnal pleas");
-  Write(dir / "lib" / "contours" / "a" / "left_qa_small.jpg", "any carnal pleasu");
-  Write(dir / "lib" / "contours" / "a" / "top_qa_small.jpg", "any carnal pleasur");
-  Write(dir / "lib" / "meshes" / "a.glb", "glTF");
-  Write(dir / "lib" / "meshes" / "library.glb", "the whole library: not shown");
-  const std::string html = Read(WriteReport(dir / "lib").html);
+  WriteFile(dir / "lib" / "figures" / "a.svg", "<svg width=\"10\" height=\"10\"></svg>");
+  WriteFile(dir / "lib" / "contours" / "a" / "front_qa_small.jpg", "any carnal pleas");
+  WriteFile(dir / "lib" / "contours" / "a" / "left_qa_small.jpg", "any carnal pleasu");
+  WriteFile(dir / "lib" / "contours" / "a" / "top_qa_small.jpg", "any carnal pleasur");
+  WriteFile(dir / "lib" / "meshes" / "a.glb", "glTF");
+  WriteFile(dir / "lib" / "meshes" / "library.glb", "the whole library: not shown");
+  const std::string html = ReadFile(WriteReport(dir / "lib").html);
   for (const char* b64 : {"data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhcw==\"",
                           "data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhc3U=\"",
                           "data:image/jpeg;base64,YW55IGNhcm5hbCBwbGVhc3Vy\"",

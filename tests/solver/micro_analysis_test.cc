@@ -2,7 +2,7 @@
 // force distribution, the direction histograms, the porosity and surface of known beds, and the
 // draw table of the configuration.
 
-#include "micro_analysis.h"
+#include "pebbledem/solver/micro_analysis.h"
 
 #include <cmath>
 #include <numbers>
@@ -82,7 +82,7 @@ TEST(Specimen, PorosityOfOneSphereInABoxIsTheVolumeRatio) {
   const double expected = 1.0 - 4.0 / 3.0 * std::numbers::pi * r * r * r / box;
   // Voxels of r / 2 count a sphere's volume to a few per cent of itself: 0.3 % of the box.
   EXPECT_NEAR(MeasurePorosity(scene, 0.04, 0.04, 0.04), expected, 0.003);
-  const SurfaceHeight s = MeasureSurface(scene, 0.04, 0.04, 0.04);
+  const SurfaceHeight s = MeasureSurface(scene.SpherePositions(), 0.04, 0.04, 0.04);
   EXPECT_DOUBLE_EQ(s.max_m, 0.03);
   EXPECT_DOUBLE_EQ(s.mean_m, 0.03);
 }

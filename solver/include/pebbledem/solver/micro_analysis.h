@@ -21,8 +21,11 @@ struct SurfaceHeight {
 };
 
 // The bed's surface: the container floor divided into square cells of about `cell_m`, in each
-// the highest sphere top of the spheres whose centre lies in it.
-SurfaceHeight MeasureSurface(const Scene& scene, double length_m, double width_m, double cell_m);
+// the highest sphere top of the spheres (x, y, z, r) whose centre lies in it.
+SurfaceHeight MeasureSurface(const std::vector<Eigen::Vector4d>& spheres,
+                             double length_m,
+                             double width_m,
+                             double cell_m);
 
 // Porosity of the box [0, L] x [0, W] x [0, height_m]: the share of voxels (about 2e7 at most,
 // no coarser than half the smallest radius) whose centre lies in no sphere.
