@@ -371,9 +371,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   meta.threads = ctx.threads;
   meta.config_toml = config.EffectiveToml();
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
-  meta.notes = {{"clumps", std::to_string(lib.clumps.size())},
-                {"run", sim.run.string()},
-                {"stages_not_built", "LIGGGHTS export"}};
+  meta.notes = {{"clumps", std::to_string(lib.clumps.size())}, {"run", sim.run.string()}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
@@ -390,8 +388,9 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
       options.output.string());
   fmt::print("reports: {} and {}\n", library_report.html.string(), run_report.html.string());
   fmt::print(
-      "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml (see the README); "
-      "not built yet in this version: LIGGGHTS export\n",
+      "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml, or the same "
+      "test on LIGGGHTS with `pebbledem simulate {0}/demo.toml --engine liggghts -o RUN` (see "
+      "the README)\n",
       options.output.string());
   return 0;
 }

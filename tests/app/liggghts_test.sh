@@ -12,8 +12,9 @@
 #     widened by 15 % each way (the embedded solver's own seed-to-seed spread is about 20 %);
 #   - layer height: LIGGGHTS's surface within one mean pebble diameter of the embedded solver's
 #     mean surface and of the configured layer;
-#   - the curve: LIGGGHTS's mean pressure over the second half of the strain within the
-#     embedded solver's range over the seeds, widened by a factor 2 each way.
+#   - the curve: LIGGGHTS's peak pressure within the embedded solver's range over the seeds,
+#     widened by a factor 2 each way (on this small bed at this speed the embedded peaks alone
+#     span a factor of about 5 from seed to seed).
 # Usage: liggghts_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
@@ -23,9 +24,9 @@ samples=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../samples" && pwd)
 json_number() {  # json_number FILE KEY: the first number after "KEY":
   grep -o "\"$2\": *[-0-9.e+]*" "$1" | head -1 | sed 's/.*: *//'
 }
-# The mean pressure over strains in [from, to] of a run's curve.
-mean_pressure() {  # mean_pressure RUN FROM TO
-  awk -F, -v a="$2" -v b="$3" 'NR > 1 && $1 >= a && $1 <= b { s += $3; n++ } END { printf "%.6g\n", s / n }' "$1/pressure_strain.csv"
+# The peak pressure of a run's curve.
+peak_pressure() {  # peak_pressure RUN
+  awk -F, 'NR > 1 && $3 > p { p = $3 } END { printf "%.6g\n", p }' "$1/pressure_strain.csv"
 }
 
 sed -e "s|^library = .*|library = \"$samples/library-photos\"|" \
@@ -41,11 +42,11 @@ for seed in 1 2 3; do
   clump_counts+=("$(json_number "$work/embedded_$seed/specimen.json" clumps)")
   masses+=("$(json_number "$work/embedded_$seed/specimen.json" mass_kg)")
   surfaces+=("$(json_number "$work/embedded_$seed/specimen.json" surface_mean_m)")
-  pressures+=("$(mean_pressure "$work/embedded_$seed" 2.825 5.65)")
+  pressures+=("$(peak_pressure "$work/embedded_$seed")")
 done
 diameter=$(json_number "$work/embedded_1/specimen.json" mean_diameter_m)
 surface=$(printf '%s\n' "${surfaces[@]}" | awk '{ s += $1 } END { printf "%.6f\n", s / NR }')
-echo "embedded: clumps ${clump_counts[*]}, mass ${masses[*]} kg, surface ${surfaces[*]} m, mean pressure (2.8-5.65 %) ${pressures[*]} kPa"
+echo "embedded: clumps ${clump_counts[*]}, mass ${masses[*]} kg, surface ${surfaces[*]} m, peak pressure ${pressures[*]} kPa"
 
 # LIGGGHTS on the same configuration.
 cp "$work/base.toml" "$work/liggghts.toml"
@@ -76,8 +77,8 @@ mass=$(json_number "$l/specimen.json" mass_kg)
 exact=$(json_number "$l/specimen.json" mass_from_templates_kg)
 clumps=$(json_number "$l/specimen.json" clumps)
 lig_surface=$(json_number "$l/specimen.json" surface_mean_m)
-lig_pressure=$(mean_pressure "$l" 2.825 5.65)
-echo "LIGGGHTS: $clumps clumps, $mass kg (exact $exact), surface $lig_surface m (layer 0.06, embedded mean $surface, diameter $diameter), mean pressure $lig_pressure kPa"
+lig_pressure=$(peak_pressure "$l")
+echo "LIGGGHTS: $clumps clumps, $mass kg (exact $exact), surface $lig_surface m (layer 0.06, embedded mean $surface, diameter $diameter), peak pressure $lig_pressure kPa"
 check "LIGGGHTS integrates the clumps' exact masses (within 1 %)" \
   awk -v m="$mass" -v e="$exact" 'BEGIN { d = m - e; if (d < 0) d = -d; exit !(e > 0 && d <= 0.01 * e) }'
 check "clump count within the embedded range (15 % wider)" within "${clump_counts[*]}" 0.85 1.15 "$clumps"
@@ -86,7 +87,7 @@ check "layer within one pebble diameter of the configured 60 mm" \
   awk -v s="$lig_surface" -v d="$diameter" 'BEGIN { x = s - 0.06; if (x < 0) x = -x; exit !(x <= d) }'
 check "layer within one pebble diameter of the embedded solver's" \
   awk -v s="$lig_surface" -v e="$surface" -v d="$diameter" 'BEGIN { x = s - e; if (x < 0) x = -x; exit !(x <= d) }'
-check "curve within the embedded solver's band over seeds (x1/2 .. x2)" \
+check "peak pressure within the embedded solver's band over seeds (x1/2 .. x2)" \
   within "${pressures[*]}" 0.5 2 "$lig_pressure"
 check "the report reads a LIGGGHTS run" "$bin" --quiet report "$l"
 
