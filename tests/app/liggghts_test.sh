@@ -90,6 +90,13 @@ check "layer within one pebble diameter of the embedded solver's" \
 check "peak pressure within the embedded solver's band over seeds (x1/2 .. x2)" \
   within "${pressures[*]}" 0.5 2 "$lig_pressure"
 check "the report reads a LIGGGHTS run" "$bin" --quiet report "$l"
+# A deck run elsewhere (a cluster) and brought back: --convert-only rebuilds the same files.
+cp "$l/pressure_strain.csv" "$work/curve.csv"
+rm "$l/pressure_strain.csv" "$l/contact_forces.csv"
+"$bin" --quiet simulate --engine liggghts --convert-only -o "$l" >"$work/convert.out" 2>&1
+check "--convert-only exits 0" test "$?" -eq 0
+check "--convert-only rebuilds the same curve" cmp -s "$work/curve.csv" "$l/pressure_strain.csv"
+check "--convert-only rebuilds Table 2" test "$(wc -l <"$l/contact_forces.csv")" -eq 7
 
 # A deck LIGGGHTS rejects, and a LIGGGHTS that is not there: one clear line each, exit 1.
 printf '#!/bin/sh\necho "ERROR: Unknown fix style particletemplate/multisphere (./src/modify.cpp:745)"\nexit 1\n' >"$work/fake"
