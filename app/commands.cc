@@ -107,7 +107,7 @@ class StageProgress {
 
 }  // namespace
 
-// The metadata every `simulate` run writes, either engine.
+// The metadata every compression test writes (`simulate`, either engine, and `demo`).
 RunMetadata SimulateMetadata(const Context& ctx,
                              const solver::CompressionTestOptions& options,
                              const ConfigReader& config) {
@@ -364,12 +364,8 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   const report::ReportSummary run_report = report::WriteReport(sim.run);
   const double report_s = SecondsSince(report_start);
 
-  RunMetadata meta;
+  RunMetadata meta = SimulateMetadata(ctx, test, config);
   meta.command = "demo";
-  meta.arguments = ctx.arguments;
-  meta.seed = test.seed;
-  meta.threads = ctx.threads;
-  meta.config_toml = config.EffectiveToml();
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
   meta.notes = {{"clumps", std::to_string(lib.clumps.size())}, {"run", sim.run.string()}};
   WriteRunMetadata(options.output / "metadata.json", meta);

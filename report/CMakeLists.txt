@@ -13,7 +13,7 @@ add_library(pebbledem::report ALIAS pebbledem_report)
 target_include_directories(pebbledem_report PUBLIC include PRIVATE src)
 target_link_libraries(pebbledem_report
   PUBLIC pebbledem::core
-  PRIVATE pebbledem::study fmt::fmt)
+  PRIVATE pebbledem::study fmt::fmt nlohmann_json::nlohmann_json)
 
 if(PEBBLEDEM_VIEWER AND PEBBLEDEM_NPM)
   set(viewer ${CMAKE_CURRENT_BINARY_DIR}/viewer)

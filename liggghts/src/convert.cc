@@ -87,6 +87,9 @@ LogFacts ReadLog(const fs::path& file) {
 LiggghtsRun ConvertOutput(const fs::path& folder,
                           const solver::CompressionTestOptions& o,
                           const fs::path& run) {
+  if (!fs::is_regular_file(folder / "deck.json")) {
+    throw Error::BadFile((folder / "deck.json").string(), "not found: the deck's plan is needed");
+  }
   const nlohmann::json deck = nlohmann::json::parse(std::ifstream(folder / "deck.json"));
   const double v = deck.at("plate_speed_m_s").get<double>();
   const double dt = deck.at("time_step_test_s").get<double>();

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
@@ -94,16 +95,21 @@ std::vector<std::vector<std::string>> ReadCsvCells(const fs::path& file) {
   return rows;
 }
 
-// A named column of CSV cells as numbers (NaN where a cell is not one). Throws
-// pebbledem::Error naming the file if there is no such column.
-std::vector<double> NumberColumn(const std::vector<std::vector<std::string>>& rows,
-                                 const std::string& name,
-                                 const fs::path& file) {
+using Rows = std::vector<std::vector<std::string>>;
+using Row = std::vector<std::string>;
+
+// The index of the column `name` in the header row. Throws pebbledem::Error naming the file if
+// there is none.
+std::size_t ColumnIndex(const Rows& rows, const std::string& name, const fs::path& file) {
   if (rows.empty()) throw Error::BadFile(file.string(), "is empty: expected a header row");
-  const auto& header = rows.front();
-  const auto at = std::find(header.begin(), header.end(), name);
-  if (at == header.end()) throw Error::BadField(file.string(), name, "no such column");
-  const auto c = static_cast<std::size_t>(at - header.begin());
+  const auto at = std::find(rows.front().begin(), rows.front().end(), name);
+  if (at == rows.front().end()) throw Error::BadField(file.string(), name, "no such column");
+  return static_cast<std::size_t>(at - rows.front().begin());
+}
+
+// A named column of CSV cells as numbers (NaN where a cell is not one).
+std::vector<double> NumberColumn(const Rows& rows, const std::string& name, const fs::path& file) {
+  const std::size_t c = ColumnIndex(rows, name, file);
   std::vector<double> out;
   for (std::size_t r = 1; r < rows.size(); ++r) {
     double v = std::nan("");
@@ -215,6 +221,14 @@ std::map<std::string, std::vector<double>> ReadVtkArrays(const fs::path& file) {
   return arrays;
 }
 
+// The array `name`, or an empty one if the file has none.
+const std::vector<double>& ArrayOrEmpty(const std::map<std::string, std::vector<double>>& arrays,
+                                        const std::string& name) {
+  static const std::vector<double> kEmpty;
+  const auto it = arrays.find(name);
+  return it == arrays.end() ? kEmpty : it->second;
+}
+
 const std::vector<double>& Array(const std::map<std::string, std::vector<double>>& arrays,
                                  const std::string& name,
                                  std::size_t size,
@@ -256,9 +270,9 @@ void FrameBed(Figure& f) {
 std::optional<Figure> ForceChainFigure(const fs::path& vtp, const std::string& strain) {
   if (!fs::is_regular_file(vtp)) return std::nullopt;
   const auto arrays = ReadVtkArrays(vtp);
-  const auto& force = arrays.count("force_N") ? arrays.at("force_N") : std::vector<double>{};
+  const auto& force = ArrayOrEmpty(arrays, "force_N");
   if (force.empty()) return std::nullopt;
-  const auto& points = arrays.count("Points") ? arrays.at("Points") : std::vector<double>{};
+  const auto& points = ArrayOrEmpty(arrays, "Points");
   const auto& cells = Array(arrays, "connectivity", 2 * force.size(), vtp);
   double mean = 0.0, largest = 0.0;
   for (double f : force) {
@@ -316,7 +330,7 @@ std::optional<Figure> ForceChainFigure(const fs::path& vtp, const std::string& s
 std::optional<Figure> VelocityFigure(const fs::path& vtp, const std::string& strain) {
   if (!fs::is_regular_file(vtp)) return std::nullopt;
   const auto arrays = ReadVtkArrays(vtp);
-  const auto& points = arrays.count("Points") ? arrays.at("Points") : std::vector<double>{};
+  const auto& points = ArrayOrEmpty(arrays, "Points");
   if (points.empty()) return std::nullopt;
   const std::size_t n = points.size() / 3;
   const auto& velocity = Array(arrays, "velocity_m_s", 3 * n, vtp);
@@ -355,8 +369,6 @@ std::optional<Figure> VelocityFigure(const fs::path& vtp, const std::string& str
   return f;
 }
 
-using Rows = std::vector<std::vector<std::string>>;
-using Row = std::vector<std::string>;
 bool All(const Row&) {
   return true;
 }
@@ -375,14 +387,6 @@ Series PdfSeries(const Rows& rows,
     series.y.push_back(std::stod(rows[r][c + 4]));
   }
   return series;
-}
-
-Figure RoseFigure(std::string name, const std::string& plane) {
-  Figure rose;
-  rose.name = std::move(name);
-  rose.title = fmt::format("Contact directions, {} plane", plane);
-  rose.polar = true;
-  return rose;
 }
 
 // One rose diagram in `plane`: each angle bin an arc at its share of the contacts, from
@@ -415,25 +419,58 @@ Series RosePetal(const Rows& rows,
   return petal;
 }
 
+Figure CurvesFigure(std::string name, std::string title) {
+  Figure f;
+  f.name = std::move(name);
+  f.title = std::move(title);
+  f.x_label = "strain (%)";
+  f.y_label = "pressure (kPa)";
+  return f;
+}
+
+Series ReferenceSeries(const study::ReferenceCurve& reference, std::string title) {
+  Series ref{std::move(title), {}, {}, Style::kDashed};
+  for (int k = 0; k <= 200; ++k) {
+    const double x = reference.min_strain_percent +
+                     (reference.max_strain_percent - reference.min_strain_percent) * k / 200.0;
+    ref.x.push_back(x);
+    ref.y.push_back(reference.pressure_kPa(x));
+  }
+  return ref;
+}
+
+// The rose diagrams in the XOY, XOZ and YOZ planes, each with the petals `petals` gives for the
+// plane (raising `largest` to the largest share); a plane with none is left out.
+void AddRoses(Page& page,
+              const fs::path& out,
+              const std::string& name_prefix,
+              const std::string& title_suffix,
+              const std::function<std::vector<Series>(const std::string&, double&)>& petals,
+              const std::function<std::string(const std::string&)>& caption) {
+  for (const std::string plane : {"XOY", "XOZ", "YOZ"}) {
+    Figure rose;
+    rose.name = name_prefix + plane;
+    rose.title = fmt::format("Contact directions, {} plane{}", plane, title_suffix);
+    rose.polar = true;
+    double largest = 0.0;
+    for (Series& petal : petals(plane, largest)) {
+      if (!petal.x.empty()) rose.series.push_back(std::move(petal));
+    }
+    if (rose.series.empty()) continue;
+    rose.notes = {fmt::format("largest share {:.3f}", largest)};
+    AddFigure(page, rose, out, caption(plane));
+  }
+}
+
 // --- a run folder -------------------------------------------------------------------------------
 
 void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   const study::Curve curve = study::ReadPressureStrain(dir);
   const study::ReferenceCurve lab = study::PaperLaboratoryReference();
-  Figure ps;
-  ps.name = "pressure_strain";
-  ps.title = "Pressure-strain curve";
-  ps.x_label = "strain (%)";
-  ps.y_label = "pressure (kPa)";
+  Figure ps = CurvesFigure("pressure_strain", "Pressure-strain curve");
   ps.series.push_back(
       {"simulated (this run)", curve.strain_percent, curve.pressure_kPa, Style::kLines});
-  Series ref{"laboratory (paper, Table 1)", {}, {}, Style::kDashed};
-  for (int k = 0; k <= 113; ++k) {
-    const double x = lab.max_strain_percent * k / 113.0;
-    ref.x.push_back(x);
-    ref.y.push_back(lab.pressure_kPa(x));
-  }
-  ps.series.push_back(std::move(ref));
+  ps.series.push_back(ReferenceSeries(lab, "laboratory (paper, Table 1)"));
   const double rmse = study::Rmse(curve, lab);
   ps.notes.push_back(fmt::format("RMSE against the laboratory curve: {:.2f} kPa", rmse));
   ps.notes.push_back(fmt::format("peak {:.2f} kPa", curve.Peak()));
@@ -462,30 +499,32 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
               "checkpoints (Figures 12, 13, 20).");
   }
 
-  for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
-    Figure rose = RoseFigure(fmt::format("rose_{}", plane), plane);
-    double largest = 0.0;
-    for (const char* s : {"3.39", "4.52", "5.65"}) {
-      const fs::path file = dir / fmt::format("directions_{}.csv", s);
-      if (!fs::is_regular_file(file)) continue;
-      Series petal = RosePetal(ReadCsvCells(file),
-                               0,
-                               plane,
-                               All,
-                               fmt::format("strain {} % (share of contacts)", s),
-                               largest);
-      if (!petal.x.empty()) rose.series.push_back(std::move(petal));
-    }
-    if (!rose.series.empty()) {
-      rose.notes = {fmt::format("largest share {:.3f}", largest)};
-      AddFigure(page,
-                rose,
-                out,
-                fmt::format("Rose diagram of contact directions in the {} plane (Figures 14-18, "
-                            "21, 22).",
-                            plane));
-    }
+  std::vector<std::pair<std::string, Rows>> directions;  // strain, its directions file
+  for (const char* strain : {"3.39", "4.52", "5.65"}) {
+    const fs::path file = dir / fmt::format("directions_{}.csv", strain);
+    if (fs::is_regular_file(file)) directions.emplace_back(strain, ReadCsvCells(file));
   }
+  AddRoses(
+      page,
+      out,
+      "rose_",
+      "",
+      [&](const std::string& plane, double& largest) {
+        std::vector<Series> petals;
+        for (const auto& [strain, rows] : directions) {
+          petals.push_back(RosePetal(rows,
+                                     0,
+                                     plane,
+                                     All,
+                                     fmt::format("strain {} % (share of contacts)", strain),
+                                     largest));
+        }
+        return petals;
+      },
+      [](const std::string& plane) {
+        return fmt::format(
+            "Rose diagram of contact directions in the {} plane (Figures 14-18, 21, 22).", plane);
+      });
   page.sections.push_back(HtmlTable(dir / "contact_forces.csv",
                                     "Contact forces at the checkpoints (the paper's Table 2)"));
   for (const char* s : kCheckpoints) {
@@ -620,45 +659,16 @@ void LibraryFigures(const fs::path& dir, const fs::path& out, Page& page) {
 
 // --- a study ------------------------------------------------------------------------------------
 
-std::size_t ColumnIndex(const Rows& rows, const std::string& name, const fs::path& file) {
-  if (rows.empty()) throw Error::BadFile(file.string(), "is empty: expected a header row");
-  const auto at = std::find(rows.front().begin(), rows.front().end(), name);
-  if (at == rows.front().end()) throw Error::BadField(file.string(), name, "no such column");
-  return static_cast<std::size_t>(at - rows.front().begin());
-}
-
-Figure CurvesFigure(std::string name, std::string title) {
-  Figure f;
-  f.name = std::move(name);
-  f.title = std::move(title);
-  f.x_label = "strain (%)";
-  f.y_label = "pressure (kPa)";
-  return f;
-}
-
-Series ReferenceSeries(const study::ReferenceCurve& reference, std::string title) {
-  Series ref{std::move(title), {}, {}, Style::kDashed};
-  ref.color = "#000000";
-  for (int k = 0; k <= 200; ++k) {
-    const double x = reference.min_strain_percent +
-                     (reference.max_strain_percent - reference.min_strain_percent) * k / 200.0;
-    ref.x.push_back(x);
-    ref.y.push_back(reference.pressure_kPa(x));
-  }
-  return ref;
-}
-
 // The reference curve a calibration was run against, from its calibration.json: the paper's
 // laboratory curve, or the file it names if that is still there.
 std::optional<study::ReferenceCurve> CalibrationReference(const fs::path& dir) {
-  const std::string json = fs::is_regular_file(dir / "calibration.json")
-                               ? ReadText(dir / "calibration.json")
-                               : std::string();
-  const std::size_t at = json.find("\"reference\"");
-  const std::size_t name = json.find("\"name\": \"", at == std::string::npos ? 0 : at);
-  if (at == std::string::npos || name == std::string::npos) return std::nullopt;
-  const std::size_t from = name + 9;
-  const std::string spec = json.substr(from, json.find('"', from) - from);
+  const fs::path file = dir / "calibration.json";
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(ReadText(file), nullptr, false);
+  if (j.is_discarded() || !j.contains("reference") || !j["reference"].contains("name")) {
+    return std::nullopt;
+  }
+  const std::string spec = j["reference"]["name"].get<std::string>();
   if (spec == "paper-laboratory") return study::PaperLaboratoryReference();
   if (!fs::is_regular_file(spec)) return std::nullopt;
   return study::LoadReference(spec);
@@ -702,33 +712,33 @@ void StudyPdfAndRoses(const fs::path& dir, const fs::path& out, Page& page) {
                           "run (Figure 20 for the size study).",
                           last));
   }
-  for (const char* plane : {"XOY", "XOZ", "YOZ"}) {
-    Figure rose = RoseFigure(fmt::format("study_rose_{}", plane), plane);
-    rose.title += fmt::format(" at strain {} %, by {}", last, short_key);
-    double largest = 0.0;
-    for (const auto& [value, seed] : runs) {
-      const auto keep = [&](const Row& row) {
-        return row[0] == value && row[1] == seed && row[2] == last;
-      };
-      Series petal = RosePetal(rose_rows,
-                               3,
-                               plane,
-                               keep,
-                               fmt::format("{} {} (seed {})", short_key, value, seed),
-                               largest);
-      if (!petal.x.empty()) rose.series.push_back(std::move(petal));
-    }
-    if (!rose.series.empty()) {
-      rose.notes = {fmt::format("largest share {:.3f}", largest)};
-      AddFigure(page,
-                rose,
-                out,
-                fmt::format("Contact directions in the {} plane at {} % for each run (Figures 21 "
-                            "and 22 for the size study).",
-                            plane,
-                            last));
-    }
-  }
+  AddRoses(
+      page,
+      out,
+      "study_rose_",
+      fmt::format(" at strain {} %, by {}", last, short_key),
+      [&](const std::string& plane, double& largest) {
+        std::vector<Series> petals;
+        for (const auto& [value, seed] : runs) {
+          const auto keep = [&](const Row& row) {
+            return row[0] == value && row[1] == seed && row[2] == last;
+          };
+          petals.push_back(RosePetal(rose_rows,
+                                     3,
+                                     plane,
+                                     keep,
+                                     fmt::format("{} {} (seed {})", short_key, value, seed),
+                                     largest));
+        }
+        return petals;
+      },
+      [&](const std::string& plane) {
+        return fmt::format(
+            "Contact directions in the {} plane at {} % for each run (Figures 21 and 22 for the "
+            "size study).",
+            plane,
+            last);
+      });
 }
 
 void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
@@ -781,10 +791,12 @@ void StudyFigures(const fs::path& dir, const fs::path& out, Page& page) {
     }
     if (!curves.series.empty()) {
       if (const auto reference = CalibrationReference(dir)) {
-        curves.series.push_back(ReferenceSeries(*reference,
-                                                reference->name == "paper-laboratory"
-                                                    ? "laboratory (paper, Table 1)"
-                                                    : "reference: " + reference->name));
+        Series ref = ReferenceSeries(*reference,
+                                     reference->name == "paper-laboratory"
+                                         ? "laboratory (paper, Table 1)"
+                                         : "reference: " + reference->name);
+        ref.color = "#000000";
+        curves.series.push_back(std::move(ref));
       }
       AddFigure(page,
                 curves,
