@@ -268,36 +268,48 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   meta.timings_s = summary.timings_s;
   meta.timings_s.emplace_back("total", SecondsSince(start));
   meta.assumptions = summary.assumptions;
-  meta.notes = {{"resumed", sim.resume ? "yes (timings are this session's)" : "no"},
-                {"clumps", std::to_string(sp.clumps)},
-                {"spheres", std::to_string(sp.spheres)},
-                {"clumps_removed_by_levelling", std::to_string(sp.clumps_removed_by_levelling)},
-                {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_m)},
-                {"surface_max_mm", fmt::format("{:.2f}", 1e3 * sp.surface_max_m)},
-                {"porosity", fmt::format("{:.4f}", sp.porosity)},
-                {"coordination_number", fmt::format("{:.3f}", sp.coordination_number)},
-                {"floor_force_over_weight", fmt::format("{:.4f}", sp.floor_force_over_weight)},
-                {"peak_pressure_kPa", fmt::format("{:.4g}", summary.peak_pressure_kPa)},
-                {"inertial_number", fmt::format("{:.3g}", summary.inertial_number)},
-                {"quasi_static", summary.quasi_static ? "yes" : "no"},
-                {"time_step_deposition_s", fmt::format("{:.4g}", summary.time_step_deposition_s)},
-                {"time_step_test_s", fmt::format("{:.4g}", summary.time_step_test_s)},
-                {"steps", std::to_string(summary.steps)},
-                {"peak_resident_MB", fmt::format("{:.0f}", PeakResidentMegabytes())},
-                {"warnings", std::to_string(summary.warnings.size())}};
-  for (std::size_t i = 0; i < summary.warnings.size(); ++i) {
-    meta.notes.emplace_back(fmt::format("warning_{}", i + 1), summary.warnings[i]);
-  }
+  meta.notes = {
+      {"resumed", sim.resume ? "yes (timings are this session's)" : "no"},
+      {"clumps", std::to_string(sp.clumps)},
+      {"spheres", std::to_string(sp.spheres)},
+      {"clumps_removed_by_levelling", std::to_string(sp.clumps_removed_by_levelling)},
+      {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_m)},
+      {"surface_max_mm", fmt::format("{:.2f}", 1e3 * sp.surface_max_m)},
+      {"porosity", fmt::format("{:.4f}", sp.porosity)},
+      {"porosity_layer", fmt::format("{:.4f}", sp.porosity_layer)},
+      {"surface_mean_under_plate_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_under_plate_m)},
+      {"surface_std_under_plate_mm", fmt::format("{:.2f}", 1e3 * sp.surface_std_under_plate_m)},
+      {"lid_peak_pressure_kPa", fmt::format("{:.3g}", sp.lid_peak_pressure_kPa)},
+      {"plate_zero_mm", fmt::format("{:.2f}", 1e3 * sp.plate_zero_m)},
+      {"plate_gap_mm", fmt::format("{:.3f}", 1e3 * sp.plate_gap_m)},
+      {"first_contact_penetration_mm", fmt::format("{:.3f}", summary.first_contact_penetration_mm)},
+      {"plate_pebbles", std::to_string(summary.plate_pebbles)},
+      {"floor_pebble_share_max", fmt::format("{:.3f}", summary.floor_pebble_share_max)},
+      {"max_overlap_fraction", fmt::format("{:.4f}", summary.max_overlap_fraction)},
+      {"coordination_number", fmt::format("{:.3f}", sp.coordination_number)},
+      {"floor_force_over_weight", fmt::format("{:.4f}", sp.floor_force_over_weight)},
+      {"peak_pressure_kPa", fmt::format("{:.4g}", summary.peak_pressure_kPa)},
+      {"inertial_number", fmt::format("{:.3g}", summary.inertial_number)},
+      {"quasi_static", summary.quasi_static ? "yes" : "no"},
+      {"time_step_deposition_s", fmt::format("{:.4g}", summary.time_step_deposition_s)},
+      {"time_step_test_s", fmt::format("{:.4g}", summary.time_step_test_s)},
+      {"steps", std::to_string(summary.steps)},
+      {"peak_resident_MB", fmt::format("{:.0f}", PeakResidentMegabytes())},
+      {"mean_diameter_mm", fmt::format("{:.2f}", 1e3 * sp.mean_diameter_m)}};
+  meta.warnings = summary.warnings;
+  meta.validity = RunMetadata::Validity{summary.valid, summary.invalid_reasons};
   WriteRunMetadata(run / "metadata.json", meta);
 
   fmt::print(
-      "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f}, "
+      "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f} "
+      "(interior; whole layer {:.3f}), "
       "coordination number {:.2f}\n",
       sp.clumps,
       sp.spheres,
       1e3 * sp.surface_mean_m,
       1e3 * options.layer_thickness_m,
       sp.porosity,
+      sp.porosity_layer,
       sp.coordination_number);
   fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa, {}\n",
              options.final_strain_percent,
@@ -305,6 +317,20 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
              summary.quasi_static ? "quasi-static"
                                   : fmt::format("NOT quasi-static (inertial number {:.2g})",
                                                 summary.inertial_number));
+  fmt::print(
+      "under the plate: {} pebbles at {} % strain, surface {:.1f} +- {:.1f} mm, first contact "
+      "{:.2f} mm below the plate's zero\n",
+      summary.plate_pebbles,
+      options.validity_plate_pebbles_strain_percent,
+      1e3 * sp.surface_mean_under_plate_m,
+      1e3 * sp.surface_std_under_plate_m,
+      summary.first_contact_penetration_mm);
+  if (summary.valid) {
+    fmt::print("validity: valid\n");
+  } else {
+    fmt::print("validity: NOT VALID\n");
+    for (const auto& reason : summary.invalid_reasons) fmt::print("  - {}\n", reason);
+  }
   fmt::print(
       "wrote {}/pressure_strain.csv, contact_forces.csv and the micro-analysis at {} "
       "checkpoints\n",

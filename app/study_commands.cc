@@ -140,7 +140,17 @@ int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
                p.mean_peak_kPa,
                p.refinement ? "   (refinement)" : "");
   }
+  if (!result.invalid.empty()) {
+    spdlog::warn(
+        "{} runs finished but are not valid, and are left out of the means and the best "
+        "value:",
+        result.invalid.size());
+    for (const auto& r : result.invalid) spdlog::warn("  {}", r);
+  }
   const auto& best = result.points.at(result.best);
+  if (!std::isfinite(best.mean_rmse_kPa)) {
+    spdlog::error("no friction of the sweep has a valid finished run: there is no best value");
+  }
   fmt::print("best friction {:.4g}: RMSE {:.3f} kPa against {}; per seed {:.4g} +- {:.2g}\n",
              best.friction,
              best.mean_rmse_kPa,
@@ -192,7 +202,9 @@ int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
     fmt::print("{:<14} {:<6} {}\n",
                o.spec.value,
                o.spec.seed,
-               o.finished ? fmt::format("{:.4g}", o.peak_kPa) : "failed");
+               !o.finished ? std::string("failed")
+               : o.valid   ? fmt::format("{:.4g}", o.peak_kPa)
+                           : fmt::format("{:.4g} (not valid: left out of the means)", o.peak_kPa));
     if (!o.finished) failures.push_back(o.spec.name + ": " + o.error);
   }
   fmt::print(

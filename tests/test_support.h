@@ -2,6 +2,9 @@
 // Small helpers shared by the tests: a fresh temporary folder per test, file slurping.
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -58,6 +61,24 @@ inline std::vector<std::string> ListDir(const std::filesystem::path& dir) {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+// The seed of a test that draws at random: PEBBLEDEM_TEST_SEED if set (to replay a failure),
+// else a fresh one. Either way it is printed and recorded in the test's XML properties, so that
+// a failure names the seed that replays it.
+inline std::uint64_t TestSeed() {
+  std::uint64_t seed = 0;
+  if (const char* env = std::getenv("PEBBLEDEM_TEST_SEED"); env != nullptr && *env != '\0') {
+    seed = std::strtoull(env, nullptr, 10);
+  } else {
+    std::random_device rd;
+    seed = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  }
+  ::testing::Test::RecordProperty("seed", std::to_string(seed));
+  std::printf("[ seed     ] %llu (replay with PEBBLEDEM_TEST_SEED=%llu)\n",
+              static_cast<unsigned long long>(seed),
+              static_cast<unsigned long long>(seed));
+  return seed;
 }
 
 // Runs `f` and returns the message of the pebbledem::Error it throws ("" if none).

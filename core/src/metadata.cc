@@ -50,6 +50,10 @@ void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& meta
   j["assumptions"] = metadata.assumptions;
   auto& notes = j["notes"] = nlohmann::ordered_json::object();
   for (const auto& [key, value] : metadata.notes) notes[key] = value;
+  j["warnings"] = metadata.warnings;
+  if (metadata.validity) {
+    j["validity"] = {{"valid", metadata.validity->valid}, {"reasons", metadata.validity->reasons}};
+  }
   WriteTextAtomically(path, j.dump(2) + "\n");
 }
 

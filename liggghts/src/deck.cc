@@ -103,12 +103,12 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
                           "\"uniform\": the LIGGGHTS export draws the templates uniformly (a "
                           "size table is not exported yet)");
   }
-  if (!o.level_by_top) {
+  if (o.levelling != solver::Levelling::kTop) {
     throw Error::BadValue("config",
                           "specimen.levelling",
-                          "centroid",
+                          std::string(solver::ToString(o.levelling)),
                           "\"top\": the LIGGGHTS export removes every clump that reaches above "
-                          "the layer");
+                          "the layer (the lid is not exported yet)");
   }
   if (library.clumps.empty()) throw Error::BadFile(library.folder.string(), "holds no clump");
   fs::create_directories(folder / "templates");

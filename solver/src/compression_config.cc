@@ -26,6 +26,26 @@ DrawMode DrawModeFromString(std::string_view name) {
   throw Error(fmt::format("unknown draw mode \"{}\": expected \"uniform\" or \"table\"", name));
 }
 
+std::string_view ToString(Levelling mode) {
+  switch (mode) {
+    case Levelling::kLid:
+      return "lid";
+    case Levelling::kTop:
+      return "top";
+    case Levelling::kCentroid:
+      return "centroid";
+  }
+  return "?";
+}
+
+Levelling LevellingFromString(std::string_view name) {
+  for (Levelling m : {Levelling::kLid, Levelling::kTop, Levelling::kCentroid}) {
+    if (name == ToString(m)) return m;
+  }
+  throw Error(
+      fmt::format("unknown levelling \"{}\": expected \"lid\", \"top\" or \"centroid\"", name));
+}
+
 void CompressionTestOptions::Validate(std::string_view source) const {
   auto bad = [&](std::string_view key, double value, std::string_view expected) {
     throw Error::BadValue(source, key, fmt::format("{}", value), expected);
@@ -90,8 +110,11 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.size_ratio = config.Number("specimen.size_ratio", o.size_ratio, positive);
   o.draw =
       DrawModeFromString(config.String("specimen.draw", ToString(o.draw), {"uniform", "table"}));
-  o.level_by_top =
-      config.String("specimen.levelling", "top", {"top", "centroid"}) == std::string("top");
+  o.levelling = LevellingFromString(
+      config.String("specimen.levelling", ToString(o.levelling), {"lid", "top", "centroid"}));
+  o.lid_speed_m_s = config.Number("level.lid_speed_m_s", o.lid_speed_m_s, positive);
+  o.lid_max_pressure_kPa =
+      config.Number("level.lid_max_pressure_kPa", o.lid_max_pressure_kPa, Range::NonNegative());
   if (o.draw == DrawMode::kTable || config.Has("specimen.size_diameters_mm")) {
     o.size_diameters_mm = config.NumberList("specimen.size_diameters_mm", {}, positive);
     o.size_mass_fractions =
@@ -110,7 +133,7 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.kn_N_per_m = config.Number("material.kn_N_per_m", o.kn_N_per_m, positive);
   o.ks_N_per_m = config.Number("material.ks_N_per_m", o.ks_N_per_m, positive);
   o.friction = config.Number("material.friction", o.friction, Range::NonNegative());
-  o.wall_friction = config.Number("material.wall_friction", o.friction, Range::NonNegative());
+  o.wall_friction = config.Number("material.wall_friction", o.wall_friction, Range::NonNegative());
   o.local_damping =
       config.Number("material.local_damping", o.local_damping, Range::HalfOpen(0.0, 1.0));
   const bool deposition_friction_given = config.Has("deposition.friction");
@@ -131,11 +154,16 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
       config.Number("deposition.overfill", o.deposition_overfill, Range::AtLeast(1.0));
   o.deposition_max_rounds =
       static_cast<int>(config.Integer("deposition.max_rounds", o.deposition_max_rounds, 1, 100));
+  o.deposition_surface_margin_diameters = config.Number("deposition.surface_margin_diameters",
+                                                        o.deposition_surface_margin_diameters,
+                                                        Range::NonNegative());
   o.deposition_max_batch_time_s =
       config.Number("deposition.max_batch_time_s", o.deposition_max_batch_time_s, positive);
 
   o.settle_max_unbalanced_ratio =
       config.Number("settle.max_unbalanced_ratio", o.settle_max_unbalanced_ratio, positive);
+  o.settle_test_max_unbalanced_ratio = config.Number(
+      "settle.test_max_unbalanced_ratio", o.settle_test_max_unbalanced_ratio, positive);
   o.settle_max_kinetic_energy_J_per_kg = config.Number(
       "settle.max_kinetic_energy_J_per_kg", o.settle_max_kinetic_energy_J_per_kg, positive);
   o.settle_max_time_s = config.Number("settle.max_time_s", o.settle_max_time_s, positive);
@@ -147,6 +175,21 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
       config.Number("compression.record_every_percent", o.record_every_percent, positive);
   o.max_inertial_number =
       config.Number("compression.max_inertial_number", o.max_inertial_number, positive);
+
+  o.validity_min_plate_pebbles = static_cast<int>(
+      config.Integer("validity.min_plate_pebbles", o.validity_min_plate_pebbles, 0, 1000000));
+  o.validity_plate_pebbles_strain_percent = config.Number("validity.plate_pebbles_strain_percent",
+                                                          o.validity_plate_pebbles_strain_percent,
+                                                          Range::NonNegative());
+  o.validity_max_floor_pebble_share = config.Number("validity.max_floor_pebble_share",
+                                                    o.validity_max_floor_pebble_share,
+                                                    Range{0.0, 1.0, false, true});
+  o.validity_max_overlap_fraction =
+      config.Number("validity.max_overlap_fraction", o.validity_max_overlap_fraction, positive);
+  o.validity_min_layer_diameters = config.Number(
+      "validity.min_layer_diameters", o.validity_min_layer_diameters, Range::NonNegative());
+  o.validity_min_plate_diameters = config.Number(
+      "validity.min_plate_diameters", o.validity_min_plate_diameters, Range::NonNegative());
 
   o.time_step_fraction = config.Number(
       "solver.time_step_fraction", o.time_step_fraction, Range{0.0, 1.0, false, true});

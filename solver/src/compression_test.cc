@@ -35,7 +35,7 @@ namespace {
 // Steps between looks at the scene outside the compression (settling criteria, progress,
 // wall-clock checkpoints). Fixed, so that every decision falls on the same step in a resumed run.
 constexpr int kChunkSteps = 200;
-constexpr int kDriverFormatVersion = 1;
+constexpr int kDriverFormatVersion = 2;
 // The switch from the deposition's stiffness to the test's: this many equal ratios.
 constexpr int kStiffeningSteps = 8;
 constexpr int kStiffeningChunks = 2;
@@ -46,6 +46,8 @@ enum class Stage {
   kRain,
   kSettleSoft,
   kLevel,
+  kLidDown,
+  kSettleLid,
   kSettleLevelled,
   kStiffen,
   kSettleStiff,
@@ -61,6 +63,10 @@ std::string_view StageName(Stage s) {
       return "settle";
     case Stage::kLevel:
       return "level";
+    case Stage::kLidDown:
+      return "lid down";
+    case Stage::kSettleLid:
+      return "settle under the lid";
     case Stage::kSettleLevelled:
       return "settle after levelling";
     case Stage::kStiffen:
@@ -114,6 +120,19 @@ struct CompressionTest::Impl {
   double pending_scale = 1.0;
   // Settling.
   double stage_start_time_s = 0.0;
+  // Levelling by the lid.
+  int lid = -1;                       // its wall index while it is there
+  std::int64_t lid_steps_left = 0;    // of its descent
+  double lid_velocity_m_s = 0.0;      // while it moves (trimmed to land on the layer)
+  std::int64_t lid_wait_chunks = 0;   // chunks it waited for the bed under it
+  double lid_peak_pressure_Pa = 0.0;  // the most it carried, over the container's area
+  // Validity, measured during the compression.
+  int plate_pebbles = -1;        // pebbles on the plate at the validity strain
+  double floor_share_max = 0.0;  // largest rise of one pebble's floor force / plate
+  double floor_share_strain_percent = 0.0;
+  double test_max_overlap_fraction = 0.0;
+  double first_contact_penetration_m = -1.0;  // where the plate first touched a pebble
+  std::vector<double> floor_force_at_rest;    // per clump, at the compression's start, N
   // Compression.
   int plate = -1;
   double plate_start_z_m = 0.0;  // bottom face of the plate at zero penetration
@@ -135,8 +154,16 @@ struct CompressionTest::Impl {
   // rain falls into the box), then the plate (a box) once the compression starts.
   static constexpr int kFloor = 0;
 
+  // The pebbles' mean volume-equivalent diameter: over the templates (uniform draw), or the
+  // mass-weighted mean of the size table's classes.
   double MeanDiameter() const {
     double d = 0.0;
+    if (options.draw == DrawMode::kTable) {
+      for (std::size_t i = 0; i < options.size_diameters_mm.size(); ++i) {
+        d += 1e-3 * options.size_diameters_mm[i] * options.size_mass_fractions[i];
+      }
+      return options.size_ratio * d;
+    }
     for (const auto& t : library->clumps) d += EquivalentDiameter(t);
     return options.size_ratio * d / static_cast<double>(library->clumps.size());
   }
@@ -316,8 +343,15 @@ struct CompressionTest::Impl {
     double mass = 0.0;
     for (int c = 0; c < scene.num_clumps(); ++c) mass += scene.clump(c).mass_kg;
     const double ke = (e.kinetic_translational + e.kinetic_rotational) / mass;
-    return st.UnbalancedForceRatio() < options.settle_max_unbalanced_ratio &&
+    return st.UnbalancedForceRatio() < UnbalancedLimit() &&
            ke < options.settle_max_kinetic_energy_J_per_kg;
+  }
+
+  // The settle before the plate moves is held to the test's equilibrium (PFC practice: a mean
+  // ratio of 1e-4 to 1e-5), the others to the looser limit that ends a stage of the making.
+  double UnbalancedLimit() const {
+    return stage == Stage::kSettleStiff ? options.settle_test_max_unbalanced_ratio
+                                        : options.settle_max_unbalanced_ratio;
   }
 
   // Restart files are written only where a loop would start its next turn (after its
@@ -355,6 +389,7 @@ struct CompressionTest::Impl {
   void RunSettle(Stage next) {
     while (true) {
       StepChunk(kChunkSteps);
+      if (lid >= 0) lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());
       const double elapsed = scene.time_s() - stage_start_time_s;
       Notify(std::min(1.0, elapsed / options.settle_max_time_s));
       if (Settled()) break;
@@ -366,7 +401,7 @@ struct CompressionTest::Impl {
             StageName(stage),
             options.settle_max_time_s,
             st.UnbalancedForceRatio(),
-            options.settle_max_unbalanced_ratio));
+            UnbalancedLimit()));
         break;
       }
       MaybeCheckpoint();
@@ -377,21 +412,58 @@ struct CompressionTest::Impl {
                                              options.container_length_m,
                                              options.container_width_m,
                                              MeanDiameter());
-      if (s.mean_m < options.layer_thickness_m && round + 1 < options.deposition_max_rounds) {
+      // The lid needs pebbles everywhere under it: the surface a margin above the layer.
+      const double wanted = options.layer_thickness_m +
+                            (options.levelling == Levelling::kLid
+                                 ? options.deposition_surface_margin_diameters * MeanDiameter()
+                                 : 0.0);
+      if (s.mean_m < wanted && round + 1 < options.deposition_max_rounds) {
         ++round;
-        const double deficit = (options.layer_thickness_m - s.mean_m) / options.layer_thickness_m *
-                               BulkVolume() * (1.0 - options.deposition_porosity_guess);
+        const double deficit = (wanted - s.mean_m) / options.layer_thickness_m * BulkVolume() *
+                               (1.0 - options.deposition_porosity_guess);
         target_volume_m3 = rained_volume_m3 + options.deposition_overfill * deficit;
         EndStage(Stage::kRain);
         return;
       }
-      if (s.mean_m < options.layer_thickness_m) {
+      if (s.mean_m < wanted) {
         warnings.push_back(fmt::format(
-            "after {} rounds of rain the surface is at {:.1f} mm, below the layer of {:.1f} mm; "
-            "raise deposition.overfill or deposition.max_rounds",
+            "after {} rounds of rain the surface is at {:.1f} mm, below the {:.1f} mm wanted "
+            "before levelling (layer {:.1f} mm); raise deposition.overfill or "
+            "deposition.max_rounds",
             round + 1,
             1e3 * s.mean_m,
+            1e3 * wanted,
             1e3 * options.layer_thickness_m));
+      }
+    }
+    if (stage == Stage::kSettleLid) {
+      // The lid has done its work: taken away, the bed settles free.
+      scene.RemoveWall(lid);
+      lid = -1;
+    }
+    if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
+      // Refilled where low: a surface more than a quarter pebble below the layer is rained on
+      // again and levelled again (within deposition.max_rounds).
+      const double d = MeanDiameter();
+      const SurfaceHeight s = MeasureSurface(
+          scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
+      if (s.mean_m < options.layer_thickness_m - 0.25 * d) {
+        if (round + 1 < options.deposition_max_rounds) {
+          ++round;
+          const double wanted =
+              options.layer_thickness_m + options.deposition_surface_margin_diameters * d;
+          target_volume_m3 = rained_volume_m3 + options.deposition_overfill * (wanted - s.mean_m) /
+                                                    options.layer_thickness_m * BulkVolume() *
+                                                    (1.0 - options.deposition_porosity_guess);
+          EndStage(Stage::kRain);
+          return;
+        }
+        warnings.push_back(fmt::format(
+            "after levelling the surface is at {:.1f} mm, more than a quarter pebble below the "
+            "layer of {:.1f} mm, and deposition.max_rounds = {} rounds of rain are spent",
+            1e3 * s.mean_m,
+            1e3 * options.layer_thickness_m,
+            options.deposition_max_rounds));
       }
     }
     if (next == Stage::kCompress) {
@@ -412,12 +484,99 @@ struct CompressionTest::Impl {
         top = std::max(top, spheres[k].z() + spheres[k].w());
       }
       first += count;
-      const double height = options.level_by_top ? top : scene.clump(c).position.z();
+      const double height =
+          options.levelling == Levelling::kTop ? top : scene.clump(c).position.z();
       if (height > options.layer_thickness_m) above.push_back(c);
     }
     scene.RemoveClumps(above);
     specimen.clumps_removed_by_levelling = static_cast<int>(above.size());
-    EndStage(Stage::kSettleLevelled);
+    const double top = HighestSphereTop();
+    if (options.levelling != Levelling::kLid || top <= options.layer_thickness_m) {
+      EndStage(Stage::kSettleLevelled);
+      return;
+    }
+    // The lid: a plane facing down at the highest sphere top, at the deposition's stiffness
+    // (as the container's walls now), to come down to the layer height in a whole number of
+    // steps, its speed trimmed so that it stops on the layer height.
+    ContactProperties law = WallContact();
+    law.kn_N_per_m *= options.deposition_stiffness_factor;
+    law.ks_N_per_m *= options.deposition_stiffness_factor;
+    law.friction = options.deposition_wall_friction;
+    lid = scene.AddPlane({0.0, 0.0, top}, {0.0, 0.0, -1.0}, law);
+    const double travel = top - options.layer_thickness_m;
+    lid_steps_left = std::max<std::int64_t>(
+        1,
+        static_cast<std::int64_t>(std::ceil(travel / (options.lid_speed_m_s * scene.time_step()))));
+    lid_velocity_m_s = -travel / (static_cast<double>(lid_steps_left) * scene.time_step());
+    lid_wait_chunks = 0;
+    lid_peak_pressure_Pa = 0.0;
+    EndStage(Stage::kLidDown);
+  }
+
+  double LidPressure() const {
+    return scene.wall_load(lid).force.z() /
+           (options.container_length_m * options.container_width_m);
+  }
+
+  double LidMaxPressure() const {
+    if (options.lid_max_pressure_kPa > 0.0) return 1e3 * options.lid_max_pressure_kPa;
+    return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m;
+  }
+
+  // The lid would press harder than its limit: the pebbles it touches that stand above the
+  // layer by their centroid go (or, if none does, the one standing highest), as a screed
+  // strikes off what it cannot push into the bed.
+  void StrikeOffUnderLid() {
+    std::vector<int> touching;
+    for (const auto& c : scene.Contacts()) {
+      if (c.clump_b == -1 - lid) touching.push_back(c.clump_a);
+    }
+    std::sort(touching.begin(), touching.end());
+    touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
+    std::vector<int> gone;
+    int highest = -1;
+    for (int c : touching) {
+      const double z = scene.clump(c).position.z();
+      if (z > options.layer_thickness_m) gone.push_back(c);
+      if (highest < 0 || z > scene.clump(highest).position.z()) highest = c;
+    }
+    if (gone.empty() && highest >= 0) gone.push_back(highest);
+    if (gone.empty()) return;
+    scene.RemoveClumps(gone);
+    specimen.clumps_removed_by_levelling += static_cast<int>(gone.size());
+  }
+
+  void RunLidDown() {
+    const std::int64_t total = lid_steps_left;
+    // The lid waits at most as long as a settle may last, then goes on regardless.
+    const auto max_wait = static_cast<std::int64_t>(
+        std::ceil(options.settle_max_time_s / (kChunkSteps * scene.time_step())));
+    while (lid_steps_left > 0) {
+      const bool wait = LidPressure() > LidMaxPressure() && lid_wait_chunks < max_wait;
+      if (wait) {
+        StrikeOffUnderLid();
+        ++lid_wait_chunks;
+        scene.SetWallVelocity(lid, Vector3d::Zero());
+        StepChunk(kChunkSteps);
+      } else {
+        const auto n = static_cast<int>(std::min<std::int64_t>(kChunkSteps, lid_steps_left));
+        scene.SetWallVelocity(lid, {0.0, 0.0, lid_velocity_m_s});
+        StepChunk(n);
+        lid_steps_left -= n;
+      }
+      lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());
+      Notify(1.0 - static_cast<double>(lid_steps_left) / static_cast<double>(total));
+      MaybeCheckpoint();
+    }
+    scene.SetWallVelocity(lid, Vector3d::Zero());
+    if (lid_wait_chunks >= max_wait) {
+      warnings.push_back(fmt::format(
+          "levelling: the lid waited {:.2g} s (settle.max_time_s) for the bed under it and was "
+          "then brought to the layer regardless (peak pressure {:.3g} kPa)",
+          options.settle_max_time_s,
+          1e-3 * lid_peak_pressure_Pa));
+    }
+    EndStage(Stage::kSettleLid);
   }
 
   void RunStiffen() {
@@ -443,17 +602,35 @@ struct CompressionTest::Impl {
   void StartCompression() {
     specimen =
         MeasureSpecimen(scene, options, MeanDiameter(), specimen.clumps_removed_by_levelling);
-    // The plate's bottom face on the highest sphere under its footprint.
+    specimen.lid_peak_pressure_kPa = 1e-3 * lid_peak_pressure_Pa;
+    WritePorosityProfileCsv(run / "porosity_profile.csv",
+                            PorosityProfile(scene,
+                                            options.container_length_m,
+                                            options.container_width_m,
+                                            options.layer_thickness_m + MeanDiameter(),
+                                            0.5 * MeanDiameter(),
+                                            MeanDiameter()));
+    // The highest sphere under the plate's footprint.
     const double cx = 0.5 * options.container_length_m, cy = 0.5 * options.container_width_m;
     const double hx = 0.5 * options.plate_length_m, hy = 0.5 * options.plate_width_m;
-    double z0 = 0.0;
+    double top = 0.0;
     for (const auto& s : scene.SpherePositions()) {
       const double dx = std::max(0.0, std::abs(s.x() - cx) - hx);
       const double dy = std::max(0.0, std::abs(s.y() - cy) - hy);
       const double dz2 = s.w() * s.w() - dx * dx - dy * dy;
-      if (dz2 > 0.0) z0 = std::max(z0, s.z() + std::sqrt(dz2));
+      if (dz2 > 0.0) top = std::max(top, s.z() + std::sqrt(dz2));
     }
+    // The plate's zero: the levelled surface (the lid's height, the paper's strain =
+    // penetration / layer), or the highest sphere where one stands above it (it came back up
+    // a little when the lid went). Without a lid: the highest sphere under the footprint.
+    const double z0 =
+        options.levelling == Levelling::kLid ? std::max(options.layer_thickness_m, top) : top;
     plate_start_z_m = z0;
+    specimen.plate_zero_m = z0;
+    specimen.plate_gap_m = z0 - top;
+    // What the floor carries of each pebble's weight before the plate: a column is what the
+    // plate adds to it.
+    floor_force_at_rest = WallForcePerClump(scene.Contacts(), kFloor, scene.num_clumps());
     // The bed as the plate finds it: every clump's template, scale, position and orientation.
     scene.WriteState(run / "specimen_clumps.csv");
     const ContactProperties wall = WallContact();
@@ -487,9 +664,30 @@ struct CompressionTest::Impl {
     return PlateSpeed() * scene.time_step() * static_cast<double>(j);
   }
 
-  void MicroAnalysis(double strain) {
+  // The weight of the bed under the plate's footprint (at porosity 0.4), N: below it the
+  // floor's forces are the bed's own weight more than anything the plate adds.
+  double FootprintWeight() const {
+    return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m * options.plate_length_m *
+           options.plate_width_m;
+  }
+
+  // A column from plate to floor: the largest rise of one pebble's floor force since the
+  // plate started, against the plate's force now (once the plate carries more than the weight
+  // of the bed under it).
+  void CheckColumn(const std::vector<ContactRecord>& contacts, double plate_force_N) {
+    if (!(plate_force_N > FootprintWeight())) return;
+    const double share = FloorColumnShare(contacts, kFloor, floor_force_at_rest, plate_force_N);
+    if (share > floor_share_max) {
+      floor_share_max = share;
+      floor_share_strain_percent =
+          100.0 * Penetration(scene.step_count() - compress_start_step) / options.layer_thickness_m;
+    }
+  }
+
+  void MicroAnalysis(double strain, double plate_force_N) {
     const std::string label = StrainLabel(strain);
     const std::vector<ContactRecord> contacts = scene.Contacts();
+    CheckColumn(contacts, plate_force_N);
     WriteContactsCsv(run / fmt::format("contacts_{}.csv", label), contacts);
     const ContactForceSummary summary = SummariseContactForces(strain, contacts);
     table.push_back(summary);
@@ -509,7 +707,7 @@ struct CompressionTest::Impl {
     const double d_mean = MeanDiameter();
     std::int64_t j = scene.step_count() - compress_start_step;
     if (j == 0 && next_checkpoint < options.checkpoints_percent.size() && CheckpointStep(0) == 0) {
-      MicroAnalysis(options.checkpoints_percent[0]);
+      MicroAnalysis(options.checkpoints_percent[0], 0.0);
       next_checkpoint = 1;
       rows.push_back({0.0,
                       0.0,
@@ -539,6 +737,9 @@ struct CompressionTest::Impl {
         plate_sum += scene.wall_load(plate).force.z();
         floor_sum -= scene.wall_load(kFloor).force.z();
         plate_contacts = scene.wall_load(plate).contacts;
+        if (first_contact_penetration_m < 0.0 && plate_contacts > 0) {
+          first_contact_penetration_m = Penetration(j + k + 1);
+        }
       }
       j = end;
       const double force = plate_sum / static_cast<double>(n);
@@ -548,6 +749,14 @@ struct CompressionTest::Impl {
                                   ? gamma_dot * d_mean * std::sqrt(options.density_kg_m3 / pressure)
                                   : -1.0;  // undefined without a load (written as an empty field)
       const StepStatistics st = scene.statistics();
+      test_max_overlap_fraction = std::max(test_max_overlap_fraction, st.max_overlap_fraction);
+      if (plate_pebbles < 0 && (100.0 * pen / options.layer_thickness_m >=
+                                    options.validity_plate_pebbles_strain_percent ||
+                                j >= compress_steps)) {
+        const std::vector<ContactRecord> contacts = scene.Contacts();
+        plate_pebbles = ClumpsOnWall(contacts, plate);
+        CheckColumn(contacts, force);
+      }
       rows.push_back({100.0 * pen / options.layer_thickness_m,
                       1e3 * pen,
                       1e-3 * pressure,
@@ -562,7 +771,7 @@ struct CompressionTest::Impl {
                       static_cast<double>(j)});
       if (next_checkpoint < options.checkpoints_percent.size() &&
           j >= CheckpointStep(next_checkpoint)) {
-        MicroAnalysis(options.checkpoints_percent[next_checkpoint]);
+        MicroAnalysis(options.checkpoints_percent[next_checkpoint], force);
         ++next_checkpoint;
         WriteCurve();
         WriteCheckpoint();
@@ -571,7 +780,8 @@ struct CompressionTest::Impl {
       MaybeCheckpoint();
     }
     while (next_checkpoint < options.checkpoints_percent.size()) {
-      MicroAnalysis(options.checkpoints_percent[next_checkpoint]);
+      MicroAnalysis(options.checkpoints_percent[next_checkpoint],
+                    rows.empty() ? 0.0 : rows.back()[3]);
       ++next_checkpoint;
     }
     WriteCurve();
@@ -637,6 +847,17 @@ struct CompressionTest::Impl {
     j["pending_template"] = pending_template;
     j["pending_scale"] = pending_scale;
     j["stage_start_time_s"] = stage_start_time_s;
+    j["lid"] = lid;
+    j["lid_steps_left"] = lid_steps_left;
+    j["lid_velocity_m_s"] = lid_velocity_m_s;
+    j["lid_wait_chunks"] = lid_wait_chunks;
+    j["lid_peak_pressure_Pa"] = lid_peak_pressure_Pa;
+    j["plate_pebbles"] = plate_pebbles;
+    j["floor_share_max"] = floor_share_max;
+    j["floor_share_strain_percent"] = floor_share_strain_percent;
+    j["test_max_overlap_fraction"] = test_max_overlap_fraction;
+    j["first_contact_penetration_m"] = first_contact_penetration_m;
+    j["floor_force_at_rest"] = floor_force_at_rest;
     j["plate"] = plate;
     j["plate_start_z_m"] = plate_start_z_m;
     j["compress_start_step"] = compress_start_step;
@@ -678,7 +899,15 @@ struct CompressionTest::Impl {
                             "the checkpoint was written with another configuration; resume "
                             "with the run's own config.toml");
     }
-    stage = static_cast<Stage>(j.at("stage").get<int>());
+    const int stage_number = j.at("stage").get<int>();
+    if (stage_number < 0 || stage_number > static_cast<int>(Stage::kDone)) {
+      throw Error::BadField(file.string(),
+                            "stage",
+                            fmt::format("{}: expected a stage number in [0, {}]",
+                                        stage_number,
+                                        static_cast<int>(Stage::kDone)));
+    }
+    stage = static_cast<Stage>(stage_number);
     std::istringstream rng_state(j.at("rng").get<std::string>());
     rng_state >> rng;
     target_volume_m3 = j.at("target_volume_m3");
@@ -690,6 +919,17 @@ struct CompressionTest::Impl {
     pending_template = j.at("pending_template");
     pending_scale = j.at("pending_scale");
     stage_start_time_s = j.at("stage_start_time_s");
+    lid = j.at("lid");
+    lid_steps_left = j.at("lid_steps_left");
+    lid_velocity_m_s = j.at("lid_velocity_m_s");
+    lid_wait_chunks = j.at("lid_wait_chunks");
+    lid_peak_pressure_Pa = j.at("lid_peak_pressure_Pa");
+    plate_pebbles = j.at("plate_pebbles");
+    floor_share_max = j.at("floor_share_max");
+    floor_share_strain_percent = j.at("floor_share_strain_percent");
+    test_max_overlap_fraction = j.at("test_max_overlap_fraction");
+    first_contact_penetration_m = j.at("first_contact_penetration_m");
+    floor_force_at_rest = j.at("floor_force_at_rest").get<std::vector<double>>();
     plate = j.at("plate");
     plate_start_z_m = j.at("plate_start_z_m");
     compress_start_step = j.at("compress_start_step");
@@ -723,7 +963,11 @@ struct CompressionTest::Impl {
                 o.layer_thickness_m,
                 o.size_ratio,
                 static_cast<int>(o.draw),
-                o.level_by_top,
+                static_cast<int>(o.levelling),
+                o.lid_speed_m_s,
+                o.lid_max_pressure_kPa,
+                o.deposition_surface_margin_diameters,
+                o.validity_plate_pebbles_strain_percent,
                 o.size_diameters_mm,
                 o.size_mass_fractions,
                 o.plate_length_m,
@@ -747,6 +991,7 @@ struct CompressionTest::Impl {
                 o.deposition_max_rounds,
                 o.deposition_max_batch_time_s,
                 o.settle_max_unbalanced_ratio,
+                o.settle_test_max_unbalanced_ratio,
                 o.settle_max_kinetic_energy_J_per_kg,
                 o.settle_max_time_s,
                 o.checkpoints_percent,
@@ -843,7 +1088,66 @@ struct CompressionTest::Impl {
           options.max_inertial_number));
     }
     s.timings_s = timings;
+    s.plate_pebbles = plate_pebbles;
+    s.floor_pebble_share_max = floor_share_max;
+    s.floor_pebble_share_strain_percent = floor_share_strain_percent;
+    s.max_overlap_fraction = test_max_overlap_fraction;
+    s.first_contact_penetration_mm =
+        first_contact_penetration_m >= 0.0 ? 1e3 * first_contact_penetration_m : -1.0;
     const auto& o = options;
+    // The apparatus's scale.
+    const double d = MeanDiameter();
+    const double plate_side = std::min(o.plate_length_m, o.plate_width_m);
+    if (o.layer_thickness_m < o.validity_min_layer_diameters * d) {
+      s.warnings.push_back(fmt::format(
+          "the layer is {:.1f} pebble diameters deep ({:.1f} mm of {:.1f} mm pebbles), under "
+          "validity.min_layer_diameters = {}: the bed is too thin for its gravel",
+          o.layer_thickness_m / d,
+          1e3 * o.layer_thickness_m,
+          1e3 * d,
+          o.validity_min_layer_diameters));
+    }
+    if (plate_side < o.validity_min_plate_diameters * d) {
+      s.warnings.push_back(fmt::format(
+          "the plate is {:.1f} pebble diameters wide ({:.1f} mm of {:.1f} mm pebbles), under "
+          "validity.min_plate_diameters = {}: it presses single pebbles more than the bed",
+          plate_side / d,
+          1e3 * plate_side,
+          1e3 * d,
+          o.validity_min_plate_diameters));
+    }
+    // The verdict.
+    if (plate_pebbles < o.validity_min_plate_pebbles) {
+      s.invalid_reasons.push_back(fmt::format(
+          "{} pebbles touched the plate at {} % strain (validity.min_plate_pebbles = {}): the "
+          "plate pressed single pebbles, not the bed",
+          plate_pebbles,
+          o.validity_plate_pebbles_strain_percent,
+          o.validity_min_plate_pebbles));
+    }
+    if (floor_share_max > o.validity_max_floor_pebble_share) {
+      s.invalid_reasons.push_back(fmt::format(
+          "a column from plate to floor: one pebble's floor force rose by {:.0f} % of the plate "
+          "force at {:.2f} % strain (validity.max_floor_pebble_share = {})",
+          100.0 * floor_share_max,
+          floor_share_strain_percent,
+          o.validity_max_floor_pebble_share));
+    }
+    if (test_max_overlap_fraction > o.validity_max_overlap_fraction) {
+      s.invalid_reasons.push_back(fmt::format(
+          "overlaps reached {:.3g} of the smaller radius during the test "
+          "(validity.max_overlap_fraction = {}): the springs are too soft for this load",
+          test_max_overlap_fraction,
+          o.validity_max_overlap_fraction));
+    }
+    if (!s.quasi_static) {
+      s.invalid_reasons.push_back(
+          fmt::format("not quasi-static: inertial number {:.3g} (compression.max_inertial_number "
+                      "= {})",
+                      s.inertial_number,
+                      o.max_inertial_number));
+    }
+    s.valid = s.invalid_reasons.empty();
     s.assumptions = {
         fmt::format("rainfall: clumps appear without overlap (bounding spheres) at uniform random "
                     "positions and orientations in a layer {} m thick, {} m above the highest "
@@ -863,15 +1167,31 @@ struct CompressionTest::Impl {
                     dt_soft,
                     dt_test,
                     o.time_step_fraction),
-        fmt::format("settled when the mean unbalanced-force ratio < {} and the kinetic energy < "
-                    "{} J/kg, checked every {} steps",
+        fmt::format("settled when the mean unbalanced-force ratio < {} ({} in the last settle, "
+                    "before the plate moves) and the kinetic energy < {} J/kg, checked every {} "
+                    "steps",
                     o.settle_max_unbalanced_ratio,
+                    o.settle_test_max_unbalanced_ratio,
                     o.settle_max_kinetic_energy_J_per_kg,
                     kChunkSteps),
-        fmt::format("levelling removed the clumps whose {} lay above {} m",
-                    o.level_by_top ? "highest point" : "centroid",
-                    o.layer_thickness_m),
-        fmt::format("pebble-wall and pebble-plate friction {}, stiffness as between pebbles",
+        o.levelling == Levelling::kLid
+            ? fmt::format("levelling: the rain was repeated until the settled surface stood {} "
+                          "mean diameters above the layer; the clumps whose centroid lay above "
+                          "{} m were removed; a rigid lid came down from the highest sphere to "
+                          "the layer height at {} m/s, striking off the pebbles it touched "
+                          "wherever it would have pressed more than {:.3g} kPa, was held while "
+                          "the bed settled under it (its peak pressure over the container "
+                          "{:.3g} kPa) and was taken away",
+                          o.deposition_surface_margin_diameters,
+                          o.layer_thickness_m,
+                          o.lid_speed_m_s,
+                          1e-3 * LidMaxPressure(),
+                          1e-3 * lid_peak_pressure_Pa)
+            : fmt::format("levelling removed the clumps whose {} lay above {} m (no lid)",
+                          o.levelling == Levelling::kTop ? "highest point" : "centroid",
+                          o.layer_thickness_m),
+        fmt::format("pebble-wall and pebble-plate friction {} (fixed: not moved by "
+                    "material.friction), stiffness as between pebbles",
                     o.wall_friction),
         fmt::format("the specimen was made with friction {} between pebbles and {} at the walls; "
                     "the test's ({}, {}) was set before the last settle",
@@ -879,8 +1199,24 @@ struct CompressionTest::Impl {
                     o.deposition_wall_friction,
                     o.friction,
                     o.wall_friction),
-        "the plate starts with its bottom face on the highest sphere under its footprint; strain "
-        "= penetration / layer thickness (the configured one)",
+        o.levelling == Levelling::kLid
+            ? fmt::format("the plate's zero is the levelled surface, the layer height {} m (or "
+                          "the highest sphere under the footprint where it stands higher: {:.2f} "
+                          "mm above the layer here); the first contact came {:.2f} mm below the "
+                          "zero; strain = penetration / layer thickness",
+                          o.layer_thickness_m,
+                          1e3 * (plate_start_z_m - o.layer_thickness_m),
+                          s.first_contact_penetration_mm)
+            : "the plate starts with its bottom face on the highest sphere under its footprint; "
+              "strain = penetration / layer thickness (the configured one)",
+        fmt::format("validity: at least {} pebbles on the plate at {} % strain; no pebble whose "
+                    "floor force rises by more than {} of the plate force (a column); overlaps "
+                    "under {} of the smaller radius; inertial number under {}",
+                    o.validity_min_plate_pebbles,
+                    o.validity_plate_pebbles_strain_percent,
+                    o.validity_max_floor_pebble_share,
+                    o.validity_max_overlap_fraction,
+                    o.max_inertial_number),
         fmt::format("pressure is the mean vertical plate force over each row's {} steps, divided "
                     "by the plate area",
                     record_steps),
@@ -938,6 +1274,11 @@ bool CompressionTest::HasCheckpoint(const fs::path& run_folder) {
 
 CompressionTestSummary CompressionTest::Run() {
   Impl& m = *impl_;
+  // A new run's restart files before its first step: a run stopped at any step, even before
+  // its first stage ends, resumes (from the start) and gives the bits of one never stopped.
+  if (m.scene.step_count() == 0 && m.stage == Stage::kRain && m.scene.num_clumps() == 0) {
+    m.WriteCheckpoint();
+  }
   while (m.stage != Stage::kDone) {
     const auto start = std::chrono::steady_clock::now();
     const Stage stage = m.stage;
@@ -955,6 +1296,12 @@ CompressionTestSummary CompressionTest::Run() {
         break;
       case Stage::kLevel:
         m.RunLevel();
+        break;
+      case Stage::kLidDown:
+        m.RunLidDown();
+        break;
+      case Stage::kSettleLid:
+        m.RunSettle(Stage::kSettleLevelled);
         break;
       case Stage::kSettleLevelled:
         m.RunSettle(Stage::kStiffen);

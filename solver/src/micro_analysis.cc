@@ -39,18 +39,22 @@ SurfaceHeight MeasureSurface(const std::vector<Eigen::Vector4d>& spheres,
   return out;
 }
 
-double MeasurePorosity(const Scene& scene, double length_m, double width_m, double height_m) {
-  const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
-  if (spheres.empty() || !(height_m > 0.0)) return 1.0;
+BedVoxels::BedVoxels(const std::vector<Eigen::Vector4d>& spheres,
+                     double length_m,
+                     double width_m,
+                     double height_m) {
+  if (spheres.empty() || !(height_m > 0.0)) return;
   double r_min = spheres.front().w();
   for (const auto& s : spheres) r_min = std::min(r_min, s.w());
   const double volume = length_m * width_m * height_m;
   const double h = std::max(0.5 * r_min, std::cbrt(volume / 2e7));
-  const int nx = std::max(1, static_cast<int>(std::ceil(length_m / h)));
-  const int ny = std::max(1, static_cast<int>(std::ceil(width_m / h)));
-  const int nz = std::max(1, static_cast<int>(std::ceil(height_m / h)));
-  const double hx = length_m / nx, hy = width_m / ny, hz = height_m / nz;
-  std::vector<char> solid(static_cast<std::size_t>(nx) * ny * nz, 0);
+  nx_ = std::max(1, static_cast<int>(std::ceil(length_m / h)));
+  ny_ = std::max(1, static_cast<int>(std::ceil(width_m / h)));
+  nz_ = std::max(1, static_cast<int>(std::ceil(height_m / h)));
+  hx_ = length_m / nx_;
+  hy_ = width_m / ny_;
+  hz_ = height_m / nz_;
+  solid_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, 0);
   for (const auto& s : spheres) {
     const double r = s.w();
     auto range = [&](double c, double step, int n, int& lo, int& hi) {
@@ -58,24 +62,79 @@ double MeasurePorosity(const Scene& scene, double length_m, double width_m, doub
       hi = std::min(n - 1, static_cast<int>(std::floor((c + r) / step)));
     };
     int i0, i1, j0, j1, k0, k1;
-    range(s.x(), hx, nx, i0, i1);
-    range(s.y(), hy, ny, j0, j1);
-    range(s.z(), hz, nz, k0, k1);
+    range(s.x(), hx_, nx_, i0, i1);
+    range(s.y(), hy_, ny_, j0, j1);
+    range(s.z(), hz_, nz_, k0, k1);
     for (int i = i0; i <= i1; ++i) {
-      const double dx = (i + 0.5) * hx - s.x();
+      const double dx = (i + 0.5) * hx_ - s.x();
       for (int j = j0; j <= j1; ++j) {
-        const double dy = (j + 0.5) * hy - s.y();
+        const double dy = (j + 0.5) * hy_ - s.y();
         for (int k = k0; k <= k1; ++k) {
-          const double dz = (k + 0.5) * hz - s.z();
-          if (dx * dx + dy * dy + dz * dz <= r * r) {
-            solid[(static_cast<std::size_t>(i) * ny + j) * nz + k] = 1;
-          }
+          const double dz = (k + 0.5) * hz_ - s.z();
+          if (dx * dx + dy * dy + dz * dz <= r * r) solid_[Index(i, j, k)] = 1;
         }
       }
     }
   }
-  const auto filled = static_cast<double>(std::count(solid.begin(), solid.end(), 1));
-  return 1.0 - filled / static_cast<double>(solid.size());
+}
+
+double BedVoxels::Porosity(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+  if (solid_.empty()) return 1.0;
+  // The voxels whose centre lies in the box.
+  auto first = [](double x, double step) { return static_cast<int>(std::ceil(x / step - 0.5)); };
+  auto last = [](double x, double step) { return static_cast<int>(std::floor(x / step - 0.5)); };
+  const int i0 = std::max(0, first(lo.x(), hx_)), i1 = std::min(nx_ - 1, last(hi.x(), hx_));
+  const int j0 = std::max(0, first(lo.y(), hy_)), j1 = std::min(ny_ - 1, last(hi.y(), hy_));
+  const int k0 = std::max(0, first(lo.z(), hz_)), k1 = std::min(nz_ - 1, last(hi.z(), hz_));
+  std::size_t filled = 0, total = 0;
+  for (int i = i0; i <= i1; ++i) {
+    for (int j = j0; j <= j1; ++j) {
+      for (int k = k0; k <= k1; ++k) {
+        filled += static_cast<std::size_t>(solid_[Index(i, j, k)]);
+        ++total;
+      }
+    }
+  }
+  return total > 0 ? 1.0 - static_cast<double>(filled) / static_cast<double>(total) : 1.0;
+}
+
+double MeasurePorosity(const Scene& scene, double length_m, double width_m, double height_m) {
+  const BedVoxels voxels(scene.SpherePositions(), length_m, width_m, height_m);
+  return voxels.Porosity({0.0, 0.0, 0.0}, {length_m, width_m, height_m});
+}
+
+std::vector<PorositySlice> PorosityProfile(const Scene& scene,
+                                           double length_m,
+                                           double width_m,
+                                           double height_m,
+                                           double slice_m,
+                                           double wall_margin_m) {
+  std::vector<PorositySlice> out;
+  const BedVoxels voxels(scene.SpherePositions(), length_m, width_m, height_m);
+  const int n = std::max(1, static_cast<int>(std::ceil(height_m / slice_m - 1e-9)));
+  for (int k = 0; k < n; ++k) {
+    const double z0 = k * slice_m, z1 = std::min(height_m, (k + 1) * slice_m);
+    out.push_back({z0,
+                   z1,
+                   voxels.Porosity({0.0, 0.0, z0}, {length_m, width_m, z1}),
+                   voxels.Porosity({wall_margin_m, wall_margin_m, z0},
+                                   {length_m - wall_margin_m, width_m - wall_margin_m, z1})});
+  }
+  return out;
+}
+
+void WritePorosityProfileCsv(const std::filesystem::path& file,
+                             const std::vector<PorositySlice>& profile) {
+  WriteFileAtomically(file, [&profile](std::ostream& out) {
+    out << "z_low_mm,z_high_mm,porosity,porosity_away_from_side_walls\n";
+    for (const auto& s : profile) {
+      out << fmt::format("{:.3f},{:.3f},{:.5f},{:.5f}\n",
+                         1e3 * s.z_low_m,
+                         1e3 * s.z_high_m,
+                         s.porosity,
+                         s.porosity_inner);
+    }
+  });
 }
 
 SpecimenReport MeasureSpecimen(const Scene& scene,
@@ -93,10 +152,47 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
                                          mean_diameter_m);
   r.surface_mean_m = s.mean_m;
   r.surface_max_m = s.max_m;
-  r.porosity = MeasurePorosity(scene,
-                               options.container_length_m,
-                               options.container_width_m,
-                               std::min(options.layer_thickness_m, s.mean_m));
+  const double L = options.container_length_m, W = options.container_width_m;
+  const double top = std::min(options.layer_thickness_m, s.mean_m);
+  const BedVoxels voxels(scene.SpherePositions(), L, W, top);
+  r.porosity_layer = voxels.Porosity({0.0, 0.0, 0.0}, {L, W, top});
+  const double d = mean_diameter_m;
+  r.porosity = top > 2.0 * d && L > 2.0 * d && W > 2.0 * d
+                   ? voxels.Porosity({d, d, d}, {L - d, W - d, top - d})
+                   : r.porosity_layer;
+  // The surface under the plate: the cells whose centre lies under the footprint.
+  {
+    const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+    const int nx = std::max(1, static_cast<int>(std::round(L / d)));
+    const int ny = std::max(1, static_cast<int>(std::round(W / d)));
+    std::vector<double> cell(static_cast<std::size_t>(nx * ny), -1.0);
+    for (const auto& p : spheres) {
+      const int i = std::clamp(static_cast<int>(p.x() / L * nx), 0, nx - 1);
+      const int j = std::clamp(static_cast<int>(p.y() / W * ny), 0, ny - 1);
+      double& t = cell[static_cast<std::size_t>(i * ny + j)];
+      t = std::max(t, p.z() + p.w());
+    }
+    double sum = 0.0, sum_sq = 0.0;
+    int count = 0;
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        const double x = (i + 0.5) * L / nx, y = (j + 0.5) * W / ny;
+        const double t = cell[static_cast<std::size_t>(i * ny + j)];
+        if (t < 0.0 || std::abs(x - 0.5 * L) > 0.5 * options.plate_length_m ||
+            std::abs(y - 0.5 * W) > 0.5 * options.plate_width_m) {
+          continue;
+        }
+        sum += t;
+        sum_sq += t * t;
+        ++count;
+      }
+    }
+    if (count > 0) {
+      r.surface_mean_under_plate_m = sum / count;
+      r.surface_std_under_plate_m = std::sqrt(std::max(
+          0.0, sum_sq / count - r.surface_mean_under_plate_m * r.surface_mean_under_plate_m));
+    }
+  }
   const std::vector<ContactRecord> contacts = scene.Contacts();
   std::vector<std::pair<int, int>> pairs;
   double overlap_sum = 0.0;
@@ -121,6 +217,39 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   r.walls_force_over_weight = walls / weight;
   r.max_overlap_fraction = scene.statistics().max_overlap_fraction;
   return r;
+}
+
+std::vector<double> WallForcePerClump(const std::vector<ContactRecord>& contacts,
+                                      int wall,
+                                      int num_clumps) {
+  std::vector<double> f(static_cast<std::size_t>(num_clumps), 0.0);
+  for (const auto& c : contacts) {
+    if (c.clump_b == -1 - wall && c.clump_a >= 0 && c.clump_a < num_clumps) {
+      f[static_cast<std::size_t>(c.clump_a)] += c.normal_force;
+    }
+  }
+  return f;
+}
+
+double FloorColumnShare(const std::vector<ContactRecord>& contacts,
+                        int floor_wall,
+                        const std::vector<double>& at_rest,
+                        double plate_force_N) {
+  if (!(plate_force_N > 0.0)) return 0.0;
+  const std::vector<double> now =
+      WallForcePerClump(contacts, floor_wall, static_cast<int>(at_rest.size()));
+  double rise = 0.0;
+  for (std::size_t c = 0; c < now.size(); ++c) rise = std::max(rise, now[c] - at_rest[c]);
+  return rise / plate_force_N;
+}
+
+int ClumpsOnWall(const std::vector<ContactRecord>& contacts, int wall) {
+  std::vector<int> on;
+  for (const auto& c : contacts) {
+    if (c.clump_b == -1 - wall) on.push_back(c.clump_a);
+  }
+  std::sort(on.begin(), on.end());
+  return static_cast<int>(std::unique(on.begin(), on.end()) - on.begin());
 }
 
 ContactForceSummary SummariseContactForces(double strain_percent,
@@ -298,6 +427,12 @@ nlohmann::json ToJson(const SpecimenReport& s) {
           {"surface_mean_m", s.surface_mean_m},
           {"surface_max_m", s.surface_max_m},
           {"porosity", s.porosity},
+          {"porosity_layer", s.porosity_layer},
+          {"surface_mean_under_plate_m", s.surface_mean_under_plate_m},
+          {"surface_std_under_plate_m", s.surface_std_under_plate_m},
+          {"lid_peak_pressure_kPa", s.lid_peak_pressure_kPa},
+          {"plate_zero_m", s.plate_zero_m},
+          {"plate_gap_m", s.plate_gap_m},
           {"coordination_number", s.coordination_number},
           {"mass_kg", s.mass_kg},
           {"floor_force_over_weight", s.floor_force_over_weight},
@@ -315,6 +450,12 @@ SpecimenReport SpecimenFromJson(const nlohmann::json& j) {
   s.surface_mean_m = j.at("surface_mean_m");
   s.surface_max_m = j.at("surface_max_m");
   s.porosity = j.at("porosity");
+  s.porosity_layer = j.at("porosity_layer");
+  s.surface_mean_under_plate_m = j.at("surface_mean_under_plate_m");
+  s.surface_std_under_plate_m = j.at("surface_std_under_plate_m");
+  s.lid_peak_pressure_kPa = j.at("lid_peak_pressure_kPa");
+  s.plate_zero_m = j.at("plate_zero_m");
+  s.plate_gap_m = j.at("plate_gap_m");
   s.coordination_number = j.at("coordination_number");
   s.mass_kg = j.at("mass_kg");
   s.floor_force_over_weight = j.at("floor_force_over_weight");

@@ -819,6 +819,34 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
   m.snapshot.steps = -1;
 }
 
+void Scene::RemoveWall(int wall) {
+  Impl& m = *impl_;
+  PEBBLEDEM_CHECK(wall >= 0 && wall < num_walls(), "RemoveWall: no such wall");
+  m.walls.erase(m.walls.begin() + wall);
+  // Contacts with that wall go; the later walls' indices move down by one (b = -1 - index, so
+  // their b rises by one), which keeps the list's (a, b) order.
+  const int gone = -1 - wall;
+  std::vector<char> pair_gone(m.p_a.size(), 0);
+  for (std::size_t k = 0; k < m.p_a.size(); ++k) {
+    int& b = m.p_b[k];
+    if (b == gone) {
+      pair_gone[k] = 1;
+    } else if (b < gone) {
+      ++b;
+    }
+  }
+  EraseMarked(m.p_a, pair_gone);
+  EraseMarked(m.p_b, pair_gone);
+  EraseMarked(m.p_shear, pair_gone);
+  if (m.p_force.size() == pair_gone.size()) {  // this step's forces, for Contacts() until then
+    EraseMarked(m.p_force, pair_gone);
+    EraseMarked(m.p_point, pair_gone);
+  }
+  EraseMarked(m.p_overlap_fraction, pair_gone);
+  m.needs_rebuild = true;
+  m.snapshot.steps = -1;
+}
+
 int Scene::AddPlane(const Vector3d& point,
                     const Vector3d& normal,
                     const std::optional<ContactProperties>& contact) {
@@ -1080,7 +1108,9 @@ void Scene::SetFriction(double between_clumps, double walls) {
 namespace {
 
 constexpr char kCheckpointMagic[16] = "PEBBLEDEM-SCENE";
-constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: also the last step's contact forces, wall loads and statistics, so that what a caller
+// reads of the scene before its next step (Contacts(), wall_load(), statistics()) is as written.
+constexpr std::uint32_t kCheckpointVersion = 2;
 
 // Raw little-endian values: a checkpoint is read back on the machine that wrote it (or one
 // like it) and must give the same bits, which text could not promise as cheaply.
@@ -1200,6 +1230,9 @@ void Scene::WriteCheckpoint(const std::filesystem::path& file) const {
       w.Put(wall.half);
       w.Put(wall.velocity);
       w.Put(wall.law);
+      w.Put(wall.load.force);
+      w.Put(wall.load.moment);
+      w.Put(static_cast<std::int32_t>(wall.load.contacts));
     }
     // The shear history: every pair that was in contact at the last step.
     std::uint64_t in_contact = 0;
@@ -1211,7 +1244,14 @@ void Scene::WriteCheckpoint(const std::filesystem::path& file) const {
       w.Put(static_cast<std::int32_t>(m.p_b[k]));
       w.Put(m.p_shear[k]);
       w.Put(m.p_overlap_fraction[k]);
+      const bool forces = m.p_force.size() == m.p_a.size();
+      w.Put(forces ? m.p_force[k] : Vector3d::Zero());
+      w.Put(forces ? m.p_point[k] : Vector3d::Zero());
     }
+    w.Put(static_cast<std::int32_t>(m.stats.active_contacts));
+    w.Put(m.stats.max_overlap_fraction);
+    w.Put(m.stats.mean_unbalanced_force_N);
+    w.Put(m.stats.mean_contact_force_N);
     out.write("END", 4);
   });
 }
@@ -1298,6 +1338,9 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     w.half = r.GetVector();
     w.velocity = r.GetVector();
     w.law = r.GetLaw();
+    w.load.force = r.GetVector();
+    w.load.moment = r.GetVector();
+    w.load.contacts = r.Get<std::int32_t>();
     m.walls.push_back(w);
   }
   const std::size_t num_pairs = r.GetCount("contacts", kMaxItems);
@@ -1319,14 +1362,18 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     m.p_b.push_back(b);
     m.p_shear.push_back(r.GetVector());
     m.p_overlap_fraction.push_back(r.Get<double>());
+    m.p_force.push_back(r.GetVector());
+    m.p_point.push_back(r.GetVector());
   }
+  m.stats.active_contacts = r.Get<std::int32_t>();
+  m.stats.max_overlap_fraction = r.Get<double>();
+  m.stats.mean_unbalanced_force_N = r.Get<double>();
+  m.stats.mean_contact_force_N = r.Get<double>();
   char end[4];
   in.read(end, 4);
   if (!in || std::memcmp(end, "END", 4) != 0) {
     throw Error(fmt::format("{}: truncated: the checkpoint ends early", file.string()));
   }
-  m.p_force.assign(m.p_a.size(), Vector3d::Zero());
-  m.p_point.assign(m.p_a.size(), Vector3d::Zero());
   m.time = time;
   m.steps = steps;
   m.energy = e;

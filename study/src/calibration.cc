@@ -44,6 +44,10 @@ CalibrationPoint Evaluate(double friction,
     p.rmse_kPa.push_back(r.finished ? Rmse(r.curve, reference, step)
                                     : std::numeric_limits<double>::quiet_NaN());
     if (!r.finished) continue;
+    if (!r.valid) {  // its curve measures the specimen's defect, not the material
+      ++p.invalid_runs;
+      continue;
+    }
     rmse.push_back(p.rmse_kPa.back());
     peak.push_back(r.peak_kPa);
   }
@@ -174,7 +178,8 @@ CalibrationResult Calibrate(Study& study,
     double best_rmse = std::numeric_limits<double>::quiet_NaN();
     double best_friction = std::numeric_limits<double>::quiet_NaN();
     for (const auto& p : result.points) {
-      const double e = p.rmse_kPa[s];  // NaN if the run did not finish
+      // NaN if the run did not finish or is not valid.
+      const double e = p.runs[s].valid ? p.rmse_kPa[s] : std::numeric_limits<double>::quiet_NaN();
       if (Better(e, best_rmse)) {
         best_rmse = e;
         best_friction = p.friction;
@@ -189,6 +194,11 @@ CalibrationResult Calibrate(Study& study,
   for (const auto& p : result.points) {
     for (const auto& r : p.runs) {
       if (!r.finished) result.failures.push_back(r.spec.name + ": " + r.error);
+      if (r.finished && !r.valid) {
+        std::string why;
+        for (const auto& reason : r.invalid_reasons) why += (why.empty() ? "" : "; ") + reason;
+        result.invalid.push_back(r.spec.name + ": " + why);
+      }
     }
   }
   return result;
@@ -219,13 +229,14 @@ void WriteCalibration(const Study& study,
       const std::string rel = fs::relative(r.folder, dir).string();
       if (r.finished) {
         ++finished;
-        runs += fmt::format("{},{},{:.6g},{:.6g},{},{},finished\n",
+        runs += fmt::format("{},{},{:.6g},{:.6g},{},{},{}\n",
                             FrictionText(p.friction),
                             r.spec.seed,
                             p.rmse_kPa[k],
                             r.peak_kPa,
                             CsvCell(rel),
-                            p.refinement ? "refinement" : "sweep");
+                            p.refinement ? "refinement" : "sweep",
+                            r.valid ? "finished" : "invalid");
         if (r.curve.strain_percent.size() >= 6) {
           const Polynomial5 fit = FitPolynomial5(r.curve);
           coefficients += fmt::format("{},{},{},{},{:.6g}\n",
@@ -282,6 +293,7 @@ void WriteCalibration(const Study& study,
   j["best_friction_per_seed_std"] = result.best_per_seed_std;
   j["best_at_sweep_end"] = result.best_at_sweep_end;
   j["failures"] = result.failures;
+  j["invalid_runs"] = result.invalid;
   WriteTextAtomically(dir / "calibration.json", j.dump(2) + "\n");
 
   // Against the paper: its calibration, its RMSE (recomputed from its Table 1 with this code),

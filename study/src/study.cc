@@ -8,8 +8,10 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/config.h"
@@ -22,6 +24,33 @@ namespace pebbledem::study {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The verdict in a run folder's metadata.json: (valid, reasons). A file without one (written
+// by an older version, or damaged) is not valid, and says so.
+std::pair<bool, std::vector<std::string>> ReadValidity(const fs::path& metadata) {
+  std::ifstream in(metadata);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    return {false, {metadata.string() + ": not valid JSON"}};
+  }
+  const auto v = j.find("validity");
+  if (v == j.end() || !v->is_object() || !v->contains("valid") || !v->at("valid").is_boolean()) {
+    return {false, {metadata.string() + ": holds no validity verdict"}};
+  }
+  std::vector<std::string> reasons;
+  if (v->contains("reasons") && v->at("reasons").is_array()) {
+    for (const auto& r : v->at("reasons")) {
+      if (r.is_string()) reasons.push_back(r.get<std::string>());
+    }
+  }
+  return {v->at("valid").get<bool>(), reasons};
+}
+
+std::string JoinReasons(const std::vector<std::string>& reasons) {
+  std::string out;
+  for (const auto& r : reasons) out += (out.empty() ? "" : "; ") + r;
+  return out;
+}
 
 std::string ReadText(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -233,7 +262,11 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
         out.curve = ReadPressureStrain(out.folder);
         out.peak_kPa = out.curve.Peak();
         out.finished = fs::exists(out.folder / "metadata.json");
-        if (!out.finished) out.error = "no metadata.json: the run did not finish";
+        if (!out.finished) {
+          out.error = "no metadata.json: the run did not finish";
+        } else {
+          std::tie(out.valid, out.invalid_reasons) = ReadValidity(out.folder / "metadata.json");
+        }
       } catch (const Error& e) {
         out.error = e.what();
       }
@@ -300,7 +333,9 @@ void WriteSweep(const Study& study,
                          o.finished ? fmt::format("{:.6g}", o.peak_kPa) : "",
                          o.finished ? fmt::format("{:.6g}", o.curve.pressure_kPa.back()) : "",
                          CsvCell(fs::relative(o.folder, dir).string()),
-                         CsvCell(o.finished ? "finished" : "failed: " + o.error));
+                         CsvCell(!o.finished ? "failed: " + o.error
+                                 : o.valid   ? std::string("finished")
+                                             : "invalid: " + JoinReasons(o.invalid_reasons)));
   }
   WriteTextAtomically(dir / "study.csv", table);
   WriteTextAtomically(dir / "study_summary.csv", SummaryTable(key, outcomes));

@@ -101,7 +101,7 @@ std::string SummaryTable(const std::string& key, const std::vector<RunOutcome>& 
     by_value[o.spec.value].push_back(&o);
   }
   std::string out = fmt::format(
-      "{},runs,finished,peak_mean_kPa,peak_std_kPa,peak_min_kPa,peak_max_kPa,"
+      "{},runs,valid,peak_mean_kPa,peak_std_kPa,peak_min_kPa,peak_max_kPa,"
       "final_share_tangential_sq,final_share_normal_sq\n",
       key);
   for (const std::string& value : order) {
@@ -109,7 +109,7 @@ std::string SummaryTable(const std::string& key, const std::vector<RunOutcome>& 
     std::vector<double> share_t;
     std::vector<double> share_n;
     for (const RunOutcome* o : by_value[value]) {
-      if (!o->finished) continue;
+      if (!o->finished || !o->valid) continue;  // the means are of valid runs only
       peaks.push_back(o->peak_kPa);
       const fs::path table2 = o->folder / "contact_forces.csv";
       if (fs::exists(table2)) {
@@ -218,7 +218,9 @@ void WriteSizeComparison(const fs::path& dir, const std::vector<RunOutcome>& out
   std::vector<const RunOutcome*> at[3];
   for (const RunOutcome& o : outcomes) {
     for (int r = 0; r < 3; ++r) {
-      if (o.finished && std::abs(o.spec.number - kPaperRatios[r]) < 1e-9) at[r].push_back(&o);
+      if (o.finished && o.valid && std::abs(o.spec.number - kPaperRatios[r]) < 1e-9) {
+        at[r].push_back(&o);
+      }
     }
   }
   double peak[3];

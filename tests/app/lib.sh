@@ -49,6 +49,13 @@ kn_N_per_m = 4.8e5
 ks_N_per_m = 2.4e6
 [compression]
 record_every_percent = 0.05
+# Below the apparatus's scale (a pebble is half the layer): the verdict's thresholds are set so
+# that these machinery tests build on their runs; the verdict itself is tested in
+# compression_slow_test and micro_analysis_test.
+[validity]
+min_plate_pebbles = 1
+max_floor_pebble_share = 1.0
+max_overlap_fraction = 0.5
 [deposition]
 region_height_m = 0.03
 ${extra}

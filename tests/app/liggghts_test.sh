@@ -30,7 +30,9 @@ peak_pressure() {  # peak_pressure RUN
 }
 
 sed -e "s|^library = .*|library = \"$samples/library-photos\"|" \
-  -e 's|^speed_mm_per_min = .*|speed_mm_per_min = 4000|' "$samples/demo.toml" >"$work/base.toml"
+  -e 's|^speed_mm_per_min = .*|speed_mm_per_min = 4000|' \
+  -e 's|^\[specimen\]|[specimen]\nlevelling = "top"  # the one the LIGGGHTS deck exports|' \
+  "$samples/demo.toml" >"$work/base.toml"
 
 # The embedded solver at three seeds.
 clump_counts=() masses=() surfaces=() pressures=()

@@ -29,6 +29,13 @@ check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' 
 check "Table 2: six checkpoints" test "$(wc -l <"$work/whole/contact_forces.csv")" -eq 7
 check "metadata: seed" grep -q '"seed": 5' "$work/whole/metadata.json"
 check "metadata: assumptions" grep -q "rainfall: clumps appear" "$work/whole/metadata.json"
+check "metadata: the validity verdict" grep -q '"validity": {' "$work/whole/metadata.json"
+check "metadata: warnings as an array" grep -q '"warnings": \[' "$work/whole/metadata.json"
+check "summary: the verdict" grep -q "^validity: " "$work/out"
+check "summary: pebbles under the plate" grep -q "^under the plate: [0-9]* pebbles" "$work/out"
+check "porosity profile" grep -q "^z_low_mm,z_high_mm,porosity" "$work/whole/porosity_profile.csv"
+# The specimen's porosity is the interior's, the whole layer's beside it.
+check "specimen: both porosities" grep -q '"porosity_layer"' "$work/whole/specimen.json"
 check "no temporary file left" test -z "$(find "$work/whole" -name '.*tmp*')"
 
 "$bin" --quiet simulate "$work/small.toml" -o "$work/whole" 2>"$work/err"

@@ -55,6 +55,7 @@ solver::CompressionTestOptions Options(const fs::path& library) {
   o.layer_thickness_m = 0.04;
   o.plate_length_m = 0.05;
   o.plate_width_m = 0.05;
+  o.levelling = solver::Levelling::kTop;  // the one the deck exports
   return o;
 }
 
@@ -131,7 +132,7 @@ TEST(LiggghtsDeck, ScalesBySizeRatioAndRefusesASizeTable) {
     EXPECT_NE(std::string(e.what()).find("specimen.draw"), std::string::npos) << e.what();
   }
   o.draw = solver::DrawMode::kUniform;
-  o.level_by_top = false;
+  o.levelling = solver::Levelling::kCentroid;
   try {
     WriteDeck(o, lib, dir / "deck3");
     ADD_FAILURE() << "levelling by the centroid was exported";

@@ -49,7 +49,7 @@ TEST(CompressionConfig, InconsistentGeometryIsRejected) {
             "run.toml: material.local_damping = 1.0: expected a number in [0, 1)");
 }
 
-TEST(CompressionConfig, DepositionFrictionFollowsTheTestsUnlessGiven) {
+TEST(CompressionConfig, DepositionFrictionFollowsTheTestsUnlessGivenAndWallFrictionStaysPut) {
   // Not given: the specimen is made with the test's friction (the paper's one friction).
   auto a = ConfigReader::FromString(
       "library = \"lib\"\n[material]\nfriction = 0.5\nwall_friction = 0.2\n", "run.toml");
@@ -63,7 +63,22 @@ TEST(CompressionConfig, DepositionFrictionFollowsTheTestsUnlessGiven) {
   EXPECT_DOUBLE_EQ(ob.deposition_friction, 0.3);
   EXPECT_DOUBLE_EQ(ob.deposition_wall_friction, 0.3);
   EXPECT_DOUBLE_EQ(ob.friction, 0.5);
-  EXPECT_DOUBLE_EQ(ob.wall_friction, 0.5);
+  // The apparatus's friction is its own: calibrating the pebbles' leaves it at its default.
+  EXPECT_DOUBLE_EQ(ob.wall_friction, CompressionTestOptions{}.wall_friction);
+  EXPECT_DOUBLE_EQ(ob.wall_friction, 0.37);
+}
+
+TEST(CompressionConfig, LevellingIsTheLidUnlessAnotherIsNamed) {
+  auto a = ConfigReader::FromString("library = \"lib\"\n", "run.toml");
+  EXPECT_EQ(LoadCompressionTestOptions(a).levelling, Levelling::kLid);
+  auto b = ConfigReader::FromString("library = \"lib\"\n[specimen]\nlevelling = \"centroid\"\n",
+                                    "run.toml");
+  EXPECT_EQ(LoadCompressionTestOptions(b).levelling, Levelling::kCentroid);
+  auto c =
+      ConfigReader::FromString("library = \"lib\"\n[specimen]\nlevelling = \"rake\"\n", "run.toml");
+  const std::string message = ErrorOf([&] { LoadCompressionTestOptions(c); });
+  EXPECT_NE(message.find("specimen.levelling"), std::string::npos) << message;
+  EXPECT_NE(message.find("lid"), std::string::npos) << message;
 }
 
 TEST(CompressionConfig, UnknownKeyIsRejected) {

@@ -156,23 +156,15 @@ TEST(CompressionTest, AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain) 
   }
 }
 
-TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
-  omp_set_num_threads(2);
-  const clump::Library lib = SmallLibrary();
-  CompressionTestOptions o = SmallBed();
-  o.checkpoint_every_steps = 4000;
-  TempDir whole, killed;
-  const CompressionTestSummary s = CompressionTest(o, lib, whole.path()).Run();
-
-  // Two kills: one while the bed forms, one during the compression (its first step is known
-  // from the rows: the last row's step count is the compression's length).
-  const auto rows = ReadCsv(whole / "pressure_strain.csv");
-  const auto compression_steps = static_cast<std::int64_t>(rows.back()[11]);
-  const std::int64_t deposition_steps = s.steps - compression_steps;
-  std::mt19937_64 rng(std::random_device{}());
-  const std::int64_t kill_a = std::uniform_int_distribution<std::int64_t>(1, deposition_steps)(rng);
-  const std::int64_t kill_b =
-      std::uniform_int_distribution<std::int64_t>(deposition_steps + 1, s.steps - 1)(rng);
+// Kills the run after step `kill_a` (while the bed forms, or at any step), resumes it and kills
+// it again after `kill_b` (during the compression), resumes it to the end, and compares every
+// result file with the uninterrupted run's.
+void ExpectKilledTwiceGivesTheSameBits(const CompressionTestOptions& o,
+                                       const clump::Library& lib,
+                                       const fs::path& whole,
+                                       std::int64_t total_steps,
+                                       std::int64_t kill_a,
+                                       std::int64_t kill_b) {
   SCOPED_TRACE(::testing::Message() << "kills after steps " << kill_a << " and " << kill_b);
   struct Killed {};
   auto kill_at = [](std::int64_t step) {
@@ -182,11 +174,13 @@ TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
     };
     return hooks;
   };
+  TempDir killed;
   EXPECT_THROW(CompressionTest(o, lib, killed.path(), kill_at(kill_a)).Run(), Killed);
+  // Restart files exist from the first step on, whenever the kill came.
   ASSERT_TRUE(CompressionTest::HasCheckpoint(killed.path()));
   EXPECT_THROW(CompressionTest::Resume(o, lib, killed.path(), kill_at(kill_b)).Run(), Killed);
   const CompressionTestSummary r = CompressionTest::Resume(o, lib, killed.path()).Run();
-  EXPECT_EQ(r.steps, s.steps);
+  EXPECT_EQ(r.steps, total_steps);
   EXPECT_EQ(Slurp(killed / "pressure_strain.csv"), Slurp(whole / "pressure_strain.csv"));
   EXPECT_EQ(Slurp(killed / "contact_forces.csv"), Slurp(whole / "contact_forces.csv"));
   EXPECT_EQ(Slurp(killed / "specimen.json"), Slurp(whole / "specimen.json"));
@@ -194,7 +188,81 @@ TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
     const std::string name = "contacts_" + StrainLabel(c) + ".csv";
     EXPECT_EQ(Slurp(killed / name), Slurp(whole / name)) << name;
   }
+}
+
+TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
+  omp_set_num_threads(2);
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  o.checkpoint_every_steps = 4000;
+  TempDir whole;
+  const CompressionTestSummary s = CompressionTest(o, lib, whole.path()).Run();
+
+  // The compression's first step is known from the rows: the last row's step count is the
+  // compression's length.
+  const auto rows = ReadCsv(whole / "pressure_strain.csv");
+  const auto compression_steps = static_cast<std::int64_t>(rows.back()[11]);
+  const std::int64_t deposition_steps = s.steps - compression_steps;
+  ASSERT_GT(deposition_steps, 4000);
+  ASSERT_GT(compression_steps, 1);
+
+  // The draw that failed a clean clone's CI: a kill before the first checkpoint (every 4000
+  // steps, and the rain's end) left no restart files. Replayed at its steps, where they fall
+  // in this bed's stages (the second one inside the compression).
+  {
+    SCOPED_TRACE("replay of the failing draw");
+    ExpectKilledTwiceGivesTheSameBits(
+        o, lib, whole.path(), s.steps, 1538, std::min<std::int64_t>(205609, s.steps - 1));
+  }
+  // A kill after the very first chunk of steps, long before any stage ends.
+  {
+    SCOPED_TRACE("kill after the first chunk of steps");
+    ExpectKilledTwiceGivesTheSameBits(o, lib, whole.path(), s.steps, 1, deposition_steps + 1);
+  }
+  // And a fresh draw, its seed printed (PEBBLEDEM_TEST_SEED replays it).
+  std::mt19937_64 rng(pebbledem::testing::TestSeed());
+  const std::int64_t kill_a = std::uniform_int_distribution<std::int64_t>(1, deposition_steps)(rng);
+  const std::int64_t kill_b =
+      std::uniform_int_distribution<std::int64_t>(deposition_steps + 1, s.steps - 1)(rng);
+  ExpectKilledTwiceGivesTheSameBits(o, lib, whole.path(), s.steps, kill_a, kill_b);
   omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST(CompressionTest, FrictionlessEqualSpheresRainToRandomClosePackingUnderAFlatLid) {
+  // Frictionless equal spheres poured under gravity pack at random close packing, solid fraction
+  // 0.64 (Silbert et al. 2002, Phys. Rev. E 65, 031304: 0.634-0.64 at zero friction; Scott and
+  // Kilgour 1969: 0.637): porosity 0.36 in the interior, away from walls and the top. Stated
+  // tolerance 0.02 (a small bed: about 500 spheres in the interior).
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.003));
+  CompressionTestOptions o = SmallBed();
+  o.friction = o.wall_friction = o.deposition_friction = o.deposition_wall_friction = 0.0;
+  o.final_strain_percent = 1.0;  // the specimen is the point, and the plate's first contact
+  o.checkpoints_percent = {0.0, 1.0};
+  o.validity_plate_pebbles_strain_percent = 0.5;
+  TempDir dir;
+  const CompressionTestSummary s = CompressionTest(o, lib, dir.path()).Run();
+  const double d = 0.006;
+  EXPECT_NEAR(s.specimen.mean_diameter_m, d, 1e-12);
+  EXPECT_NEAR(s.specimen.porosity, 0.36, 0.02);
+  // The whole layer is looser (the walls, the floor and the top loosen the packing by them).
+  EXPECT_GT(s.specimen.porosity_layer, s.specimen.porosity);
+  // Levelled by the lid: the surface within a quarter diameter of the layer everywhere on
+  // average, and under the plate.
+  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.25 * d);
+  EXPECT_NEAR(s.specimen.surface_mean_under_plate_m, o.layer_thickness_m, 0.25 * d);
+  // The plate's zero at the layer height (nothing stands a tenth of a diameter above it) and
+  // its first contact within a tenth of a diameter of its zero.
+  EXPECT_NEAR(s.specimen.plate_zero_m, o.layer_thickness_m, 0.1 * d);
+  EXPECT_GE(s.first_contact_penetration_mm, 0.0);
+  EXPECT_LT(s.first_contact_penetration_mm, 1e3 * 0.1 * d);
+  // Tens of spheres under the plate: its footprint holds about 60 on the surface.
+  EXPECT_GT(s.plate_pebbles, 20);
+  // The profile by height, written beside.
+  const auto profile = ReadCsv(dir / "porosity_profile.csv");
+  ASSERT_GE(profile.size(), 10u);
+  EXPECT_NEAR(profile.front()[0], 0.0, 1e-9);
 }
 
 TEST(CompressionTest, ResumingWithAnotherConfigurationIsRefused) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -138,6 +139,7 @@ struct FakeRuns {
   std::mutex mutex;
   int calls = 0;
   std::map<double, int> fail_at;  // friction -> exit code (-1: the executor throws)
+  std::set<double> invalid_at;    // friction -> the run finishes with an invalid verdict
 
   RunExecutor Executor() {
     return [this](const RunRequest& r) {
@@ -163,7 +165,11 @@ struct FakeRuns {
                             "share_tangential_sq,share_normal_sq,contacts\n0,{0},{0},{0},0.1,0.9,"
                             "10\n5.65,{0},{0},{0},0.1,0.9,10\n",
                             ratio));
-      WriteFile(r.folder / "metadata.json", "{}\n");
+      bool invalid = false;
+      for (double f : invalid_at) invalid = invalid || std::abs(f - mu) < 1e-12;
+      WriteFile(r.folder / "metadata.json",
+                invalid ? "{\"validity\": {\"valid\": false, \"reasons\": [\"a column\"]}}\n"
+                        : "{\"validity\": {\"valid\": true, \"reasons\": []}}\n");
       return 0;
     };
   }
@@ -237,6 +243,29 @@ TEST(Calibrate, AFailedRunIsReportedAndTheOthersGoOn) {
   EXPECT_DOUBLE_EQ(r.points[r.best].friction, 0.1);  // |0.1 - 0.47| < |0.9 - 0.47|
   EXPECT_TRUE(r.best_at_sweep_end);
   EXPECT_EQ(r.best_per_seed, (std::vector<double>{0.1, 0.1}));
+}
+
+TEST(Calibrate, AnInvalidRunIsNeverTheBestAndIsNamed) {
+  TempDir dir;
+  WriteBase(dir / "base.toml");
+  FakeRuns fake;
+  fake.invalid_at.insert(0.5);  // the least RMSE (|0.5 - 0.47|), but its specimen jammed
+  Study study(dir / "base.toml", dir / "cal", {1, 0, false}, fake.Executor());
+  CalibrationOptions options;
+  options.values = {"0.1", "0.3", "0.5", "0.7"};
+  options.seeds = {1, 2};
+  const CalibrationResult r = Calibrate(study, QuadraticReference(0.47), options);
+  EXPECT_TRUE(r.failures.empty());
+  // The next nearest valid value, 0.3 (|0.3 - 0.47| < |0.7 - 0.47|), per seed too.
+  EXPECT_DOUBLE_EQ(r.points[r.best].friction, 0.3);
+  EXPECT_EQ(r.best_per_seed, (std::vector<double>{0.3, 0.3}));
+  EXPECT_EQ(r.points[2].invalid_runs, 2);
+  EXPECT_TRUE(std::isnan(r.points[2].mean_rmse_kPa));
+  ASSERT_EQ(r.invalid.size(), 2u);
+  EXPECT_NE(r.invalid[0].find("friction=0.5_seed1: a column"), std::string::npos) << r.invalid[0];
+  WriteCalibration(study, QuadraticReference(0.47), options, r);
+  const std::string table = ReadFile(dir / "cal" / "calibration.csv");
+  EXPECT_NE(table.find("sweep,invalid"), std::string::npos) << table;
 }
 
 TEST(Study, ResumesFinishedRunsAndRefusesAnotherStudysFolder) {

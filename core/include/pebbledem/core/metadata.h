@@ -26,6 +26,15 @@ struct RunMetadata {
   std::vector<std::string> assumptions;
   // Free-form results worth keeping with the run (key, value as text).
   std::vector<std::pair<std::string, std::string>> notes;
+  // What the run warned of, one sentence each (written as the array "warnings").
+  std::vector<std::string> warnings;
+  // A run's verdict, where the command gives one (design.md, the compression test's protocol):
+  // written as "validity": {"valid": true|false, "reasons": [...]}.
+  struct Validity {
+    bool valid = false;
+    std::vector<std::string> reasons;  // why not, one sentence each
+  };
+  std::optional<Validity> validity;
 };
 
 constexpr int kRunMetadataFormatVersion = 1;

@@ -11,7 +11,8 @@
 //                speed_mm_per_min = 200  final_strain_percent = 5.65
 //   [material]   density_kg_m3 = 2777  kn_N_per_m = 4.8e6  ks_N_per_m = 2.4e7
 //                friction = 0.37  wall_friction = 0.37  local_damping = 0.7
-//   [deposition] [settle] [compression] [solver] [output] [run]: how the test is carried out
+//   [deposition] [level] [settle] [compression] [validity] [solver] [output] [run]: how the
+//                test is carried out
 //                (the paper does not state these; defaults below, each printed in metadata).
 
 #include <cstdint>
@@ -33,6 +34,19 @@ enum class DrawMode { kUniform, kTable };
 std::string_view ToString(DrawMode mode);
 DrawMode DrawModeFromString(std::string_view name);  // throws pebbledem::Error
 
+// How the rained bed is brought to the layer thickness.
+//   lid: the clumps whose centroid lies above the layer are removed, then a rigid lid comes
+//        down to the layer height at level.lid_speed_m_s (striking off what it cannot press
+//        in under level.lid_max_pressure_kPa), is held there while the bed settles under it,
+//        and is taken away: a flat surface at the layer height, the plate's zero.
+//   top: every clump reaching above the layer is removed (a strike-off that leaves the top
+//        of the layer missing where large pebbles stood; kept for comparison).
+//   centroid: the clumps whose centroid lies above the layer are removed, no lid (a rough
+//        surface, up to half a pebble above the layer).
+enum class Levelling { kLid, kTop, kCentroid };
+std::string_view ToString(Levelling mode);
+Levelling LevellingFromString(std::string_view name);  // throws pebbledem::Error
+
 struct CompressionTestOptions {
   std::filesystem::path library;  // clump library folder (required)
   std::uint64_t seed = 1;         // seed of every random choice of the run, recorded in metadata
@@ -41,13 +55,17 @@ struct CompressionTestOptions {
   double container_width_m = 0.236;   // Y, paper 2.2
   double container_height_m = 0.164;  // Z, paper 2.2
 
-  double layer_thickness_m = 0.0885;   // pebble layer after levelling, paper 2.2
-  double size_ratio = 1.0;             // every clump scaled by this (paper: 1.0, 1.1, 1.3, 1.5)
-  DrawMode draw = DrawMode::kUniform;  // how templates are drawn from the library
-  // Levelling after the rain: "top" removes every clump that reaches above the layer (a
-  // strike-off; the surface is then at or below the layer), "centroid" those whose centroid is
-  // above it (a rougher surface, up to half a pebble higher).
-  bool level_by_top = true;
+  double layer_thickness_m = 0.0885;      // pebble layer after levelling, paper 2.2
+  double size_ratio = 1.0;                // every clump scaled by this (paper: 1.0, 1.1, 1.3, 1.5)
+  DrawMode draw = DrawMode::kUniform;     // how templates are drawn from the library
+  Levelling levelling = Levelling::kLid;  // see Levelling
+  double lid_speed_m_s = 0.02;  // the lid's descent (not stated in the paper: a screed's pace)
+  // The most the lid may press, over the container's area; where it would press more, the
+  // pebbles it touches that stand above the layer (by their centroid; else the highest) are
+  // struck off and it waits a chunk before going on. 0: the overburden at the floor, density
+  // x 0.6 x g x the layer thickness (it presses the top no harder than the bed presses its
+  // bottom).
+  double lid_max_pressure_kPa = 0.0;
   std::vector<double> size_diameters_mm;    // draw = table: volume-equivalent diameters
   std::vector<double> size_mass_fractions;  // draw = table: mass fraction of each (sum 1)
 
@@ -61,8 +79,11 @@ struct CompressionTestOptions {
   double kn_N_per_m = 4.8e6;      // normal stiffness, paper 2.2
   double ks_N_per_m = 2.4e7;      // shear stiffness, paper 2.2 (as printed: ks > kn)
   double friction = 0.37;         // calibrated Coulomb coefficient, paper 2.2
-  double wall_friction = 0.37;    // pebble-wall and pebble-plate (not stated: as pebble-pebble)
-  double local_damping = 0.7;     // PFC local damping coefficient, paper 2.2
+  // Pebble-wall and pebble-plate (steel). Not stated in the paper: its pebble-pebble value, as
+  // a fixed default that does not follow material.friction, so that a friction calibration
+  // moves one parameter, the pebbles', and keeps the apparatus as it is.
+  double wall_friction = 0.37;
+  double local_damping = 0.7;  // PFC local damping coefficient, paper 2.2
 
   // Friction while the specimen is made (rain, settle, level, stiffen); the test's friction and
   // wall friction are set before the last settle. Default: the test's (as the paper). A study of
@@ -80,10 +101,16 @@ struct CompressionTestOptions {
   double deposition_porosity_guess = 0.42;    // to size the amount rained
   double deposition_overfill = 1.15;          // rain this much more than the layer holds
   int deposition_max_rounds = 4;              // rain again while the surface is below the layer
-  double deposition_max_batch_time_s = 1.0;   // a batch falls for at most this long
+  // For lid levelling the settled surface must stand this many mean pebble diameters above the
+  // layer before the levelling (so that the lid finds pebbles everywhere); rain again if not.
+  double deposition_surface_margin_diameters = 0.5;
+  double deposition_max_batch_time_s = 1.0;  // a batch falls for at most this long
 
   // Settling: both criteria at once, checked every few hundred steps.
-  double settle_max_unbalanced_ratio = 0.01;         // mean unbalanced / mean contact force
+  double settle_max_unbalanced_ratio = 0.01;  // mean unbalanced / mean contact force
+  // ... in the last settle, at the test's stiffness, before the plate moves: the test's
+  // equilibrium (PFC practice: 1e-4 to 1e-5).
+  double settle_test_max_unbalanced_ratio = 1e-4;
   double settle_max_kinetic_energy_J_per_kg = 1e-6;  // kinetic energy per kg of pebbles
   double settle_max_time_s = 3.0;                    // then go on, with a warning
 
@@ -92,6 +119,18 @@ struct CompressionTestOptions {
   double record_every_percent = 0.01;  // one row of pressure_strain.csv per this much strain
   double max_inertial_number = 1e-3;   // above it (second half) the test was not quasi-static
                                        // (GDR MiDi 2004: I < 1e-3 is the quasi-static regime)
+
+  // Validity of the run (design.md, the compression test's protocol): a run is valid when all
+  // of these hold, and studies build only on valid runs.
+  int validity_min_plate_pebbles = 10;                 // pebbles touching the plate at ...
+  double validity_plate_pebbles_strain_percent = 1.0;  // ... this strain
+  // A column from plate to floor: one pebble's floor force above this share of the plate force
+  // (at a strain checkpoint, or at the pebble count's strain).
+  double validity_max_floor_pebble_share = 0.25;
+  double validity_max_overlap_fraction = 0.05;  // largest overlap / smaller radius in the test
+  // The apparatus's scale (design.md): warned below these many mean pebble diameters.
+  double validity_min_layer_diameters = 5.0;
+  double validity_min_plate_diameters = 6.0;
 
   double time_step_fraction = 0.2;  // of the critical step, at each stiffness
   double skin_fraction = 0.4;       // Verlet skin / smallest sphere radius

@@ -9,12 +9,17 @@
 // Stages: rain (clumps appear without overlap at random positions and orientations in a layer
 // above the bed, in batches, and fall; softer springs and a larger step if
 // deposition_stiffness_factor < 1) -> settle -> rain again while the settled surface is below
-// the layer -> level (clumps whose centroid is above the layer thickness are removed) -> the
-// test's stiffness -> settle -> the plate moves down from the surface to the final strain.
+// the layer (a margin above it for the lid) -> level (specimen.levelling: by default the
+// clumps whose centroid is above the layer are removed and a lid comes down to the layer height,
+// is held while the bed settles and is taken away) -> settle -> the test's stiffness -> settle
+// -> the plate moves down from the levelled surface to the final strain. The run's validity
+// (pebbles on the plate, a column to the floor, overlaps, the inertial number) is in the
+// summary.
 //
-// Restart files (checkpoint/) are written at every stage end, at every strain checkpoint and
-// every checkpoint_interval_s of wall-clock time; a resumed run gives the same bits as one that
-// was never stopped.
+// Restart files (checkpoint/) are written before the first step, at every stage end, at every
+// strain checkpoint, every checkpoint_interval_s of wall-clock time and every
+// checkpoint_every_steps steps; a run stopped at any step resumes (from the start if it was
+// stopped before its first stage ended) and gives the same bits as one that was never stopped.
 
 #include <cstdint>
 #include <filesystem>
@@ -36,7 +41,11 @@ struct SpecimenReport {
   int clumps_removed_by_levelling = 0;
   double surface_mean_m = 0.0;  // mean over a grid of the highest sphere top in each cell
   double surface_max_m = 0.0;
-  double porosity = 0.0;             // voids in [0, min(layer, surface_mean)], voxel count
+  // Voids by voxel count. porosity: the interior, one mean diameter away from the side walls,
+  // the floor and the layer's top (the stated definition; walls loosen the packing next to
+  // them). porosity_layer: the whole layer [0, L] x [0, W] x [0, min(layer, surface_mean)].
+  double porosity = 0.0;
+  double porosity_layer = 0.0;
   double coordination_number = 0.0;  // clump-clump contacts (distinct pairs) per clump
   double mass_kg = 0.0;
   double floor_force_over_weight = 0.0;  // at rest: what the floor carries of the bed's weight
@@ -44,6 +53,12 @@ struct SpecimenReport {
   double max_overlap_fraction = 0.0;     // largest overlap / smaller radius
   double mean_overlap_fraction = 0.0;    // over the active contacts
   double mean_diameter_m = 0.0;          // volume-equivalent, over the clumps
+  // The surface under the plate's footprint (cells of a mean diameter, highest sphere top).
+  double surface_mean_under_plate_m = 0.0;
+  double surface_std_under_plate_m = 0.0;
+  double lid_peak_pressure_kPa = 0.0;  // levelling by the lid: the most it carried
+  double plate_zero_m = 0.0;           // the plate's bottom face at zero strain
+  double plate_gap_m = 0.0;            // from the plate's zero down to the highest sphere under it
 };
 
 struct CompressionTestSummary {
@@ -57,6 +72,14 @@ struct CompressionTestSummary {
   double time_step_deposition_s = 0.0;
   double time_step_test_s = 0.0;
   std::int64_t steps = 0;
+  // Validity (design.md, the protocol): valid, or each reason why not.
+  bool valid = false;
+  std::vector<std::string> invalid_reasons;
+  int plate_pebbles = 0;                // on the plate at validity.plate_pebbles_strain
+  double floor_pebble_share_max = 0.0;  // one pebble's floor-force rise / plate force
+  double floor_pebble_share_strain_percent = 0.0;
+  double max_overlap_fraction = 0.0;         // during the compression
+  double first_contact_penetration_mm = -1;  // below the plate's zero; -1: never touched
   std::vector<std::string> warnings;
   // (stage, wall-clock seconds) in the order they ran, this session only.
   std::vector<std::pair<std::string, double>> timings_s;

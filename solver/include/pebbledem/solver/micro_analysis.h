@@ -27,14 +27,68 @@ SurfaceHeight MeasureSurface(const std::vector<Eigen::Vector4d>& spheres,
                              double width_m,
                              double cell_m);
 
-// Porosity of the box [0, L] x [0, W] x [0, height_m]: the share of voxels (about 2e7 at most,
-// no coarser than half the smallest radius) whose centre lies in no sphere.
+// The box [0, L] x [0, W] x [0, height_m] in voxels (about 2e7 at most, no coarser than half the
+// smallest radius), each solid if its centre lies in a sphere (x, y, z, r).
+class BedVoxels {
+ public:
+  BedVoxels(const std::vector<Eigen::Vector4d>& spheres,
+            double length_m,
+            double width_m,
+            double height_m);
+  // The share of the voxels with their centre in [lo, hi] that are not solid (1 if none).
+  double Porosity(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
+
+ private:
+  std::size_t Index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(i) * static_cast<std::size_t>(ny_) +
+            static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(nz_) +
+           static_cast<std::size_t>(k);
+  }
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  double hx_ = 1.0, hy_ = 1.0, hz_ = 1.0;
+  std::vector<char> solid_;
+};
+
+// Porosity of the box [0, L] x [0, W] x [0, height_m] (BedVoxels).
 double MeasurePorosity(const Scene& scene, double length_m, double width_m, double height_m);
+
+// The porosity by height: slices of `slice_m` from the floor to `height_m`, over the whole
+// container and away from the side walls by `wall_margin_m`.
+struct PorositySlice {
+  double z_low_m = 0.0, z_high_m = 0.0;
+  double porosity = 0.0;
+  double porosity_inner = 0.0;
+};
+std::vector<PorositySlice> PorosityProfile(const Scene& scene,
+                                           double length_m,
+                                           double width_m,
+                                           double height_m,
+                                           double slice_m,
+                                           double wall_margin_m);
+// porosity_profile.csv: z_low_mm, z_high_mm, porosity, porosity_away_from_side_walls.
+void WritePorosityProfileCsv(const std::filesystem::path& file,
+                             const std::vector<PorositySlice>& profile);
 
 SpecimenReport MeasureSpecimen(const Scene& scene,
                                const CompressionTestOptions& options,
                                double mean_diameter_m,
                                int removed_by_levelling);
+
+// The normal force of wall `wall` on each of the clumps [0, num_clumps), N.
+std::vector<double> WallForcePerClump(const std::vector<ContactRecord>& contacts,
+                                      int wall,
+                                      int num_clumps);
+// A column from plate to floor: the largest rise, over the clumps, of the floor's normal force
+// on one clump since `at_rest` (per clump, WallForcePerClump before the plate moved), as a share
+// of the plate's force. By statics a single column under the plate carries all of it (1), N
+// equal columns 1 / N each; a bed spreads it over many pebbles. 0 if the plate carries nothing.
+double FloorColumnShare(const std::vector<ContactRecord>& contacts,
+                        int floor_wall,
+                        const std::vector<double>& at_rest,
+                        double plate_force_N);
+// The number of distinct clumps touching wall `wall`.
+int ClumpsOnWall(const std::vector<ContactRecord>& contacts, int wall);
 
 // One row of the paper's Table 2, over the sphere-sphere contacts between clumps.
 struct ContactForceSummary {

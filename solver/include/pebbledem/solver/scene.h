@@ -196,6 +196,9 @@ class Scene {
   int AddBox(const Eigen::Vector3d& center,
              const Eigen::Vector3d& half_extents,
              const std::optional<ContactProperties>& contact = std::nullopt);
+  // Removes a wall (a levelling lid once it has done its work) and its contacts; the walls after
+  // it are renumbered down by one.
+  void RemoveWall(int wall);
   void SetWallVelocity(int wall, const Eigen::Vector3d& velocity_m_s);
   Eigen::Vector3d wall_position(int wall) const;  // point or centre, moved with the wall
 

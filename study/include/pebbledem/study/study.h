@@ -60,6 +60,10 @@ struct RunOutcome {
   std::string error;      // why it did not finish (exit code, log, unreadable result)
   Curve curve;            // pressure_strain.csv
   double peak_kPa = 0.0;
+  // The run's verdict (metadata.json "validity"; a run without one counts as not valid). A
+  // study builds on valid runs only: the calibration's means and best value, the tables' means.
+  bool valid = false;
+  std::vector<std::string> invalid_reasons;
 };
 
 // Called as runs end: (outcome, runs ended so far, runs of this call).
@@ -127,7 +131,8 @@ struct CalibrationPoint {
   double friction = 0.0;
   std::vector<RunOutcome> runs;  // one per seed
   std::vector<double> rmse_kPa;  // each run's against the reference (NaN: did not finish)
-  double mean_rmse_kPa = 0.0;    // over the seeds whose run finished
+  double mean_rmse_kPa = 0.0;    // over the seeds whose run finished and is valid (NaN: none)
+  int invalid_runs = 0;          // finished, but not valid: left out of the means
   double mean_peak_kPa = 0.0;
   bool refinement = false;  // added by the refinement, not the sweep
 };
@@ -140,6 +145,7 @@ struct CalibrationResult {
   double best_per_seed_mean = 0.0;
   double best_per_seed_std = 0.0;
   std::vector<std::string> failures;  // runs that did not finish
+  std::vector<std::string> invalid;   // runs that finished but are not valid, and why
   // The best value is the sweep's lowest or highest: the minimum may lie outside the sweep.
   bool best_at_sweep_end = false;
 };
