@@ -437,9 +437,25 @@ struct CompressionTest::Impl {
       }
     }
     if (stage == Stage::kSettleLid) {
-      // The lid has done its work: taken away, the bed settles free.
+      // The lid has done its work: taken away, the bed settles free. A clump standing above it
+      // (squeezed through it while it pressed) is struck off.
       scene.RemoveWall(lid);
       lid = -1;
+      const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+      std::vector<int> above;
+      std::size_t first = 0;
+      for (int c = 0; c < scene.num_clumps(); ++c) {
+        const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
+        for (std::size_t k = first; k < first + count; ++k) {
+          if (spheres[k].z() + spheres[k].w() > options.layer_thickness_m + 0.02 * MeanDiameter()) {
+            above.push_back(c);
+            break;
+          }
+        }
+        first += count;
+      }
+      scene.RemoveClumps(above);
+      specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
     }
     if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
       // Refilled where low: a surface more than a quarter pebble below the layer is rained on
@@ -1318,9 +1334,13 @@ CompressionTestSummary CompressionTest::Run() {
       case Stage::kDone:
         break;
     }
+    // One entry per stage, in the order they first ran: the rounds of rain and levelling add
+    // to their stage's time.
     const std::string name(StageName(stage));
-    if (!m.timings.empty() && m.timings.back().first == name) {
-      m.timings.back().second += SecondsSince(start);
+    const auto same = std::find_if(
+        m.timings.begin(), m.timings.end(), [&name](const auto& t) { return t.first == name; });
+    if (same != m.timings.end()) {
+      same->second += SecondsSince(start);
     } else {
       m.timings.emplace_back(name, SecondsSince(start));
     }

@@ -81,7 +81,8 @@ struct CompressionTestSummary {
   double max_overlap_fraction = 0.0;         // during the compression
   double first_contact_penetration_mm = -1;  // below the plate's zero; -1: never touched
   std::vector<std::string> warnings;
-  // (stage, wall-clock seconds) in the order they ran, this session only.
+  // (stage, wall-clock seconds, summed over its rounds) in the order they first ran, this
+  // session only.
   std::vector<std::pair<std::string, double>> timings_s;
   // Every choice the paper does not state, one sentence each, for metadata.json.
   std::vector<std::string> assumptions;
