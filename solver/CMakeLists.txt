@@ -3,7 +3,13 @@
 # and by tests/solver_linkage).
 add_library(pebbledem_solver STATIC
   src/compression_config.cc
+  src/compression.cc
   src/compression_test.cc
+  src/deposition.cc
+  src/levelling.cc
+  src/restart.cc
+  src/settling.cc
+  src/summary.cc
   src/micro_analysis.cc
   src/neighbor_grid.cc
   src/scene.cc

@@ -1378,7 +1378,9 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
   m.steps = steps;
   m.energy = e;
   m.needs_rebuild = true;
-  m.positions_current = false;
+  // The spheres where the writer had them: placed from the exact orientations (AddClump placed
+  // them from normalised ones), so that Contacts() before the next step gives the same normals.
+  m.UpdateSpherePositions();
   return scene;
 }
 

@@ -1,0 +1,227 @@
+// The plate: its zero, its descent, the curve, the micro-analysis at the checkpoints and the
+// validity measurements (pebbles on the plate, a column to the floor, overlaps).
+
+#include "compression_driver.h"
+
+namespace pebbledem::solver {
+
+void CompressionTest::Impl::StartCompression() {
+  specimen = MeasureSpecimen(scene, options, MeanDiameter(), specimen.clumps_removed_by_levelling);
+  specimen.lid_peak_pressure_kPa = 1e-3 * lid_peak_pressure_Pa;
+  WritePorosityProfileCsv(run / "porosity_profile.csv",
+                          PorosityProfile(scene,
+                                          options.container_length_m,
+                                          options.container_width_m,
+                                          options.layer_thickness_m + MeanDiameter(),
+                                          0.5 * MeanDiameter(),
+                                          MeanDiameter()));
+  // The highest sphere under the plate's footprint.
+  const double cx = 0.5 * options.container_length_m, cy = 0.5 * options.container_width_m;
+  const double hx = 0.5 * options.plate_length_m, hy = 0.5 * options.plate_width_m;
+  double top = 0.0;
+  for (const auto& s : scene.SpherePositions()) {
+    const double dx = std::max(0.0, std::abs(s.x() - cx) - hx);
+    const double dy = std::max(0.0, std::abs(s.y() - cy) - hy);
+    const double dz2 = s.w() * s.w() - dx * dx - dy * dy;
+    if (dz2 > 0.0) top = std::max(top, s.z() + std::sqrt(dz2));
+  }
+  // The plate's zero: the levelled surface (the lid's height, the paper's strain =
+  // penetration / layer), or the highest sphere where one stands above it (it came back up
+  // a little when the lid went). Without a lid: the highest sphere under the footprint.
+  const double z0 =
+      options.levelling == Levelling::kLid ? std::max(options.layer_thickness_m, top) : top;
+  plate_start_z_m = z0;
+  specimen.plate_zero_m = z0;
+  specimen.plate_gap_m = z0 - top;
+  // What the floor carries of each pebble's weight before the plate: a column is what the
+  // plate adds to it.
+  floor_force_at_rest = WallForcePerClump(scene.Contacts(), kFloor, scene.num_clumps());
+  // The bed as the plate finds it: every clump's template, scale, position and orientation.
+  scene.WriteState(run / "specimen_clumps.csv");
+  const ContactProperties wall = WallContact();
+  plate = scene.AddBox({cx, cy, z0 + 0.5 * options.plate_thickness_m},
+                       {hx, hy, 0.5 * options.plate_thickness_m},
+                       wall);
+  scene.SetWallVelocity(plate, {0.0, 0.0, -PlateSpeed()});
+  const double step_penetration = PlateSpeed() * scene.time_step();
+  compress_steps = static_cast<std::int64_t>(std::llround(
+      options.final_strain_percent / 100.0 * options.layer_thickness_m / step_penetration));
+  record_steps = std::max<std::int64_t>(1,
+                                        std::llround(options.record_every_percent / 100.0 *
+                                                     options.layer_thickness_m / step_penetration));
+  compress_start_step = scene.step_count();
+  next_checkpoint = 0;
+  rows.clear();
+  table.clear();
+  stage = Stage::kCompress;
+  WriteCheckpoint();
+}
+
+std::int64_t CompressionTest::Impl::CheckpointStep(std::size_t i) const {
+  const double pen = options.checkpoints_percent[i] / 100.0 * options.layer_thickness_m;
+  return std::min(
+      compress_steps,
+      static_cast<std::int64_t>(std::llround(pen / (PlateSpeed() * scene.time_step()))));
+}
+
+double CompressionTest::Impl::Penetration(std::int64_t j) const {
+  return PlateSpeed() * scene.time_step() * static_cast<double>(j);
+}
+
+// The weight of the bed under the plate's footprint (at porosity 0.4), N: below it the
+// floor's forces are the bed's own weight more than anything the plate adds.
+double CompressionTest::Impl::FootprintWeight() const {
+  return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m * options.plate_length_m *
+         options.plate_width_m;
+}
+
+// A column from plate to floor: the largest rise of one pebble's floor force since the
+// plate started, against the plate's force now (once the plate carries more than the weight
+// of the bed under it).
+void CompressionTest::Impl::CheckColumn(const std::vector<ContactRecord>& contacts,
+                                        double plate_force_N) {
+  if (!(plate_force_N > FootprintWeight())) return;
+  const double share = FloorColumnShare(contacts, kFloor, floor_force_at_rest, plate_force_N);
+  if (share > floor_share_max) {
+    floor_share_max = share;
+    floor_share_strain_percent =
+        100.0 * Penetration(scene.step_count() - compress_start_step) / options.layer_thickness_m;
+  }
+}
+
+void CompressionTest::Impl::MicroAnalysis(double strain, double plate_force_N) {
+  const std::string label = StrainLabel(strain);
+  const std::vector<ContactRecord> contacts = scene.Contacts();
+  CheckColumn(contacts, plate_force_N);
+  WriteContactsCsv(run / fmt::format("contacts_{}.csv", label), contacts);
+  const ContactForceSummary summary = SummariseContactForces(strain, contacts);
+  table.push_back(summary);
+  WriteForcePdfCsv(run / fmt::format("force_pdf_{}.csv", label), contacts);
+  WriteDirectionsCsv(run / fmt::format("directions_{}.csv", label), contacts);
+  WriteContactForceTable(run / "contact_forces.csv", table);
+  if (options.write_vtk) {
+    WriteSpheresVtu(run / "vtk" / fmt::format("spheres_{}.vtu", label), scene);
+    WriteClumpVelocityVtp(run / "vtk" / fmt::format("velocity_{}.vtp", label), scene);
+    WriteForceChainsVtp(run / "vtk" / fmt::format("force_chains_{}.vtp", label), scene, contacts);
+  }
+}
+
+void CompressionTest::Impl::RunCompression() {
+  const double area = options.plate_length_m * options.plate_width_m;
+  const double gamma_dot = PlateSpeed() / options.layer_thickness_m;
+  const double d_mean = MeanDiameter();
+  std::int64_t j = scene.step_count() - compress_start_step;
+  if (j == 0 && next_checkpoint < options.checkpoints_percent.size() && CheckpointStep(0) == 0) {
+    MicroAnalysis(options.checkpoints_percent[0], 0.0);
+    next_checkpoint = 1;
+    rows.push_back({0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    KineticEnergy(),
+                    scene.statistics().UnbalancedForceRatio(),
+                    static_cast<double>(scene.statistics().active_contacts),
+                    0.0,
+                    -1.0,
+                    -scene.wall_load(kFloor).force.z(),
+                    scene.time_s(),
+                    0.0});
+    WriteCurve();
+  }
+  while (j < compress_steps) {
+    // To the next row or checkpoint, whichever comes first; rows are means over their steps.
+    std::int64_t end = std::min(compress_steps, (j / record_steps + 1) * record_steps);
+    if (next_checkpoint < options.checkpoints_percent.size()) {
+      end = std::min(end, std::max(j + 1, CheckpointStep(next_checkpoint)));
+    }
+    double plate_sum = 0.0, floor_sum = 0.0;
+    int plate_contacts = 0;
+    const std::int64_t n = end - j;
+    for (std::int64_t k = 0; k < n; ++k) {
+      scene.Step(1);
+      plate_sum += scene.wall_load(plate).force.z();
+      floor_sum -= scene.wall_load(kFloor).force.z();
+      plate_contacts = scene.wall_load(plate).contacts;
+      if (first_contact_penetration_m < 0.0 && plate_contacts > 0) {
+        first_contact_penetration_m = Penetration(j + k + 1);
+      }
+    }
+    j = end;
+    const double force = plate_sum / static_cast<double>(n);
+    const double pressure = force / area;
+    const double pen = Penetration(j);
+    const double inertial = pressure > 0.0
+                                ? gamma_dot * d_mean * std::sqrt(options.density_kg_m3 / pressure)
+                                : -1.0;  // undefined without a load (written as an empty field)
+    const StepStatistics st = scene.statistics();
+    test_max_overlap_fraction = std::max(test_max_overlap_fraction, st.max_overlap_fraction);
+    if (plate_pebbles < 0 &&
+        (100.0 * pen / options.layer_thickness_m >= options.validity_plate_pebbles_strain_percent ||
+         j >= compress_steps)) {
+      const std::vector<ContactRecord> contacts = scene.Contacts();
+      plate_pebbles = ClumpsOnWall(contacts, plate);
+      CheckColumn(contacts, force);
+    }
+    rows.push_back({100.0 * pen / options.layer_thickness_m,
+                    1e3 * pen,
+                    1e-3 * pressure,
+                    force,
+                    KineticEnergy(),
+                    st.UnbalancedForceRatio(),
+                    static_cast<double>(st.active_contacts),
+                    static_cast<double>(plate_contacts),
+                    inertial,
+                    floor_sum / static_cast<double>(n),
+                    scene.time_s(),
+                    static_cast<double>(j)});
+    if (next_checkpoint < options.checkpoints_percent.size() &&
+        j >= CheckpointStep(next_checkpoint)) {
+      MicroAnalysis(options.checkpoints_percent[next_checkpoint], force);
+      ++next_checkpoint;
+      WriteCurve();
+      WriteCheckpoint();
+    }
+    Notify(static_cast<double>(j) / static_cast<double>(compress_steps));
+    MaybeCheckpoint();
+  }
+  while (next_checkpoint < options.checkpoints_percent.size()) {
+    MicroAnalysis(options.checkpoints_percent[next_checkpoint],
+                  rows.empty() ? 0.0 : rows.back()[3]);
+    ++next_checkpoint;
+  }
+  WriteCurve();
+  EndStage(Stage::kDone);
+}
+
+double CompressionTest::Impl::KineticEnergy() const {
+  const EnergyReport e = scene.Energy();
+  return e.kinetic_translational + e.kinetic_rotational;
+}
+
+void CompressionTest::Impl::WriteCurve() const {
+  WriteFileAtomically(run / "pressure_strain.csv", [this](std::ostream& out) {
+    out << "strain_percent,penetration_mm,pressure_kPa,plate_force_N,kinetic_energy_J,"
+           "unbalanced_force_ratio,contacts,plate_contacts,inertial_number,floor_force_N,"
+           "time_s,step\n";
+    for (const auto& r : rows) {
+      const std::string inertial = r[8] >= 0.0 ? fmt::format("{:.6g}", r[8]) : std::string();
+      out << fmt::format(
+          "{:.6f},{:.6f},{:.9g},{:.9g},{:.9g},{:.6g},{:.0f},{:.0f},{},{:.9g},"
+          "{:.9g},{:.0f}\n",
+          r[0],
+          r[1],
+          r[2],
+          r[3],
+          r[4],
+          r[5],
+          r[6],
+          r[7],
+          inertial,
+          r[9],
+          r[10],
+          r[11]);
+    }
+  });
+}
+
+}  // namespace pebbledem::solver

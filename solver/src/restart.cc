@@ -1,0 +1,229 @@
+// Restart files: the driver's state, the fingerprints of the library and the configuration,
+// and checkpoint folders replaced by renames.
+
+#include "compression_driver.h"
+
+namespace pebbledem::solver {
+
+json CompressionTest::Impl::DriverState() const {
+  std::ostringstream rng_state;
+  rng_state << rng;
+  json j;
+  j["format_version"] = kDriverFormatVersion;
+  j["library"] = LibraryFingerprint();
+  j["options"] = OptionsFingerprint();
+  j["stage"] = static_cast<int>(stage);
+  j["rng"] = rng_state.str();
+  j["target_volume_m3"] = target_volume_m3;
+  j["rained_volume_m3"] = rained_volume_m3;
+  j["round"] = round;
+  j["batch_start_time_s"] = batch_start_time_s;
+  j["batch_bottom_m"] = batch_bottom_m;
+  j["batch_in_air"] = batch_in_air;
+  j["pending_template"] = pending_template;
+  j["pending_scale"] = pending_scale;
+  j["stage_start_time_s"] = stage_start_time_s;
+  j["lid"] = lid;
+  j["lid_steps_left"] = lid_steps_left;
+  j["lid_velocity_m_s"] = lid_velocity_m_s;
+  j["lid_wait_chunks"] = lid_wait_chunks;
+  j["lid_peak_pressure_Pa"] = lid_peak_pressure_Pa;
+  j["plate_pebbles"] = plate_pebbles;
+  j["floor_share_max"] = floor_share_max;
+  j["floor_share_strain_percent"] = floor_share_strain_percent;
+  j["test_max_overlap_fraction"] = test_max_overlap_fraction;
+  j["first_contact_penetration_m"] = first_contact_penetration_m;
+  j["floor_force_at_rest"] = floor_force_at_rest;
+  j["plate"] = plate;
+  j["plate_start_z_m"] = plate_start_z_m;
+  j["compress_start_step"] = compress_start_step;
+  j["compress_steps"] = compress_steps;
+  j["record_steps"] = record_steps;
+  j["next_checkpoint"] = next_checkpoint;
+  // Row by row (gcc 12 warns of a null dereference inside nlohmann's array-of-arrays path).
+  json rows_json = json::array();
+  for (const auto& r : rows) {
+    json row = json::array();
+    for (double x : r) row.push_back(x);
+    rows_json.push_back(std::move(row));
+  }
+  j["rows"] = std::move(rows_json);
+  json t = json::array();
+  for (const auto& s : table) t.push_back(ToJson(s));
+  j["table"] = t;
+  j["specimen"] = ToJson(specimen);
+  j["dt_soft"] = dt_soft;
+  j["dt_test"] = dt_test;
+  j["warnings"] = warnings;
+  return j;
+}
+
+void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file) {
+  if (j.value("format_version", 0) != kDriverFormatVersion) {
+    throw Error::BadField(
+        file.string(), "format_version", fmt::format("expected {}", kDriverFormatVersion));
+  }
+  if (j.at("library") != LibraryFingerprint()) {
+    throw Error::BadField(file.string(),
+                          "library",
+                          "the checkpoint was written for another clump library (templates "
+                          "differ); resume with the library the run started with");
+  }
+  if (j.at("options") != OptionsFingerprint()) {
+    throw Error::BadField(file.string(),
+                          "options",
+                          "the checkpoint was written with another configuration; resume "
+                          "with the run's own config.toml");
+  }
+  const int stage_number = j.at("stage").get<int>();
+  if (stage_number < 0 || stage_number > static_cast<int>(Stage::kDone)) {
+    throw Error::BadField(file.string(),
+                          "stage",
+                          fmt::format("{}: expected a stage number in [0, {}]",
+                                      stage_number,
+                                      static_cast<int>(Stage::kDone)));
+  }
+  stage = static_cast<Stage>(stage_number);
+  std::istringstream rng_state(j.at("rng").get<std::string>());
+  rng_state >> rng;
+  target_volume_m3 = j.at("target_volume_m3");
+  rained_volume_m3 = j.at("rained_volume_m3");
+  round = j.at("round");
+  batch_start_time_s = j.at("batch_start_time_s");
+  batch_bottom_m = j.at("batch_bottom_m");
+  batch_in_air = j.at("batch_in_air");
+  pending_template = j.at("pending_template");
+  pending_scale = j.at("pending_scale");
+  stage_start_time_s = j.at("stage_start_time_s");
+  lid = j.at("lid");
+  lid_steps_left = j.at("lid_steps_left");
+  lid_velocity_m_s = j.at("lid_velocity_m_s");
+  lid_wait_chunks = j.at("lid_wait_chunks");
+  lid_peak_pressure_Pa = j.at("lid_peak_pressure_Pa");
+  plate_pebbles = j.at("plate_pebbles");
+  floor_share_max = j.at("floor_share_max");
+  floor_share_strain_percent = j.at("floor_share_strain_percent");
+  test_max_overlap_fraction = j.at("test_max_overlap_fraction");
+  first_contact_penetration_m = j.at("first_contact_penetration_m");
+  floor_force_at_rest = j.at("floor_force_at_rest").get<std::vector<double>>();
+  plate = j.at("plate");
+  plate_start_z_m = j.at("plate_start_z_m");
+  compress_start_step = j.at("compress_start_step");
+  compress_steps = j.at("compress_steps");
+  record_steps = j.at("record_steps");
+  next_checkpoint = j.at("next_checkpoint");
+  rows = j.at("rows").get<std::vector<std::array<double, 12>>>();
+  table.clear();
+  for (const auto& t : j.at("table")) table.push_back(ContactForceSummaryFromJson(t));
+  specimen = SpecimenFromJson(j.at("specimen"));
+  dt_soft = j.at("dt_soft");
+  dt_test = j.at("dt_test");
+  warnings = j.at("warnings").get<std::vector<std::string>>();
+}
+
+json CompressionTest::Impl::LibraryFingerprint() const {
+  json ids = json::array();
+  for (const auto& t : library->clumps) {
+    ids.push_back({t.id, t.spheres.size(), t.volume_m3});
+  }
+  return ids;
+}
+
+json CompressionTest::Impl::OptionsFingerprint() const {
+  // Everything that decides the physics; the checkpoint cadence and outputs may change.
+  const auto& o = options;
+  return json{o.seed,
+              o.container_length_m,
+              o.container_width_m,
+              o.container_height_m,
+              o.layer_thickness_m,
+              o.size_ratio,
+              static_cast<int>(o.draw),
+              static_cast<int>(o.levelling),
+              o.lid_speed_m_s,
+              o.lid_max_pressure_kPa,
+              o.deposition_surface_margin_diameters,
+              o.validity_plate_pebbles_strain_percent,
+              o.size_diameters_mm,
+              o.size_mass_fractions,
+              o.plate_length_m,
+              o.plate_width_m,
+              o.plate_thickness_m,
+              o.plate_speed_mm_per_min,
+              o.final_strain_percent,
+              o.density_kg_m3,
+              o.kn_N_per_m,
+              o.ks_N_per_m,
+              o.friction,
+              o.wall_friction,
+              o.local_damping,
+              o.deposition_friction,
+              o.deposition_wall_friction,
+              o.deposition_stiffness_factor,
+              o.deposition_region_height_m,
+              o.deposition_gap_m,
+              o.deposition_porosity_guess,
+              o.deposition_overfill,
+              o.deposition_max_rounds,
+              o.deposition_max_batch_time_s,
+              o.settle_max_unbalanced_ratio,
+              o.settle_test_max_unbalanced_ratio,
+              o.settle_max_kinetic_energy_J_per_kg,
+              o.settle_max_time_s,
+              o.checkpoints_percent,
+              o.record_every_percent,
+              o.time_step_fraction,
+              o.skin_fraction};
+}
+
+// Scene and driver state go into a new folder that replaces the old one by renames, so a kill
+// at any moment leaves one complete checkpoint (checkpoint/ or, between the renames,
+// checkpoint.old/).
+void CompressionTest::Impl::WriteCheckpoint() {
+  const fs::path dir = CheckpointDir();
+  const fs::path fresh = run / "checkpoint.new";
+  const fs::path old = run / "checkpoint.old";
+  fs::remove_all(fresh);
+  fs::create_directories(fresh);
+  scene.WriteCheckpoint(fresh / "scene.bin");
+  WriteTextAtomically(fresh / "driver.json", DriverState().dump(1));
+  fs::remove_all(old);
+  if (fs::exists(dir)) fs::rename(dir, old);
+  fs::rename(fresh, dir);
+  fs::remove_all(old);
+  last_checkpoint_wall = std::chrono::steady_clock::now();
+  last_checkpoint_step = scene.step_count();
+}
+
+void CompressionTest::Impl::MaybeCheckpoint() {
+  const bool by_steps = options.checkpoint_every_steps > 0 &&
+                        scene.step_count() - last_checkpoint_step >= options.checkpoint_every_steps;
+  if (by_steps || SecondsSince(last_checkpoint_wall) >= options.checkpoint_interval_s) {
+    WriteCheckpoint();
+  }
+}
+
+void CompressionTest::Impl::ReadCheckpoint() {
+  fs::path dir = CheckpointDir();
+  if (!fs::exists(dir / "driver.json") && fs::exists(run / "checkpoint.old" / "driver.json")) {
+    dir = run / "checkpoint.old";
+  }
+  const fs::path driver = dir / "driver.json";
+  std::ifstream in(driver);
+  if (!in) {
+    throw Error::BadFile(run.string(),
+                         "holds no restart files (checkpoint/driver.json): "
+                         "nothing to resume");
+  }
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
+  }
+  LoadDriverState(j, driver);
+  scene = Scene::ReadCheckpoint(dir / "scene.bin", MakeSceneOptions());
+  last_checkpoint_step = scene.step_count();
+}
+
+}  // namespace pebbledem::solver

@@ -1,0 +1,147 @@
+// Settling to equilibrium, raining again while the surface is low, refilling after the lid,
+// and the stiffening to the test's springs.
+
+#include "compression_driver.h"
+
+namespace pebbledem::solver {
+
+bool CompressionTest::Impl::Settled() const {
+  const StepStatistics st = scene.statistics();
+  const EnergyReport e = scene.Energy();
+  double mass = 0.0;
+  for (int c = 0; c < scene.num_clumps(); ++c) mass += scene.clump(c).mass_kg;
+  const double ke = (e.kinetic_translational + e.kinetic_rotational) / mass;
+  return st.UnbalancedForceRatio() < UnbalancedLimit() &&
+         ke < options.settle_max_kinetic_energy_J_per_kg;
+}
+
+// The settle before the plate moves is held to the test's equilibrium (PFC practice: a mean
+// ratio of 1e-4 to 1e-5), the others to the looser limit that ends a stage of the making.
+double CompressionTest::Impl::UnbalancedLimit() const {
+  return stage == Stage::kSettleStiff ? options.settle_test_max_unbalanced_ratio
+                                      : options.settle_max_unbalanced_ratio;
+}
+
+// Settles until both criteria hold (checked every chunk) or the time limit passes.
+void CompressionTest::Impl::RunSettle(Stage next) {
+  while (true) {
+    StepChunk(kChunkSteps);
+    if (lid >= 0) lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());
+    const double elapsed = scene.time_s() - stage_start_time_s;
+    Notify(std::min(1.0, elapsed / options.settle_max_time_s));
+    if (Settled()) break;
+    if (elapsed > options.settle_max_time_s) {
+      const StepStatistics st = scene.statistics();
+      warnings.push_back(fmt::format(
+          "{}: not settled after settle.max_time_s = {} s (unbalanced-force ratio {:.3g}, "
+          "limit {}); the run goes on",
+          StageName(stage),
+          options.settle_max_time_s,
+          st.UnbalancedForceRatio(),
+          UnbalancedLimit()));
+      break;
+    }
+    MaybeCheckpoint();
+  }
+  if (stage == Stage::kSettleSoft) {
+    // Rain again while the settled surface is below the layer (the guess of porosity was low).
+    const SurfaceHeight s = MeasureSurface(scene.SpherePositions(),
+                                           options.container_length_m,
+                                           options.container_width_m,
+                                           MeanDiameter());
+    // The lid needs pebbles everywhere under it: the surface a margin above the layer.
+    const double wanted = options.layer_thickness_m +
+                          (options.levelling == Levelling::kLid
+                               ? options.deposition_surface_margin_diameters * MeanDiameter()
+                               : 0.0);
+    if (s.mean_m < wanted && round + 1 < options.deposition_max_rounds) {
+      ++round;
+      const double deficit = (wanted - s.mean_m) / options.layer_thickness_m * BulkVolume() *
+                             (1.0 - options.deposition_porosity_guess);
+      target_volume_m3 = rained_volume_m3 + options.deposition_overfill * deficit;
+      EndStage(Stage::kRain);
+      return;
+    }
+    if (s.mean_m < wanted) {
+      warnings.push_back(fmt::format(
+          "after {} rounds of rain the surface is at {:.1f} mm, below the {:.1f} mm wanted "
+          "before levelling (layer {:.1f} mm); raise deposition.overfill or "
+          "deposition.max_rounds",
+          round + 1,
+          1e3 * s.mean_m,
+          1e3 * wanted,
+          1e3 * options.layer_thickness_m));
+    }
+  }
+  if (stage == Stage::kSettleLid) {
+    // The lid has done its work: taken away, the bed settles free. A clump standing above it
+    // (squeezed through it while it pressed) is struck off.
+    scene.RemoveWall(lid);
+    lid = -1;
+    const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+    std::vector<int> above;
+    std::size_t first = 0;
+    for (int c = 0; c < scene.num_clumps(); ++c) {
+      const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
+      for (std::size_t k = first; k < first + count; ++k) {
+        if (spheres[k].z() + spheres[k].w() > options.layer_thickness_m + 0.02 * MeanDiameter()) {
+          above.push_back(c);
+          break;
+        }
+      }
+      first += count;
+    }
+    scene.RemoveClumps(above);
+    specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
+  }
+  if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
+    // Refilled where low: a surface more than a quarter pebble below the layer is rained on
+    // again and levelled again (within deposition.max_rounds).
+    const double d = MeanDiameter();
+    const SurfaceHeight s = MeasureSurface(
+        scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
+    if (s.mean_m < options.layer_thickness_m - 0.25 * d) {
+      if (round + 1 < options.deposition_max_rounds) {
+        ++round;
+        const double wanted =
+            options.layer_thickness_m + options.deposition_surface_margin_diameters * d;
+        target_volume_m3 = rained_volume_m3 + options.deposition_overfill * (wanted - s.mean_m) /
+                                                  options.layer_thickness_m * BulkVolume() *
+                                                  (1.0 - options.deposition_porosity_guess);
+        EndStage(Stage::kRain);
+        return;
+      }
+      warnings.push_back(fmt::format(
+          "after levelling the surface is at {:.1f} mm, more than a quarter pebble below the "
+          "layer of {:.1f} mm, and deposition.max_rounds = {} rounds of rain are spent",
+          1e3 * s.mean_m,
+          1e3 * options.layer_thickness_m,
+          options.deposition_max_rounds));
+    }
+  }
+  if (next == Stage::kCompress) {
+    StartCompression();  // adds the plate, then the checkpoint
+  } else {
+    EndStage(next);
+  }
+}
+
+void CompressionTest::Impl::RunStiffen() {
+  // The test's stiffness, in kStiffeningSteps equal ratios with kStiffeningChunks chunks of
+  // steps after each: a single jump would turn the soft overlaps into forces 1 / factor times
+  // the weight and throw the bed apart.
+  const double ratio = std::pow(1.0 / options.deposition_stiffness_factor,
+                                1.0 / static_cast<double>(kStiffeningSteps));
+  for (int i = 0; i < kStiffeningSteps; ++i) {
+    scene.ScaleStiffness(ratio);  // after the last: the configured stiffness to ~1e-15
+    scene.SetTimeStep(options.time_step_fraction * scene.CriticalTimeStep());
+    for (int k = 0; k < kStiffeningChunks; ++k) scene.Step(kChunkSteps);
+    Notify(static_cast<double>(i + 1) / kStiffeningSteps);
+  }
+  dt_test = scene.time_step();
+  // The test's friction (the specimen may have been made with another), then the last settle.
+  scene.SetFriction(options.friction, options.wall_friction);
+  EndStage(Stage::kSettleStiff);
+}
+
+}  // namespace pebbledem::solver

@@ -1,0 +1,185 @@
+// The run's summary: the inertial number, the scale warnings, the verdict, the assumptions.
+
+#include "compression_driver.h"
+
+namespace pebbledem::solver {
+
+CompressionTestSummary CompressionTest::Impl::Summary() const {
+  CompressionTestSummary s;
+  s.specimen = specimen;
+  // The inertial number of the second half of the test, from its mean pressure (rows are
+  // noisy: one row with the plate momentarily free would read as a fast flow).
+  double pressure_sum = 0.0;
+  int second_half = 0;
+  for (const auto& r : rows) {
+    s.peak_pressure_kPa = std::max(s.peak_pressure_kPa, r[2]);
+    if (r[0] >= 0.5 * options.final_strain_percent) {
+      pressure_sum += 1e3 * r[2];
+      ++second_half;
+    }
+  }
+  if (!rows.empty()) s.final_pressure_kPa = rows.back()[2];
+  const double mean_pressure = second_half > 0 ? pressure_sum / second_half : 0.0;
+  s.inertial_number = mean_pressure > 0.0
+                          ? PlateSpeed() / options.layer_thickness_m * MeanDiameter() *
+                                std::sqrt(options.density_kg_m3 / mean_pressure)
+                          : std::numeric_limits<double>::infinity();
+  s.quasi_static = s.inertial_number <= options.max_inertial_number;
+  s.time_step_deposition_s = dt_soft;
+  s.time_step_test_s = dt_test;
+  s.steps = scene.step_count();
+  s.warnings = warnings;
+  if (!s.quasi_static) {
+    s.warnings.push_back(fmt::format(
+        "the test was not quasi-static: inertial number {:.3g} over the second half, at a "
+        "mean pressure of {:.3g} kPa and {} mm/min (limit compression.max_inertial_number = "
+        "{}); the curve carries inertia as well as the bed's resistance: lower "
+        "plate.speed_mm_per_min",
+        s.inertial_number,
+        1e-3 * mean_pressure,
+        options.plate_speed_mm_per_min,
+        options.max_inertial_number));
+  }
+  s.timings_s = timings;
+  s.plate_pebbles = plate_pebbles;
+  s.floor_pebble_share_max = floor_share_max;
+  s.floor_pebble_share_strain_percent = floor_share_strain_percent;
+  s.max_overlap_fraction = test_max_overlap_fraction;
+  s.first_contact_penetration_mm =
+      first_contact_penetration_m >= 0.0 ? 1e3 * first_contact_penetration_m : -1.0;
+  const auto& o = options;
+  // The apparatus's scale.
+  const double d = MeanDiameter();
+  const double plate_side = std::min(o.plate_length_m, o.plate_width_m);
+  if (o.layer_thickness_m < o.validity_min_layer_diameters * d) {
+    s.warnings.push_back(fmt::format(
+        "the layer is {:.1f} pebble diameters deep ({:.1f} mm of {:.1f} mm pebbles), under "
+        "validity.min_layer_diameters = {}: the bed is too thin for its gravel",
+        o.layer_thickness_m / d,
+        1e3 * o.layer_thickness_m,
+        1e3 * d,
+        o.validity_min_layer_diameters));
+  }
+  if (plate_side < o.validity_min_plate_diameters * d) {
+    s.warnings.push_back(fmt::format(
+        "the plate is {:.1f} pebble diameters wide ({:.1f} mm of {:.1f} mm pebbles), under "
+        "validity.min_plate_diameters = {}: it presses single pebbles more than the bed",
+        plate_side / d,
+        1e3 * plate_side,
+        1e3 * d,
+        o.validity_min_plate_diameters));
+  }
+  // The verdict.
+  if (plate_pebbles < o.validity_min_plate_pebbles) {
+    s.invalid_reasons.push_back(fmt::format(
+        "{} pebbles touched the plate at {} % strain (validity.min_plate_pebbles = {}): the "
+        "plate pressed single pebbles, not the bed",
+        plate_pebbles,
+        o.validity_plate_pebbles_strain_percent,
+        o.validity_min_plate_pebbles));
+  }
+  if (floor_share_max > o.validity_max_floor_pebble_share) {
+    s.invalid_reasons.push_back(fmt::format(
+        "a column from plate to floor: one pebble's floor force rose by {:.0f} % of the plate "
+        "force at {:.2f} % strain (validity.max_floor_pebble_share = {})",
+        100.0 * floor_share_max,
+        floor_share_strain_percent,
+        o.validity_max_floor_pebble_share));
+  }
+  if (test_max_overlap_fraction > o.validity_max_overlap_fraction) {
+    s.invalid_reasons.push_back(
+        fmt::format("overlaps reached {:.3g} of the smaller radius during the test "
+                    "(validity.max_overlap_fraction = {}): the springs are too soft for this load",
+                    test_max_overlap_fraction,
+                    o.validity_max_overlap_fraction));
+  }
+  if (!s.quasi_static) {
+    s.invalid_reasons.push_back(
+        fmt::format("not quasi-static: inertial number {:.3g} (compression.max_inertial_number "
+                    "= {})",
+                    s.inertial_number,
+                    o.max_inertial_number));
+  }
+  s.valid = s.invalid_reasons.empty();
+  s.assumptions = {
+      fmt::format("rainfall: clumps appear without overlap (bounding spheres) at uniform random "
+                  "positions and orientations in a layer {} m thick, {} m above the highest "
+                  "sphere, at rest, in batches; the container's side walls extend above the "
+                  "rim{}",
+                  RegionHeight(),
+                  o.deposition_gap_m,
+                  RegionHeight() > o.deposition_region_height_m
+                      ? fmt::format(" (deposition.region_height_m = {} m raised to 1.25 x the "
+                                    "largest clump, {:.1f} mm)",
+                                    o.deposition_region_height_m,
+                                    1e3 * LargestClumpDiameter())
+                      : std::string()),
+      fmt::format("deposition ran with kn and ks times {} (time step {:.3g} s), the test with "
+                  "the full stiffness (time step {:.3g} s, {} of the critical step)",
+                  o.deposition_stiffness_factor,
+                  dt_soft,
+                  dt_test,
+                  o.time_step_fraction),
+      fmt::format("settled when the mean unbalanced-force ratio < {} ({} in the last settle, "
+                  "before the plate moves) and the kinetic energy < {} J/kg, checked every {} "
+                  "steps",
+                  o.settle_max_unbalanced_ratio,
+                  o.settle_test_max_unbalanced_ratio,
+                  o.settle_max_kinetic_energy_J_per_kg,
+                  kChunkSteps),
+      o.levelling == Levelling::kLid
+          ? fmt::format("levelling: the rain was repeated until the settled surface stood {} "
+                        "mean diameters above the layer; the clumps whose centroid lay above "
+                        "{} m were removed; a rigid lid came down from the highest sphere to "
+                        "the layer height at {} m/s, striking off the pebbles it touched "
+                        "wherever it would have pressed more than {:.3g} kPa, was held while "
+                        "the bed settled under it (its peak pressure over the container "
+                        "{:.3g} kPa) and was taken away",
+                        o.deposition_surface_margin_diameters,
+                        o.layer_thickness_m,
+                        o.lid_speed_m_s,
+                        1e-3 * LidMaxPressure(),
+                        1e-3 * lid_peak_pressure_Pa)
+          : fmt::format("levelling removed the clumps whose {} lay above {} m (no lid)",
+                        o.levelling == Levelling::kTop ? "highest point" : "centroid",
+                        o.layer_thickness_m),
+      fmt::format("pebble-wall and pebble-plate friction {} (fixed: not moved by "
+                  "material.friction), stiffness as between pebbles",
+                  o.wall_friction),
+      fmt::format("the specimen was made with friction {} between pebbles and {} at the walls; "
+                  "the test's ({}, {}) was set before the last settle",
+                  o.deposition_friction,
+                  o.deposition_wall_friction,
+                  o.friction,
+                  o.wall_friction),
+      o.levelling == Levelling::kLid
+          ? fmt::format("the plate's zero is the levelled surface, the layer height {} m (or "
+                        "the highest sphere under the footprint where it stands higher: {:.2f} "
+                        "mm above the layer here); the first contact came {:.2f} mm below the "
+                        "zero; strain = penetration / layer thickness",
+                        o.layer_thickness_m,
+                        1e3 * (plate_start_z_m - o.layer_thickness_m),
+                        s.first_contact_penetration_mm)
+          : "the plate starts with its bottom face on the highest sphere under its footprint; "
+            "strain = penetration / layer thickness (the configured one)",
+      fmt::format("validity: at least {} pebbles on the plate at {} % strain; no pebble whose "
+                  "floor force rises by more than {} of the plate force (a column); overlaps "
+                  "under {} of the smaller radius; inertial number under {}",
+                  o.validity_min_plate_pebbles,
+                  o.validity_plate_pebbles_strain_percent,
+                  o.validity_max_floor_pebble_share,
+                  o.validity_max_overlap_fraction,
+                  o.max_inertial_number),
+      fmt::format("pressure is the mean vertical plate force over each row's {} steps, divided "
+                  "by the plate area",
+                  record_steps),
+      "contact statistics count every sphere-sphere contact between different clumps "
+      "(walls and plate excluded)",
+      fmt::format("inertial number I = (v / layer) d_mean sqrt(density / pressure), d_mean = "
+                  "{:.4g} m, volume-equivalent",
+                  MeanDiameter()),
+  };
+  return s;
+}
+
+}  // namespace pebbledem::solver
