@@ -49,9 +49,10 @@ kn_N_per_m = 4.8e5
 ks_N_per_m = 2.4e6
 [compression]
 record_every_percent = 0.05
-# Below the apparatus's scale (a pebble is half the layer): the verdict's thresholds are set so
-# that these machinery tests build on their runs; the verdict itself is tested in
-# compression_slow_test and micro_analysis_test.
+# Below the apparatus's scale (a pebble is half the layer) and pressed fast: the verdict's
+# thresholds are set so that these machinery tests build on their runs; the verdict itself is
+# tested in compression_slow_test and micro_analysis_test.
+max_inertial_number = 1.0
 [validity]
 min_plate_pebbles = 1
 max_floor_pebble_share = 1.0
