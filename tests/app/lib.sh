@@ -54,7 +54,7 @@ record_every_percent = 0.05
 # tested in compression_slow_test and micro_analysis_test.
 max_inertial_number = 1.0
 [validity]
-min_plate_pebbles = 1
+min_plate_pebbles = 0
 max_floor_pebble_share = 1.0
 max_overlap_fraction = 0.5
 [deposition]
