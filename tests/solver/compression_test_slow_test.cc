@@ -291,6 +291,20 @@ TEST(CompressionTest, ResumingWithAnotherConfigurationIsRefused) {
   const std::string none =
       pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, empty.path()); });
   EXPECT_NE(none.find("nothing to resume"), std::string::npos) << none;
+  // A hand-edited stage out of range is refused, naming the field (it used to hang).
+  o.friction = SmallBed().friction;
+  const fs::path driver = dir / "checkpoint" / "driver.json";
+  for (const char* bad : {"99", "-1"}) {
+    std::string text = Slurp(driver);
+    const std::size_t at = text.find("\"stage\": ");
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t end = text.find_first_of(",\n", at);
+    text.replace(at, end - at, std::string("\"stage\": ") + bad);
+    std::ofstream(driver, std::ios::binary) << text;
+    const std::string stage =
+        pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, dir.path()); });
+    EXPECT_NE(stage.find("driver.json: stage"), std::string::npos) << stage;
+  }
 }
 
 TEST(CompressionTest, SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness) {
