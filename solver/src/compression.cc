@@ -71,8 +71,7 @@ double CompressionTest::Impl::Penetration(std::int64_t j) const {
 // The weight of the bed under the plate's footprint (at porosity 0.4), N: below it the
 // floor's forces are the bed's own weight more than anything the plate adds.
 double CompressionTest::Impl::FootprintWeight() const {
-  return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m * options.plate_length_m *
-         options.plate_width_m;
+  return OverburdenPressure() * options.plate_length_m * options.plate_width_m;
 }
 
 // A column from plate to floor: the largest rise of one pebble's floor force since the

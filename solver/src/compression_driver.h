@@ -180,6 +180,10 @@ struct CompressionTest::Impl {
   }
 
   double HighestSphereTop() const;
+  // The highest sphere top of each clump, m, in clump order.
+  std::vector<double> ClumpTops() const;
+  // The bed's weight per area at the floor, density x 0.6 x g x layer (porosity 0.4), Pa.
+  double OverburdenPressure() const;
 
   // One clump's template and scale, as the config's draw says.
   std::pair<int, double> Draw();

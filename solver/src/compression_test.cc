@@ -68,6 +68,27 @@ double CompressionTest::Impl::HighestSphereTop() const {
   return top;
 }
 
+std::vector<double> CompressionTest::Impl::ClumpTops() const {
+  const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();  // in clump order
+  std::vector<double> tops;
+  tops.reserve(static_cast<std::size_t>(scene.num_clumps()));
+  std::size_t first = 0;
+  for (int c = 0; c < scene.num_clumps(); ++c) {
+    const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = first; k < first + count; ++k) {
+      top = std::max(top, spheres[k].z() + spheres[k].w());
+    }
+    tops.push_back(top);
+    first += count;
+  }
+  return tops;
+}
+
+double CompressionTest::Impl::OverburdenPressure() const {
+  return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m;
+}
+
 void CompressionTest::Impl::EndStage(Stage next) {
   stage = next;
   stage_start_time_s = scene.time_s();

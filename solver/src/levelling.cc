@@ -6,16 +6,10 @@ namespace pebbledem::solver {
 
 void CompressionTest::Impl::RunLevel() {
   std::vector<int> above;
-  const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();  // in clump order
-  std::size_t first = 0;
+  const std::vector<double> tops = ClumpTops();
   for (int c = 0; c < scene.num_clumps(); ++c) {
-    const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
-    double top = -std::numeric_limits<double>::infinity();
-    for (std::size_t k = first; k < first + count; ++k) {
-      top = std::max(top, spheres[k].z() + spheres[k].w());
-    }
-    first += count;
-    const double height = options.levelling == Levelling::kTop ? top : scene.clump(c).position.z();
+    const double height = options.levelling == Levelling::kTop ? tops[static_cast<std::size_t>(c)]
+                                                               : scene.clump(c).position.z();
     if (height > options.layer_thickness_m) above.push_back(c);
   }
   scene.RemoveClumps(above);
@@ -49,7 +43,7 @@ double CompressionTest::Impl::LidPressure() const {
 
 double CompressionTest::Impl::LidMaxPressure() const {
   if (options.lid_max_pressure_kPa > 0.0) return 1e3 * options.lid_max_pressure_kPa;
-  return options.density_kg_m3 * 0.6 * 9.81 * options.layer_thickness_m;
+  return OverburdenPressure();
 }
 
 // The lid would press harder than its limit: the pebbles it touches that stand above the

@@ -14,22 +14,43 @@ namespace pebbledem::solver {
 
 using Eigen::Vector3d;
 
+namespace {
+
+// The container floor in nx x ny square cells of about `cell_m`; in each, the highest sphere top
+// of the spheres (x, y, z, r) whose centre lies in it (-1 where none does). Cell (i, j) is
+// top[i * ny + j], centred at ((i + 0.5) L / nx, (j + 0.5) W / ny).
+struct SurfaceCells {
+  int nx = 1, ny = 1;
+  std::vector<double> top;
+};
+
+SurfaceCells HighestTops(const std::vector<Eigen::Vector4d>& spheres,
+                         double length_m,
+                         double width_m,
+                         double cell_m) {
+  SurfaceCells c;
+  c.nx = std::max(1, static_cast<int>(std::round(length_m / cell_m)));
+  c.ny = std::max(1, static_cast<int>(std::round(width_m / cell_m)));
+  c.top.assign(static_cast<std::size_t>(c.nx * c.ny), -1.0);
+  for (const auto& s : spheres) {
+    const int i = std::clamp(static_cast<int>(s.x() / length_m * c.nx), 0, c.nx - 1);
+    const int j = std::clamp(static_cast<int>(s.y() / width_m * c.ny), 0, c.ny - 1);
+    double& t = c.top[static_cast<std::size_t>(i * c.ny + j)];
+    t = std::max(t, s.z() + s.w());
+  }
+  return c;
+}
+
+}  // namespace
+
 SurfaceHeight MeasureSurface(const std::vector<Eigen::Vector4d>& spheres,
                              double length_m,
                              double width_m,
                              double cell_m) {
-  const int nx = std::max(1, static_cast<int>(std::round(length_m / cell_m)));
-  const int ny = std::max(1, static_cast<int>(std::round(width_m / cell_m)));
-  std::vector<double> top(static_cast<std::size_t>(nx * ny), -1.0);
-  for (const auto& s : spheres) {
-    const int i = std::clamp(static_cast<int>(s.x() / length_m * nx), 0, nx - 1);
-    const int j = std::clamp(static_cast<int>(s.y() / width_m * ny), 0, ny - 1);
-    double& t = top[static_cast<std::size_t>(i * ny + j)];
-    t = std::max(t, s.z() + s.w());
-  }
+  const SurfaceCells grid = HighestTops(spheres, length_m, width_m, cell_m);
   SurfaceHeight out;
   int cells = 0;
-  for (double t : top) {
+  for (double t : grid.top) {
     if (t < 0.0) continue;
     out.mean_m += t;
     out.max_m = std::max(out.max_m, t);
@@ -146,15 +167,13 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   r.spheres = scene.num_spheres();
   r.clumps_removed_by_levelling = removed_by_levelling;
   r.mean_diameter_m = mean_diameter_m;
-  const SurfaceHeight s = MeasureSurface(scene.SpherePositions(),
-                                         options.container_length_m,
-                                         options.container_width_m,
-                                         mean_diameter_m);
+  const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+  const double L = options.container_length_m, W = options.container_width_m;
+  const SurfaceHeight s = MeasureSurface(spheres, L, W, mean_diameter_m);
   r.surface_mean_m = s.mean_m;
   r.surface_max_m = s.max_m;
-  const double L = options.container_length_m, W = options.container_width_m;
   const double top = std::min(options.layer_thickness_m, s.mean_m);
-  const BedVoxels voxels(scene.SpherePositions(), L, W, top);
+  const BedVoxels voxels(spheres, L, W, top);
   r.porosity_layer = voxels.Porosity({0.0, 0.0, 0.0}, {L, W, top});
   const double d = mean_diameter_m;
   r.porosity = top > 2.0 * d && L > 2.0 * d && W > 2.0 * d
@@ -162,22 +181,14 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
                    : r.porosity_layer;
   // The surface under the plate: the cells whose centre lies under the footprint.
   {
-    const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
-    const int nx = std::max(1, static_cast<int>(std::round(L / d)));
-    const int ny = std::max(1, static_cast<int>(std::round(W / d)));
-    std::vector<double> cell(static_cast<std::size_t>(nx * ny), -1.0);
-    for (const auto& p : spheres) {
-      const int i = std::clamp(static_cast<int>(p.x() / L * nx), 0, nx - 1);
-      const int j = std::clamp(static_cast<int>(p.y() / W * ny), 0, ny - 1);
-      double& t = cell[static_cast<std::size_t>(i * ny + j)];
-      t = std::max(t, p.z() + p.w());
-    }
+    const SurfaceCells cells = HighestTops(spheres, L, W, d);
+    const int nx = cells.nx, ny = cells.ny;
     double sum = 0.0, sum_sq = 0.0;
     int count = 0;
     for (int i = 0; i < nx; ++i) {
       for (int j = 0; j < ny; ++j) {
         const double x = (i + 0.5) * L / nx, y = (j + 0.5) * W / ny;
-        const double t = cell[static_cast<std::size_t>(i * ny + j)];
+        const double t = cells.top[static_cast<std::size_t>(i * ny + j)];
         if (t < 0.0 || std::abs(x - 0.5 * L) > 0.5 * options.plate_length_m ||
             std::abs(y - 0.5 * W) > 0.5 * options.plate_width_m) {
           continue;

@@ -78,18 +78,12 @@ void CompressionTest::Impl::RunSettle(Stage next) {
     // (squeezed through it while it pressed) is struck off.
     scene.RemoveWall(lid);
     lid = -1;
-    const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
+    const std::vector<double> tops = ClumpTops();
     std::vector<int> above;
-    std::size_t first = 0;
     for (int c = 0; c < scene.num_clumps(); ++c) {
-      const auto count = static_cast<std::size_t>(scene.clump_sphere_count(c));
-      for (std::size_t k = first; k < first + count; ++k) {
-        if (spheres[k].z() + spheres[k].w() > options.layer_thickness_m + 0.02 * MeanDiameter()) {
-          above.push_back(c);
-          break;
-        }
+      if (tops[static_cast<std::size_t>(c)] > options.layer_thickness_m + 0.02 * MeanDiameter()) {
+        above.push_back(c);
       }
-      first += count;
     }
     scene.RemoveClumps(above);
     specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
