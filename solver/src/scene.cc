@@ -16,6 +16,7 @@
 #include "neighbor_grid.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/check.h"
+#include "pebbledem/solver/contact_law.h"
 #include "rigid_rotation.h"
 
 namespace pebbledem::solver {
@@ -75,6 +76,7 @@ struct Template {
   double volume_m3 = 0.0;
   Vector3d inertia_over_density = Vector3d::Zero();
   double bounding_radius = 0.0;
+  Vector3d axis_reach = Vector3d::Zero();  // AxisReach at scale 1, for the step bound
 };
 
 enum class WallKind { kPlane, kBox };
@@ -709,6 +711,7 @@ int Scene::AddTemplate(const clump::ClumpTemplate& t) {
   tt.volume_m3 = t.volume_m3;
   tt.inertia_over_density = t.inertia_over_density_m5;
   tt.bounding_radius = t.BoundingRadius();
+  tt.axis_reach = AxisReach(t.spheres);
   for (const clump::Sphere& s : t.spheres) {
     if (!(s.radius > 0.0)) throw Error::BadField(where, "spheres", "expected radii > 0");
     impl_->template_offset.push_back(s.center);
@@ -889,10 +892,9 @@ double Scene::CriticalTimeStep() const {
   const double k = m.MaxStiffness();
   double dt = std::numeric_limits<double>::infinity();
   for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
-    const double r =
-        m.c_scale[c] * m.templates[static_cast<std::size_t>(m.c_template[c])].bounding_radius;
-    dt = std::min(dt, std::sqrt(m.c_mass[c] / k));
-    dt = std::min(dt, std::sqrt(m.c_inertia[c].minCoeff() / (k * r * r)));
+    const Vector3d reach =
+        m.c_scale[c] * m.templates[static_cast<std::size_t>(m.c_template[c])].axis_reach;
+    dt = std::min(dt, RigidBodyStepBound(m.c_mass[c], m.c_inertia[c], reach, k));
   }
   return dt;
 }
@@ -1307,10 +1309,13 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     tt.volume_m3 = r.Get<double>();
     tt.inertia_over_density = r.GetVector();
     tt.bounding_radius = r.Get<double>();
+    std::vector<clump::Sphere> spheres;
     for (int k = 0; k < tt.sphere_count; ++k) {
       m.template_offset.push_back(r.GetVector());
       m.template_radius.push_back(r.Get<double>());
+      spheres.push_back({m.template_offset.back(), m.template_radius.back()});
     }
+    tt.axis_reach = AxisReach(spheres);
     m.templates.push_back(tt);
   }
   const std::size_t num_clumps = r.GetCount("clumps", kMaxItems);

@@ -2,6 +2,8 @@
 
 #include <functional>
 #include <limits>
+#include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -86,6 +88,31 @@ TEST(ContactLaw, EffectiveMassOfAWallContactIsTheBodyMass) {
 
 TEST(ContactLaw, CriticalStepIsTwoOverTheAngularFrequency) {
   EXPECT_DOUBLE_EQ(CriticalTimeStep(1.0, 4.0), 1.0);
+}
+
+// Two touching spheres of radius r along x, each of mass ms (inertia by hand: about x 2 x 0.4
+// ms r^2, about y and z 2 x (0.4 + 1) ms r^2). Reach from x: r; from y and z: 2 r. Bounds:
+// translation sqrt(2 ms / k), about x sqrt(0.8 ms / k), about y sqrt(2.8 ms r^2 / (k 4 r^2)) =
+// sqrt(0.7 ms / k), the smallest; the bounding-radius bound, sqrt(0.8 ms r^2 / (k 4 r^2)) =
+// sqrt(0.2 ms / k), is 1.87 times shorter.
+TEST(ContactLaw, ADumbbellsStepIsBoundByItsTumbleNotItsSpinAboutItsAxis) {
+  const double r = 0.004, ms = 2777.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r, k = 2.4e7;
+  const std::vector<clump::Sphere> spheres{{Eigen::Vector3d(-r, 0, 0), r},
+                                           {Eigen::Vector3d(r, 0, 0), r}};
+  const Eigen::Vector3d reach = AxisReach(spheres);
+  EXPECT_DOUBLE_EQ(reach.x(), r);
+  EXPECT_DOUBLE_EQ(reach.y(), 2.0 * r);
+  EXPECT_DOUBLE_EQ(reach.z(), 2.0 * r);
+  const Eigen::Vector3d inertia(0.8 * ms * r * r, 2.8 * ms * r * r, 2.8 * ms * r * r);
+  EXPECT_NEAR(
+      RigidBodyStepBound(2.0 * ms, inertia, reach, k) / std::sqrt(0.7 * ms / k), 1.0, 1e-12);
+  // A sphere: sqrt(0.4 m / k) about every axis, below sqrt(m / k).
+  const std::vector<clump::Sphere> one{{Eigen::Vector3d::Zero(), r}};
+  EXPECT_NEAR(
+      RigidBodyStepBound(ms, Eigen::Vector3d::Constant(0.4 * ms * r * r), AxisReach(one), k) /
+          std::sqrt(0.4 * ms / k),
+      1.0,
+      1e-12);
 }
 
 }  // namespace

@@ -597,7 +597,8 @@ Scene PressedBed() {
     if (std::abs(sp.x()) < 0.02 && std::abs(sp.y()) < 0.02) top = std::max(top, sp.z() + sp.w());
   }
   const int plate = scene.AddBox(Vector3d(0, 0, top + 0.0052), Vector3d(0.02, 0.02, 0.005));
-  scene.SetWallVelocity(plate, Vector3d(0, 0, -0.1));
+  // Slow enough that the plate keeps pressing the top dumbbells rather than knocking them off.
+  scene.SetWallVelocity(plate, Vector3d(0, 0, -0.05));
   return scene;
 }
 

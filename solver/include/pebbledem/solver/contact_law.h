@@ -3,8 +3,14 @@
 // function per formula. Used to choose time steps, to turn a restitution into a damping ratio,
 // and by the tests as the independent answers the integrator is checked against.
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pebbledem/clump/clump.h"
 
 namespace pebbledem::solver {
 
@@ -51,6 +57,37 @@ inline double RestitutionFromLocalDamping(double alpha) {
 // omega = sqrt(k / m). DEM practice uses a fraction of sqrt(m / k); see the solver options.
 inline double CriticalTimeStep(double mass, double stiffness) {
   return 2.0 * std::sqrt(mass / stiffness);
+}
+
+// How far a body's surface reaches from each of its axes (through the body origin), m: the
+// largest distance from the axis of a sphere's centre plus its radius. A contact force on the
+// body has at most this lever arm about that axis.
+inline Eigen::Vector3d AxisReach(const std::vector<clump::Sphere>& spheres) {
+  Eigen::Vector3d reach = Eigen::Vector3d::Zero();
+  for (const clump::Sphere& s : spheres) {
+    const Eigen::Vector3d c = s.center;
+    reach.x() = std::max(reach.x(), std::hypot(c.y(), c.z()) + s.radius);
+    reach.y() = std::max(reach.y(), std::hypot(c.x(), c.z()) + s.radius);
+    reach.z() = std::max(reach.z(), std::hypot(c.x(), c.y()) + s.radius);
+  }
+  return reach;
+}
+
+// The step bound of a rigid body on one spring of stiffness k (DEM practice takes a fraction
+// of it): sqrt(m / k) in translation and, about each principal axis i, sqrt(I_i / (k a_i^2))
+// with a_i the body's reach from that axis (AxisReach): a spring at the contact point turns
+// the body about axis i as a torsion spring of stiffness k a_i^2 at most. For a sphere,
+// sqrt(0.4) sqrt(m / k) about every axis; for an elongated clump the axis of least inertia is
+// also the one of least reach, so the bound is not the one of its bounding radius.
+inline double RigidBodyStepBound(double mass,
+                                 const Eigen::Vector3d& principal_inertia,
+                                 const Eigen::Vector3d& axis_reach,
+                                 double k) {
+  double dt = std::sqrt(mass / k);
+  for (int i = 0; i < 3; ++i) {
+    dt = std::min(dt, std::sqrt(principal_inertia[i] / (k * axis_reach[i] * axis_reach[i])));
+  }
+  return dt;
 }
 
 }  // namespace pebbledem::solver

@@ -211,9 +211,10 @@ class Scene {
   // keeping the stored shear forces (capped at the new limit on the next step).
   void SetFriction(double between_clumps, double walls);
 
-  // The critical time step of the scene now: min over clumps of sqrt(m / k) and
-  // sqrt(I_min / (k R^2)), with k the largest stiffness of any contact law and R the clump's
-  // bounding radius. Throws if the scene holds no clump.
+  // The critical time step of the scene now: min over clumps of RigidBodyStepBound
+  // (contact_law.h: sqrt(m / k), and sqrt(I_i / (k a_i^2)) about each principal axis with a_i
+  // the clump's reach from it), k the largest stiffness of any contact law. Throws if the
+  // scene holds no clump.
   double CriticalTimeStep() const;
   // The step in use (set on the first Step() from the options, or by SetTimeStep()).
   double time_step() const;
