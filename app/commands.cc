@@ -70,7 +70,14 @@ namespace {
 
 // The files a run writes; --force removes these and nothing else from the folder.
 void RemoveRunOutputs(const fs::path& run) {
-  for (const char* dir : {"checkpoint", "checkpoint.new", "checkpoint.old", "vtk", "liggghts"}) {
+  for (const char* dir : {"checkpoint",
+                          "checkpoint.new",
+                          "checkpoint.old",
+                          "specimen",
+                          "specimen.new",
+                          "specimen.old",
+                          "vtk",
+                          "liggghts"}) {
     fs::remove_all(run / dir);
   }
   for (const auto& entry : fs::directory_iterator(run)) {
@@ -217,6 +224,21 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
 }
 
 int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
+  const fs::path specimen =
+      sim.specimen.empty() ? fs::path() : solver::CompressionTest::SpecimenFolder(sim.specimen);
+  if (!specimen.empty() && sim.engine != "embedded") {
+    throw Error::BadValue("simulate",
+                          "--specimen",
+                          sim.specimen.string(),
+                          "the embedded engine (LIGGGHTS makes its own specimen)");
+  }
+  if (!specimen.empty() &&
+      fs::absolute(sim.specimen).lexically_normal() == fs::absolute(sim.run).lexically_normal()) {
+    throw Error::BadValue("simulate",
+                          "--specimen",
+                          sim.specimen.string(),
+                          "another run's folder than -o (the run writes its own specimen/)");
+  }
   if (sim.engine == "liggghts") return RunSimulateLiggghts(ctx, sim);
   const auto start = std::chrono::steady_clock::now();
   const fs::path run = sim.run;
@@ -256,9 +278,11 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   hooks.on_chunk = [&progress](std::string_view stage, double fraction, std::int64_t) {
     progress(stage, fraction);
   };
-  solver::CompressionTest test = sim.resume
-                                     ? solver::CompressionTest::Resume(options, lib, run, hooks)
-                                     : solver::CompressionTest(options, lib, run, hooks);
+  solver::CompressionTest test =
+      sim.resume ? solver::CompressionTest::Resume(options, lib, run, hooks)
+      : specimen.empty()
+          ? solver::CompressionTest(options, lib, run, hooks)
+          : solver::CompressionTest::FromSpecimen(options, lib, specimen, run, hooks);
   const solver::CompressionTestSummary summary = test.Run();
   progress.Finish();
   for (const auto& w : summary.warnings) spdlog::warn("{}", w);
@@ -270,6 +294,9 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   meta.assumptions = summary.assumptions;
   meta.notes = {
       {"resumed", sim.resume ? "yes (timings are this session's)" : "no"},
+      {"specimen_from",
+       specimen.empty() ? std::string("this run")
+                        : fs::absolute(sim.specimen).lexically_normal().string()},
       {"clumps", std::to_string(sp.clumps)},
       {"spheres", std::to_string(sp.spheres)},
       {"clumps_removed_by_levelling", std::to_string(sp.clumps_removed_by_levelling)},

@@ -56,7 +56,10 @@ int RunImport(const Context& ctx, const ImportOptions& options);
 struct SimulateOptions {
   std::filesystem::path config;  // empty with resume: the run folder's own config.toml
   std::filesystem::path run;
-  bool resume = false;              // continue the run in `run` from its restart files
+  bool resume = false;  // continue the run in `run` from its restart files
+  // Press the specimen another run made (that run's folder; its specimen/) instead of making
+  // one: the configuration may differ from that run's in the test's keys only.
+  std::filesystem::path specimen;
   bool force = false;               // overwrite a run folder that holds a run
   std::string engine = "embedded";  // or "liggghts": the deck, run under mpirun, converted
   int processes = 2;                // liggghts: MPI processes

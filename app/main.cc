@@ -162,6 +162,13 @@ int main(int argc, char** argv) {
   auto* sim_resume_opt = simulate->add_option(
       "--resume", sim_resume, "Continue the run in this folder from its restart files");
   sim_resume_opt->excludes(sim_config)->excludes(sim_output);
+  simulate
+      ->add_option("--specimen",
+                   sim.specimen,
+                   "Press the specimen this run folder made (its specimen/) instead of making "
+                   "one; CONFIG may differ from that run's in the plate, the friction, the "
+                   "compression's records and the verdict")
+      ->excludes(sim_resume_opt);
   simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
   simulate
       ->add_option("--engine",

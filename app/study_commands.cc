@@ -34,7 +34,8 @@ fs::path SelfExecutable() {
   return fs::path(std::string(buffer.data(), static_cast<std::size_t>(n)));
 }
 
-// `pebbledem --threads T simulate CONFIG -o RUN` (or `simulate --resume RUN`) as a child
+// `pebbledem --threads T simulate CONFIG -o RUN [--specimen FROM]` (or `simulate --resume
+// RUN`) as a child
 // process with stdout and stderr appended to the run's log; returns its exit code.
 study::RunExecutor ChildProcessExecutor() {
   const std::string self = SelfExecutable().string();
@@ -44,6 +45,7 @@ study::RunExecutor ChildProcessExecutor() {
       args.insert(args.end(), {"--resume", r.folder.string()});
     } else {
       args.insert(args.end(), {r.config.string(), "-o", r.folder.string()});
+      if (!r.specimen.empty()) args.insert(args.end(), {"--specimen", r.specimen.string()});
     }
     const int rc = RunProgram({.arguments = args, .log = r.log, .append = true});
     if (rc == -1) throw Error(fmt::format("cannot start {}", self));

@@ -11,6 +11,7 @@
 #include "pebbledem/core/error.h"
 #include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/solver/compression_test.h"
+#include "pebbledem/solver/contact_law.h"
 
 namespace pebbledem::liggghts {
 namespace fs = std::filesystem;
@@ -110,13 +111,20 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
                           "\"top\": the LIGGGHTS export removes every clump that reaches above "
                           "the layer (the lid is not exported yet)");
   }
+  if (o.plate_control != solver::PlateControl::kConstant) {
+    throw Error::BadValue("config",
+                          "plate.control",
+                          std::string(solver::ToString(o.plate_control)),
+                          "\"constant\": the LIGGGHTS export moves the plate at "
+                          "plate.speed_mm_per_min (the quasi-static plate is not exported yet)");
+  }
   if (library.clumps.empty()) throw Error::BadFile(library.folder.string(), "holds no clump");
   fs::create_directories(folder / "templates");
   const double s = o.size_ratio, rho = o.density_kg_m3;
   const double k = std::max(o.kn_N_per_m, o.ks_N_per_m);
 
-  // Templates, their exact masses and the critical step (as the embedded solver's: the smallest
-  // of sqrt(m / k) and sqrt(I_min / (k R^2)) over the clumps, R the bounding radius).
+  // Templates, their exact masses and the critical step (the embedded solver's bound,
+  // RigidBodyStepBound, smallest over the clumps).
   DeckSummary d;
   d.templates = static_cast<int>(library.clumps.size());
   double mean_volume = 0.0, mean_mass = 0.0, critical = HUGE_VAL, largest_radius = 0.0;
@@ -138,7 +146,7 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
     mean_volume += volume / d.templates;
     mean_mass += mass / d.templates;
     critical = std::min(
-        {critical, std::sqrt(mass / k), std::sqrt(inertia.minCoeff() / (k * radius * radius))});
+        critical, solver::RigidBodyStepBound(mass, inertia, s * solver::AxisReach(c.spheres), k));
     std::string spheres;
     for (const clump::Sphere& sp : c.spheres) {
       smallest_sphere = std::min(smallest_sphere, s * sp.radius);

@@ -50,6 +50,8 @@ void CompressionTest::Impl::StartCompression() {
                                         std::llround(options.record_every_percent / 100.0 *
                                                      options.layer_thickness_m / step_penetration));
   compress_start_step = scene.step_count();
+  penetration_m = 0.0;
+  plate_velocity_m_s = PlateSpeed();
   next_checkpoint = 0;
   rows.clear();
   table.clear();
@@ -68,6 +70,78 @@ double CompressionTest::Impl::Penetration(std::int64_t j) const {
   return PlateSpeed() * scene.time_step() * static_cast<double>(j);
 }
 
+namespace {
+// Penetrations closer than this share of a row are the same (rows end on exact targets).
+constexpr double kSameRow = 1e-9;
+}  // namespace
+
+bool CompressionTest::Impl::CheckpointReached(std::size_t i, std::int64_t j) const {
+  if (!QuasiStatic()) return j >= CheckpointStep(i);
+  const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
+  return penetration_m >= CheckpointPenetration(i) - kSameRow * row;
+}
+
+bool CompressionTest::Impl::Finished(std::int64_t j) const {
+  if (!QuasiStatic()) return j >= compress_steps;
+  const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
+  return penetration_m >= FinalPenetration() - kSameRow * row;
+}
+
+double CompressionTest::Impl::QuasiStaticSpeed() const {
+  const double slowest = PlateSpeed();
+  const double fastest = options.plate_max_speed_mm_per_min / 60000.0;
+  if (rows.empty()) return slowest;
+  const CurveRow& last = rows.back();
+  const double pressure_Pa = 1e3 * last[2];
+  // The speed at which the last row's pressure gives the target inertial number.
+  double v = pressure_Pa > 0.0 ? options.quasi_static_inertial_number * options.layer_thickness_m /
+                                     MeanDiameter() * std::sqrt(pressure_Pa / options.density_kg_m3)
+                               : slowest;
+  v = std::min(v, 1.2 * plate_velocity_m_s);  // no jolt: at most 20 % faster a row
+  if (last[5] > options.quasi_static_max_unbalanced_ratio) {
+    v = std::min(v, 0.5 * plate_velocity_m_s);  // the bed lags behind the plate
+  }
+  return std::clamp(v, slowest, fastest);
+}
+
+PlateRow CompressionTest::Impl::PlanRow(std::int64_t j) const {
+  PlateRow p;
+  if (!QuasiStatic()) {
+    // To the next row or checkpoint, whichever comes first.
+    std::int64_t end = std::min(compress_steps, (j / record_steps + 1) * record_steps);
+    if (next_checkpoint < options.checkpoints_percent.size()) {
+      end = std::min(end, std::max(j + 1, CheckpointStep(next_checkpoint)));
+    }
+    p.steps = end - j;
+    p.velocity_m_s = PlateSpeed();
+    p.start_m = Penetration(j);
+    return p;
+  }
+  const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
+  // The next row boundary above the penetration now, then the checkpoint and the end.
+  double target = (std::floor(penetration_m / row + kSameRow) + 1.0) * row;
+  target = std::min(target, FinalPenetration());
+  if (next_checkpoint < options.checkpoints_percent.size() &&
+      CheckpointPenetration(next_checkpoint) > penetration_m + kSameRow * row) {
+    target = std::min(target, CheckpointPenetration(next_checkpoint));
+  }
+  const double dt = scene.time_step();
+  const double travel = target - penetration_m;
+  // A whole number of steps: the fewest at or under the speed wanted, within the bounds (at
+  // most the steps of the slowest speed, at least those of the fastest).
+  auto steps_at = [&](double v, bool round_up) {
+    const double x = travel / (v * dt);
+    return static_cast<std::int64_t>(round_up ? std::ceil(x - kSameRow) : std::floor(x + kSameRow));
+  };
+  const std::int64_t fewest =
+      std::max<std::int64_t>(1, steps_at(options.plate_max_speed_mm_per_min / 60000.0, true));
+  const std::int64_t most = std::max(fewest, steps_at(PlateSpeed(), false));
+  p.steps = std::clamp(steps_at(QuasiStaticSpeed(), true), fewest, most);
+  p.velocity_m_s = travel / (static_cast<double>(p.steps) * dt);
+  p.start_m = penetration_m;
+  return p;
+}
+
 // The weight of the bed under the plate's footprint (at porosity 0.4), N: below it the
 // floor's forces are the bed's own weight more than anything the plate adds.
 double CompressionTest::Impl::FootprintWeight() const {
@@ -83,8 +157,7 @@ void CompressionTest::Impl::CheckColumn(const std::vector<ContactRecord>& contac
   const double share = FloorColumnShare(contacts, kFloor, floor_force_at_rest, plate_force_N);
   if (share > floor_share_max) {
     floor_share_max = share;
-    floor_share_strain_percent =
-        100.0 * Penetration(scene.step_count() - compress_start_step) / options.layer_thickness_m;
+    floor_share_strain_percent = 100.0 * penetration_m / options.layer_thickness_m;
   }
 }
 
@@ -107,10 +180,9 @@ void CompressionTest::Impl::MicroAnalysis(double strain, double plate_force_N) {
 
 void CompressionTest::Impl::RunCompression() {
   const double area = options.plate_length_m * options.plate_width_m;
-  const double gamma_dot = PlateSpeed() / options.layer_thickness_m;
   const double d_mean = MeanDiameter();
   std::int64_t j = scene.step_count() - compress_start_step;
-  if (j == 0 && next_checkpoint < options.checkpoints_percent.size() && CheckpointStep(0) == 0) {
+  if (j == 0 && next_checkpoint < options.checkpoints_percent.size() && CheckpointReached(0, 0)) {
     MicroAnalysis(options.checkpoints_percent[0], 0.0);
     next_checkpoint = 1;
     rows.push_back({0.0,
@@ -124,45 +196,64 @@ void CompressionTest::Impl::RunCompression() {
                     -1.0,
                     -scene.wall_load(kFloor).force.z(),
                     scene.time_s(),
-                    0.0});
+                    0.0,
+                    60000.0 * plate_velocity_m_s});
     WriteCurve();
   }
-  while (j < compress_steps) {
-    // To the next row or checkpoint, whichever comes first; rows are means over their steps.
-    std::int64_t end = std::min(compress_steps, (j / record_steps + 1) * record_steps);
-    if (next_checkpoint < options.checkpoints_percent.size()) {
-      end = std::min(end, std::max(j + 1, CheckpointStep(next_checkpoint)));
-    }
+  while (!Finished(j)) {
+    // Rows are means over their steps.
+    const PlateRow p = PlanRow(j);
+    plate_velocity_m_s = p.velocity_m_s;
+    scene.SetWallVelocity(plate, {0.0, 0.0, -p.velocity_m_s});
+    auto penetration_after = [&](std::int64_t k) {  // k steps into the row
+      return QuasiStatic() ? p.start_m + p.velocity_m_s * scene.time_step() * static_cast<double>(k)
+                           : Penetration(j + k);
+    };
     double plate_sum = 0.0, floor_sum = 0.0;
     int plate_contacts = 0;
-    const std::int64_t n = end - j;
-    for (std::int64_t k = 0; k < n; ++k) {
+    for (std::int64_t k = 0; k < p.steps; ++k) {
       scene.Step(1);
       plate_sum += scene.wall_load(plate).force.z();
       floor_sum -= scene.wall_load(kFloor).force.z();
       plate_contacts = scene.wall_load(plate).contacts;
       if (first_contact_penetration_m < 0.0 && plate_contacts > 0) {
-        first_contact_penetration_m = Penetration(j + k + 1);
+        first_contact_penetration_m = penetration_after(k + 1);
       }
     }
-    j = end;
-    const double force = plate_sum / static_cast<double>(n);
+    const double pen = penetration_after(p.steps);
+    j += p.steps;
+    if (QuasiStatic()) {
+      // The row's target exactly (the row was trimmed to end on it).
+      const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
+      const double nearest = std::round(pen / row) * row;
+      penetration_m = std::abs(pen - nearest) < kSameRow * row ? nearest : pen;
+      for (std::size_t i = 0; i < options.checkpoints_percent.size(); ++i) {
+        if (std::abs(pen - CheckpointPenetration(i)) < kSameRow * row) {
+          penetration_m = CheckpointPenetration(i);
+        }
+      }
+      if (std::abs(pen - FinalPenetration()) < kSameRow * row) penetration_m = FinalPenetration();
+    } else {
+      penetration_m = pen;
+    }
+    const double n = static_cast<double>(p.steps);
+    const double force = plate_sum / n;
     const double pressure = force / area;
-    const double pen = Penetration(j);
+    const double gamma_dot = p.velocity_m_s / options.layer_thickness_m;
     const double inertial = pressure > 0.0
                                 ? gamma_dot * d_mean * std::sqrt(options.density_kg_m3 / pressure)
                                 : -1.0;  // undefined without a load (written as an empty field)
     const StepStatistics st = scene.statistics();
     test_max_overlap_fraction = std::max(test_max_overlap_fraction, st.max_overlap_fraction);
+    const double strain = 100.0 * penetration_m / options.layer_thickness_m;
     if (plate_pebbles < 0 &&
-        (100.0 * pen / options.layer_thickness_m >= options.validity_plate_pebbles_strain_percent ||
-         j >= compress_steps)) {
+        (strain >= options.validity_plate_pebbles_strain_percent - 1e-9 || Finished(j))) {
       const std::vector<ContactRecord> contacts = scene.Contacts();
       plate_pebbles = ClumpsOnWall(contacts, plate);
       CheckColumn(contacts, force);
     }
-    rows.push_back({100.0 * pen / options.layer_thickness_m,
-                    1e3 * pen,
+    rows.push_back({strain,
+                    1e3 * penetration_m,
                     1e-3 * pressure,
                     force,
                     KineticEnergy(),
@@ -170,17 +261,19 @@ void CompressionTest::Impl::RunCompression() {
                     static_cast<double>(st.active_contacts),
                     static_cast<double>(plate_contacts),
                     inertial,
-                    floor_sum / static_cast<double>(n),
+                    floor_sum / n,
                     scene.time_s(),
-                    static_cast<double>(j)});
+                    static_cast<double>(j),
+                    60000.0 * p.velocity_m_s});
     if (next_checkpoint < options.checkpoints_percent.size() &&
-        j >= CheckpointStep(next_checkpoint)) {
+        CheckpointReached(next_checkpoint, j)) {
       MicroAnalysis(options.checkpoints_percent[next_checkpoint], force);
       ++next_checkpoint;
       WriteCurve();
       WriteCheckpoint();
     }
-    Notify(static_cast<double>(j) / static_cast<double>(compress_steps));
+    Notify(QuasiStatic() ? penetration_m / FinalPenetration()
+                         : static_cast<double>(j) / static_cast<double>(compress_steps));
     MaybeCheckpoint();
   }
   while (next_checkpoint < options.checkpoints_percent.size()) {
@@ -201,12 +294,12 @@ void CompressionTest::Impl::WriteCurve() const {
   WriteFileAtomically(run / "pressure_strain.csv", [this](std::ostream& out) {
     out << "strain_percent,penetration_mm,pressure_kPa,plate_force_N,kinetic_energy_J,"
            "unbalanced_force_ratio,contacts,plate_contacts,inertial_number,floor_force_N,"
-           "time_s,step\n";
+           "time_s,step,plate_speed_mm_per_min\n";
     for (const auto& r : rows) {
       const std::string inertial = r[8] >= 0.0 ? fmt::format("{:.6g}", r[8]) : std::string();
       out << fmt::format(
           "{:.6f},{:.6f},{:.9g},{:.9g},{:.9g},{:.6g},{:.0f},{:.0f},{},{:.9g},"
-          "{:.9g},{:.0f}\n",
+          "{:.9g},{:.0f},{:.6g}\n",
           r[0],
           r[1],
           r[2],
@@ -218,7 +311,8 @@ void CompressionTest::Impl::WriteCurve() const {
           inertial,
           r[9],
           r[10],
-          r[11]);
+          r[11],
+          r[12]);
     }
   });
 }

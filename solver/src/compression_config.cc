@@ -46,6 +46,24 @@ Levelling LevellingFromString(std::string_view name) {
       fmt::format("unknown levelling \"{}\": expected \"lid\", \"top\" or \"centroid\"", name));
 }
 
+std::string_view ToString(PlateControl mode) {
+  switch (mode) {
+    case PlateControl::kConstant:
+      return "constant";
+    case PlateControl::kQuasiStatic:
+      return "quasi_static";
+  }
+  return "?";
+}
+
+PlateControl PlateControlFromString(std::string_view name) {
+  for (PlateControl m : {PlateControl::kConstant, PlateControl::kQuasiStatic}) {
+    if (name == ToString(m)) return m;
+  }
+  throw Error(
+      fmt::format("unknown plate control \"{}\": expected \"constant\" or \"quasi_static\"", name));
+}
+
 void CompressionTestOptions::Validate(std::string_view source) const {
   auto bad = [&](std::string_view key, double value, std::string_view expected) {
     throw Error::BadValue(source, key, fmt::format("{}", value), expected);
@@ -65,6 +83,21 @@ void CompressionTestOptions::Validate(std::string_view source) const {
   }
   if (final_strain_percent >= 100.0) {
     bad("plate.final_strain_percent", final_strain_percent, "a number in (0, 100)");
+  }
+  if (plate_control == PlateControl::kQuasiStatic) {
+    if (plate_max_speed_mm_per_min < plate_speed_mm_per_min) {
+      bad("plate.max_speed_mm_per_min",
+          plate_max_speed_mm_per_min,
+          fmt::format(">= plate.speed_mm_per_min = {} (the slowest the quasi-static plate "
+                      "goes)",
+                      plate_speed_mm_per_min));
+    }
+    if (quasi_static_inertial_number >= max_inertial_number) {
+      bad("plate.quasi_static_inertial_number",
+          quasi_static_inertial_number,
+          fmt::format("< compression.max_inertial_number = {} (the verdict's limit)",
+                      max_inertial_number));
+    }
   }
   if (draw == DrawMode::kTable) {
     if (size_diameters_mm.empty()) {
@@ -128,6 +161,14 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
       config.Number("plate.speed_mm_per_min", o.plate_speed_mm_per_min, positive);
   o.final_strain_percent =
       config.Number("plate.final_strain_percent", o.final_strain_percent, positive);
+  o.plate_control = PlateControlFromString(
+      config.String("plate.control", ToString(o.plate_control), {"constant", "quasi_static"}));
+  o.plate_max_speed_mm_per_min =
+      config.Number("plate.max_speed_mm_per_min", o.plate_max_speed_mm_per_min, positive);
+  o.quasi_static_inertial_number =
+      config.Number("plate.quasi_static_inertial_number", o.quasi_static_inertial_number, positive);
+  o.quasi_static_max_unbalanced_ratio = config.Number(
+      "plate.quasi_static_max_unbalanced_ratio", o.quasi_static_max_unbalanced_ratio, positive);
 
   o.density_kg_m3 = config.Number("material.density_kg_m3", o.density_kg_m3, positive);
   o.kn_N_per_m = config.Number("material.kn_N_per_m", o.kn_N_per_m, positive);

@@ -47,7 +47,7 @@ using nlohmann::json;
 // Steps between looks at the scene outside the compression (settling criteria, progress,
 // wall-clock checkpoints). Fixed, so that every decision falls on the same step in a resumed run.
 constexpr int kChunkSteps = 200;
-constexpr int kDriverFormatVersion = 2;
+constexpr int kDriverFormatVersion = 3;
 // The switch from the deposition's stiffness to the test's: this many equal ratios.
 constexpr int kStiffeningSteps = 8;
 constexpr int kStiffeningChunks = 2;
@@ -109,6 +109,17 @@ inline Eigen::Quaterniond RandomOrientation(std::mt19937_64& rng) {
   return q.normalized();
 }
 
+// One row of pressure_strain.csv, its columns in the file's order (WriteCurve).
+using CurveRow = std::array<double, 13>;
+
+// The plate's next row: `steps` steps at `velocity_m_s` (downwards), from `start_m` of
+// penetration.
+struct PlateRow {
+  std::int64_t steps = 1;
+  double velocity_m_s = 0.0;
+  double start_m = 0.0;
+};
+
 struct CompressionTest::Impl {
   CompressionTestOptions options;
   const clump::Library* library = nullptr;
@@ -150,10 +161,15 @@ struct CompressionTest::Impl {
   std::int64_t compress_steps = 0;  // to the final strain
   std::int64_t record_steps = 1;    // steps per row of the curve
   std::size_t next_checkpoint = 0;  // index into options.checkpoints_percent
-  std::vector<std::array<double, 12>> rows;
+  // The quasi-static plate (plate.control): the penetration at the last row's end, m, and the
+  // speed the plate last moved at, m/s.
+  double penetration_m = 0.0;
+  double plate_velocity_m_s = 0.0;
+  std::vector<CurveRow> rows;
   std::vector<ContactForceSummary> table;
 
   SpecimenReport specimen;
+  fs::path specimen_source;  // the folder of the specimen pressed here (FromSpecimen), or empty
   double dt_soft = 0.0, dt_test = 0.0;
   std::vector<std::string> warnings;
   std::vector<std::pair<std::string, double>> timings;
@@ -243,9 +259,33 @@ struct CompressionTest::Impl {
 
   void StartCompression();
 
+  bool QuasiStatic() const { return options.plate_control == PlateControl::kQuasiStatic; }
+
   std::int64_t CheckpointStep(std::size_t i) const;
 
+  double CheckpointPenetration(std::size_t i) const {
+    return options.checkpoints_percent[i] / 100.0 * options.layer_thickness_m;
+  }
+
+  double FinalPenetration() const {
+    return options.final_strain_percent / 100.0 * options.layer_thickness_m;
+  }
+
+  // The constant plate's penetration after `j` steps of the compression.
   double Penetration(std::int64_t j) const;
+
+  // The next row of the curve, from step `j` of the compression: to the next row's strain or
+  // checkpoint, at the constant speed, or (quasi_static) at the speed QuasiStaticSpeed picks
+  // trimmed to land on it in a whole number of steps.
+  PlateRow PlanRow(std::int64_t j) const;
+
+  // The quasi-static plate's speed for the next row (PlateControl), from the last row.
+  double QuasiStaticSpeed() const;
+
+  // Whether the plate, at step j of the compression, has reached checkpoint i; the final
+  // strain.
+  bool CheckpointReached(std::size_t i, std::int64_t j) const;
+  bool Finished(std::int64_t j) const;
 
   // The weight of the bed under the plate's footprint (at porosity 0.4), N: below it the
   // floor's forces are the bed's own weight more than anything the plate adds.
@@ -272,11 +312,23 @@ struct CompressionTest::Impl {
 
   json DriverState() const;
 
-  void LoadDriverState(const json& j, const fs::path& file);
+  // `whole`: the configuration must be the run's own (a resume); else only what makes the
+  // specimen (FromSpecimen).
+  void LoadDriverState(const json& j, const fs::path& file, bool whole = true);
 
   json LibraryFingerprint() const;
 
   json OptionsFingerprint() const;
+
+  // What decides the specimen up to its saving (SaveSpecimen): everything but the test's
+  // friction, the plate, the compression's records and the verdict's limits.
+  static json SpecimenFingerprint(const CompressionTestOptions& o);
+
+  // The restart files (scene.bin, driver.json) into `dir`, replaced by renames.
+  void WriteRestartFiles(const fs::path& dir) const;
+
+  // The bed as made, before the test's friction: specimen/ (FromSpecimen).
+  void SaveSpecimen() const;
 
   // Scene and driver state go into a new folder that replaces the old one by renames, so a kill
   // at any moment leaves one complete checkpoint (checkpoint/ or, between the renames,

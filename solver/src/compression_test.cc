@@ -132,6 +132,53 @@ CompressionTest CompressionTest::Resume(const CompressionTestOptions& options,
   return CompressionTest(std::move(impl));
 }
 
+CompressionTest CompressionTest::FromSpecimen(const CompressionTestOptions& options,
+                                              const clump::Library& library,
+                                              const fs::path& specimen_folder,
+                                              fs::path run_folder,
+                                              CompressionTestHooks hooks) {
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.options = options;
+  m.library = &library;
+  m.run = std::move(run_folder);
+  m.hooks = std::move(hooks);
+  const fs::path driver = specimen_folder / "driver.json";
+  std::ifstream in(driver);
+  if (!in) {
+    throw Error::BadFile(specimen_folder.string(),
+                         "holds no saved specimen (driver.json): expected a run's specimen/ "
+                         "folder, written once its bed is made");
+  }
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
+  }
+  m.LoadDriverState(j, driver, /*whole=*/false);
+  if (m.stage != Stage::kSettleStiff) {
+    throw Error::BadField(driver.string(), "stage", "expected a specimen saved before its test");
+  }
+  m.scene = Scene::ReadCheckpoint(specimen_folder / "scene.bin", m.MakeSceneOptions());
+  // This test's friction, then its last settle, as the run that made the specimen did.
+  m.scene.SetFriction(m.options.friction, m.options.wall_friction);
+  m.specimen_source = fs::absolute(specimen_folder).lexically_normal();
+  fs::create_directories(m.run);
+  m.SaveSpecimen();  // the run's own copy: a run pressed from it is pressed from the same bits
+  m.WriteCheckpoint();
+  return CompressionTest(std::move(impl));
+}
+
+fs::path CompressionTest::SpecimenFolder(const fs::path& run_folder) {
+  return run_folder / "specimen";
+}
+
+bool CompressionTest::SameSpecimen(const CompressionTestOptions& a,
+                                   const CompressionTestOptions& b) {
+  return Impl::SpecimenFingerprint(a) == Impl::SpecimenFingerprint(b);
+}
+
 bool CompressionTest::HasCheckpoint(const fs::path& run_folder) {
   return fs::exists(run_folder / "checkpoint" / "driver.json") ||
          fs::exists(run_folder / "checkpoint.old" / "driver.json");

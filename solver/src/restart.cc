@@ -12,6 +12,8 @@ json CompressionTest::Impl::DriverState() const {
   j["format_version"] = kDriverFormatVersion;
   j["library"] = LibraryFingerprint();
   j["options"] = OptionsFingerprint();
+  j["specimen_options"] = SpecimenFingerprint(options);
+  j["specimen_source"] = specimen_source.string();
   j["stage"] = static_cast<int>(stage);
   j["rng"] = rng_state.str();
   j["target_volume_m3"] = target_volume_m3;
@@ -40,6 +42,8 @@ json CompressionTest::Impl::DriverState() const {
   j["compress_steps"] = compress_steps;
   j["record_steps"] = record_steps;
   j["next_checkpoint"] = next_checkpoint;
+  j["penetration_m"] = penetration_m;
+  j["plate_velocity_m_s"] = plate_velocity_m_s;
   // Row by row (gcc 12 warns of a null dereference inside nlohmann's array-of-arrays path).
   json rows_json = json::array();
   for (const auto& r : rows) {
@@ -58,7 +62,7 @@ json CompressionTest::Impl::DriverState() const {
   return j;
 }
 
-void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file) {
+void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file, bool whole) {
   if (j.value("format_version", 0) != kDriverFormatVersion) {
     throw Error::BadField(
         file.string(), "format_version", fmt::format("expected {}", kDriverFormatVersion));
@@ -69,11 +73,21 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file)
                           "the checkpoint was written for another clump library (templates "
                           "differ); resume with the library the run started with");
   }
-  if (j.at("options") != OptionsFingerprint()) {
+  if (whole && j.at("options") != OptionsFingerprint()) {
     throw Error::BadField(file.string(),
                           "options",
                           "the checkpoint was written with another configuration; resume "
                           "with the run's own config.toml");
+  }
+  if (!whole && j.at("specimen_options") != SpecimenFingerprint(options)) {
+    throw Error::BadField(file.string(),
+                          "specimen_options",
+                          "the specimen was made by another configuration (its container, "
+                          "gravel, rain, levelling, stiffness, damping or seed differ, or the "
+                          "deposition's friction, which follows material.friction unless "
+                          "deposition.friction is given); press it with a configuration that "
+                          "differs only in the plate, the friction, the compression's records "
+                          "or the verdict");
   }
   const int stage_number = j.at("stage").get<int>();
   if (stage_number < 0 || stage_number > static_cast<int>(Stage::kDone)) {
@@ -84,6 +98,7 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file)
                                       static_cast<int>(Stage::kDone)));
   }
   stage = static_cast<Stage>(stage_number);
+  specimen_source = j.at("specimen_source").get<std::string>();
   std::istringstream rng_state(j.at("rng").get<std::string>());
   rng_state >> rng;
   target_volume_m3 = j.at("target_volume_m3");
@@ -112,7 +127,9 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file)
   compress_steps = j.at("compress_steps");
   record_steps = j.at("record_steps");
   next_checkpoint = j.at("next_checkpoint");
-  rows = j.at("rows").get<std::vector<std::array<double, 12>>>();
+  penetration_m = j.at("penetration_m");
+  plate_velocity_m_s = j.at("plate_velocity_m_s");
+  rows = j.at("rows").get<std::vector<CurveRow>>();
   table.clear();
   for (const auto& t : j.at("table")) table.push_back(ContactForceSummaryFromJson(t));
   specimen = SpecimenFromJson(j.at("specimen"));
@@ -129,9 +146,7 @@ json CompressionTest::Impl::LibraryFingerprint() const {
   return ids;
 }
 
-json CompressionTest::Impl::OptionsFingerprint() const {
-  // Everything that decides the physics; the checkpoint cadence and outputs may change.
-  const auto& o = options;
+json CompressionTest::Impl::SpecimenFingerprint(const CompressionTestOptions& o) {
   return json{o.seed,
               o.container_length_m,
               o.container_width_m,
@@ -143,19 +158,11 @@ json CompressionTest::Impl::OptionsFingerprint() const {
               o.lid_speed_m_s,
               o.lid_max_pressure_kPa,
               o.deposition_surface_margin_diameters,
-              o.validity_plate_pebbles_strain_percent,
               o.size_diameters_mm,
               o.size_mass_fractions,
-              o.plate_length_m,
-              o.plate_width_m,
-              o.plate_thickness_m,
-              o.plate_speed_mm_per_min,
-              o.final_strain_percent,
               o.density_kg_m3,
               o.kn_N_per_m,
               o.ks_N_per_m,
-              o.friction,
-              o.wall_friction,
               o.local_damping,
               o.deposition_friction,
               o.deposition_wall_friction,
@@ -167,22 +174,41 @@ json CompressionTest::Impl::OptionsFingerprint() const {
               o.deposition_max_rounds,
               o.deposition_max_batch_time_s,
               o.settle_max_unbalanced_ratio,
-              o.settle_test_max_unbalanced_ratio,
               o.settle_max_kinetic_energy_J_per_kg,
               o.settle_max_time_s,
-              o.checkpoints_percent,
-              o.record_every_percent,
               o.time_step_fraction,
               o.skin_fraction};
+}
+
+json CompressionTest::Impl::OptionsFingerprint() const {
+  // Everything that decides the physics: the specimen's making, then the test; the
+  // checkpoint cadence, outputs and the verdict's limits may change.
+  const auto& o = options;
+  return json{SpecimenFingerprint(o),
+              o.friction,
+              o.wall_friction,
+              o.settle_test_max_unbalanced_ratio,
+              o.validity_plate_pebbles_strain_percent,
+              o.plate_length_m,
+              o.plate_width_m,
+              o.plate_thickness_m,
+              o.plate_speed_mm_per_min,
+              o.final_strain_percent,
+              static_cast<int>(o.plate_control),
+              o.plate_max_speed_mm_per_min,
+              o.quasi_static_inertial_number,
+              o.quasi_static_max_unbalanced_ratio,
+              o.checkpoints_percent,
+              o.record_every_percent};
 }
 
 // Scene and driver state go into a new folder that replaces the old one by renames, so a kill
 // at any moment leaves one complete checkpoint (checkpoint/ or, between the renames,
 // checkpoint.old/).
-void CompressionTest::Impl::WriteCheckpoint() {
-  const fs::path dir = CheckpointDir();
-  const fs::path fresh = run / "checkpoint.new";
-  const fs::path old = run / "checkpoint.old";
+void CompressionTest::Impl::WriteRestartFiles(const fs::path& dir) const {
+  fs::path fresh = dir, old = dir;
+  fresh += ".new";
+  old += ".old";
   fs::remove_all(fresh);
   fs::create_directories(fresh);
   scene.WriteCheckpoint(fresh / "scene.bin");
@@ -191,6 +217,14 @@ void CompressionTest::Impl::WriteCheckpoint() {
   if (fs::exists(dir)) fs::rename(dir, old);
   fs::rename(fresh, dir);
   fs::remove_all(old);
+}
+
+void CompressionTest::Impl::SaveSpecimen() const {
+  WriteRestartFiles(SpecimenFolder(run));
+}
+
+void CompressionTest::Impl::WriteCheckpoint() {
+  WriteRestartFiles(CheckpointDir());
   last_checkpoint_wall = std::chrono::steady_clock::now();
   last_checkpoint_step = scene.step_count();
 }

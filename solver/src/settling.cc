@@ -133,9 +133,13 @@ void CompressionTest::Impl::RunStiffen() {
     Notify(static_cast<double>(i + 1) / kStiffeningSteps);
   }
   dt_test = scene.time_step();
-  // The test's friction (the specimen may have been made with another), then the last settle.
+  // The specimen is made: saved for other tests to press (FromSpecimen), then the test's
+  // friction (the specimen may have been made with another) and the last settle.
+  stage = Stage::kSettleStiff;
+  stage_start_time_s = scene.time_s();
+  SaveSpecimen();
   scene.SetFriction(options.friction, options.wall_friction);
-  EndStage(Stage::kSettleStiff);
+  WriteCheckpoint();
 }
 
 }  // namespace pebbledem::solver

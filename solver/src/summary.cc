@@ -9,21 +9,23 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
   s.specimen = specimen;
   // The inertial number of the second half of the test, from its mean pressure (rows are
   // noisy: one row with the plate momentarily free would read as a fast flow).
-  double pressure_sum = 0.0;
+  // The quasi-static plate: at its mean speed over the second half.
+  double pressure_sum = 0.0, speed_sum = 0.0;
   int second_half = 0;
   for (const auto& r : rows) {
     s.peak_pressure_kPa = std::max(s.peak_pressure_kPa, r[2]);
     if (r[0] >= 0.5 * options.final_strain_percent) {
       pressure_sum += 1e3 * r[2];
+      speed_sum += r[12] / 60000.0;
       ++second_half;
     }
   }
   if (!rows.empty()) s.final_pressure_kPa = rows.back()[2];
   const double mean_pressure = second_half > 0 ? pressure_sum / second_half : 0.0;
-  s.inertial_number = mean_pressure > 0.0
-                          ? PlateSpeed() / options.layer_thickness_m * MeanDiameter() *
-                                std::sqrt(options.density_kg_m3 / mean_pressure)
-                          : std::numeric_limits<double>::infinity();
+  const double speed = QuasiStatic() && second_half > 0 ? speed_sum / second_half : PlateSpeed();
+  s.inertial_number = mean_pressure > 0.0 ? speed / options.layer_thickness_m * MeanDiameter() *
+                                                std::sqrt(options.density_kg_m3 / mean_pressure)
+                                          : std::numeric_limits<double>::infinity();
   s.quasi_static = s.inertial_number <= options.max_inertial_number;
   s.time_step_deposition_s = dt_soft;
   s.time_step_test_s = dt_test;
@@ -37,7 +39,7 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
         "plate.speed_mm_per_min",
         s.inertial_number,
         1e-3 * mean_pressure,
-        options.plate_speed_mm_per_min,
+        60000.0 * speed,
         options.max_inertial_number));
   }
   s.timings_s = timings;
@@ -143,6 +145,12 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
           : fmt::format("levelling removed the clumps whose {} lay above {} m (no lid)",
                         o.levelling == Levelling::kTop ? "highest point" : "centroid",
                         o.layer_thickness_m),
+      specimen_source.empty()
+          ? std::string("the specimen was made by this run (saved in specimen/ before the "
+                        "test's friction was set, for other tests to press)")
+          : fmt::format("the specimen was made by another run and pressed here: {} (the "
+                        "test's friction set, the last settle and the plate as that run's)",
+                        specimen_source.string()),
       fmt::format("pebble-wall and pebble-plate friction {} (fixed: not moved by "
                   "material.friction), stiffness as between pebbles",
                   o.wall_friction),
@@ -170,9 +178,23 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   o.validity_max_floor_pebble_share,
                   o.validity_max_overlap_fraction,
                   o.max_inertial_number),
-      fmt::format("pressure is the mean vertical plate force over each row's {} steps, divided "
-                  "by the plate area",
-                  record_steps),
+      QuasiStatic()
+          ? fmt::format("the quasi-static plate: each row at the speed that keeps the inertial "
+                        "number at {} from the row before's pressure, between {} and {} "
+                        "mm/min, at most 20 % faster than the row before and half as fast "
+                        "after a row whose unbalanced-force ratio passed {} (the speed of each "
+                        "row in pressure_strain.csv)",
+                        o.quasi_static_inertial_number,
+                        o.plate_speed_mm_per_min,
+                        o.plate_max_speed_mm_per_min,
+                        o.quasi_static_max_unbalanced_ratio)
+          : fmt::format("the plate moved at a constant {} mm/min", o.plate_speed_mm_per_min),
+      QuasiStatic()
+          ? std::string("pressure is the mean vertical plate force over each row's steps, "
+                        "divided by the plate area")
+          : fmt::format("pressure is the mean vertical plate force over each row's {} steps, "
+                        "divided by the plate area",
+                        record_steps),
       "contact statistics count every sphere-sphere contact between different clumps "
       "(walls and plate excluded)",
       fmt::format("inertial number I = (v / layer) d_mean sqrt(density / pressure), d_mean = "

@@ -116,6 +116,9 @@ CalibrationResult Calibrate(Study& study,
                           std::to_string(options.refine_steps),
                           "0 (no refinement) or at least 2 golden-section evaluations");
   }
+  // One specimen per seed, pressed at every friction: the specimen's friction (which follows
+  // material.friction unless given) fixed at the base configuration's.
+  if (options.key == "material.friction") study.FixSpecimenFriction();
   CalibrationResult result;
   result.points = RunPoints(study, options, seeds, options.values, reference, false);
 

@@ -186,11 +186,28 @@ RunSpec Study::Spec(const std::string& key, const std::string& value, std::uint6
   return spec;
 }
 
-std::string Study::ConfigText(const RunSpec& spec) const {
+void Study::FixSpecimenFriction() {
+  ConfigReader config = ConfigReader::FromFile(base_config_);
+  for (const auto& [k, v] : base_overrides_) config.Override(k, v);
+  const bool friction = config.Has("deposition.friction");
+  const bool wall = config.Has("deposition.wall_friction");
+  const solver::CompressionTestOptions base = solver::LoadCompressionTestOptions(config);
+  if (!friction) SetBase("deposition.friction", fmt::format("{}", base.deposition_friction));
+  if (!wall) {
+    SetBase("deposition.wall_friction", fmt::format("{}", base.deposition_wall_friction));
+  }
+}
+
+ConfigReader Study::Config(const RunSpec& spec) const {
   ConfigReader config = ConfigReader::FromFile(base_config_);
   for (const auto& [k, v] : base_overrides_) config.Override(k, v);
   config.Override("seed", std::to_string(spec.seed));
   if (spec.key != "seed") config.Override(spec.key, spec.value);
+  return config;
+}
+
+std::string Study::ConfigText(const RunSpec& spec) const {
+  ConfigReader config = Config(spec);
   (void)solver::LoadCompressionTestOptions(config);
   std::string set;
   for (const auto& [k, v] : base_overrides_) set += fmt::format("{} = {}, ", k, v);
@@ -213,6 +230,11 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
   std::vector<RunOutcome> outcomes(specs.size());
   std::vector<RunRequest> requests(specs.size());
   std::vector<std::size_t> pending;
+  std::vector<solver::CompressionTestOptions> options;
+  for (const RunSpec& spec : specs) {
+    ConfigReader config = Config(spec);
+    options.push_back(solver::LoadCompressionTestOptions(config));
+  }
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
     for (std::size_t j = 0; j < i; ++j) {
@@ -279,26 +301,53 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
     if (outcomes[i].skipped) collect(i, 0);
   }
 
-  const int jobs = std::max(
-      1, std::min(queue_.jobs > 0 ? queue_.jobs : queue_.cores, static_cast<int>(pending.size())));
-  const int threads = std::max(1, queue_.cores / jobs);
-  std::atomic<std::size_t> next{0};
-  auto worker = [&]() {
-    for (std::size_t k = next++; k < pending.size(); k = next++) {
-      const std::size_t i = pending[k];
-      requests[i].threads = threads;
-      int rc = 1;
-      try {
-        rc = executor_(requests[i]);
-      } catch (const std::exception& e) {
-        outcomes[i].error = e.what();
+  // One specimen per group of runs that make the same one: the first run of the group makes
+  // it (or a finished run's saved one serves); the others wait for it and press it.
+  std::vector<int> maker(specs.size(), -1);
+  std::vector<std::size_t> first, second;
+  for (std::size_t i : pending) {
+    if (!requests[i].resume) {
+      for (std::size_t m = 0; m < specs.size(); ++m) {
+        if (m == i) break;
+        if (solver::CompressionTest::SameSpecimen(options[m], options[i])) {
+          maker[i] = static_cast<int>(m);
+          break;
+        }
       }
-      collect(i, rc);
     }
+    (maker[i] >= 0 ? second : first).push_back(i);
+  }
+  auto run_all = [&](const std::vector<std::size_t>& batch) {
+    const int jobs = std::max(
+        1, std::min(queue_.jobs > 0 ? queue_.jobs : queue_.cores, static_cast<int>(batch.size())));
+    const int threads = std::max(1, queue_.cores / jobs);
+    std::atomic<std::size_t> next{0};
+    auto worker = [&]() {
+      for (std::size_t k = next++; k < batch.size(); k = next++) {
+        const std::size_t i = batch[k];
+        requests[i].threads = threads;
+        int rc = 1;
+        try {
+          rc = executor_(requests[i]);
+        } catch (const std::exception& e) {
+          outcomes[i].error = e.what();
+        }
+        collect(i, rc);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs && !batch.empty(); ++j) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
   };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < jobs && !pending.empty(); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  run_all(first);
+  for (std::size_t i : second) {
+    const fs::path from = requests[static_cast<std::size_t>(maker[i])].folder;
+    if (fs::exists(solver::CompressionTest::SpecimenFolder(from) / "driver.json")) {
+      requests[i].specimen = from;  // else its maker failed: it makes its own
+      outcomes[i].specimen_from = from;
+    }
+  }
+  run_all(second);
   return outcomes;
 }
 

@@ -64,4 +64,33 @@ for f in pressure_strain.csv contact_forces.csv specimen.json contacts_5.65.csv;
 done
 check "resume recorded" grep -q '"resumed": "yes' "$work/killed/metadata.json"
 
+# One specimen, many tests: the finished run's specimen pressed again with its own
+# configuration gives its bits; with the quasi-static plate and another friction it runs, and
+# says so; a configuration that makes another specimen is refused naming the key.
+check "the run saved its specimen" test -s "$work/whole/specimen/driver.json"
+"$bin" --quiet --threads 2 simulate "$work/small.toml" -o "$work/again" --specimen "$work/whole" \
+  >/dev/null 2>"$work/err"
+check "pressed specimen exits 0" test "$?" -eq 0
+for f in pressure_strain.csv contact_forces.csv contacts_5.65.csv; do
+  check "pressed specimen: $f identical" cmp -s "$work/whole/$f" "$work/again/$f"
+done
+check "pressed specimen recorded" grep -q "\"specimen_from\": \"$work/whole\"" "$work/again/metadata.json"
+cp "$work/small.toml" "$work/qs.toml"
+sed -i 's/^speed_mm_per_min = 3000$/speed_mm_per_min = 3000\ncontrol = "quasi_static"\nmax_speed_mm_per_min = 12000/' "$work/qs.toml"
+# Another friction for the test; the making's stays the specimen's (it follows
+# material.friction unless given).
+sed -i 's/^kn_N_per_m = 4.8e5$/kn_N_per_m = 4.8e5\nfriction = 0.6/' "$work/qs.toml"
+sed -i 's/^region_height_m = 0.03$/region_height_m = 0.03\nfriction = 0.37/' "$work/qs.toml"
+"$bin" --quiet --threads 2 simulate "$work/qs.toml" -o "$work/qs" --specimen "$work/whole" \
+  >/dev/null 2>"$work/err"
+check "quasi-static press exits 0" test "$?" -eq 0
+cat "$work/err" >&2
+check "quasi-static: the speed column" grep -q ",plate_speed_mm_per_min$" "$work/qs/pressure_strain.csv"
+check "quasi-static: within the bounds" awk -F, 'NR > 1 && ($13 < 3000 * 0.999999 || $13 > 12000 * 1.000001) { bad = 1 } END { exit bad }' "$work/qs/pressure_strain.csv"
+check "quasi-static: stated" grep -q "the quasi-static plate: each row" "$work/qs/metadata.json"
+sed 's/^layer_thickness_m = 0.04$/layer_thickness_m = 0.035/' "$work/small.toml" >"$work/other.toml"
+"$bin" --quiet simulate "$work/other.toml" -o "$work/other" --specimen "$work/whole" 2>"$work/err"
+check "another specimen's configuration: exit 1" test "$?" -eq 1
+check "another specimen's configuration: named" grep -q "driver.json: specimen_options" "$work/err"
+
 finish

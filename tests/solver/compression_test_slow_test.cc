@@ -6,9 +6,11 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -238,6 +240,91 @@ TEST(CompressionTest, AResumeAfterAKillAtARandomStepGivesTheSameBits) {
       std::uniform_int_distribution<std::int64_t>(deposition_steps + 1, s.steps - 1)(rng);
   ExpectKilledTwiceGivesTheSameBits(o, lib, whole.path(), s.steps, kill_a, kill_b);
   omp_set_num_threads(omp_get_num_procs());
+}
+
+// The mean pressure over the second half of a run's strain, kPa.
+double SecondHalfPressure(const fs::path& run, double final_strain_percent) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& r : ReadCsv(run / "pressure_strain.csv")) {
+    if (r[0] >= 0.5 * final_strain_percent) {
+      sum += r[2];
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+// One specimen, many tests: a specimen pressed again with the configuration that made it gives
+// that run's bits; pressed by the quasi-static plate (faster where the bed carries load) its
+// curve is the constant-speed one within the scatter between specimens of three seeds; a
+// configuration that makes another specimen is refused.
+TEST(CompressionTest, APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve) {
+  const clump::Library lib = SmallLibrary();
+  CompressionTestOptions o = SmallBed();
+  o.final_strain_percent = 3.0;
+  o.checkpoints_percent = {0.0, 1.5, 3.0};
+  o.record_every_percent = 0.05;
+  // Quasi-static on this soft bed: inertial number about 3e-4 (at 300 mm/min, 7.5e-4, the
+  // second half's mean pressure is 1.3 to 1.6 times higher: the curve depends on the speed).
+  o.plate_speed_mm_per_min = 100.0;
+  std::vector<double> constant;
+  std::vector<TempDir> runs(3);
+  for (int k = 0; k < 3; ++k) {
+    CompressionTestOptions seeded = o;
+    seeded.seed = o.seed + static_cast<std::uint64_t>(k);
+    const CompressionTestSummary s = CompressionTest(seeded, lib, runs[k].path()).Run();
+    constant.push_back(SecondHalfPressure(runs[k].path(), o.final_strain_percent));
+    std::cout << "[ seed " << seeded.seed << " ] constant: second-half pressure " << constant.back()
+              << " kPa, inertial number " << s.inertial_number << ", " << s.steps << " steps\n";
+  }
+  const fs::path specimen = CompressionTest::SpecimenFolder(runs[0].path());
+  {
+    SCOPED_TRACE("pressed again with the same configuration");
+    TempDir again;
+    CompressionTest::FromSpecimen(o, lib, specimen, again.path()).Run();
+    EXPECT_EQ(Slurp(again / "pressure_strain.csv"), Slurp(runs[0] / "pressure_strain.csv"));
+    EXPECT_EQ(Slurp(again / "contact_forces.csv"), Slurp(runs[0] / "contact_forces.csv"));
+    EXPECT_EQ(Slurp(again / "specimen_clumps.csv"), Slurp(runs[0] / "specimen_clumps.csv"));
+  }
+  {
+    SCOPED_TRACE("the quasi-static plate");
+    CompressionTestOptions qs = o;
+    qs.plate_control = PlateControl::kQuasiStatic;
+    qs.plate_max_speed_mm_per_min = 20.0 * o.plate_speed_mm_per_min;
+    TempDir fast;
+    const CompressionTestSummary s =
+        CompressionTest::FromSpecimen(qs, lib, specimen, fast.path()).Run();
+    const double p = SecondHalfPressure(fast.path(), o.final_strain_percent);
+    const auto rows = ReadCsv(fast / "pressure_strain.csv");
+    const double steps = rows.back()[11];
+    const double constant_steps = ReadCsv(runs[0] / "pressure_strain.csv").back()[11];
+    std::cout << "[ quasi-static ] second-half pressure " << p << " kPa, inertial number "
+              << s.inertial_number << ", " << steps << " compression steps against "
+              << constant_steps << "\n";
+    const double scatter = *std::max_element(constant.begin(), constant.end()) -
+                           *std::min_element(constant.begin(), constant.end());
+    EXPECT_LE(std::abs(p - constant[0]), scatter);
+    // Faster: fewer steps for the same strain, never slower than asked nor above the cap.
+    EXPECT_LT(steps, 0.95 * constant_steps);
+    for (const auto& r : rows) {
+      EXPECT_GE(r[12], o.plate_speed_mm_per_min * (1.0 - 1e-9));
+      EXPECT_LE(r[12], qs.plate_max_speed_mm_per_min * (1.0 + 1e-9));
+    }
+    EXPECT_LT(s.inertial_number, 1.2 * qs.quasi_static_inertial_number);
+    // The strain grid of the constant plate's rows, and its checkpoints.
+    EXPECT_NEAR(rows.back()[0], o.final_strain_percent, 1e-9);
+    EXPECT_EQ(ReadCsv(fast / "contact_forces.csv").size(), o.checkpoints_percent.size());
+  }
+  {
+    SCOPED_TRACE("another specimen's configuration");
+    CompressionTestOptions other = o;
+    other.layer_thickness_m = 0.03;
+    TempDir refused;
+    const std::string message = pebbledem::testing::ErrorOf(
+        [&] { CompressionTest::FromSpecimen(other, lib, specimen, refused.path()); });
+    EXPECT_NE(message.find("driver.json: specimen_options"), std::string::npos) << message;
+  }
 }
 
 TEST(CompressionTest, FrictionlessEqualSpheresRainToRandomClosePacking) {

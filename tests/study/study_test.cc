@@ -6,6 +6,9 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -140,6 +143,8 @@ struct FakeRuns {
   int calls = 0;
   std::map<double, int> fail_at;  // friction -> exit code (-1: the executor throws)
   std::set<double> invalid_at;    // friction -> the run finishes with an invalid verdict
+  // Each call's run folder name and the folder of the specimen it was given (empty: none).
+  std::vector<std::pair<std::string, std::string>> requests;
 
   RunExecutor Executor() {
     return [this](const RunRequest& r) {
@@ -149,6 +154,8 @@ struct FakeRuns {
       {
         const std::lock_guard<std::mutex> lock(mutex);
         ++calls;
+        requests.emplace_back(r.folder.filename().string(),
+                              r.specimen.empty() ? "" : r.specimen.filename().string());
         for (const auto& [f, code] : fail_at) {
           if (std::abs(f - mu) < 1e-12 && code < 0) throw Error("cannot start the run");
           if (std::abs(f - mu) < 1e-12) return code;
@@ -160,6 +167,7 @@ struct FakeRuns {
         curve += fmt::format("{},0,{},0\n", x, 10.0 * mu * x * x / ratio);
       }
       WriteFile(r.folder / "pressure_strain.csv", curve);
+      if (r.specimen.empty()) WriteFile(r.folder / "specimen" / "driver.json", "{}\n");
       WriteFile(r.folder / "contact_forces.csv",
                 fmt::format("strain_percent,mean_tangential_N,mean_normal_N,mean_resultant_N,"
                             "share_tangential_sq,share_normal_sq,contacts\n0,{0},{0},{0},0.1,0.9,"
@@ -224,6 +232,41 @@ TEST(Calibrate, SweepFindsTheNearestValueAndRefinementNarrowsIt) {
   const std::string coefficients = ReadFile(dir / "cal" / "coefficients.csv");
   // The eq. (5) fit of run friction=0.5: a4 = 10 x 0.5 = 5, the rest 0.
   EXPECT_NE(coefficients.find("friction=0.5_seed3,0.5,3,"), std::string::npos);
+}
+
+TEST(Calibrate, EachSeedsSpecimenIsMadeOnceAndPressedAtEveryFriction) {
+  TempDir dir;
+  WriteBase(dir / "base.toml");
+  FakeRuns fake;
+  Study study(dir / "base.toml", dir / "cal", {2, 0, false}, fake.Executor());
+  CalibrationOptions options;
+  options.values = {"0.3", "0.5", "0.7"};
+  options.seeds = {1, 2};
+  Calibrate(study, QuadraticReference(0.47), options);
+  ASSERT_EQ(fake.requests.size(), 6u);
+  // The first friction of each seed makes the specimen (first, before any press), the others
+  // press it.
+  std::map<std::string, std::string> from(fake.requests.begin(), fake.requests.end());
+  EXPECT_EQ(from.at("friction=0.3_seed1"), "");
+  EXPECT_EQ(from.at("friction=0.3_seed2"), "");
+  EXPECT_EQ(from.at("friction=0.5_seed1"), "friction=0.3_seed1");
+  EXPECT_EQ(from.at("friction=0.7_seed1"), "friction=0.3_seed1");
+  EXPECT_EQ(from.at("friction=0.7_seed2"), "friction=0.3_seed2");
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(fake.requests[i].second, "") << i;
+  // The specimen's friction is the base configuration's, written into every run's config.
+  EXPECT_NE(ReadFile(dir / "cal" / "configs" / "friction=0.7_seed2.toml")
+                .find("with deposition.friction = 0.37, deposition.wall_friction = 0.37, "
+                      "material.friction = 0.7"),
+            std::string::npos);
+  // A size study changes the specimen: every run makes its own.
+  Study sizes(dir / "base.toml", dir / "sizes", {2, 0, false}, fake.Executor());
+  SweepOptions sweep;
+  sweep.key = "specimen.size_ratio";
+  sweep.values = {"1.1", "1.3"};
+  RunSweep(sizes, sweep);
+  ASSERT_EQ(fake.requests.size(), 8u);
+  EXPECT_EQ(fake.requests[6].second, "");
+  EXPECT_EQ(fake.requests[7].second, "");
 }
 
 TEST(Calibrate, AFailedRunIsReportedAndTheOthersGoOn) {

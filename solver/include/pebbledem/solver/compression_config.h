@@ -9,6 +9,8 @@
 //                size_diameters_mm = [..]  size_mass_fractions = [..]   (draw = "table")
 //   [plate]      length_m = 0.1  width_m = 0.1  thickness_m = 0.01
 //                speed_mm_per_min = 200  final_strain_percent = 5.65
+//                control = "constant" | "quasi_static"  max_speed_mm_per_min = 2000
+//                quasi_static_inertial_number = 5e-4  quasi_static_max_unbalanced_ratio = 0.05
 //   [material]   density_kg_m3 = 2777  kn_N_per_m = 4.8e6  ks_N_per_m = 2.4e7
 //                friction = 0.37  wall_friction = 0.37  local_damping = 0.7
 //   [deposition] [level] [settle] [compression] [validity] [solver] [output] [run]: how the
@@ -47,6 +49,18 @@ enum class Levelling { kLid, kTop, kCentroid };
 std::string_view ToString(Levelling mode);
 Levelling LevellingFromString(std::string_view name);  // throws pebbledem::Error
 
+// How the plate moves.
+//   constant: at plate.speed_mm_per_min throughout (the laboratory's test).
+//   quasi_static: each row of the curve at the highest speed that keeps the inertial number
+//        I = (v / layer) d sqrt(density / P) at plate.quasi_static_inertial_number, P the last
+//        row's pressure; never slower than plate.speed_mm_per_min nor faster than
+//        plate.max_speed_mm_per_min; at most 20 % faster than the row before, and half as fast
+//        when the unbalanced-force ratio passed plate.quasi_static_max_unbalanced_ratio. A curve
+//        costs what its physics needs: slow where the bed is loose, fast where it is loaded.
+enum class PlateControl { kConstant, kQuasiStatic };
+std::string_view ToString(PlateControl mode);
+PlateControl PlateControlFromString(std::string_view name);  // throws pebbledem::Error
+
 struct CompressionTestOptions {
   std::filesystem::path library;  // clump library folder (required)
   std::uint64_t seed = 1;         // seed of every random choice of the run, recorded in metadata
@@ -74,6 +88,14 @@ struct CompressionTestOptions {
   double plate_thickness_m = 0.01;        // paper 2.2
   double plate_speed_mm_per_min = 200.0;  // laboratory speed, paper 2.2
   double final_strain_percent = 5.65;     // last checkpoint, paper 3 (5 mm of 88.5 mm)
+  PlateControl plate_control = PlateControl::kConstant;  // see PlateControl
+  double plate_max_speed_mm_per_min = 2000.0;  // quasi_static: the fastest (10 x the lab's)
+  // quasi_static: the inertial number aimed at, half of compression.max_inertial_number's
+  // default (the quasi-static regime's bound, GDR MiDi 2004), so that a row's noise does not
+  // carry the test past it.
+  double quasi_static_inertial_number = 5e-4;
+  // quasi_static: above this mean unbalanced-force ratio in a row the next goes half as fast.
+  double quasi_static_max_unbalanced_ratio = 0.05;
 
   double density_kg_m3 = 2777.0;  // drainage method, paper 2.2
   double kn_N_per_m = 4.8e6;      // normal stiffness, paper 2.2

@@ -108,6 +108,19 @@ class CompressionTest {
                                 const clump::Library& library,
                                 std::filesystem::path run_folder,
                                 CompressionTestHooks hooks = {});
+  // A new run in `run_folder` that presses the specimen another run prepared
+  // (`specimen_folder`: that run's specimen/, written when its bed was made, before the
+  // test's friction was set): the test's friction and wall friction set, the last settle, the
+  // plate, as that run did. With the same configuration it gives that run's bits; the plate's
+  // keys, the friction, the compression's and the verdict's keys may differ. Throws
+  // pebbledem::Error naming the file if the specimen was made for another library or by
+  // another configuration of its making (the container, the gravel, the rain, the levelling,
+  // the stiffness, the seed...).
+  static CompressionTest FromSpecimen(const CompressionTestOptions& options,
+                                      const clump::Library& library,
+                                      const std::filesystem::path& specimen_folder,
+                                      std::filesystem::path run_folder,
+                                      CompressionTestHooks hooks = {});
   ~CompressionTest();
   CompressionTest(CompressionTest&&) noexcept;
   CompressionTest& operator=(CompressionTest&&) noexcept;
@@ -118,6 +131,11 @@ class CompressionTest {
 
   // True if `run_folder` holds the restart files of a run.
   static bool HasCheckpoint(const std::filesystem::path& run_folder);
+  // A run's saved specimen (FromSpecimen), `run_folder`/specimen.
+  static std::filesystem::path SpecimenFolder(const std::filesystem::path& run_folder);
+  // True if two configurations make the same specimen (FromSpecimen accepts the one's for the
+  // other).
+  static bool SameSpecimen(const CompressionTestOptions& a, const CompressionTestOptions& b);
 
  private:
   struct Impl;

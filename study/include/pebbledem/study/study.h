@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "pebbledem/core/config.h"
 #include "pebbledem/study/curve.h"
 
 namespace pebbledem::study {
@@ -35,10 +36,14 @@ struct RunSpec {
 
 // What the executor is asked to do: run the compression test with `config` into `folder`
 // (continuing from its restart files if `resume`), output to `log`, with `threads` threads.
+// A run whose configuration makes the same specimen as another run of the call (the same
+// seed, a key of the test varied: the friction, the plate) presses that run's saved specimen
+// (`specimen`, a run folder) rather than making its own.
 struct RunRequest {
   std::filesystem::path config;
   std::filesystem::path folder;
   std::filesystem::path log;
+  std::filesystem::path specimen;  // press this run's specimen; empty: make one
   bool resume = false;
   int threads = 1;
 };
@@ -64,6 +69,8 @@ struct RunOutcome {
   // study builds on valid runs only: the calibration's means and best value, the tables' means.
   bool valid = false;
   std::vector<std::string> invalid_reasons;
+  // The run folder whose specimen it pressed; empty: it made its own.
+  std::filesystem::path specimen_from;
 };
 
 // Called as runs end: (outcome, runs ended so far, runs of this call).
@@ -91,12 +98,20 @@ class Study {
   // naming the key and value if the result is not a valid configuration.
   RunSpec Spec(const std::string& key, const std::string& value, std::uint64_t seed) const;
 
+  // Sets deposition.friction and deposition.wall_friction to the base configuration's values
+  // where it does not give them (they follow material.friction by default), so that a sweep of
+  // material.friction presses one specimen per seed.
+  void FixSpecimenFriction();
+
   // Writes every run's configuration (all are checked before any starts), then runs those not
   // finished, `jobs` at a time; a run that fails is reported in its outcome and the others go
-  // on. Outcomes in the order of `specs`.
+  // on. Runs that make the same specimen (solver's SameSpecimen) share one: the first makes it,
+  // the others press it once it is made (or make their own if it failed). Outcomes in the order
+  // of `specs`.
   std::vector<RunOutcome> Execute(const std::vector<RunSpec>& specs);
 
  private:
+  ConfigReader Config(const RunSpec& spec) const;
   std::string ConfigText(const RunSpec& spec) const;
 
   std::filesystem::path base_config_;
