@@ -8,6 +8,7 @@ add_library(pebbledem_core STATIC
   src/config.cc
   src/error.cc
   src/metadata.cc
+  src/names.cc
   src/process.cc
   src/progress.cc)
 add_library(pebbledem::core ALIAS pebbledem_core)

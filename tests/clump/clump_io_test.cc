@@ -125,6 +125,31 @@ TEST(ClumpJson, BadFieldsAreNamed) {
             std::string::npos);
 }
 
+TEST(ClumpLibrary, AnIdOrAPathThatWouldLeaveTheFolderIsRefusedAndTheOthersLoad) {
+  TempDir dir;
+  WriteLibrary(dir.path(), "test", {Dumbbell(), MakeSingleSphere("ball", 0.003)});
+  // A clump whose id would become a path outside the library's meshes and figures.
+  std::string text = testing::ReadFile(dir / "dumbbell.json");
+  const std::size_t at = text.find("\"dumbbell\"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 10, "\"../evil\"");
+  WriteFile(dir / "dumbbell.json", text);
+  // And an index entry that points outside the folder.
+  std::string index = testing::ReadFile(dir / "library.json");
+  const std::size_t ball = index.find("\"ball.json\"");
+  ASSERT_NE(ball, std::string::npos);
+  index.insert(ball, "\"../outside.json\", ");
+  WriteFile(dir / "library.json", index);
+  const Library lib = ReadLibrary(dir.path());
+  ASSERT_EQ(lib.clumps.size(), 1u);
+  EXPECT_EQ(lib.clumps[0].id, "ball");
+  ASSERT_EQ(lib.failures.size(), 2u);
+  EXPECT_NE(lib.failures[0].message.find("id = \"../evil\""), std::string::npos)
+      << lib.failures[0].message;
+  EXPECT_NE(lib.failures[1].message.find("clumps[1] = \"../outside.json\""), std::string::npos)
+      << lib.failures[1].message;
+}
+
 TEST(ClumpLibrary, WritesAndReadsBack) {
   TempDir dir;
   WriteLibrary(dir.path(), "test", {Dumbbell(), MakeSingleSphere("ball", 0.003)});

@@ -125,7 +125,8 @@ BatchSummary RunBatch(const TempDir& dir, const fs::path& photos) {
 }
 
 // One good set beside the bad one: the batch must finish the good one and report the bad one
-// with `expected` in its message, writing nothing for it.
+// with `expected` in its message, writing nothing in its place (only, where a view failed, its
+// QA image under failed/).
 void ExpectOneFailure(const TempDir& dir, const std::string& bad_id, const std::string& expected) {
   MakeSet(dir, "good");
   const BatchSummary s = RunBatch(dir, dir.path());
@@ -221,6 +222,50 @@ TEST(BadInput, NonPositiveOrMissingScale) {
   TempDir dir2;
   WriteFile(MakeSet(dir2, "bad") / "pebble.toml", "id = \"bad\"\n");
   ExpectOneFailure(dir2, "bad", "pebble.toml: give exactly one of mm_per_pixel");
+}
+
+// A set that fails writes what the edge stage saw (the photograph, the edge chains, the reason)
+// and the message names that image; a later success removes it.
+TEST(Batch, AFailedViewWritesItsQaImageAndTheMessageNamesIt) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.empty_front = true;
+  const fs::path set = MakeSet(dir, "bad", p);
+  const BatchSummary s = RunBatch(dir, set);
+  ASSERT_EQ(s.failures.size(), 1u);
+  const fs::path qa = dir / "out" / "failed" / "bad" / "front_failed_qa.png";
+  EXPECT_NE(s.failures[0].message.find("front.png: no object found"), std::string::npos);
+  EXPECT_NE(s.failures[0].message.find("(QA image: " + qa.string() + ")"), std::string::npos)
+      << s.failures[0].message;
+  const cv::Mat image = cv::imread(qa.string());
+  const cv::Mat photo = cv::imread((set / "front.png").string());
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.size(), photo.size());
+  // The reason is written on a white band at the top: the photograph is changed there.
+  EXPECT_GT(cv::norm(image(cv::Rect(0, 0, image.cols, 20)), photo(cv::Rect(0, 0, image.cols, 20))),
+            1000.0);
+  // The same set with its pebble back: processed, and the stale failure's images gone.
+  WriteSyntheticPhotoSet("bad", Solid(), SmallPhoto(), set);
+  ASSERT_EQ(RunBatch(dir, set).pebbles.size(), 1u);
+  EXPECT_FALSE(fs::exists(dir / "out" / "failed" / "bad"));
+}
+
+// Views that contradict each other: the suspect is the view that measures the dimension larger
+// (a silhouette that took in a shadow), named in the message, and the three views' QA images
+// are written as found.
+TEST(Batch, ContradictingViewsNameTheSuspectViewAndShowIt) {
+  TempDir dir;
+  const fs::path bad = MakeSet(dir, "bad");
+  WriteFile(bad / "pebble.toml", "[mm_per_pixel]\nfront = 0.16\nleft = 0.208\ntop = 0.16\n");
+  const BatchSummary s = RunBatch(dir, bad);
+  ASSERT_EQ(s.failures.size(), 1u);
+  EXPECT_NE(s.failures[0].message.find("the suspect is the left view's outline"), std::string::npos)
+      << s.failures[0].message;
+  const fs::path folder = dir / "out" / "failed" / "bad";
+  EXPECT_NE(s.failures[0].message.find((folder / "left_qa.png").string()), std::string::npos);
+  for (const char* view : {"front", "left", "top"}) {
+    EXPECT_TRUE(fs::exists(folder / fmt::format("{}_qa.png", view))) << view;
+  }
 }
 
 TEST(Batch, AFailedRerunKeepsTheEarlierResult) {

@@ -67,6 +67,10 @@ TEST(PhotoSet, BadInputIsNamed) {
   WriteFile(toml, "");
   EXPECT_NE(ErrorOf([&] { LoadPhotoSet(dir.path()); }).find("give exactly one of"),
             std::string::npos);
+  // The id becomes a folder and file names: one that would leave the output is refused.
+  WriteFile(toml, "id = \"../evil\"\nmm_per_pixel = 0.05\n");
+  EXPECT_NE(ErrorOf([&] { LoadPhotoSet(dir.path()); }).find(toml.string() + ": id = \"../evil\""),
+            std::string::npos);
 }
 
 TEST(PhotoSet, MissingImageIsNamed) {

@@ -9,6 +9,7 @@
 
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/parallel.h"
+#include "pebbledem/vision/contour.h"
 
 namespace pebbledem::vision {
 namespace fs = std::filesystem;
@@ -52,6 +53,22 @@ void WriteWhole(const PebbleContours& contours, const fs::path& final_folder) {
     std::error_code ec;
     fs::remove_all(temp, ec);
     throw;
+  }
+}
+
+// A failed set's QA images: <output>/failed/<id>/ (ids are checked when the set is read).
+fs::path FailureFolder(const fs::path& output, const std::string& id) {
+  return output / "failed" / id;
+}
+
+std::string FailureMessage(const std::string& what, const fs::path& qa) {
+  return fmt::format("{} (QA image: {})", what, qa.string());
+}
+
+void WriteFailureQaQuietly(const ViewFailure& failure, const fs::path& file) {
+  try {
+    WriteFailureQa(failure, file);
+  } catch (const std::exception&) {  // the failure is reported either way
   }
 }
 
@@ -109,7 +126,23 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
         PebbleContours c = ExtractContours(set, OptionsFor(set, options.contour));
         const fs::path folder = output / set.id;
         WriteWhole(c, folder);
+        std::error_code ec;  // an earlier failure's QA images are stale now
+        fs::remove_all(FailureFolder(output, set.id), ec);
         outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
+      } catch (const ViewFailure& e) {
+        // What the edge stage saw, for the person who took the photograph.
+        const fs::path qa = FailureFolder(output, loaded[i]->id) /
+                            fmt::format("{}_failed_qa.png", ToString(e.view));
+        outcomes[i].failure = BatchFailure{sets[i], FailureMessage(e.what(), qa)};
+        WriteFailureQaQuietly(e, qa);
+      } catch (const ViewsDisagree& e) {
+        const fs::path folder = FailureFolder(output, loaded[i]->id);
+        const fs::path qa = folder / fmt::format("{}_qa.png", ToString(e.suspect));
+        outcomes[i].failure = BatchFailure{sets[i], FailureMessage(e.what(), qa)};
+        try {
+          WriteContours(e.contours, folder);
+        } catch (const std::exception&) {  // the failure is reported either way
+        }
       } catch (const Error& e) {
         outcomes[i].failure = BatchFailure{sets[i], e.what()};
       } catch (const std::exception& e) {  // a filesystem or OpenCV error: still one item

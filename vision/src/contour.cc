@@ -438,9 +438,21 @@ ViewContour ExtractViewContour(const fs::path& image,
       options.edge.high_threshold * v.noise_spread);
   const double close_px =
       options.edge.close_px > 0.0 ? options.edge.close_px : std::max(2.0, 1.5 * v.sigma_px);
-  cv::Mat1b mask = Silhouette(edges, image, close_px, options.edge);
-  TrimOuterEdgePixels(mask, response);
-  CheckBorder(mask, image, 0);
+  cv::Mat1b mask;
+  try {
+    mask = Silhouette(edges, image, close_px, options.edge);
+    TrimOuterEdgePixels(mask, response);
+    CheckBorder(mask, image, 0);
+  } catch (const ViewFailure&) {
+    throw;
+  } catch (const Error& e) {
+    Mask seen;
+    seen.width = edges.cols;
+    seen.height = edges.rows;
+    seen.pixels.assign(edges.datastart, edges.dataend);
+    for (auto& px : seen.pixels) px = px ? 1 : 0;
+    throw ViewFailure(e.what(), view, image, std::move(seen));
+  }
 
   v.mask.width = mask.cols;
   v.mask.height = mask.rows;
@@ -493,12 +505,20 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
         p.b,
         100.0 * rel);
     if (rel > options.fail_tolerance) {
-      throw Error::BadFile(
-          set.folder.string(),
-          fmt::format("the views contradict each other: {}; expected within {:.0f} % (check the "
-                      "scale in pebble.toml and that each photograph shows its own view)",
-                      text,
-                      100.0 * options.fail_tolerance));
+      const char* suspect = p.a > p.b ? p.view_a : p.view_b;
+      throw ViewsDisagree(
+          Error::BadFile(
+              set.folder.string(),
+              fmt::format("the views contradict each other: {}; expected within {:.0f} %; the "
+                          "suspect is the {} view's outline, the larger (a shadow or the "
+                          "backdrop taken in?): see its QA image; else check the scale in "
+                          "pebble.toml and that each photograph shows its own view",
+                          text,
+                          100.0 * options.fail_tolerance,
+                          suspect))
+              .what(),
+          result,
+          ViewFromString(suspect));
     }
     if (rel > options.warn_tolerance) result.warnings.push_back(text);
   }

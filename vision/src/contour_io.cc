@@ -107,6 +107,62 @@ cv::Mat QaImage(const ViewContour& v) {
 
 }  // namespace
 
+void WriteFailureQa(const ViewFailure& failure, const fs::path& file) {
+  cv::Mat image = ReadImage(failure.image, cv::IMREAD_COLOR);
+  const Mask& e = failure.edges;
+  if (e.width == image.cols && e.height == image.rows) {
+    for (int y = 0; y < e.height; ++y) {
+      for (int x = 0; x < e.width; ++x) {
+        if (e.at(x, y)) image.at<cv::Vec3b>(y, x) = cv::Vec3b(30, 30, 235);
+      }
+    }
+  }
+  // The reason, wrapped to the image's width, on a white band at the top.
+  const int thick = std::max(1, image.cols / 600);
+  const double scale = std::max(0.5, image.cols / 1600.0);
+  std::vector<std::string> lines{
+      fmt::format("{} view FAILED; edge chains found in red:", ToString(failure.view))};
+  std::string reason = failure.what();
+  const std::string file_prefix = failure.image.string() + ": ";
+  if (reason.rfind(file_prefix, 0) == 0) reason = reason.substr(file_prefix.size());
+  std::istringstream words(reason);
+  std::string word, line;
+  while (words >> word) {
+    const std::string next = line.empty() ? word : line + " " + word;
+    int baseline = 0;
+    if (cv::getTextSize(next, cv::FONT_HERSHEY_SIMPLEX, scale, thick, &baseline).width >
+            image.cols - 24 &&
+        !line.empty()) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = next;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  int y = 0;
+  for (const std::string& text : lines) {
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thick, &baseline);
+    y += size.height + baseline + 6;
+    cv::rectangle(image,
+                  cv::Point(4, y - size.height - baseline),
+                  cv::Point(12 + size.width, y + 4),
+                  cv::Scalar(255, 255, 255),
+                  cv::FILLED);
+    cv::putText(image,
+                text,
+                cv::Point(8, y - 2),
+                cv::FONT_HERSHEY_SIMPLEX,
+                scale,
+                cv::Scalar(20, 20, 160),
+                thick,
+                cv::LINE_AA);
+  }
+  fs::create_directories(file.parent_path());
+  WriteImage(file, image);
+}
+
 void WriteContours(const PebbleContours& contours, const fs::path& folder) {
   fs::create_directories(folder);
   nlohmann::ordered_json j;

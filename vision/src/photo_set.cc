@@ -6,6 +6,7 @@
 
 #include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/names.h"
 
 namespace pebbledem::vision {
 namespace fs = std::filesystem;
@@ -57,7 +58,7 @@ PhotoSet LoadPhotoSet(const fs::path& folder) {
   PhotoSet set;
   set.folder = folder;
   set.id = config.String("id", folder.filename().string());
-  if (set.id.empty()) throw Error::BadValue(toml_path.string(), "id", "\"\"", "a non-empty string");
+  CheckSafeId(toml_path.string(), "id", set.id);
 
   const bool has_scale = config.Has("mm_per_pixel");
   const bool has_dims = config.Has("dimensions");

@@ -342,11 +342,12 @@ struct Look {
 cv::Mat RenderPhoto(const GBuffer& g,
                     const PhotoConditions& conditions,
                     const Look& look,
+                    double shadow_reach_px,
                     std::uint64_t texture_seed,
                     cv::RNG& rng,
                     const std::vector<std::array<double, 3>>& specks) {
   const int width = g.depth.cols, height = g.depth.rows;
-  const bool dark = conditions.backdrop == Backdrop::kDarkCloth;
+  const bool dark = conditions.backdrop != Backdrop::kPaper;
   // Backdrop texture: slow shading of the sheet and fine fibres (paper) or a weave (cloth).
   const cv::Mat1d slow = SmoothNoise(width, height, 180.0, rng);
   const cv::Mat1d fibre = SmoothNoise(width, height, 2.5, rng);
@@ -358,9 +359,22 @@ cv::Mat RenderPhoto(const GBuffer& g,
   covered.convertTo(silhouette, CV_64F, 1.0 / 255.0);
   const Eigen::Vector2d away = -Eigen::Vector2d(look.light.x(), -look.light.y()).normalized();
   cv::Mat1d cast;
-  const cv::Matx23d shift(
-      1, 0, away.x() * conditions.shadow_offset_px, 0, 1, away.y() * conditions.shadow_offset_px);
-  cv::warpAffine(silhouette, cast, shift, silhouette.size());
+  if (conditions.lamp_elevation_deg) {
+    // The silhouette swept away from the lamp over the shadow's reach, a shift per pixel.
+    cast = silhouette.clone();
+    const int n = std::max(1, static_cast<int>(std::ceil(shadow_reach_px)));
+    for (int k = 1; k <= n; ++k) {
+      const double t = shadow_reach_px * k / n;
+      const cv::Matx23d shift(1, 0, away.x() * t, 0, 1, away.y() * t);
+      cv::Mat1d moved;
+      cv::warpAffine(silhouette, moved, shift, silhouette.size());
+      cast = cv::max(cast, moved);
+    }
+  } else {
+    const cv::Matx23d shift(
+        1, 0, away.x() * conditions.shadow_offset_px, 0, 1, away.y() * conditions.shadow_offset_px);
+    cv::warpAffine(silhouette, cast, shift, silhouette.size());
+  }
   cv::GaussianBlur(cast, cast, cv::Size(), conditions.shadow_blur_px);
   cv::Mat1d contact;
   cv::GaussianBlur(silhouette, contact, cv::Size(), 2.5);
@@ -490,18 +504,31 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
         conditions.mm_per_pixel, conditions.mm_per_pixel * 0.94, conditions.mm_per_pixel * 1.06};
   }
   const double light_azimuth = random.Uniform(0.0, 2.0 * kPi);
-  const double light_elevation = random.Uniform(0.55, 0.85);  // from the camera axis, rad
+  double light_elevation = random.Uniform(0.55, 0.85);  // from the camera axis, rad
+  if (conditions.lamp_elevation_deg) {
+    light_elevation = (90.0 - *conditions.lamp_elevation_deg) * kPi / 180.0;
+  }
   Look look;
   look.light = Vector3d(std::cos(light_azimuth) * std::sin(light_elevation),
                         std::sin(light_azimuth) * std::sin(light_elevation),
                         std::cos(light_elevation));
   look.illumination_tilt = random.Uniform(0.05, 0.12);
   const bool dark = conditions.backdrop == Backdrop::kDarkCloth;
-  const double stone = dark ? random.Uniform(0.62, 0.72) : random.Uniform(0.36, 0.52);
+  const double drawn = dark ? random.Uniform(0.62, 0.72) : random.Uniform(0.36, 0.52);
+  const double stone = conditions.stone_albedo.value_or(drawn);
   const double warmth = random.Uniform(-0.06, 0.08);
   look.stone = {stone * (1.0 - warmth), stone, stone * (1.0 + warmth)};
-  look.backdrop =
-      dark ? std::array<double, 3>{0.21, 0.19, 0.18} : std::array<double, 3>{0.84, 0.86, 0.87};
+  switch (conditions.backdrop) {
+    case Backdrop::kPaper:
+      look.backdrop = {0.84, 0.86, 0.87};
+      break;
+    case Backdrop::kDarkCloth:
+      look.backdrop = {0.21, 0.19, 0.18};
+      break;
+    case Backdrop::kGreyCard:
+      look.backdrop = {0.47, 0.48, 0.50};
+      break;
+  }
 
   fs::create_directories(folder / "truth");
   const std::string ext = conditions.jpeg ? ".jpg" : ".png";
@@ -514,7 +541,14 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
     placement.cos_a = std::cos(alpha_deg * kPi / 180.0);
     placement.sin_a = std::sin(alpha_deg * kPi / 180.0);
     const Bounds b = ProjectedBounds(mesh, placement);
-    const double margin = 24.0 + conditions.shadow_offset_px + 2.0 * conditions.shadow_blur_px;
+    // The lamp's shadow reaches the pebble's height (its depth in this view) / tan(elevation).
+    const double depth_mm = std::abs((hi - lo).dot(placement.axes.d));
+    const double reach_px =
+        conditions.lamp_elevation_deg
+            ? depth_mm / std::tan(*conditions.lamp_elevation_deg * kPi / 180.0) / mm_per_px[k]
+            : conditions.shadow_offset_px;
+    // (A long shadow may leave the frame, as in a photograph; the pebble does not.)
+    const double margin = 24.0 + std::min(reach_px, 40.0) + 2.0 * conditions.shadow_blur_px;
     const double free_x = conditions.width_px - (b.max_x - b.min_x) - 2 * margin;
     const double free_y = conditions.height_px - (b.max_y - b.min_y) - 2 * margin;
     const double ux = random.Uniform(), uy = random.Uniform();
@@ -570,7 +604,8 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
       if (near(iy, ix) == 0) specks.push_back({sx, sy, sr});
     }
     cv::RNG rng(conditions.seed * 31 + k + 1);
-    const cv::Mat photo = RenderPhoto(g, conditions, look, solid.seed * 131 + 7, rng, specks);
+    const cv::Mat photo =
+        RenderPhoto(g, conditions, look, reach_px, solid.seed * 131 + 7, rng, specks);
     std::vector<int> params;
     if (conditions.jpeg) params = {cv::IMWRITE_JPEG_QUALITY, conditions.jpeg_quality};
     WriteImage(folder / (std::string(ToString(view)) + ext), photo, params);

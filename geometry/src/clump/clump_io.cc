@@ -9,6 +9,7 @@
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/core/names.h"
 
 namespace pebbledem::clump {
 namespace fs = std::filesystem;
@@ -104,6 +105,7 @@ ClumpTemplate ReadClump(const fs::path& file) {
     throw Error::BadValue(src, "id", id.dump(), "a non-empty string");
   }
   c.id = id.get<std::string>();
+  CheckSafeId(src, "id", c.id);
   const Json& builder = Field(j, "builder", file, "a string");
   if (!builder.is_string()) throw Error::BadValue(src, "builder", builder.dump(), "a string");
   c.builder = builder.get<std::string>();
@@ -288,6 +290,7 @@ Library ReadLibrary(const fs::path& folder) {
     }
     const fs::path rel = list[i].get<std::string>();
     try {
+      CheckInsidePath(src, fmt::format("clumps[{}]", i), rel);
       lib.clumps.push_back(ReadClump(folder / rel));
       lib.files.push_back(rel);
     } catch (const Error& e) {

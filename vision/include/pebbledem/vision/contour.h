@@ -12,8 +12,10 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "pebbledem/core/error.h"
 #include "pebbledem/vision/contour_types.h"
 #include "pebbledem/vision/photo_set.h"
 
@@ -61,8 +63,31 @@ ViewContour ExtractViewContour(const std::filesystem::path& image,
                                double mm_per_pixel,
                                const ContourOptions& options);
 
+// A view whose outline could not be found: the reason, and what the edge stage saw there (its
+// edge chains), for the QA image of a set that failed (WriteFailureQa).
+class ViewFailure : public Error {
+ public:
+  ViewFailure(const std::string& message, View failed, std::filesystem::path photo, Mask seen)
+      : Error(message), view(failed), image(std::move(photo)), edges(std::move(seen)) {}
+  View view;
+  std::filesystem::path image;
+  Mask edges;
+};
+
+// The three views were found but disagree: the reason, the views as found, and the view whose
+// outline is the suspect (the one that measures the disagreeing dimension larger: a silhouette
+// that took in a shadow or the backdrop is too large, seldom too small).
+class ViewsDisagree : public Error {
+ public:
+  ViewsDisagree(const std::string& message, PebbleContours found, View suspect_view)
+      : Error(message), contours(std::move(found)), suspect(suspect_view) {}
+  PebbleContours contours;
+  View suspect;
+};
+
 // All three views of a photo set, scaled from its pebble.toml, and the cross-check of the views.
-// Throws pebbledem::Error for any bad view or for views that disagree beyond `fail_tolerance`.
+// Throws ViewFailure for a view whose outline is not found, ViewsDisagree for views that
+// disagree beyond `fail_tolerance`, pebbledem::Error for anything else (an unreadable image).
 PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& options);
 
 // Writes, into `folder`: contours.json (format_version, dimensions, per view the scale, chord,
@@ -71,6 +96,10 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
 // the outline, chord and curves drawn and the dimensions written) and a 480 px wide JPEG copy of
 // it, <view>_qa_small.jpg, for pages that show many pebbles. Every file atomically.
 void WriteContours(const PebbleContours& contours, const std::filesystem::path& folder);
+
+// The QA image of a view that failed, into `file`: the photograph with the edge chains the
+// edge stage found drawn in red and the reason written on it.
+void WriteFailureQa(const ViewFailure& failure, const std::filesystem::path& file);
 
 // Image operations run on the calling thread only (for callers that parallelise over pebbles).
 void UseSingleThreadedImageOps();

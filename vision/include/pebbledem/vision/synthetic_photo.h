@@ -31,7 +31,7 @@ struct SyntheticSolid {
   std::uint64_t seed = 1;   // drives the deformation field and the stone texture
 };
 
-enum class Backdrop { kPaper, kDarkCloth };
+enum class Backdrop { kPaper, kDarkCloth, kGreyCard };
 
 // How the scale is written into pebble.toml (design.md, "Contracts between stages").
 enum class ScaleRecord { kGlobal, kPerView, kMeasured };
@@ -45,9 +45,17 @@ struct PhotoConditions {
   double shadow_strength = 0.35;   // fraction of the light removed in the cast shadow's umbra
   double shadow_offset_px = 12.0;  // cast shadow displacement, away from the light
   double shadow_blur_px = 9.0;     // Gaussian sigma of the penumbra
-  double noise_sigma = 2.5;        // sensor noise, grey levels (of 255)
-  bool color = true;               // false: an 8-bit grey image
-  bool jpeg = true;                // false: PNG
+  // A desk lamp at this elevation above the sheet (degrees, 30-70): the cast shadow is the
+  // pebble's silhouette swept away from the light by its height / tan(elevation), so it starts
+  // at the pebble's outline on the side away from the light (where the pebble's own surface is
+  // in shade too), its penumbra shadow_blur_px; shadow_offset_px is then unused. Unset: the
+  // shadow is the silhouette displaced by shadow_offset_px (a far light, the shipped samples).
+  std::optional<double> lamp_elevation_deg;
+  // The stone's albedo (0.1 dark basalt to 0.8 pale limestone); unset: drawn for the backdrop.
+  std::optional<double> stone_albedo;
+  double noise_sigma = 2.5;  // sensor noise, grey levels (of 255)
+  bool color = true;         // false: an 8-bit grey image
+  bool jpeg = true;          // false: PNG
   int jpeg_quality = 90;
   std::uint64_t seed = 1;  // rotation, position, light, backdrop texture and noise
   // Overrides for tests: in-plane rotation (degrees) and centre (pixels) per view.

@@ -1,0 +1,21 @@
+#pragma once
+// Names read from files (a pebble id, a clump id, a path in an index) are untrusted: they are
+// checked here before they become file names or paths.
+
+#include <filesystem>
+#include <string_view>
+
+namespace pebbledem {
+
+// An id that becomes a file or folder name: 1 to 100 of the letters A-Z, a-z, the digits and
+// '.', '_', '-', not starting with '.' (no "..", no hidden file, no separator). Throws
+// pebbledem::Error naming `source`, `field` and the value.
+void CheckSafeId(std::string_view source, std::string_view field, std::string_view id);
+
+// A path that must stay inside the folder it is relative to: not empty, not absolute, no ".."
+// component. Throws pebbledem::Error naming `source`, `field` and the value.
+void CheckInsidePath(std::string_view source,
+                     std::string_view field,
+                     const std::filesystem::path& path);
+
+}  // namespace pebbledem

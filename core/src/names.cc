@@ -1,0 +1,43 @@
+#include "pebbledem/core/names.h"
+
+#include <fmt/format.h>
+
+#include "pebbledem/core/error.h"
+
+namespace pebbledem {
+
+void CheckSafeId(std::string_view source, std::string_view field, std::string_view id) {
+  bool ok = !id.empty() && id.size() <= 100 && id.front() != '.';
+  for (char c : id) {
+    ok = ok && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                c == '.' || c == '_' || c == '-');
+  }
+  if (!ok) {
+    std::string shown;
+    for (char c : id) {  // the value as printable ASCII, whatever it holds
+      shown += (c >= 32 && c < 127 && c != '"')
+                   ? std::string(1, c)
+                   : fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+    }
+    throw Error::BadValue(source,
+                          field,
+                          fmt::format("\"{}\"", shown),
+                          "1 to 100 letters, digits, '.', '_' or '-', not starting with '.' (it "
+                          "becomes a file name)");
+  }
+}
+
+void CheckInsidePath(std::string_view source,
+                     std::string_view field,
+                     const std::filesystem::path& path) {
+  bool ok = !path.empty() && !path.is_absolute() && !path.has_root_name();
+  for (const auto& part : path) ok = ok && part != "..";
+  if (!ok) {
+    throw Error::BadValue(source,
+                          field,
+                          fmt::format("\"{}\"", path.string()),
+                          "a relative path inside its folder (no leading '/', no '..')");
+  }
+}
+
+}  // namespace pebbledem
