@@ -75,7 +75,9 @@ check "restarted: the same table as uninterrupted" cmp -s "$work/a" "$work/b"
 "$bin" --quiet study size "$work/small.toml" --ratios 1.0,1.6 -o "$work/size" >"$work/out" 2>"$work/err"
 check "study size exits 0" test "$?" -eq 0
 cat "$work/err" >&2
-check "study.csv: 2 runs" test "$(grep -c finished "$work/size/study.csv")" -eq 2
+# Both run to the end; at 1.6 (pebbles of 0.8 layers) the plate may find no pebble in its 2.3 mm
+# below the lid's height, and the verdict says so (an infinite inertial number: no load).
+check "study.csv: 2 runs" test "$(grep -cE ',(finished|invalid: .*)$' "$work/size/study.csv")" -eq 2
 check "study.csv header" grep -q "^specimen.size_ratio,seed,peak_kPa,final_kPa,run" "$work/size/study.csv"
 check "study: Table 2 of both" test "$(grep -c '^1.6,5,' "$work/size/study_contact_forces.csv")" -eq 6
 check "study: PDFs at 3.39 %" grep -q '^1.0,5,3.39,' "$work/size/study_force_pdf.csv"
