@@ -2,12 +2,16 @@
 // stage lean on it), and the same description giving the same files.
 #include "pebbledem/vision/synthetic_photo.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "../test_support.h"
 
@@ -81,6 +85,60 @@ TEST(SyntheticPhoto, RefusesAPebbleThatCannotFitTheFrame) {
   const std::string message =
       testing::ErrorOf([&] { WriteSyntheticPhotoSet("big", SyntheticSolid{}, p, dir / "big"); });
   EXPECT_NE(message.find("mm_per_pixel = 0.05"), std::string::npos) << message;
+}
+
+// The share of a ring 2-3 px outside the true silhouette that is darker than `fraction` of the
+// backdrop far from the pebble (more than 40 px from it).
+double DarkRingShare(const std::filesystem::path& set, double fraction) {
+  const cv::Mat photo = cv::imread((set / "front.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat mask =
+      cv::imread((set / "truth" / "front_mask.png").string(), cv::IMREAD_GRAYSCALE);
+  cv::Mat inner, outer, far;
+  cv::dilate(mask, inner, cv::Mat(), cv::Point(-1, -1), 1);
+  cv::dilate(mask, outer, cv::Mat(), cv::Point(-1, -1), 3);
+  cv::dilate(mask, far, cv::Mat(), cv::Point(-1, -1), 40);
+  std::vector<int> backdrop;
+  for (int y = 0; y < photo.rows; ++y) {
+    for (int x = 0; x < photo.cols; ++x) {
+      if (!far.at<std::uint8_t>(y, x)) backdrop.push_back(photo.at<std::uint8_t>(y, x));
+    }
+  }
+  std::nth_element(backdrop.begin(), backdrop.begin() + backdrop.size() / 2, backdrop.end());
+  const double median = backdrop[backdrop.size() / 2];
+  int ring = 0, dark = 0;
+  for (int y = 0; y < photo.rows; ++y) {
+    for (int x = 0; x < photo.cols; ++x) {
+      if (!outer.at<std::uint8_t>(y, x) || inner.at<std::uint8_t>(y, x)) continue;
+      ++ring;
+      dark += photo.at<std::uint8_t>(y, x) < fraction * median;
+    }
+  }
+  return static_cast<double>(dark) / ring;
+}
+
+// A desk lamp's shadow starts at the outline (the side away from the light, about half the
+// ring round the pebble, is in its umbra: 0.4 of the light, with the contact shadow 0.3); a far
+// light's shadow (displaced 12 px, umbra 0.65) leaves the ring lit.
+TEST(SyntheticPhoto, ADeskLampsShadowStartsAtTheOutline) {
+  TempDir dir;
+  PhotoConditions lamp = Small();
+  lamp.jpeg = false;
+  lamp.color = false;
+  lamp.mm_per_pixel = 0.2;
+  lamp.lamp_elevation_deg = 45.0;
+  lamp.shadow_strength = 0.6;
+  lamp.shadow_blur_px = 3.0;
+  WriteSyntheticPhotoSet("lamp", SyntheticSolid{}, lamp, dir / "lamp");
+  const double lamp_share = DarkRingShare(dir / "lamp", 0.45);
+  EXPECT_GT(lamp_share, 0.25) << lamp_share;
+  EXPECT_LT(lamp_share, 0.75) << lamp_share;  // the side towards the light stays lit
+  PhotoConditions far = lamp;
+  far.lamp_elevation_deg.reset();
+  far.shadow_strength = 0.35;
+  far.shadow_blur_px = 9.0;
+  WriteSyntheticPhotoSet("far", SyntheticSolid{}, far, dir / "far");
+  const double far_share = DarkRingShare(dir / "far", 0.45);
+  EXPECT_LT(far_share, 0.05) << far_share;
 }
 
 }  // namespace

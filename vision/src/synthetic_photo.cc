@@ -347,7 +347,7 @@ cv::Mat RenderPhoto(const GBuffer& g,
                     cv::RNG& rng,
                     const std::vector<std::array<double, 3>>& specks) {
   const int width = g.depth.cols, height = g.depth.rows;
-  const bool dark = conditions.backdrop != Backdrop::kPaper;
+  const bool dark = conditions.backdrop == Backdrop::kDarkCloth;  // grey card: a smooth sheet
   // Backdrop texture: slow shading of the sheet and fine fibres (paper) or a weave (cloth).
   const cv::Mat1d slow = SmoothNoise(width, height, 180.0, rng);
   const cv::Mat1d fibre = SmoothNoise(width, height, 2.5, rng);
