@@ -2,10 +2,14 @@
 // shares with them.
 #include "meshes.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <mutex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -173,10 +177,37 @@ double UnitScale(const std::string& unit) {
   throw Error(fmt::format("--unit {}: expected m or mm", unit));
 }
 
-// The placements of a bed: a run folder's specimen_clumps.csv (or that file itself).
-std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed, std::size_t templates) {
+// The `template_id` column of a bed's CSV, one id per row (empty if the file has none: a bed
+// written before the ids were, placed by index).
+std::vector<std::string> TemplateIds(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream names(line);
+  for (std::string cell; std::getline(names, cell, ',');) header.push_back(cell);
+  const auto at = std::find(header.begin(), header.end(), "template_id");
+  if (at == header.end()) return {};
+  const auto column = static_cast<std::size_t>(at - header.begin());
+  std::vector<std::string> ids;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t k = 0; k <= column && std::getline(cells, cell, ','); ++k) {
+    }
+    ids.push_back(cell);
+  }
+  return ids;
+}
+
+// The placements of a bed: a run folder's specimen_clumps.csv (or that file itself). Each clump
+// is placed by its template's id (`template_id`), or by its index where the file has no ids.
+std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed,
+                                                  const std::vector<std::string>& library_ids) {
+  const std::size_t templates = library_ids.size();
   const fs::path csv = fs::is_directory(bed) ? bed / "specimen_clumps.csv" : bed;
-  const study::NumericTable table = study::ReadNumericCsv(csv);
+  const std::vector<std::string> ids = TemplateIds(csv);
+  const study::NumericTable table = study::ReadNumericCsv(csv, {"template_id"});
   const std::size_t t = table.Column("template"), s = table.Column("scale");
   const std::size_t x = table.Column("x_m"), y = table.Column("y_m"), z = table.Column("z_m");
   const std::size_t qw = table.Column("qw"), qx = table.Column("qx"), qy = table.Column("qy"),
@@ -184,7 +215,17 @@ std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed, std::size
   std::vector<std::vector<Eigen::Affine3d>> placements(templates);
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
-    const double index = row[t];
+    double index = row[t];
+    if (r < ids.size()) {
+      const auto found = std::find(library_ids.begin(), library_ids.end(), ids[r]);
+      if (found == library_ids.end()) {
+        throw Error::BadValue(csv.string(),
+                              fmt::format("template_id (line {})", r + 2),
+                              fmt::format("\"{}\"", ids[r]),
+                              "the id of one of the library's clumps");
+      }
+      index = static_cast<double>(found - library_ids.begin());
+    }
     if (!(index >= 0.0) || index >= static_cast<double>(templates) || index != std::floor(index)) {
       throw Error::BadValue(csv.string(),
                             fmt::format("template (line {})", r + 2),
@@ -228,7 +269,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   WriteLibraryMeshes(out, format, ids, meshes, scale);
   std::size_t placed = 0;
   if (!options.bed.empty()) {
-    const auto placements = ReadBed(options.bed, library.clumps.size());
+    const auto placements = ReadBed(options.bed, ids);
     std::vector<geometry::SceneShape> shapes;
     for (std::size_t i = 0; i < meshes.size(); ++i) {
       if (placements[i].empty()) continue;

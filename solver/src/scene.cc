@@ -71,6 +71,7 @@ void SceneOptions::Validate() const {
 namespace {
 
 struct Template {
+  std::string id;  // the clump template's id, for the files a person reads
   int sphere_begin = 0;
   int sphere_count = 0;
   double volume_m3 = 0.0;
@@ -710,6 +711,7 @@ int Scene::AddTemplate(const clump::ClumpTemplate& t) {
   tt.sphere_count = static_cast<int>(t.spheres.size());
   tt.volume_m3 = t.volume_m3;
   tt.inertia_over_density = t.inertia_over_density_m5;
+  tt.id = t.id;
   tt.bounding_radius = t.BoundingRadius();
   tt.axis_reach = AxisReach(t.spheres);
   for (const clump::Sphere& s : t.spheres) {
@@ -1056,10 +1058,10 @@ StepStatistics Scene::statistics() const {
 void Scene::WriteState(const std::filesystem::path& csv) const {
   WriteFileAtomically(csv, [this](std::ostream& out) {
     out << "clump,template,scale,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,"
-           "wz_rad_s\n";
+           "wz_rad_s,template_id\n";
     for (int c = 0; c < num_clumps(); ++c) {
       const ClumpState st = clump(c);
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                          c,
                          st.template_index,
                          st.scale,
@@ -1075,7 +1077,8 @@ void Scene::WriteState(const std::filesystem::path& csv) const {
                          st.velocity.z(),
                          st.angular_velocity.x(),
                          st.angular_velocity.y(),
-                         st.angular_velocity.z());
+                         st.angular_velocity.z(),
+                         impl_->templates[static_cast<std::size_t>(st.template_index)].id);
     }
   });
 }
@@ -1112,7 +1115,7 @@ namespace {
 constexpr char kCheckpointMagic[16] = "PEBBLEDEM-SCENE";
 // 2: also the last step's contact forces, wall loads and statistics, so that what a caller
 // reads of the scene before its next step (Contacts(), wall_load(), statistics()) is as written.
-constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr std::uint32_t kCheckpointVersion = 3;
 
 // Raw little-endian values: a checkpoint is read back on the machine that wrote it (or one
 // like it) and must give the same bits, which text could not promise as cheaply.
@@ -1173,6 +1176,13 @@ class BinaryReader {
     }
     return static_cast<std::size_t>(n);
   }
+  // A string of at most `max` bytes, stored as its length and its bytes.
+  std::string GetString(std::string_view what, std::uint64_t max) {
+    std::string text(GetCount(what, max), '\0');
+    in_.read(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!in_) throw Error(fmt::format("{}: truncated: the checkpoint ends early", name_));
+    return text;
+  }
   const std::string& name() const { return name_; }
 
  private:
@@ -1206,6 +1216,8 @@ void Scene::WriteCheckpoint(const std::filesystem::path& file) const {
     }
     w.Put(static_cast<std::uint64_t>(m.templates.size()));
     for (const Template& t : m.templates) {
+      w.Put(static_cast<std::uint64_t>(t.id.size()));
+      out.write(t.id.data(), static_cast<std::streamsize>(t.id.size()));
       w.Put(static_cast<std::uint64_t>(t.sphere_count));
       w.Put(t.volume_m3);
       w.Put(t.inertia_over_density);
@@ -1304,6 +1316,7 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
   const std::size_t num_templates = r.GetCount("templates", kMaxItems);
   for (std::size_t t = 0; t < num_templates; ++t) {
     Template tt;
+    tt.id = r.GetString("template id", 1000);
     tt.sphere_count = static_cast<int>(r.GetCount("template spheres", kMaxItems));
     tt.sphere_begin = static_cast<int>(m.template_offset.size());
     tt.volume_m3 = r.Get<double>();

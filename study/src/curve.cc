@@ -198,7 +198,7 @@ std::vector<double> NumericTable::Values(std::string_view name) const {
   return out;
 }
 
-NumericTable ReadNumericCsv(const fs::path& file) {
+NumericTable ReadNumericCsv(const fs::path& file, const std::vector<std::string>& text_columns) {
   std::ifstream in(file);
   if (!in) throw Error::BadFile(file.string(), "cannot be read (expected a CSV file)");
   NumericTable table;
@@ -224,7 +224,10 @@ NumericTable ReadNumericCsv(const fs::path& file) {
     std::vector<double> row;
     row.reserve(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (cells[i].empty()) {  // an empty cell: no value (e.g. a ratio with a zero divisor)
+      if (cells[i].empty() ||
+          std::find(text_columns.begin(), text_columns.end(), table.columns[i]) !=
+              text_columns.end()) {
+        // An empty cell: no value (e.g. a ratio with a zero divisor); or a word.
         row.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }

@@ -45,6 +45,21 @@ sed 's/^2,0,/2,40,/' "$work/specimen_clumps.csv" >"$work/bad_bed.csv"
 "$bin" --quiet export "$lib" --format stl -o "$work/bad" --bed "$work/bad_bed.csv" 2>"$work/err_bad"
 check "a bed naming no template fails" test "$?" -ne 0
 check "and says which file and line" grep -q "bad_bed.csv.*template (line 4)" "$work/err_bad"
+# A bed that names its templates by id (as runs write it) is placed by id, whatever the index
+# says (a library listed in another order); an id the library lacks is refused naming the line.
+cat >"$work/by_id.csv" <<CSV
+clump,template,scale,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,template_id
+0,0,1,0.02,0.02,0.01,1,0,0,0,0,0,0,0,0,0,pebble-01
+1,0,1,0.06,0.02,0.01,0.7071068,0,0,0.7071068,0,0,0,0,0,0,pebble-01
+2,3,1.5,0.04,0.06,0.015,1,0,0,0,0,0,0,0,0,0,ellipsoid-01
+CSV
+"$bin" --quiet export "$lib" --format stl --subdivisions 1 -o "$work/by_id" --bed "$work/by_id.csv" 2>"$work/err_id"
+check "export --bed by id exits 0" test "$?" -eq 0
+check "placed by id, not by index" test "$(stl_triangles "$work/by_id/bed.stl")" -eq "$expected"
+sed 's/,ellipsoid-01$/,no-such-pebble/' "$work/by_id.csv" >"$work/bad_id.csv"
+"$bin" --quiet export "$lib" --format stl -o "$work/bad_id" --bed "$work/bad_id.csv" 2>"$work/err_bad_id"
+check "an unknown id fails" test "$?" -ne 0
+check "and says which line" grep -q 'bad_id.csv: template_id (line 4) = "no-such-pebble"' "$work/err_bad_id"
 
 # A scan: pebble-01's mesh in mm, imported; its clump holds the same volume.
 "$bin" --quiet export "$lib" --format stl --unit mm -o "$work/scan" 2>/dev/null

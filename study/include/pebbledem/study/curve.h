@@ -69,7 +69,9 @@ struct NumericTable {
   std::size_t Column(std::string_view name) const;
   std::vector<double> Values(std::string_view name) const;
 };
-NumericTable ReadNumericCsv(const std::filesystem::path& file);
+// `text_columns`: columns of words (an id), read as NaN, not refused.
+NumericTable ReadNumericCsv(const std::filesystem::path& file,
+                            const std::vector<std::string>& text_columns = {});
 
 // A run folder's pressure_strain.csv as a curve.
 Curve ReadPressureStrain(const std::filesystem::path& run_folder);
