@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -177,37 +176,14 @@ double UnitScale(const std::string& unit) {
   throw Error(fmt::format("--unit {}: expected m or mm", unit));
 }
 
-// The `template_id` column of a bed's CSV, one id per row (empty if the file has none: a bed
-// written before the ids were, placed by index).
-std::vector<std::string> TemplateIds(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream names(line);
-  for (std::string cell; std::getline(names, cell, ',');) header.push_back(cell);
-  const auto at = std::find(header.begin(), header.end(), "template_id");
-  if (at == header.end()) return {};
-  const auto column = static_cast<std::size_t>(at - header.begin());
-  std::vector<std::string> ids;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::string cell;
-    for (std::size_t k = 0; k <= column && std::getline(cells, cell, ','); ++k) {
-    }
-    ids.push_back(cell);
-  }
-  return ids;
-}
-
 // The placements of a bed: a run folder's specimen_clumps.csv (or that file itself). Each clump
 // is placed by its template's id (`template_id`), or by its index where the file has no ids.
 std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed,
                                                   const std::vector<std::string>& library_ids) {
   const std::size_t templates = library_ids.size();
   const fs::path csv = fs::is_directory(bed) ? bed / "specimen_clumps.csv" : bed;
-  const std::vector<std::string> ids = TemplateIds(csv);
   const study::NumericTable table = study::ReadNumericCsv(csv, {"template_id"});
+  const std::vector<std::string> ids = table.Words("template_id");  // empty: placed by index
   const std::size_t t = table.Column("template"), s = table.Column("scale");
   const std::size_t x = table.Column("x_m"), y = table.Column("y_m"), z = table.Column("z_m");
   const std::size_t qw = table.Column("qw"), qx = table.Column("qx"), qy = table.Column("qy"),

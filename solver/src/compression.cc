@@ -115,6 +115,7 @@ PlateRow CompressionTest::Impl::PlanRow(std::int64_t j) const {
     p.steps = end - j;
     p.velocity_m_s = PlateSpeed();
     p.start_m = Penetration(j);
+    p.end_m = Penetration(end);
     return p;
   }
   const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
@@ -139,6 +140,7 @@ PlateRow CompressionTest::Impl::PlanRow(std::int64_t j) const {
   p.steps = std::clamp(steps_at(QuasiStaticSpeed(), true), fewest, most);
   p.velocity_m_s = travel / (static_cast<double>(p.steps) * dt);
   p.start_m = penetration_m;
+  p.end_m = target;
   return p;
 }
 
@@ -220,22 +222,8 @@ void CompressionTest::Impl::RunCompression() {
         first_contact_penetration_m = penetration_after(k + 1);
       }
     }
-    const double pen = penetration_after(p.steps);
     j += p.steps;
-    if (QuasiStatic()) {
-      // The row's target exactly (the row was trimmed to end on it).
-      const double row = options.record_every_percent / 100.0 * options.layer_thickness_m;
-      const double nearest = std::round(pen / row) * row;
-      penetration_m = std::abs(pen - nearest) < kSameRow * row ? nearest : pen;
-      for (std::size_t i = 0; i < options.checkpoints_percent.size(); ++i) {
-        if (std::abs(pen - CheckpointPenetration(i)) < kSameRow * row) {
-          penetration_m = CheckpointPenetration(i);
-        }
-      }
-      if (std::abs(pen - FinalPenetration()) < kSameRow * row) penetration_m = FinalPenetration();
-    } else {
-      penetration_m = pen;
-    }
+    penetration_m = p.end_m;
     const double n = static_cast<double>(p.steps);
     const double force = plate_sum / n;
     const double pressure = force / area;

@@ -113,11 +113,12 @@ inline Eigen::Quaterniond RandomOrientation(std::mt19937_64& rng) {
 using CurveRow = std::array<double, 13>;
 
 // The plate's next row: `steps` steps at `velocity_m_s` (downwards), from `start_m` of
-// penetration.
+// penetration to `end_m` (the quasi-static plate's row ends on it exactly).
 struct PlateRow {
   std::int64_t steps = 1;
   double velocity_m_s = 0.0;
   double start_m = 0.0;
+  double end_m = 0.0;
 };
 
 struct CompressionTest::Impl {
@@ -326,6 +327,13 @@ struct CompressionTest::Impl {
 
   // The restart files (scene.bin, driver.json) into `dir`, replaced by renames.
   void WriteRestartFiles(const fs::path& dir) const;
+
+  // The driver's state and the scene from `dir`'s restart files; without them, an error naming
+  // `named` with `missing`. `whole` as LoadDriverState's.
+  void ReadRestartFiles(const fs::path& dir,
+                        const fs::path& named,
+                        std::string_view missing,
+                        bool whole);
 
   // The bed as made, before the test's friction: specimen/ (FromSpecimen).
   void SaveSpecimen() const;

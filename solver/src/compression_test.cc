@@ -143,24 +143,16 @@ CompressionTest CompressionTest::FromSpecimen(const CompressionTestOptions& opti
   m.library = &library;
   m.run = std::move(run_folder);
   m.hooks = std::move(hooks);
-  const fs::path driver = specimen_folder / "driver.json";
-  std::ifstream in(driver);
-  if (!in) {
-    throw Error::BadFile(specimen_folder.string(),
-                         "holds no saved specimen (driver.json): expected a run's specimen/ "
-                         "folder, written once its bed is made");
-  }
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
-  }
-  m.LoadDriverState(j, driver, /*whole=*/false);
+  m.ReadRestartFiles(specimen_folder,
+                     specimen_folder,
+                     "holds no saved specimen (driver.json): expected a run's specimen/ folder, "
+                     "written once its bed is made",
+                     /*whole=*/false);
   if (m.stage != Stage::kSettleStiff) {
-    throw Error::BadField(driver.string(), "stage", "expected a specimen saved before its test");
+    throw Error::BadField((specimen_folder / "driver.json").string(),
+                          "stage",
+                          "expected a specimen saved before its test");
   }
-  m.scene = Scene::ReadCheckpoint(specimen_folder / "scene.bin", m.MakeSceneOptions());
   // This test's friction, then its last settle, as the run that made the specimen did.
   m.scene.SetFriction(m.options.friction, m.options.wall_friction);
   m.specimen_source = fs::absolute(specimen_folder).lexically_normal();

@@ -219,6 +219,23 @@ void CompressionTest::Impl::WriteRestartFiles(const fs::path& dir) const {
   fs::remove_all(old);
 }
 
+void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
+                                             const fs::path& named,
+                                             std::string_view missing,
+                                             bool whole) {
+  const fs::path driver = dir / "driver.json";
+  std::ifstream in(driver);
+  if (!in) throw Error::BadFile(named.string(), missing);
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
+  }
+  LoadDriverState(j, driver, whole);
+  scene = Scene::ReadCheckpoint(dir / "scene.bin", MakeSceneOptions());
+}
+
 void CompressionTest::Impl::SaveSpecimen() const {
   WriteRestartFiles(SpecimenFolder(run));
 }
@@ -242,21 +259,8 @@ void CompressionTest::Impl::ReadCheckpoint() {
   if (!fs::exists(dir / "driver.json") && fs::exists(run / "checkpoint.old" / "driver.json")) {
     dir = run / "checkpoint.old";
   }
-  const fs::path driver = dir / "driver.json";
-  std::ifstream in(driver);
-  if (!in) {
-    throw Error::BadFile(run.string(),
-                         "holds no restart files (checkpoint/driver.json): "
-                         "nothing to resume");
-  }
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
-  }
-  LoadDriverState(j, driver);
-  scene = Scene::ReadCheckpoint(dir / "scene.bin", MakeSceneOptions());
+  ReadRestartFiles(
+      dir, run, "holds no restart files (checkpoint/driver.json): nothing to resume", true);
   last_checkpoint_step = scene.step_count();
 }
 

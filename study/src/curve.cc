@@ -198,6 +198,13 @@ std::vector<double> NumericTable::Values(std::string_view name) const {
   return out;
 }
 
+std::vector<std::string> NumericTable::Words(std::string_view name) const {
+  for (const auto& [column, cells] : words) {
+    if (columns[column] == name) return cells;
+  }
+  return {};
+}
+
 NumericTable ReadNumericCsv(const fs::path& file, const std::vector<std::string>& text_columns) {
   std::ifstream in(file);
   if (!in) throw Error::BadFile(file.string(), "cannot be read (expected a CSV file)");
@@ -212,6 +219,12 @@ NumericTable ReadNumericCsv(const fs::path& file, const std::vector<std::string>
     std::vector<std::string> cells = SplitCsv(line);
     if (table.columns.empty()) {
       table.columns = std::move(cells);
+      for (std::size_t i = 0; i < table.columns.size(); ++i) {
+        if (std::find(text_columns.begin(), text_columns.end(), table.columns[i]) !=
+            text_columns.end()) {
+          table.words.emplace_back(i, std::vector<std::string>{});
+        }
+      }
       continue;
     }
     if (cells.size() != table.columns.size()) {
@@ -221,12 +234,13 @@ NumericTable ReadNumericCsv(const fs::path& file, const std::vector<std::string>
                                         cells.size(),
                                         table.columns.size()));
     }
+    for (auto& [column, words] : table.words) words.push_back(cells[column]);
     std::vector<double> row;
     row.reserve(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (cells[i].empty() ||
-          std::find(text_columns.begin(), text_columns.end(), table.columns[i]) !=
-              text_columns.end()) {
+      const bool word = std::any_of(
+          table.words.begin(), table.words.end(), [i](const auto& w) { return w.first == i; });
+      if (cells[i].empty() || word) {
         // An empty cell: no value (e.g. a ratio with a zero divisor); or a word.
         row.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;

@@ -209,6 +209,10 @@ ConfigReader Study::Config(const RunSpec& spec) const {
 std::string Study::ConfigText(const RunSpec& spec) const {
   ConfigReader config = Config(spec);
   (void)solver::LoadCompressionTestOptions(config);
+  return ConfigText(spec, config);
+}
+
+std::string Study::ConfigText(const RunSpec& spec, const ConfigReader& config) const {
   std::string set;
   for (const auto& [k, v] : base_overrides_) set += fmt::format("{} = {}, ", k, v);
   return fmt::format("# {} of the study in {}: {} with {}{} = {}, seed {}\n{}",
@@ -231,10 +235,6 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
   std::vector<RunRequest> requests(specs.size());
   std::vector<std::size_t> pending;
   std::vector<solver::CompressionTestOptions> options;
-  for (const RunSpec& spec : specs) {
-    ConfigReader config = Config(spec);
-    options.push_back(solver::LoadCompressionTestOptions(config));
-  }
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
     for (std::size_t j = 0; j < i; ++j) {
@@ -242,7 +242,9 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
         throw Error(fmt::format("the study lists the run {} twice", spec.name));
       }
     }
-    const std::string text = ConfigText(spec);
+    ConfigReader config = Config(spec);
+    options.push_back(solver::LoadCompressionTestOptions(config));
+    const std::string text = ConfigText(spec, config);
     RunRequest& req = requests[i];
     req.config = folder_ / "configs" / (spec.name + ".toml");
     req.folder = folder_ / "runs" / spec.name;

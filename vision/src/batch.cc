@@ -65,10 +65,13 @@ std::string FailureMessage(const std::string& what, const fs::path& qa) {
   return fmt::format("{} (QA image: {})", what, qa.string());
 }
 
-void WriteFailureQaQuietly(const ViewFailure& failure, const fs::path& file) {
+// Writes a failed set's QA images; a failure to write them is not reported (the set's failure
+// is, either way).
+template <typename Write>
+void WriteQuietly(Write write) {
   try {
-    WriteFailureQa(failure, file);
-  } catch (const std::exception&) {  // the failure is reported either way
+    write();
+  } catch (const std::exception&) {
   }
 }
 
@@ -134,15 +137,12 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
         const fs::path qa = FailureFolder(output, loaded[i]->id) /
                             fmt::format("{}_failed_qa.png", ToString(e.view));
         outcomes[i].failure = BatchFailure{sets[i], FailureMessage(e.what(), qa)};
-        WriteFailureQaQuietly(e, qa);
+        WriteQuietly([&] { WriteFailureQa(e, qa); });
       } catch (const ViewsDisagree& e) {
         const fs::path folder = FailureFolder(output, loaded[i]->id);
         const fs::path qa = folder / fmt::format("{}_qa.png", ToString(e.suspect));
         outcomes[i].failure = BatchFailure{sets[i], FailureMessage(e.what(), qa)};
-        try {
-          WriteContours(e.contours, folder);
-        } catch (const std::exception&) {  // the failure is reported either way
-        }
+        WriteQuietly([&] { WriteContours(e.contours, folder); });
       } catch (const Error& e) {
         outcomes[i].failure = BatchFailure{sets[i], e.what()};
       } catch (const std::exception& e) {  // a filesystem or OpenCV error: still one item

@@ -443,8 +443,6 @@ ViewContour ExtractViewContour(const fs::path& image,
     mask = Silhouette(edges, image, close_px, options.edge);
     TrimOuterEdgePixels(mask, response);
     CheckBorder(mask, image, 0);
-  } catch (const ViewFailure&) {
-    throw;
   } catch (const Error& e) {
     Mask seen;
     seen.width = edges.cols;

@@ -49,9 +49,42 @@ std::vector<cv::Point> Polyline(const ViewContour& v, const std::vector<double>&
 // curves, the extreme points and the measured dimensions.
 constexpr int kThumbnailWidthPx = 480;
 
+// The line thickness and text scale of the QA images, for an image this wide.
+int LineThickness(const cv::Mat& image) {
+  return std::max(1, image.cols / 600);
+}
+double TextScale(const cv::Mat& image) {
+  return std::max(0.5, image.cols / 1600.0);
+}
+
+// `lines` of text in `colour` on white bands at the image's top left, one under the other.
+void WriteLines(cv::Mat& image, const std::vector<std::string>& lines, const cv::Scalar& colour) {
+  const int thick = LineThickness(image);
+  const double scale = TextScale(image);
+  int y = 0;
+  for (const std::string& text : lines) {
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thick, &baseline);
+    y += size.height + baseline + 6;
+    cv::rectangle(image,
+                  cv::Point(4, y - size.height - baseline),
+                  cv::Point(12 + size.width, y + 4),
+                  cv::Scalar(255, 255, 255),
+                  cv::FILLED);
+    cv::putText(image,
+                text,
+                cv::Point(8, y - 2),
+                cv::FONT_HERSHEY_SIMPLEX,
+                scale,
+                colour,
+                thick,
+                cv::LINE_AA);
+  }
+}
+
 cv::Mat QaImage(const ViewContour& v) {
   cv::Mat image = ReadImage(v.image, cv::IMREAD_COLOR);
-  const int thick = std::max(1, image.cols / 600);
+  const int thick = LineThickness(image);
   constexpr int kShift = 2;  // sub-pixel drawing: coordinates in quarter pixels
   std::vector<cv::Point> outline;
   for (const Vector2d& p : v.outline_px) {
@@ -82,26 +115,7 @@ cv::Mat QaImage(const ViewContour& v) {
                   v.rotation_deg,
                   v.mm_per_pixel,
                   v.sigma_px)};
-  const double scale = std::max(0.5, image.cols / 1600.0);
-  int y = 0;
-  for (const std::string& text : lines) {
-    int baseline = 0;
-    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thick, &baseline);
-    y += size.height + baseline + 6;
-    cv::rectangle(image,
-                  cv::Point(4, y - size.height - baseline),
-                  cv::Point(12 + size.width, y + 4),
-                  cv::Scalar(255, 255, 255),
-                  cv::FILLED);
-    cv::putText(image,
-                text,
-                cv::Point(8, y - 2),
-                cv::FONT_HERSHEY_SIMPLEX,
-                scale,
-                cv::Scalar(20, 20, 20),
-                thick,
-                cv::LINE_AA);
-  }
+  WriteLines(image, {lines.begin(), lines.end()}, cv::Scalar(20, 20, 20));
   return image;
 }
 
@@ -117,9 +131,9 @@ void WriteFailureQa(const ViewFailure& failure, const fs::path& file) {
       }
     }
   }
-  // The reason, wrapped to the image's width, on a white band at the top.
-  const int thick = std::max(1, image.cols / 600);
-  const double scale = std::max(0.5, image.cols / 1600.0);
+  // The reason, wrapped to the image's width, on white bands at the top.
+  const int thick = LineThickness(image);
+  const double scale = TextScale(image);
   std::vector<std::string> lines{
       fmt::format("{} view FAILED; edge chains found in red:", ToString(failure.view))};
   std::string reason = failure.what();
@@ -140,25 +154,7 @@ void WriteFailureQa(const ViewFailure& failure, const fs::path& file) {
     }
   }
   if (!line.empty()) lines.push_back(line);
-  int y = 0;
-  for (const std::string& text : lines) {
-    int baseline = 0;
-    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thick, &baseline);
-    y += size.height + baseline + 6;
-    cv::rectangle(image,
-                  cv::Point(4, y - size.height - baseline),
-                  cv::Point(12 + size.width, y + 4),
-                  cv::Scalar(255, 255, 255),
-                  cv::FILLED);
-    cv::putText(image,
-                text,
-                cv::Point(8, y - 2),
-                cv::FONT_HERSHEY_SIMPLEX,
-                scale,
-                cv::Scalar(20, 20, 160),
-                thick,
-                cv::LINE_AA);
-  }
+  WriteLines(image, lines, cv::Scalar(20, 20, 160));
   fs::create_directories(file.parent_path());
   WriteImage(file, image);
 }

@@ -13,6 +13,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace pebbledem::study {
@@ -65,11 +66,15 @@ struct NumericTable {
   std::string source;
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
+  // The cells of the columns read as words (ReadNumericCsv's text_columns), by column index.
+  std::vector<std::pair<std::size_t, std::vector<std::string>>> words;
   // The index of `name`; throws pebbledem::Error naming the file if there is none.
   std::size_t Column(std::string_view name) const;
   std::vector<double> Values(std::string_view name) const;
+  // A column of words, one per row; empty if the file has no such column.
+  std::vector<std::string> Words(std::string_view name) const;
 };
-// `text_columns`: columns of words (an id), read as NaN, not refused.
+// `text_columns`: columns of words (an id), read as NaN among the numbers and kept as words.
 NumericTable ReadNumericCsv(const std::filesystem::path& file,
                             const std::vector<std::string>& text_columns = {});
 

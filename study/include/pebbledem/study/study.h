@@ -113,6 +113,8 @@ class Study {
  private:
   ConfigReader Config(const RunSpec& spec) const;
   std::string ConfigText(const RunSpec& spec) const;
+  // The text of `config`, the run's configuration with its options loaded (defaults filled in).
+  std::string ConfigText(const RunSpec& spec, const ConfigReader& config) const;
 
   std::filesystem::path base_config_;
   std::filesystem::path folder_;
