@@ -98,6 +98,13 @@ inline double SecondsSince(std::chrono::steady_clock::time_point t) {
 }
 
 // Volume-equivalent diameter of a template at scale 1, m.
+// Adds the scene's counters between `before` and `after` (one round of a stage) to `stage`'s
+// entry, made if it is new.
+void AddStageStatistics(std::vector<std::pair<std::string, StepStatistics>>& per_stage,
+                        const std::string& stage,
+                        const StepStatistics& before,
+                        const StepStatistics& after);
+
 inline double EquivalentDiameter(const clump::ClumpTemplate& t) {
   return std::cbrt(6.0 * t.volume_m3 / std::numbers::pi);
 }
@@ -174,6 +181,8 @@ struct CompressionTest::Impl {
   double dt_soft = 0.0, dt_test = 0.0;
   std::vector<std::string> warnings;
   std::vector<std::pair<std::string, double>> timings;
+  // Per stage, the scene's counters summed over its rounds (this session).
+  std::vector<std::pair<std::string, StepStatistics>> stage_statistics;
   std::chrono::steady_clock::time_point last_checkpoint_wall = std::chrono::steady_clock::now();
   std::int64_t last_checkpoint_step = 0;
 

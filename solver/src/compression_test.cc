@@ -185,6 +185,7 @@ CompressionTestSummary CompressionTest::Run() {
   }
   while (m.stage != Stage::kDone) {
     const auto start = std::chrono::steady_clock::now();
+    const StepStatistics before = m.scene.statistics();
     const Stage stage = m.stage;
     switch (stage) {
       case Stage::kRain:
@@ -232,6 +233,7 @@ CompressionTestSummary CompressionTest::Run() {
     } else {
       m.timings.emplace_back(name, SecondsSince(start));
     }
+    AddStageStatistics(m.stage_statistics, name, before, m.scene.statistics());
   }
   const CompressionTestSummary summary = m.Summary();
   WriteTextAtomically(m.run / "specimen.json", ToJson(summary.specimen).dump(2) + "\n");

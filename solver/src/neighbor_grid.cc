@@ -6,6 +6,16 @@
 
 namespace pebbledem::solver::internal {
 
+namespace {
+
+constexpr int kClumpsPerChunk = 32;  // fixed, so the pair order does not follow the threads
+
+// The pruning tests compare sums of lengths; this slack keeps a pair that round-off would put a
+// hair outside its clump's bounding sphere (the exact test decides it).
+constexpr double kSlack = 1e-12;
+
+}  // namespace
+
 void NeighborGrid::Build(const std::vector<Eigen::Vector3d>& positions, double cell_size) {
   const int n = static_cast<int>(positions.size());
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(0.0), hi = Eigen::Vector3d::Constant(0.0);
@@ -52,64 +62,110 @@ void NeighborGrid::Build(const std::vector<Eigen::Vector3d>& positions, double c
   }
 }
 
-void NeighborGrid::CandidatePairs(const std::vector<Eigen::Vector3d>& positions,
-                                  const std::vector<double>& radii,
-                                  const std::vector<int>& clump_of,
+void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
                                   double skin,
                                   std::vector<int>& out_a,
-                                  std::vector<int>& out_b) const {
-  const int n = static_cast<int>(positions.size());
-  // Visits every candidate b > a of sphere a; two passes (count, then fill) keep the output
-  // order independent of the thread count.
-  auto visit = [&](int a, auto&& emit) {
-    const int cell = cell_of_[static_cast<std::size_t>(a)];
-    const int ix = cell % nx_;
-    const int iy = (cell / nx_) % ny_;
-    const int iz = cell / (nx_ * ny_);
-    const Eigen::Vector3d& pa = positions[static_cast<std::size_t>(a)];
-    const double ra = radii[static_cast<std::size_t>(a)];
-    const int ca = clump_of[static_cast<std::size_t>(a)];
-    for (int z = std::max(0, iz - 1); z <= std::min(nz_ - 1, iz + 1); ++z) {
-      for (int y = std::max(0, iy - 1); y <= std::min(ny_ - 1, iy + 1); ++y) {
-        for (int x = std::max(0, ix - 1); x <= std::min(nx_ - 1, ix + 1); ++x) {
-          const int c = (z * ny_ + y) * nx_ + x;
-          for (int e = cell_start_[static_cast<std::size_t>(c)];
-               e < cell_start_[static_cast<std::size_t>(c) + 1];
-               ++e) {
-            const int b = items_[static_cast<std::size_t>(e)];
-            if (b <= a || clump_of[static_cast<std::size_t>(b)] == ca) continue;
-            const double reach = ra + radii[static_cast<std::size_t>(b)] + skin;
-            if ((positions[static_cast<std::size_t>(b)] - pa).squaredNorm() < reach * reach)
-              emit(b);
+                                  std::vector<int>& out_b) {
+  const auto& centre = in.clump_position;
+  const auto& pos = in.sphere_position;
+  const auto& radius = in.sphere_radius;
+  const auto begin = [&](int c) { return in.sphere_begin[static_cast<std::size_t>(c)]; };
+  const int nc = static_cast<int>(centre.size());
+
+  // Each clump's bounding radius about its position, from where its spheres are now.
+  reach_.resize(static_cast<std::size_t>(nc));
+  double reach_max = 0.0;
+  for (int c = 0; c < nc; ++c) {
+    double r = 0.0;
+    for (int s = begin(c); s < begin(c + 1); ++s) {
+      const std::size_t k = static_cast<std::size_t>(s);
+      r = std::max(r, (pos[k] - centre[static_cast<std::size_t>(c)]).norm() + radius[k]);
+    }
+    reach_[static_cast<std::size_t>(c)] = r;
+    reach_max = std::max(reach_max, r);
+  }
+  Build(centre, 2.0 * reach_max + skin);
+
+  const int chunks = (nc + kClumpsPerChunk - 1) / kClumpsPerChunk;
+  chunk_pairs_.resize(static_cast<std::size_t>(chunks));
+#pragma omp parallel for schedule(dynamic, 1) if (nc > 2 * kClumpsPerChunk)
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    std::vector<long long>& pairs = chunk_pairs_[static_cast<std::size_t>(chunk)];
+    pairs.clear();
+    std::vector<int> near_a, near_b;  // the spheres of A near B, and of B near A
+    const int last = std::min(nc, (chunk + 1) * kClumpsPerChunk);
+    for (int ca = chunk * kClumpsPerChunk; ca < last; ++ca) {
+      const std::size_t first_pair = pairs.size();
+      const Eigen::Vector3d& xa = centre[static_cast<std::size_t>(ca)];
+      const double ra_clump = reach_[static_cast<std::size_t>(ca)];
+      const int cell = cell_of_[static_cast<std::size_t>(ca)];
+      const int ix = cell % nx_;
+      const int iy = (cell / nx_) % ny_;
+      const int iz = cell / (nx_ * ny_);
+      for (int z = std::max(0, iz - 1); z <= std::min(nz_ - 1, iz + 1); ++z) {
+        for (int y = std::max(0, iy - 1); y <= std::min(ny_ - 1, iy + 1); ++y) {
+          for (int x = std::max(0, ix - 1); x <= std::min(nx_ - 1, ix + 1); ++x) {
+            const int c = (z * ny_ + y) * nx_ + x;
+            for (int e = cell_start_[static_cast<std::size_t>(c)];
+                 e < cell_start_[static_cast<std::size_t>(c) + 1];
+                 ++e) {
+              const int cb = items_[static_cast<std::size_t>(e)];
+              if (cb <= ca) continue;
+              const Eigen::Vector3d& xb = centre[static_cast<std::size_t>(cb)];
+              const double rb_clump = reach_[static_cast<std::size_t>(cb)];
+              const double clump_reach = ra_clump + rb_clump + skin + kSlack;
+              if ((xb - xa).squaredNorm() >= clump_reach * clump_reach) continue;
+              near_a.clear();
+              near_b.clear();
+              for (int s = begin(ca); s < begin(ca + 1); ++s) {
+                const std::size_t k = static_cast<std::size_t>(s);
+                const double r = radius[k] + rb_clump + skin + kSlack;
+                if ((pos[k] - xb).squaredNorm() < r * r) near_a.push_back(s);
+              }
+              if (near_a.empty()) continue;
+              for (int s = begin(cb); s < begin(cb + 1); ++s) {
+                const std::size_t k = static_cast<std::size_t>(s);
+                const double r = radius[k] + ra_clump + skin + kSlack;
+                if ((pos[k] - xa).squaredNorm() < r * r) near_b.push_back(s);
+              }
+              for (int a : near_a) {
+                const Eigen::Vector3d& pa = pos[static_cast<std::size_t>(a)];
+                const double rad_a = radius[static_cast<std::size_t>(a)];
+                for (int b : near_b) {
+                  const double r = rad_a + radius[static_cast<std::size_t>(b)] + skin;
+                  if ((pos[static_cast<std::size_t>(b)] - pa).squaredNorm() < r * r) {
+                    pairs.push_back((static_cast<long long>(a) << 32) | b);
+                  }
+                }
+              }
+            }
           }
         }
       }
+      // Clump A's spheres come before every later clump's, so sorting A's pairs by (a, b)
+      // keeps the whole list sorted.
+      std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first_pair), pairs.end());
     }
-  };
-  std::vector<int> count(static_cast<std::size_t>(n) + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n > 2048)
-  for (int a = 0; a < n; ++a) {
-    int k = 0;
-    visit(a, [&k](int) { ++k; });
-    count[static_cast<std::size_t>(a) + 1] = k;
   }
-  std::partial_sum(count.begin(), count.end(), count.begin());
-  out_a.resize(static_cast<std::size_t>(count.back()));
-  out_b.resize(static_cast<std::size_t>(count.back()));
-#pragma omp parallel for schedule(dynamic, 256) if (n > 2048)
-  for (int a = 0; a < n; ++a) {
-    int k = count[static_cast<std::size_t>(a)];
-    visit(a, [&](int b) {
-      out_a[static_cast<std::size_t>(k)] = a;
-      out_b[static_cast<std::size_t>(k)] = b;
+  std::size_t total = 0;
+  for (const auto& pairs : chunk_pairs_) total += pairs.size();
+  out_a.resize(total);
+  out_b.resize(total);
+  std::size_t k = 0;
+  for (const auto& pairs : chunk_pairs_) {
+    for (long long key : pairs) {
+      out_a[k] = static_cast<int>(key >> 32);
+      out_b[k] = static_cast<int>(key & 0xffffffffLL);
       ++k;
-    });
-    std::sort(out_b.begin() + count[static_cast<std::size_t>(a)], out_b.begin() + k);
+    }
   }
 }
 
 std::size_t NeighborGrid::MemoryBytes() const {
-  return (cell_of_.capacity() + cell_start_.capacity() + items_.capacity()) * sizeof(int);
+  std::size_t pairs = 0;
+  for (const auto& p : chunk_pairs_) pairs += p.capacity();
+  return (cell_of_.capacity() + cell_start_.capacity() + items_.capacity()) * sizeof(int) +
+         reach_.capacity() * sizeof(double) + pairs * sizeof(long long);
 }
 
 }  // namespace pebbledem::solver::internal

@@ -77,6 +77,7 @@ struct Template {
   double volume_m3 = 0.0;
   Vector3d inertia_over_density = Vector3d::Zero();
   double bounding_radius = 0.0;
+  double max_offset = 0.0;  // the farthest sphere centre from the clump's position, scale 1
   Vector3d axis_reach = Vector3d::Zero();  // AxisReach at scale 1, for the step bound
 };
 
@@ -146,24 +147,26 @@ void EraseMarked(std::vector<T>& v, const std::vector<char>& gone) {
   v.resize(out);
 }
 
-// Below this many items a loop runs on one thread: starting a parallel region costs more than
-// the work of a small scene.
+// Below this many items of work (spheres, pairs, a clump's contacts) a loop runs on one thread:
+// starting a parallel region costs more than the work of a small scene.
 constexpr int kParallelMin = 2048;
-// Items per chunk of the parallel loops over pairs and clumps.
-constexpr int kChunk = 1024;
+// Items per chunk of the parallel loops over pairs, and over clumps (a clump is tens of
+// spheres and contacts: a few dozen clumps are enough work to share).
+constexpr int kPairChunk = 1024;
+constexpr int kClumpChunk = 1024;
 
-// Calls item(i, sums) for every i in [0, n), in fixed chunks of kChunk shared among the threads,
-// each chunk summing into its own Sums; `partial` gets the chunk sums in chunk order, so a total
-// added from it is the same bits for any thread count.
+// Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` shared among the threads
+// where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums in chunk
+// order, so a total added from it is the same bits for any thread count.
 template <typename Sums, typename Item>
-void ForEachChunk(int n, std::vector<Sums>& partial, Item&& item) {
-  const int chunks = (n + kChunk - 1) / kChunk;
+void ForEachChunk(int n, int chunk, bool parallel, std::vector<Sums>& partial, Item&& item) {
+  const int chunks = (n + chunk - 1) / chunk;
   partial.assign(static_cast<std::size_t>(chunks), Sums{});
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) if (parallel && chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     Sums sums;  // summed locally and stored once: neighbouring chunks share cache lines
-    const int end = std::min(n, (c + 1) * kChunk);
-    for (int i = c * kChunk; i < end; ++i) item(i, sums);
+    const int end = std::min(n, (c + 1) * chunk);
+    for (int i = c * chunk; i < end; ++i) item(i, sums);
     partial[static_cast<std::size_t>(c)] = sums;
   }
 }
@@ -196,8 +199,9 @@ struct Scene::Impl {
   std::vector<double> c_inv_inertia0;  // 1 / I for isotropic clumps
   std::vector<char> c_point;           // one sphere at the centroid: sphere position = clump
 
-  // Spheres: world positions are a scratch buffer rebuilt each step.
-  std::vector<Vector3d> s_pos, s_pos_at_build;
+  // Spheres: world positions are a scratch buffer. Each step places only the spheres in the
+  // Verlet list (the others touch nothing until the next build); a build places them all.
+  std::vector<Vector3d> s_pos;
   std::vector<double> s_radius;
   std::vector<int> s_clump;
 
@@ -207,14 +211,24 @@ struct Scene::Impl {
   std::vector<int> p_a, p_b;
   std::vector<Vector3d> p_shear;                         // history: shear spring force on a
   std::vector<Vector3d> p_force, p_point;                // this step: force on a, contact point
+  std::vector<double> p_force_norm;                      // this step: |force|, 0 if not in contact
   std::vector<double> p_overlap_fraction;                // this step, 0 if not in contact
   std::vector<int> clump_contact_begin, clump_contacts;  // CSR: 2 * pair + (clump is b)
   std::vector<int> wall_pairs;                           // pairs whose b is a wall
+  // A small scene's contact loop runs on one thread and adds each force to its clumps as it
+  // goes, in pair order: the same sums, in the same order, as the per-clump gather of a large
+  // scene's parallel loop, without visiting the candidates that are not in contact.
+  bool scatter = false;
+  std::vector<Vector3d> c_force, c_torque;  // this step's, on each clump (scatter only)
+  std::vector<double> c_force_norm_sum;     // of its contacts as sphere a (scatter only)
+  std::vector<int> clump_listed_begin, listed_spheres;  // CSR: each clump's spheres in the list
+  std::vector<Vector3d> c_pos_at_build;                 // each clump at the last build
+  std::vector<Quaterniond> c_q_at_build;
   bool needs_rebuild = true;
-  bool positions_current = false;    // s_pos and c_omega match the clump state
-  double max_displacement_sq = 0.0;  // of any sphere since the last build, m^2
-  double max_speed_sq = 0.0;         // of any clump after the last step
-  bool non_finite = false;           // a clump's state became NaN or infinite
+  bool positions_current = false;  // s_pos (every sphere) and c_omega match the clump state
+  double max_displacement = 0.0;   // a bound on any sphere's since the last build, m
+  double max_speed_sq = 0.0;       // of any clump after the last step
+  bool non_finite = false;         // a clump's state became NaN or infinite
   double skin = 0.0;
   internal::NeighborGrid grid;
 
@@ -258,35 +272,52 @@ struct Scene::Impl {
     return internal::AngularVelocity(c_q[c], angular_momentum, c_inertia[c]);
   }
 
-  // World positions of clump c's spheres; returns the largest squared displacement of one of
-  // them since the last neighbour-list build.
-  double PlaceSpheres(int c) {
+  // A bound on how far any sphere of clump c has moved since the last build: its position's
+  // move plus the chord 2 rho sin(theta / 2) of the turn theta since then at the farthest sphere
+  // centre rho (sin(theta / 2) is the vector part of the turn's unit quaternion).
+  double DisplacementBound(int c) const {
+    const double moved = (c_pos[c] - c_pos_at_build[c]).norm();
+    if (c_point[c]) return moved;
+    const double rho = c_scale[c] * templates[static_cast<std::size_t>(c_template[c])].max_offset;
+    return moved + 2.0 * rho * (c_q[c] * c_q_at_build[c].conjugate()).vec().norm();
+  }
+
+  // World positions of clump c's spheres: every one, or only those in the Verlet list.
+  void PlaceSpheres(int c, bool listed_only) {
     const int begin = c_sphere_begin[c];
     if (c_point[c]) {
       s_pos[begin] = c_pos[c];
-      return (s_pos[begin] - s_pos_at_build[begin]).squaredNorm();
+      return;
     }
     const Template& t = templates[static_cast<std::size_t>(c_template[c])];
-    double max_sq = 0.0;
     const Eigen::Matrix3d rot = c_q[c].toRotationMatrix();
-    for (int k = 0; k < t.sphere_count; ++k) {
+    const auto place = [&](int k) {
       s_pos[begin + k] = c_pos[c] + rot * (c_scale[c] * template_offset[t.sphere_begin + k]);
-      max_sq = std::max(max_sq, (s_pos[begin + k] - s_pos_at_build[begin + k]).squaredNorm());
+    };
+    if (listed_only) {
+      for (int e = clump_listed_begin[c]; e < clump_listed_begin[c + 1]; ++e) {
+        place(listed_spheres[e] - begin);
+      }
+    } else {
+      for (int k = 0; k < t.sphere_count; ++k) place(k);
     }
-    return max_sq;
   }
 
-  // Sphere positions and angular velocities from the clump state (after any change to it that
-  // did not come from Integrate, which keeps them current itself).
+  // Every sphere's position and every clump's angular velocity from the clump state (after any
+  // change to it that did not come from Integrate, and before a build).
   void UpdateSpherePositions() {
     const int n = static_cast<int>(c_pos.size());
-    double max_sq = 0.0;
-#pragma omp parallel for schedule(static) if (n > kParallelMin) reduction(max : max_sq)
+    const bool built = c_pos_at_build.size() == c_pos.size();
+    const bool parallel = static_cast<int>(s_pos.size()) > kParallelMin;
+    double max_d = 0.0;
+#pragma omp parallel for schedule(static) if (parallel) reduction(max : max_d)
     for (int c = 0; c < n; ++c) {
-      max_sq = std::max(max_sq, PlaceSpheres(c));
+      PlaceSpheres(c, false);
       c_omega[c] = Omega(c, c_ang_mom[c]);
+      if (built) max_d = std::max(max_d, DisplacementBound(c));
     }
-    max_displacement_sq = max_sq;
+    max_displacement = max_d;
+    if (!built) needs_rebuild = true;
     positions_current = true;
   }
 
@@ -294,18 +325,21 @@ struct Scene::Impl {
     if (needs_rebuild) return true;
     double max_wall = 0.0;
     for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
-    return std::sqrt(max_displacement_sq) + max_wall > 0.5 * skin;
+    return max_displacement + max_wall > 0.5 * skin;
   }
 
   void RebuildNeighbors() {
     const int n = static_cast<int>(s_pos.size());
-    double r_max = 0.0;
-    for (double r : s_radius) r_max = std::max(r_max, r);
+    const int nc = static_cast<int>(c_pos.size());
     skin = options.skin_fraction * MinSphereRadius();
+    // Every sphere, listed or not.
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    for (int c = 0; c < nc; ++c) PlaceSpheres(c, false);
 
     std::vector<int> new_a, new_b;
-    grid.Build(s_pos, 2.0 * r_max + skin);
-    grid.CandidatePairs(s_pos, s_radius, s_clump, skin, new_a, new_b);
+    std::vector<int> sphere_begin(c_sphere_begin);
+    sphere_begin.push_back(n);
+    grid.CandidatePairs({c_pos, sphere_begin, s_pos, s_radius}, skin, new_a, new_b);
     // Wall candidates, before the sphere pairs of the same sphere in (a, b) order: walls have
     // negative b = -1 - wall, so each sphere's walls go from the last wall to the first (b
     // ascending), the order the shear-history merge below relies on.
@@ -356,10 +390,10 @@ struct Scene::Impl {
     p_shear = std::move(shear);
     p_overlap_fraction = std::move(overlap);
     p_force.assign(p_a.size(), Vector3d::Zero());
+    p_force_norm.assign(p_a.size(), 0.0);
     p_point.assign(p_a.size(), Vector3d::Zero());
 
     // Per-clump contact lists (CSR), in pair order, so each clump sums in a fixed order.
-    const int nc = static_cast<int>(c_pos.size());
     clump_contact_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
     wall_pairs.clear();
     for (std::size_t k = 0; k < p_a.size(); ++k) {
@@ -383,8 +417,24 @@ struct Scene::Impl {
       }
     }
 
-    s_pos_at_build = s_pos;
-    max_displacement_sq = 0.0;
+    // Each clump's spheres in the list (in sphere order), and where each clump is now.
+    std::vector<char> listed(static_cast<std::size_t>(n), 0);
+    for (std::size_t k = 0; k < p_a.size(); ++k) {
+      listed[static_cast<std::size_t>(p_a[k])] = 1;
+      if (p_b[k] >= 0) listed[static_cast<std::size_t>(p_b[k])] = 1;
+    }
+    clump_listed_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
+    listed_spheres.clear();
+    for (int c = 0; c < nc; ++c) {
+      const int end = c + 1 < nc ? c_sphere_begin[c + 1] : n;
+      for (int sp = c_sphere_begin[c]; sp < end; ++sp) {
+        if (listed[static_cast<std::size_t>(sp)]) listed_spheres.push_back(sp);
+      }
+      clump_listed_begin[static_cast<std::size_t>(c) + 1] = static_cast<int>(listed_spheres.size());
+    }
+    c_pos_at_build = c_pos;
+    c_q_at_build = c_q;
+    max_displacement = 0.0;
     for (Wall& w : walls) w.moved_since_build.setZero();
     needs_rebuild = false;
     ++stats.neighbor_rebuilds;
@@ -395,6 +445,7 @@ struct Scene::Impl {
   void Separate(int k) {
     p_shear[k].setZero();
     p_force[k].setZero();
+    p_force_norm[k] = 0.0;
     p_overlap_fraction[k] = 0.0;
   }
 
@@ -422,6 +473,13 @@ struct Scene::Impl {
     int cb = -1;
     if (b >= 0) {
       const Vector3d d = s_pos[b] - pa;
+      // Most candidates are apart: the square root only for those that may touch (the margin
+      // leaves the exact test below to decide the pairs at contact).
+      const double touch = ra + s_radius[b];
+      if (d.squaredNorm() > touch * touch * (1.0 + 1e-9)) {
+        if (p_overlap_fraction[k] != 0.0) Separate(k);
+        return;
+      }
       const double dist = d.norm();
       overlap = ra + s_radius[b] - dist;
       if (overlap <= 0.0) {
@@ -453,7 +511,18 @@ struct Scene::Impl {
         *contact_law, normal, overlap, v_a_at_point - v_b_at_point, m_eff, dt, p_shear[k]);
     p_shear[k] = f.shear;
     p_force[k] = f.force_on_a;
+    p_force_norm[k] = f.force_on_a.norm();
     p_point[k] = point;
+    if (scatter) {
+      c_force[ca] += f.force_on_a;
+      c_torque[ca] += (point - c_pos[ca]).cross(f.force_on_a);
+      c_force_norm_sum[ca] += p_force_norm[k];
+      if (cb >= 0) {
+        const Vector3d on_b = -f.force_on_a;
+        c_force[cb] += on_b;
+        c_torque[cb] += (point - c_pos[cb]).cross(on_b);
+      }
+    }
     const double fraction = overlap / r_min;
     p_overlap_fraction[k] = fraction;
     sums.max_overlap = std::max(sums.max_overlap, fraction);
@@ -469,7 +538,17 @@ struct Scene::Impl {
   // pairs it computes and the clumps it then moves.)
   void ComputeContacts() {
     const int np = static_cast<int>(p_a.size());
-    ForEachChunk(np, contact_sums, [this](int k, ContactSums& sums) { ContactPair(k, sums); });
+    scatter = np <= kParallelMin;
+    if (scatter) {
+      const std::size_t nc = c_pos.size();
+      c_force.resize(nc);
+      c_torque.assign(nc, Vector3d::Zero());
+      c_force_norm_sum.assign(nc, 0.0);
+      for (std::size_t c = 0; c < nc; ++c) c_force[c] = c_mass[c] * options.gravity_m_s2;
+    }
+    ForEachChunk(np, kPairChunk, !scatter, contact_sums, [this](int k, ContactSums& sums) {
+      ContactPair(k, sums);
+    });
     ContactSums total;
     for (const ContactSums& part : contact_sums) {
       total.elastic += part.elastic;
@@ -512,21 +591,30 @@ struct Scene::Impl {
   // velocity and position (leapfrog) and orientation (free-body splitting), places its spheres.
   void MoveClump(
       int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums) {
-    Vector3d force = c_mass[c] * g;
-    Vector3d torque = Vector3d::Zero();
-    for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
-         e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
-         ++e) {
-      const int entry = clump_contacts[static_cast<std::size_t>(e)];
-      const std::size_t k = static_cast<std::size_t>(entry >> 1);
-      // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
-      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
-      // Each contact's magnitude once, by the clump of its sphere a: summed in clump order, so
-      // the mean contact force does not depend on the neighbour list's history.
-      sums.contact_force += static_cast<double>(1 - (entry & 1)) * f.norm();
-      force += f;
-      torque += (p_point[k] - c_pos[c]).cross(f);
+    Vector3d force, torque;
+    // Each contact's magnitude once, by the clump of its sphere a: summed in clump order, so
+    // the mean contact force does not depend on the neighbour list's history.
+    double contact_force = 0.0;
+    if (scatter) {
+      force = c_force[c];
+      torque = c_torque[c];
+      contact_force = c_force_norm_sum[c];
+    } else {
+      force = c_mass[c] * g;
+      torque = Vector3d::Zero();
+      for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
+           e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
+           ++e) {
+        const int entry = clump_contacts[static_cast<std::size_t>(e)];
+        const std::size_t k = static_cast<std::size_t>(entry >> 1);
+        // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
+        const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
+        contact_force += static_cast<double>(1 - (entry & 1)) * p_force_norm[k];
+        force += f;
+        torque += (p_point[k] - c_pos[c]).cross(f);
+      }
     }
+    sums.contact_force += contact_force;
     sums.unbalanced += force.norm();
     // PFC local damping, component by component, against the half-step velocity.
     const Vector3d& v_old = c_vel[c];
@@ -560,7 +648,8 @@ struct Scene::Impl {
       internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
       c_omega[c] = Omega(c, l_new);
     }
-    sums.max_disp = std::max(sums.max_disp, PlaceSpheres(c));
+    PlaceSpheres(c, true);
+    sums.max_disp = std::max(sums.max_disp, DisplacementBound(c));
     sums.max_speed = std::max(sums.max_speed, v_new.squaredNorm());
     if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
   }
@@ -572,7 +661,11 @@ struct Scene::Impl {
     const bool track_sphere_orientation = options.track_sphere_orientation;
     const double alpha = options.local_damping;
     const Vector3d g = options.gravity_m_s2;
-    ForEachChunk(nc, motion_sums, [&](int c, MotionSums& sums) {
+    // A step's work on the clumps: their listed spheres and their contact entries. (The demo's
+    // 100 clumps, about 5,000 items, shared by two threads: 86 s against 99 s on one.)
+    const int work = static_cast<int>(listed_spheres.size() + clump_contacts.size()) + nc;
+    const bool parallel = work > kParallelMin;
+    ForEachChunk(nc, kClumpChunk, parallel, motion_sums, [&](int c, MotionSums& sums) {
       MoveClump(c, alpha, g, track_sphere_orientation, sums);
     });
     MotionSums total;
@@ -594,7 +687,7 @@ struct Scene::Impl {
     energy.kinetic_rotational = total.kin_r;
     energy.gravitational = total.potential;
     energy.dissipated_local_damping += total.damping;
-    max_displacement_sq = total.max_disp;
+    max_displacement = total.max_disp;
     max_speed_sq = total.max_speed;
     non_finite = total.bad > 0;
     for (Wall& w : walls) {
@@ -714,6 +807,8 @@ int Scene::AddTemplate(const clump::ClumpTemplate& t) {
   tt.id = t.id;
   tt.bounding_radius = t.BoundingRadius();
   tt.axis_reach = AxisReach(t.spheres);
+  for (const clump::Sphere& sp : t.spheres)
+    tt.max_offset = std::max(tt.max_offset, sp.center.norm());
   for (const clump::Sphere& s : t.spheres) {
     if (!(s.radius > 0.0)) throw Error::BadField(where, "spheres", "expected radii > 0");
     impl_->template_offset.push_back(s.center);
@@ -760,7 +855,6 @@ int Scene::AddClump(const ClumpInit& init) {
     m.s_radius.push_back(s * m.template_radius[t.sphere_begin + k]);
     m.s_clump.push_back(c);
   }
-  m.s_pos_at_build.resize(m.s_pos.size(), Vector3d::Zero());
   m.needs_rebuild = true;
   m.positions_current = false;
   return c;
@@ -804,7 +898,6 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
     const int count = m.templates[static_cast<std::size_t>(m.c_template[c])].sphere_count;
     m.s_clump.insert(m.s_clump.end(), static_cast<std::size_t>(count), static_cast<int>(c));
   }
-  m.s_pos_at_build.assign(m.s_pos.size(), Vector3d::Zero());
 
   // Keep the contact history of the survivors (the renumbering keeps the list's order).
   std::vector<char> pair_gone(m.p_a.size(), 0);
@@ -845,6 +938,7 @@ void Scene::RemoveWall(int wall) {
   EraseMarked(m.p_shear, pair_gone);
   if (m.p_force.size() == pair_gone.size()) {  // this step's forces, for Contacts() until then
     EraseMarked(m.p_force, pair_gone);
+    EraseMarked(m.p_force_norm, pair_gone);
     EraseMarked(m.p_point, pair_gone);
   }
   EraseMarked(m.p_overlap_fraction, pair_gone);
@@ -1329,6 +1423,8 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
       spheres.push_back({m.template_offset.back(), m.template_radius.back()});
     }
     tt.axis_reach = AxisReach(spheres);
+    for (const clump::Sphere& sp : spheres)
+      tt.max_offset = std::max(tt.max_offset, sp.center.norm());
     m.templates.push_back(tt);
   }
   const std::size_t num_clumps = r.GetCount("clumps", kMaxItems);
@@ -1381,6 +1477,7 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     m.p_shear.push_back(r.GetVector());
     m.p_overlap_fraction.push_back(r.Get<double>());
     m.p_force.push_back(r.GetVector());
+    m.p_force_norm.push_back(m.p_force.back().norm());
     m.p_point.push_back(r.GetVector());
   }
   m.stats.active_contacts = r.Get<std::int32_t>();
@@ -1412,7 +1509,10 @@ std::size_t Scene::MemoryBytes() const {
            bytes(m.c_inertia) + bytes(m.c_pos) + bytes(m.c_vel) + bytes(m.c_ang_mom) +
            bytes(m.c_q) + bytes(m.c_omega) + bytes(m.c_sphere_begin) + bytes(m.c_isotropic) +
            bytes(m.c_inv_inertia0) + bytes(m.c_point);
-  total += bytes(m.s_pos) + bytes(m.s_pos_at_build) + bytes(m.s_radius) + bytes(m.s_clump);
+  total += bytes(m.s_pos) + bytes(m.p_force_norm) + bytes(m.c_force) + bytes(m.c_torque) +
+           bytes(m.c_force_norm_sum) + bytes(m.c_pos_at_build) + bytes(m.c_q_at_build) +
+           bytes(m.clump_listed_begin) + bytes(m.listed_spheres) + bytes(m.s_radius) +
+           bytes(m.s_clump);
   total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_force) + bytes(m.p_point) +
            bytes(m.p_overlap_fraction) + bytes(m.clump_contact_begin) + bytes(m.clump_contacts) +
            bytes(m.wall_pairs);

@@ -4,6 +4,26 @@
 
 namespace pebbledem::solver {
 
+void AddStageStatistics(std::vector<std::pair<std::string, StepStatistics>>& per_stage,
+                        const std::string& stage,
+                        const StepStatistics& before,
+                        const StepStatistics& after) {
+  auto it = std::find_if(
+      per_stage.begin(), per_stage.end(), [&stage](const auto& e) { return e.first == stage; });
+  if (it == per_stage.end()) it = per_stage.insert(per_stage.end(), {stage, StepStatistics{}});
+  StepStatistics& sum = it->second;
+  // A stage that made a new scene (a resumed or pressed specimen) starts its counters at 0.
+  const StepStatistics from = after.steps >= before.steps ? before : StepStatistics{};
+  sum.steps += after.steps - from.steps;
+  sum.neighbor_rebuilds += after.neighbor_rebuilds - from.neighbor_rebuilds;
+  sum.seconds_neighbors += after.seconds_neighbors - from.seconds_neighbors;
+  sum.seconds_contacts += after.seconds_contacts - from.seconds_contacts;
+  sum.seconds_integrate += after.seconds_integrate - from.seconds_integrate;
+  sum.seconds_other += after.seconds_other - from.seconds_other;
+  sum.candidate_pairs = after.candidate_pairs;
+  sum.active_contacts = after.active_contacts;
+}
+
 CompressionTestSummary CompressionTest::Impl::Summary() const {
   CompressionTestSummary s;
   s.specimen = specimen;
@@ -43,6 +63,24 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
         options.max_inertial_number));
   }
   s.timings_s = timings;
+  for (const auto& [stage_name, st] : stage_statistics) {
+    const double total =
+        st.seconds_neighbors + st.seconds_contacts + st.seconds_integrate + st.seconds_other;
+    const auto share = [total](double x) { return total > 0.0 ? 100.0 * x / total : 0.0; };
+    s.solver_profile.emplace_back(
+        stage_name,
+        fmt::format("{} steps, {} neighbour rebuilds, {} candidate pairs at the end ({} in "
+                    "contact); neighbours {:.0f} %, contacts {:.0f} %, motion {:.0f} %, other "
+                    "{:.0f} %",
+                    st.steps,
+                    st.neighbor_rebuilds,
+                    st.candidate_pairs,
+                    st.active_contacts,
+                    share(st.seconds_neighbors),
+                    share(st.seconds_contacts),
+                    share(st.seconds_integrate),
+                    share(st.seconds_other)));
+  }
   s.plate_pebbles = plate_pebbles;
   s.floor_pebble_share_max = floor_share_max;
   s.floor_pebble_share_strain_percent = floor_share_strain_percent;

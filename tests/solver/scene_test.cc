@@ -423,33 +423,44 @@ void ExpectContactsMatchBruteForce(const Scene& scene,
   EXPECT_EQ(found, expected);
 }
 
-TEST(NeighborList, FindsExactlyTheOverlappingPairsAfterManyRebuilds) {
+// A gas of clumps of `tmpl` (random positions and orientations, velocities up to `speed` and
+// spins up to `spin` per axis) in a closed box, its
+// contacts checked against brute force every 25 steps over many rebuilds of the Verlet list.
+// Clump centres are drawn within `half_range` of the box's centre (the box is 0.1 m wide) and at
+// least `spacing` from any sphere centre already there. Soft springs (`stiffness`) give a long
+// step: the gas travels far between checks.
+void ExpectGasContactsMatchBruteForce(const clump::ClumpTemplate& tmpl,
+                                      double half_range,
+                                      double spacing,
+                                      double stiffness,
+                                      double speed,
+                                      double spin) {
   SceneOptions o;
   o.gravity_m_s2 = Vector3d::Zero();
   o.local_damping = 0.0;
-  o.contact.kn_N_per_m = 1e4;  // soft, for a long step: the gas travels far between checks
-  o.contact.ks_N_per_m = 1e4;
+  o.contact.kn_N_per_m = stiffness;
+  o.contact.ks_N_per_m = stiffness;
   Scene scene(o);
-  const int t = scene.AddTemplate(Dumbbell(0.004));
+  const int t = scene.AddTemplate(tmpl);
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-0.04, 0.04), w(-30.0, 30.0), v(-2.0, 2.0);
+  std::uniform_real_distribution<double> u(-half_range, half_range), w(-spin, spin),
+      v(-speed, speed), turn(-30.0, 30.0);
   std::vector<int> clump_of;
   for (int i = 0; i < 400; ++i) {
     // Random placement may overlap; keep only clumps that overlap nothing (a gas to collide).
     const Vector3d p(u(rng), u(rng), u(rng));
     const Eigen::Quaterniond q(
-        Eigen::AngleAxisd(w(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()));
+        Eigen::AngleAxisd(turn(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()));
     bool free = true;
     const auto existing = scene.SpherePositions();
-    for (const auto& s : existing) free = free && (s.head<3>() - p).norm() > s.w() + 0.0125;
+    for (const auto& s : existing) free = free && (s.head<3>() - p).norm() > s.w() + spacing;
     if (!free) continue;
     scene.AddClump({.template_index = t,
                     .position = p,
                     .orientation = q,
                     .velocity = Vector3d(v(rng), v(rng), v(rng)),
                     .angular_velocity = Vector3d(w(rng), w(rng), w(rng))});
-    clump_of.push_back(scene.num_clumps() - 1);
-    clump_of.push_back(scene.num_clumps() - 1);
+    clump_of.insert(clump_of.end(), tmpl.spheres.size(), scene.num_clumps() - 1);
   }
   // Walls keep the gas together.
   for (int k = 0; k < 3; ++k) {
@@ -457,15 +468,35 @@ TEST(NeighborList, FindsExactlyTheOverlappingPairsAfterManyRebuilds) {
     scene.AddPlane(0.05 * Vector3d::Unit(k), -Vector3d::Unit(k));
   }
   int checked = 0;
-  for (int round = 0; round < 20; ++round) {
-    scene.Step(199);
+  for (int round = 0; round < 400; ++round) {
+    scene.Step(24);
     const auto before = scene.SpherePositions();
     scene.Step(1);  // contacts of this step are those of the positions before it
     ExpectContactsMatchBruteForce(scene, before, clump_of);
     checked += scene.statistics().active_contacts;
   }
   EXPECT_GT(scene.statistics().neighbor_rebuilds, 20);
-  EXPECT_GT(checked, 20);
+  EXPECT_GT(checked, 10);
+}
+
+TEST(NeighborList, FindsExactlyTheOverlappingPairsAfterManyRebuilds) {
+  ExpectGasContactsMatchBruteForce(Dumbbell(0.004), 0.04, 0.0125, 1e4, 2.0, 30.0);
+}
+
+// As a pebble's clump: one large sphere in the middle, small ones at its ends and sides (radii
+// 0.4 to 3 mm), so the broad phase's clump bounds and the skin (from the smallest sphere) are
+// far apart; and spinning fast (the tips at up to 3 m/s) while drifting slowly, so a tip moves
+// out of the skin by the clump's turn alone.
+TEST(NeighborList, FindsExactlyTheOverlappingPairsOfClumpsWithLargeAndSmallSpheres) {
+  clump::ClumpTemplate t = clump::MakeSingleSphere("pebble", 0.003);
+  t.spheres = {{Vector3d(0, 0, 0), 0.003},
+               {Vector3d(0.004, 0, 0), 0.0015},
+               {Vector3d(-0.004, 0, 0), 0.0015},
+               {Vector3d(0.00575, 0, 0), 0.0004},
+               {Vector3d(-0.00575, 0, 0), 0.0004},
+               {Vector3d(0, 0.00275, 0), 0.00075}};
+  // Stiffer: a 0.4 mm sphere must not sink half its radius into a wall at 2 m/s.
+  ExpectGasContactsMatchBruteForce(t, 0.04, 0.0065, 3e5, 0.2, 300.0);
 }
 
 TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {

@@ -84,6 +84,10 @@ struct CompressionTestSummary {
   // (stage, wall-clock seconds, summed over its rounds) in the order they first ran, this
   // session only.
   std::vector<std::pair<std::string, double>> timings_s;
+  // Where each stage's time went (this session only), in the order the stages first ran: a
+  // line each for metadata.json, as "N steps, N neighbour rebuilds, N candidate pairs at the
+  // end (N in contact); neighbours N %, contacts N %, motion N %, other N %".
+  std::vector<std::pair<std::string, std::string>> solver_profile;
   // Every choice the paper does not state, one sentence each, for metadata.json.
   std::vector<std::string> assumptions;
 };
