@@ -7,10 +7,13 @@
 #include <chrono>
 #include <fstream>
 #include <memory>
+#include <regex>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
@@ -68,25 +71,74 @@ std::string LibrarySummaryCsv(const clump::Library& lib, double density_kg_m3) {
 
 namespace {
 
-// The files a run writes; --force removes these and nothing else from the folder.
-void RemoveRunOutputs(const fs::path& run) {
-  for (const char* dir : {"checkpoint",
-                          "checkpoint.new",
-                          "checkpoint.old",
-                          "specimen",
-                          "specimen.new",
-                          "specimen.old",
-                          "vtk",
-                          "liggghts"}) {
-    fs::remove_all(run / dir);
+// A name a run writes in its folder (simulate with either engine, and report on the run),
+// with the temporary files of its atomic writes: what --force may remove, and all a folder may
+// hold for a run to start there.
+bool IsRunOutput(const fs::directory_entry& entry) {
+  static const std::set<std::string> folders = {"checkpoint",
+                                                "checkpoint.new",
+                                                "checkpoint.old",
+                                                "specimen",
+                                                "specimen.new",
+                                                "specimen.old",
+                                                "vtk",
+                                                "liggghts",
+                                                "figures"};
+  static const std::set<std::string> files = {"config.toml",
+                                              "metadata.json",
+                                              "specimen.json",
+                                              "pressure_strain.csv",
+                                              "contact_forces.csv",
+                                              "specimen_clumps.csv",
+                                              "porosity_profile.csv",
+                                              "report.html"};
+  static const std::regex per_checkpoint(R"((contacts|directions|force_pdf)_[0-9]+\.[0-9]+\.csv)");
+  static const std::regex temporary(R"(\..+\.tmp-.*)");
+  const std::string name = entry.path().filename().string();
+  if (entry.is_directory() && !entry.is_symlink()) return folders.count(name) > 0;
+  if (!entry.is_regular_file() || entry.is_symlink()) return false;
+  return files.count(name) > 0 || std::regex_match(name, per_checkpoint) ||
+         std::regex_match(name, temporary);
+}
+
+// Whether `run` holds a finished run: a metadata.json that simulate wrote.
+bool HoldsFinishedRun(const fs::path& run) {
+  std::ifstream in(run / "metadata.json");
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains("command") && j["command"] == "simulate";
+}
+
+// The folder -o names, before a new run writes there: a new or empty folder, or one that holds
+// a run (`holds_run`: finished, or with restart files or a deck), which only --force replaces,
+// removing the run's own files and nothing else. A folder holding anything a run does not write
+// is refused, --force or not, naming the first such entry: it is somebody's folder.
+void PrepareRunFolder(const fs::path& run, bool force, bool holds_run) {
+  if (!fs::exists(run)) return;
+  if (!fs::is_directory(run)) {
+    throw Error::BadFile(run.string(), "is not a folder: -o names the run's folder");
   }
+  std::vector<fs::path> ours;
+  std::string foreign;
   for (const auto& entry : fs::directory_iterator(run)) {
-    const std::string name = entry.path().filename().string();
-    const std::string ext = entry.path().extension().string();
-    if (entry.is_regular_file() && (ext == ".csv" || ext == ".json" || name == "config.toml")) {
-      fs::remove(entry.path());
+    if (IsRunOutput(entry)) {
+      ours.push_back(entry.path());
+    } else if (foreign.empty() || entry.path().filename().string() < foreign) {
+      foreign = entry.path().filename().string();
     }
   }
+  if (!holds_run && !foreign.empty()) {
+    throw Error::BadFile(run.string(),
+                         fmt::format("holds '{}', which is not a run's file: choose a new or "
+                                     "empty folder for the run",
+                                     foreign));
+  }
+  if (holds_run && !force) {
+    throw Error::BadFile(run.string(),
+                         "holds a finished run; choose another folder or pass --force to "
+                         "overwrite it");
+  }
+  for (const fs::path& p : ours) fs::remove_all(p);
 }
 
 // One progress bar per stage of the test.
@@ -154,13 +206,7 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
                r.peak_pressure_kPa);
     return 0;
   }
-  if (fs::exists(run / "metadata.json") || fs::exists(run / "liggghts")) {
-    if (!sim.force) {
-      throw Error::BadFile(run.string(),
-                           "holds a run; choose another folder or pass --force to overwrite it");
-    }
-    RemoveRunOutputs(run);
-  }
+  PrepareRunFolder(run, sim.force, HoldsFinishedRun(run) || fs::exists(run / "liggghts"));
   fs::create_directories(run);
   WriteTextAtomically(run / "config.toml", config.EffectiveToml());
   const liggghts::DeckSummary deck = liggghts::WriteDeck(options, lib, deck_folder);
@@ -253,17 +299,15 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   const solver::CompressionTestOptions options = solver::LoadCompressionTestOptions(config);
   const clump::Library lib = LoadLibraryReportingFailures(options.library);
   if (!sim.resume && fs::exists(run)) {
-    const bool finished = fs::exists(run / "metadata.json");
-    const bool started = solver::CompressionTest::HasCheckpoint(run);
-    if ((finished || started) && !sim.force) {
+    const bool finished = HoldsFinishedRun(run);
+    const bool started = !finished && solver::CompressionTest::HasCheckpoint(run);
+    if (started && !sim.force) {
       throw Error::BadFile(run.string(),
-                           finished ? "holds a finished run; choose another folder or pass "
-                                      "--force to overwrite it"
-                                    : "holds an unfinished run; continue it with `pebbledem "
-                                      "simulate --resume " +
-                                          run.string() + "` or pass --force to start again");
+                           "holds an unfinished run; continue it with `pebbledem simulate "
+                           "--resume " +
+                               run.string() + "` or pass --force to start again");
     }
-    if (sim.force) RemoveRunOutputs(run);
+    PrepareRunFolder(run, sim.force, finished || started);
   }
   fs::create_directories(run);
   if (!sim.resume) WriteTextAtomically(run / "config.toml", config.EffectiveToml());
@@ -323,6 +367,9 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
       {"steps", std::to_string(summary.steps)},
       {"peak_resident_MB", fmt::format("{:.0f}", PeakResidentMegabytes())},
       {"mean_diameter_mm", fmt::format("{:.2f}", 1e3 * sp.mean_diameter_m)}};
+  for (const auto& [stage, line] : summary.solver_profile) {
+    meta.notes.emplace_back("solver_profile " + stage, line);
+  }
   meta.warnings = summary.warnings;
   meta.validity = RunMetadata::Validity{summary.valid, summary.invalid_reasons};
   WriteRunMetadata(run / "metadata.json", meta);

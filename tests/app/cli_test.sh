@@ -126,4 +126,23 @@ check "finished run: exit 1" test "$rc" -eq 1
 check "finished run: refused, --force named" grep -q "holds a finished run; choose another folder or pass --force" <<<"$err"
 check "finished run: left as it was" grep -q '"simulate"' "$work/done-run/metadata.json"
 
+# --force replaces a run and nothing else: a folder holding files no run writes (here a
+# library's, whose metadata.json another command wrote) is refused, --force or not, and left
+# whole; -o naming a file is refused.
+mkdir -p "$work/lib-folder"
+echo '{"command": "process"}' >"$work/lib-folder/metadata.json"
+echo '{"clumps": []}' >"$work/lib-folder/library.json"
+echo 'a,b' >"$work/lib-folder/notes.csv"
+run simulate "$work/ok.toml" -o "$work/lib-folder" --force
+check "somebody's folder with --force: exit 1" test "$rc" -eq 1
+check "somebody's folder: names a file no run writes" \
+  grep -q "lib-folder: holds 'library.json', which is not a run's file" <<<"$err"
+check "somebody's folder: left whole" test "$(ls "$work/lib-folder" | wc -l)" -eq 3
+check "somebody's folder: metadata.json kept" grep -q process "$work/lib-folder/metadata.json"
+echo 'x' >"$work/a-file"
+run simulate "$work/ok.toml" -o "$work/a-file" --force
+check "-o a file: exit 1" test "$rc" -eq 1
+check "-o a file: says so" grep -q "a-file: is not a folder" <<<"$err"
+check "-o a file: left as it was" grep -qx 'x' "$work/a-file"
+
 finish

@@ -75,6 +75,14 @@ for f in pressure_strain.csv contact_forces.csv contacts_5.65.csv; do
   check "pressed specimen: $f identical" cmp -s "$work/whole/$f" "$work/again/$f"
 done
 check "pressed specimen recorded" grep -q "\"specimen_from\": \"$work/whole\"" "$work/again/metadata.json"
+# --force over a finished run replaces the run's files and keeps the user's.
+echo "my notes" >"$work/again/notes.txt"
+"$bin" --quiet --threads 2 simulate "$work/small.toml" -o "$work/again" --specimen "$work/whole" \
+  --force >/dev/null 2>"$work/err"
+check "--force over a finished run exits 0" test "$?" -eq 0
+check "--force keeps a file no run writes" grep -qx "my notes" "$work/again/notes.txt"
+check "--force: the run again, the same curve" cmp -s "$work/whole/pressure_strain.csv" \
+  "$work/again/pressure_strain.csv"
 cp "$work/small.toml" "$work/qs.toml"
 sed -i 's/^speed_mm_per_min = 3000$/speed_mm_per_min = 3000\ncontrol = "quasi_static"\nmax_speed_mm_per_min = 12000/' "$work/qs.toml"
 # Another friction for the test; the making's stays the specimen's (it follows
