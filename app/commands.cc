@@ -7,7 +7,6 @@
 #include <chrono>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -92,13 +91,28 @@ bool IsRunOutput(const fs::directory_entry& entry) {
                                               "specimen_clumps.csv",
                                               "porosity_profile.csv",
                                               "report.html"};
-  static const std::regex per_checkpoint(R"((contacts|directions|force_pdf)_[0-9]+\.[0-9]+\.csv)");
-  static const std::regex temporary(R"(\..+\.tmp-.*)");
   const std::string name = entry.path().filename().string();
   if (entry.is_directory() && !entry.is_symlink()) return folders.count(name) > 0;
   if (!entry.is_regular_file() || entry.is_symlink()) return false;
-  return files.count(name) > 0 || std::regex_match(name, per_checkpoint) ||
-         std::regex_match(name, temporary);
+  // contacts_3.39.csv, directions_..., force_pdf_...: a checkpoint's strain, digits.digits.
+  const auto per_checkpoint = [&name] {
+    for (std::string_view prefix : {"contacts_", "directions_", "force_pdf_"}) {
+      if (!name.starts_with(prefix) || !name.ends_with(".csv")) continue;
+      const std::string_view strain = std::string_view(name).substr(
+          prefix.size(), name.size() - prefix.size() - std::string_view(".csv").size());
+      const std::size_t dot = strain.find('.');
+      const auto digits = [](std::string_view d) {
+        return !d.empty() && d.find_first_not_of("0123456789") == std::string_view::npos;
+      };
+      return dot != std::string_view::npos && digits(strain.substr(0, dot)) &&
+             digits(strain.substr(dot + 1));
+    }
+    return false;
+  };
+  // An atomic write's temporary file: .NAME.tmp-...
+  const bool temporary =
+      name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos;
+  return files.count(name) > 0 || per_checkpoint() || temporary;
 }
 
 // Whether `run` holds a finished run: a metadata.json that simulate wrote.
