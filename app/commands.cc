@@ -125,29 +125,45 @@ bool HoldsFinishedRun(const fs::path& run) {
 
 // The folder -o names, before a new run writes there: a new or empty folder, or one that holds
 // a run (`holds_run`: finished, or with restart files or a deck), which only --force replaces,
-// removing the run's own files and nothing else. A folder holding anything a run does not write
-// is refused, --force or not, naming the first such entry: it is somebody's folder.
-void PrepareRunFolder(const fs::path& run, bool force, bool holds_run) {
+// removing the run's own files and nothing else. Any other folder with anything in it is
+// refused, --force or not, naming its first entry: it is somebody's folder (even a file named as
+// a run's, a config.toml of one's own, is not the program's to overwrite). The one exception:
+// a folder holding only the config.toml this run would write (a run that failed before its
+// first step, started again: a study retries such runs) is this run's own.
+void PrepareRunFolder(const fs::path& run,
+                      bool force,
+                      bool holds_run,
+                      const std::string& config_text = {}) {
   if (!fs::exists(run)) return;
   if (!fs::is_directory(run)) {
     throw Error::BadFile(run.string(), "is not a folder: -o names the run's folder");
   }
   std::vector<fs::path> ours;
-  std::string foreign;
+  std::string first;
   for (const auto& entry : fs::directory_iterator(run)) {
-    if (IsRunOutput(entry)) {
-      ours.push_back(entry.path());
-    } else if (foreign.empty() || entry.path().filename().string() < foreign) {
-      foreign = entry.path().filename().string();
+    const std::string name = entry.path().filename().string();
+    if (first.empty() || name < first) first = name;
+    if (IsRunOutput(entry)) ours.push_back(entry.path());
+  }
+  if (!holds_run) {
+    bool only_this_config = false;
+    if (!config_text.empty() && first == "config.toml" &&
+        std::distance(fs::directory_iterator(run), fs::directory_iterator()) == 1) {
+      std::ifstream in(run / "config.toml", std::ios::binary);
+      std::ostringstream text;
+      text << in.rdbuf();
+      only_this_config = text.str() == config_text;
     }
+    if (!first.empty() && !only_this_config) {
+      throw Error::BadFile(run.string(),
+                           fmt::format("holds '{}' and no run (no metadata.json that simulate "
+                                       "wrote, no restart files): choose a new or empty folder "
+                                       "for the run",
+                                       first));
+    }
+    return;
   }
-  if (!holds_run && !foreign.empty()) {
-    throw Error::BadFile(run.string(),
-                         fmt::format("holds '{}', which is not a run's file: choose a new or "
-                                     "empty folder for the run",
-                                     foreign));
-  }
-  if (holds_run && !force) {
+  if (!force) {
     throw Error::BadFile(run.string(),
                          "holds a finished run; choose another folder or pass --force to "
                          "overwrite it");
@@ -321,7 +337,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
                            "--resume " +
                                run.string() + "` or pass --force to start again");
     }
-    PrepareRunFolder(run, sim.force, finished || started);
+    PrepareRunFolder(run, sim.force, finished || started, config.EffectiveToml());
   }
   fs::create_directories(run);
   if (!sim.resume) WriteTextAtomically(run / "config.toml", config.EffectiveToml());

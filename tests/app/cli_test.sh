@@ -135,10 +135,43 @@ echo '{"clumps": []}' >"$work/lib-folder/library.json"
 echo 'a,b' >"$work/lib-folder/notes.csv"
 run simulate "$work/ok.toml" -o "$work/lib-folder" --force
 check "somebody's folder with --force: exit 1" test "$rc" -eq 1
-check "somebody's folder: names a file no run writes" \
-  grep -q "lib-folder: holds 'library.json', which is not a run's file" <<<"$err"
+check "somebody's folder: names its first file" \
+  grep -q "lib-folder: holds 'library.json' and no run" <<<"$err"
 check "somebody's folder: left whole" test "$(ls "$work/lib-folder" | wc -l)" -eq 3
 check "somebody's folder: metadata.json kept" grep -q process "$work/lib-folder/metadata.json"
+# Files named as a run's but not written by one (a config.toml, a metadata.json of one's own)
+# are somebody's too: refused without and with --force, kept.
+mkdir -p "$work/own-files"
+echo '{"mine": 1}' >"$work/own-files/metadata.json"
+echo '# mine' >"$work/own-files/config.toml"
+for f in "" --force; do
+  run simulate "$work/ok.toml" -o "$work/own-files" $f
+  check "own files named as a run's ${f:-without --force}: exit 1" test "$rc" -eq 1
+  check "own files: named" grep -q "own-files: holds 'config.toml' and no run" <<<"$err"
+done
+check "own files: metadata.json kept" grep -q mine "$work/own-files/metadata.json"
+check "own files: config.toml kept" grep -qx '# mine' "$work/own-files/config.toml"
+# A run that failed before its first step leaves its config.toml (here: the copy of the one a
+# run of big.toml wrote); started again over it, the folder is its own, and the run goes on to
+# its own error (a pebble too big for the box).
+cat >"$work/big.toml" <<TOML
+library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
+[specimen]
+size_ratio = 40
+TOML
+run simulate "$work/big.toml" -o "$work/failed-run"
+check "a run that cannot start: exit 1" test "$rc" -eq 1
+mkdir -p "$work/retry"
+cp "$work/failed-run/config.toml" "$work/retry/config.toml"
+run simulate "$work/big.toml" -o "$work/retry"
+check "started again over its own config.toml: the run's error, not the folder's" \
+  grep -q "too large for the container" <<<"$err"
+mkdir -p "$work/retry2"
+{ cat "$work/failed-run/config.toml"; echo '# edited'; } >"$work/retry2/config.toml"
+run simulate "$work/big.toml" -o "$work/retry2"
+check "a config.toml that differs: the folder refused" \
+  grep -q "retry2: holds 'config.toml' and no run" <<<"$err"
+check "a config.toml that differs: kept" grep -qx '# edited' "$work/retry2/config.toml"
 echo 'x' >"$work/a-file"
 run simulate "$work/ok.toml" -o "$work/a-file" --force
 check "-o a file: exit 1" test "$rc" -eq 1
