@@ -140,15 +140,16 @@ void PrepareRunFolder(const fs::path& run,
   }
   std::vector<fs::path> ours;
   std::string first;
+  int entries = 0;
   for (const auto& entry : fs::directory_iterator(run)) {
     const std::string name = entry.path().filename().string();
     if (first.empty() || name < first) first = name;
     if (IsRunOutput(entry)) ours.push_back(entry.path());
+    ++entries;
   }
   if (!holds_run) {
     bool only_this_config = false;
-    if (!config_text.empty() && first == "config.toml" &&
-        std::distance(fs::directory_iterator(run), fs::directory_iterator()) == 1) {
+    if (!config_text.empty() && entries == 1 && first == "config.toml") {
       std::ifstream in(run / "config.toml", std::ios::binary);
       std::ostringstream text;
       text << in.rdbuf();

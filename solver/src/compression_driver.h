@@ -97,14 +97,22 @@ inline double SecondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-// Volume-equivalent diameter of a template at scale 1, m.
-// Adds the scene's counters between `before` and `after` (one round of a stage) to `stage`'s
-// entry, made if it is new.
-void AddStageStatistics(std::vector<std::pair<std::string, StepStatistics>>& per_stage,
-                        const std::string& stage,
+// The entry of `stage` in a per-stage list kept in the order the stages first ran, made (zero)
+// if it is new: the rounds of rain and levelling add to their stage's entry.
+template <typename T>
+T& StageEntry(std::vector<std::pair<std::string, T>>& per_stage, const std::string& stage) {
+  auto it = std::find_if(
+      per_stage.begin(), per_stage.end(), [&stage](const auto& e) { return e.first == stage; });
+  if (it == per_stage.end()) it = per_stage.insert(per_stage.end(), {stage, T{}});
+  return it->second;
+}
+
+// Adds the scene's counters between `before` and `after` (one round of a stage) to `sum`.
+void AddStageStatistics(StepStatistics& sum,
                         const StepStatistics& before,
                         const StepStatistics& after);
 
+// Volume-equivalent diameter of a template at scale 1, m.
 inline double EquivalentDiameter(const clump::ClumpTemplate& t) {
   return std::cbrt(6.0 * t.volume_m3 / std::numbers::pi);
 }

@@ -223,17 +223,9 @@ CompressionTestSummary CompressionTest::Run() {
       case Stage::kDone:
         break;
     }
-    // One entry per stage, in the order they first ran: the rounds of rain and levelling add
-    // to their stage's time.
     const std::string name(StageName(stage));
-    const auto same = std::find_if(
-        m.timings.begin(), m.timings.end(), [&name](const auto& t) { return t.first == name; });
-    if (same != m.timings.end()) {
-      same->second += SecondsSince(start);
-    } else {
-      m.timings.emplace_back(name, SecondsSince(start));
-    }
-    AddStageStatistics(m.stage_statistics, name, before, m.scene.statistics());
+    StageEntry(m.timings, name) += SecondsSince(start);
+    AddStageStatistics(StageEntry(m.stage_statistics, name), before, m.scene.statistics());
   }
   const CompressionTestSummary summary = m.Summary();
   WriteTextAtomically(m.run / "specimen.json", ToJson(summary.specimen).dump(2) + "\n");

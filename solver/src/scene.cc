@@ -81,6 +81,13 @@ struct Template {
   Vector3d axis_reach = Vector3d::Zero();  // AxisReach at scale 1, for the step bound
 };
 
+// The farthest sphere centre from the clump's position (Template::max_offset).
+double MaxCentreOffset(const std::vector<clump::Sphere>& spheres) {
+  double r = 0.0;
+  for (const clump::Sphere& sp : spheres) r = std::max(r, sp.center.norm());
+  return r;
+}
+
 enum class WallKind { kPlane, kBox };
 
 struct Wall {
@@ -150,23 +157,21 @@ void EraseMarked(std::vector<T>& v, const std::vector<char>& gone) {
 // Below this many items of work (spheres, pairs, a clump's contacts) a loop runs on one thread:
 // starting a parallel region costs more than the work of a small scene.
 constexpr int kParallelMin = 2048;
-// Items per chunk of the parallel loops over pairs, and over clumps (a clump is tens of
-// spheres and contacts: a few dozen clumps are enough work to share).
-constexpr int kPairChunk = 1024;
-constexpr int kClumpChunk = 1024;
+// Items per chunk of the parallel loops over pairs and clumps.
+constexpr int kChunk = 1024;
 
-// Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` shared among the threads
+// Calls item(i, sums) for every i in [0, n), in fixed chunks of kChunk shared among the threads
 // where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums in chunk
 // order, so a total added from it is the same bits for any thread count.
 template <typename Sums, typename Item>
-void ForEachChunk(int n, int chunk, bool parallel, std::vector<Sums>& partial, Item&& item) {
-  const int chunks = (n + chunk - 1) / chunk;
+void ForEachChunk(int n, bool parallel, std::vector<Sums>& partial, Item&& item) {
+  const int chunks = (n + kChunk - 1) / kChunk;
   partial.assign(static_cast<std::size_t>(chunks), Sums{});
 #pragma omp parallel for schedule(static) if (parallel && chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     Sums sums;  // summed locally and stored once: neighbouring chunks share cache lines
-    const int end = std::min(n, (c + 1) * chunk);
-    for (int i = c * chunk; i < end; ++i) item(i, sums);
+    const int end = std::min(n, (c + 1) * kChunk);
+    for (int i = c * kChunk; i < end; ++i) item(i, sums);
     partial[static_cast<std::size_t>(c)] = sums;
   }
 }
@@ -426,8 +431,7 @@ struct Scene::Impl {
     clump_listed_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
     listed_spheres.clear();
     for (int c = 0; c < nc; ++c) {
-      const int end = c + 1 < nc ? c_sphere_begin[c + 1] : n;
-      for (int sp = c_sphere_begin[c]; sp < end; ++sp) {
+      for (int sp = sphere_begin[c]; sp < sphere_begin[c + 1]; ++sp) {
         if (listed[static_cast<std::size_t>(sp)]) listed_spheres.push_back(sp);
       }
       clump_listed_begin[static_cast<std::size_t>(c) + 1] = static_cast<int>(listed_spheres.size());
@@ -546,9 +550,8 @@ struct Scene::Impl {
       c_force_norm_sum.assign(nc, 0.0);
       for (std::size_t c = 0; c < nc; ++c) c_force[c] = c_mass[c] * options.gravity_m_s2;
     }
-    ForEachChunk(np, kPairChunk, !scatter, contact_sums, [this](int k, ContactSums& sums) {
-      ContactPair(k, sums);
-    });
+    ForEachChunk(
+        np, !scatter, contact_sums, [this](int k, ContactSums& sums) { ContactPair(k, sums); });
     ContactSums total;
     for (const ContactSums& part : contact_sums) {
       total.elastic += part.elastic;
@@ -661,11 +664,10 @@ struct Scene::Impl {
     const bool track_sphere_orientation = options.track_sphere_orientation;
     const double alpha = options.local_damping;
     const Vector3d g = options.gravity_m_s2;
-    // A step's work on the clumps: their listed spheres and their contact entries. (The demo's
-    // 100 clumps, about 5,000 items, shared by two threads: 86 s against 99 s on one.)
+    // A step's work on the clumps: their listed spheres and their contact entries (shared
+    // among threads only from two chunks of clumps on).
     const int work = static_cast<int>(listed_spheres.size() + clump_contacts.size()) + nc;
-    const bool parallel = work > kParallelMin;
-    ForEachChunk(nc, kClumpChunk, parallel, motion_sums, [&](int c, MotionSums& sums) {
+    ForEachChunk(nc, work > kParallelMin, motion_sums, [&](int c, MotionSums& sums) {
       MoveClump(c, alpha, g, track_sphere_orientation, sums);
     });
     MotionSums total;
@@ -807,8 +809,7 @@ int Scene::AddTemplate(const clump::ClumpTemplate& t) {
   tt.id = t.id;
   tt.bounding_radius = t.BoundingRadius();
   tt.axis_reach = AxisReach(t.spheres);
-  for (const clump::Sphere& sp : t.spheres)
-    tt.max_offset = std::max(tt.max_offset, sp.center.norm());
+  tt.max_offset = MaxCentreOffset(t.spheres);
   for (const clump::Sphere& s : t.spheres) {
     if (!(s.radius > 0.0)) throw Error::BadField(where, "spheres", "expected radii > 0");
     impl_->template_offset.push_back(s.center);
@@ -1423,8 +1424,7 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
       spheres.push_back({m.template_offset.back(), m.template_radius.back()});
     }
     tt.axis_reach = AxisReach(spheres);
-    for (const clump::Sphere& sp : spheres)
-      tt.max_offset = std::max(tt.max_offset, sp.center.norm());
+    tt.max_offset = MaxCentreOffset(spheres);
     m.templates.push_back(tt);
   }
   const std::size_t num_clumps = r.GetCount("clumps", kMaxItems);

@@ -4,14 +4,9 @@
 
 namespace pebbledem::solver {
 
-void AddStageStatistics(std::vector<std::pair<std::string, StepStatistics>>& per_stage,
-                        const std::string& stage,
+void AddStageStatistics(StepStatistics& sum,
                         const StepStatistics& before,
                         const StepStatistics& after) {
-  auto it = std::find_if(
-      per_stage.begin(), per_stage.end(), [&stage](const auto& e) { return e.first == stage; });
-  if (it == per_stage.end()) it = per_stage.insert(per_stage.end(), {stage, StepStatistics{}});
-  StepStatistics& sum = it->second;
   // A stage that made a new scene (a resumed or pressed specimen) starts its counters at 0.
   const StepStatistics from = after.steps >= before.steps ? before : StepStatistics{};
   sum.steps += after.steps - from.steps;
