@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -17,6 +19,17 @@ namespace pebbledem::liggghts {
 namespace fs = std::filesystem;
 
 namespace {
+
+// Text from outside (a folder's name) for a '#' comment of the deck: a line break in it would end
+// the comment and the rest would run as a LIGGGHTS command (`shell ...`), so every control
+// character is shown as '?'.
+std::string CommentText(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
 
 // The rain's batch interval: a new batch appears this often (simulated seconds).
 constexpr double kBatchIntervalS = 0.25;
@@ -310,7 +323,8 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
                     o.ks_N_per_m * o.deposition_stiffness_factor)),
       fmt::arg("mu_dep", Pair(o.deposition_friction, o.deposition_wall_friction)),
       fmt::arg("dt_soft", d.time_step_deposition_s));
-  in << "# The clump templates (the library " << library.folder.string() << "), drawn uniformly.\n"
+  in << "# The clump templates (the library " << CommentText(library.folder.string())
+     << "), drawn uniformly.\n"
      << templates
      << fmt::format("fix pdd all particledistribution/discrete/numberbased {} {}{}\n\n",
                     NextPrime(seed_base + 50),

@@ -16,18 +16,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A gnuplot string literal.
+// A gnuplot string literal taken as it is: single-quoted, because inside double quotes gnuplot
+// runs what stands between backquotes (a folder named a`cmd`b, a title from a file) and reads
+// backslash escapes; inside single quotes only a quote is special, and it is doubled. A line
+// break is joined in as "\n" by gnuplot's string concatenation ('a'."\n".'b').
 std::string Quote(const std::string& text) {
-  std::string out = "\"";
+  std::string out = "'";
   for (char c : text) {
     if (c == '\n') {
-      out += "\\n";  // gnuplot's escape in a double-quoted string
+      out += "'.\"\\n\".'";
       continue;
     }
-    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\'') out += '\'';
     out += c;
   }
-  return out + "\"";
+  return out + "'";
 }
 
 bool IsVectors(Style style) {

@@ -111,6 +111,20 @@ TEST(LiggghtsDeck, CarriesTheExactMassInertiaAndTheEmbeddedSolversTimeStep) {
   EXPECT_EQ(ReadFile(dir / "deck" / "templates" / "ball.txt"), "0 0 0 0.005\n");
 }
 
+// A folder's name reaches the deck only in a comment: a line break in it must not end the
+// comment and leave a LIGGGHTS command (`shell` runs a program).
+TEST(LiggghtsDeck, ALineBreakInTheLibrarysFolderStaysInTheComment) {
+  TempDir dir;
+  const clump::Library lib = OneSphere(dir / "lib\nshell touch pwned\r\nrun 1");
+  const std::string deck = ReadFile(WriteDeck(Options(lib.folder), lib, dir / "deck").deck);
+  std::istringstream lines(deck);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_NE(line.rfind("shell", 0), 0u) << line;
+    EXPECT_EQ(line.find('\r'), std::string::npos) << line;
+  }
+  EXPECT_NE(deck.find("lib?shell touch pwned??run 1"), std::string::npos);
+}
+
 TEST(LiggghtsDeck, ScalesBySizeRatioAndRefusesASizeTable) {
   TempDir dir;
   const clump::Library lib = OneSphere(dir / "lib");

@@ -141,6 +141,36 @@ TEST(Figure, SegmentsAndArrowsCarryTheirEndsWidthsAndColours) {
   EXPECT_THROW(Draw(f, dir.path()), Error);
 }
 
+// Gnuplot runs what stands between backquotes inside double-quoted strings: a folder or a title
+// that holds one must reach the script as text (issue: command injection through the report).
+TEST(Figure, BackquotesAndQuotesInNamesAndTitlesAreDrawnNotRun) {
+  TempDir dir;
+  struct InFolder {  // where a command in a folder's name would run; back out however it ends
+    fs::path back = fs::current_path();
+    explicit InFolder(const fs::path& p) { fs::current_path(p); }
+    ~InFolder() { fs::current_path(back); }
+  } in_dir(dir.path());
+  const fs::path folder = dir / "figs`touch pwned_by_folder`";
+  const fs::path by_title = dir / "pwned_by_title";
+  Figure f;
+  f.name = "quoted";
+  f.title = "it's `touch " + by_title.string() + "`";
+  f.x_label = "x \\n \"x\"";
+  f.notes = {"first line\nsecond's line"};
+  f.series = {Series{"q's $HOME", {0, 1}, {0, 1}, Style::kLines}};
+  Draw(f, folder);
+  EXPECT_FALSE(fs::exists(dir / "pwned_by_folder"));
+  EXPECT_FALSE(fs::exists(by_title));
+  const auto texts = Texts(ReadFile(folder / "quoted.svg"));
+  for (const std::string& t : {f.title,
+                               f.x_label,
+                               std::string("first line"),
+                               std::string("second's line"),
+                               f.series[0].title}) {
+    EXPECT_TRUE(texts.count(t)) << t;
+  }
+}
+
 // A run folder whose curve is the paper's laboratory polynomial itself: the RMSE is 0.
 void FakeRun(const fs::path& run) {
   const study::ReferenceCurve lab = study::PaperLaboratoryReference();
