@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The demo's compression test on LIGGGHTS (2 MPI processes) against the embedded solver over
+# A small compression test on LIGGGHTS (2 MPI processes) against the embedded solver over
 # three seeds, from the same configuration and the shipped twelve-clump library, with the plate
 # 20 times faster than the laboratory's (4000 mm/min) so that each run takes a minute or two.
 # Needs the Debian packages liggghts and openmpi-bin (`./setup.sh test` installs them).
@@ -29,10 +29,24 @@ peak_pressure() {  # peak_pressure RUN
   awk -F, 'NR > 1 && $3 > p { p = $3 } END { printf "%.6g\n", p }' "$1/pressure_strain.csv"
 }
 
-sed -e "s|^library = .*|library = \"$samples/library-photos\"|" \
-  -e 's|^speed_mm_per_min = .*|speed_mm_per_min = 4000|' \
-  -e 's|^\[specimen\]|[specimen]\nlevelling = "top"  # the one the LIGGGHTS deck exports|' \
-  "$samples/demo.toml" >"$work/base.toml"
+# A small box (about 100 of the twelve 25 mm sample pebbles: a minute or two per run), its own
+# configuration so that the demo's can grow to a valid scale without slowing this comparison.
+cat >"$work/base.toml" <<EOF
+library = "$samples/library-photos"
+seed = 2024
+[container]
+length_m = 0.2
+width_m = 0.15
+height_m = 0.12
+[specimen]
+layer_thickness_m = 0.06
+size_ratio = 1.0
+levelling = "top"  # the one the LIGGGHTS deck exports
+[plate]
+length_m = 0.08
+width_m = 0.08
+speed_mm_per_min = 4000
+EOF
 
 # The embedded solver at three seeds.
 clump_counts=() masses=() surfaces=() pressures=()
