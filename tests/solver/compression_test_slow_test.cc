@@ -110,17 +110,22 @@ TEST(CompressionTest, AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain) 
   EXPECT_LT(s.specimen.porosity, 0.6);
   EXPECT_GT(s.specimen.coordination_number, 2.0);
   // Levelled by the lid: the surface (the mean over cells of a diameter of the highest sphere
-  // top, lower than the lid by the grains' own roughness) within half a diameter of the layer
-  // on this bed of 3.3 diameters in a box of 8 (the quarter-diameter target is measured on the
-  // demo, README); the plate's zero at the layer height (nothing stands more than 5 % of a
-  // diameter above it after the lid went) and its first contact within a tenth of a diameter.
+  // top, lower than the lid by the grains' own roughness) near the layer on this bed of 3.3
+  // diameters in a box of 8 (the quarter-diameter target is measured on the demo, README); the
+  // plate's zero at the layer height, or where a pebble left standing above it after the lid
+  // went, and its first contact near that zero. The bounds are from 22 draws (seeds 1 to 10 on
+  // two builds whose forces differ in the last bits, and 11, 12): the surface 0.28 to 0.51 d
+  // below the layer, a pebble left standing at most 0.105 d above it (a quarter diameter, the
+  // flatness the protocol asks, bounds it), the first contact at most 0.073 d below the zero.
+  // They were first set from the single draw of seed 11 (0.5 d, 0.05 d, 0.1 d), which seed 10
+  // and any change of the last bit of a force could fail.
   const double d = s.specimen.mean_diameter_m;
-  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.5 * d);
-  EXPECT_NEAR(s.specimen.surface_mean_under_plate_m, o.layer_thickness_m, 0.5 * d);
+  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.65 * d);
+  EXPECT_NEAR(s.specimen.surface_mean_under_plate_m, o.layer_thickness_m, 0.65 * d);
   EXPECT_GE(s.specimen.plate_zero_m, o.layer_thickness_m);
-  EXPECT_LT(s.specimen.plate_zero_m, o.layer_thickness_m + 0.05 * d);
+  EXPECT_LT(s.specimen.plate_zero_m, o.layer_thickness_m + 0.25 * d);
   EXPECT_GE(s.first_contact_penetration_mm, 0.0);
-  EXPECT_LT(s.first_contact_penetration_mm, 1e3 * 0.1 * d);
+  EXPECT_LT(s.first_contact_penetration_mm, 1e3 * 0.2 * d);
 
   const auto rows = ReadCsv(dir / "pressure_strain.csv");
   ASSERT_GT(rows.size(), 100u);
