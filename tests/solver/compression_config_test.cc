@@ -1,9 +1,13 @@
 #include "pebbledem/solver/compression_config.h"
 
+#include <cmath>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "../test_support.h"
 
+#include "pebbledem/clump/clump.h"
 #include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
 
@@ -31,6 +35,34 @@ TEST(CompressionConfig, DefaultsAreThePapersValues) {
   // 5 mm of penetration into the 88.5 mm layer.
   EXPECT_NEAR(o.final_strain_percent, 100.0 * 5.0 / 88.5, 0.005);
   EXPECT_EQ(o.library, std::filesystem::path("lib"));
+}
+
+// Every configuration shipped in samples/ loads (a README command runs it), and bearing.toml is
+// at the apparatus's scale it claims for the sample pebbles: the layer 5 and the plate 6 mean
+// volume-equivalent diameters (the run's scale warning, from the library's own volumes).
+TEST(CompressionConfig, TheShippedConfigurationsLoadAndBearingIsAtTheApparatusScale) {
+  namespace fs = std::filesystem;
+  int loaded = 0;
+  for (const auto& entry : fs::directory_iterator(PEBBLEDEM_SAMPLES_DIR)) {
+    if (entry.path().extension() != ".toml") continue;
+    auto c = ConfigReader::FromFile(entry.path());
+    EXPECT_NO_THROW(LoadCompressionTestOptions(c)) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 3);  // demo, paper, bearing
+  auto c = ConfigReader::FromFile(fs::path(PEBBLEDEM_SAMPLES_DIR) / "bearing.toml");
+  const CompressionTestOptions o = LoadCompressionTestOptions(c);
+  const fs::path folder =
+      o.library.is_absolute() ? o.library : fs::path(PEBBLEDEM_SAMPLES_DIR) / o.library;
+  const clump::Library lib = clump::ReadLibrary(folder);
+  ASSERT_EQ(lib.clumps.size(), 12u);
+  double d = 0.0;  // the uniform draw's mean diameter
+  for (const auto& t : lib.clumps) d += std::cbrt(6.0 * t.volume_m3 / M_PI) / 12.0;
+  d *= o.size_ratio;
+  EXPECT_GE(o.layer_thickness_m / d, 5.0);
+  EXPECT_LT(o.layer_thickness_m / d, 5.2);
+  EXPECT_GE(std::min(o.plate_length_m, o.plate_width_m) / d, 6.0);
+  EXPECT_LT(std::min(o.plate_length_m, o.plate_width_m) / d, 6.2);
 }
 
 TEST(CompressionConfig, NegativeStiffnessNamesFileAndKey) {
