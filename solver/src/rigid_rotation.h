@@ -14,27 +14,22 @@
 
 namespace pebbledem::solver::internal {
 
-// sin and cos of `x`: from their series below 1e-3 rad in magnitude, where the truncation
-// (x^7 / 5040, x^6 / 720) is far below double precision, and from libm above. A step turns a
-// clump by far less than 1e-3 rad, so the step's rotations call no libm.
-inline void SinCos(double x, double& s, double& c) {
-  if (std::abs(x) < 1e-3) {
-    const double x2 = x * x;
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0);
-  } else {
-    s = std::sin(x);
-    c = std::cos(x);
-  }
-}
-
 // The exact rotation of a body with equal principal moments: one turn by |omega| h about
-// omega (world frame).
+// omega (world frame). The half-angle sine and cosine come from their series below 1e-3 rad,
+// where the truncation (x^7 / 5040) is far below double precision, and from libm above.
 inline void RotateIsotropic(Eigen::Quaterniond& q, const Eigen::Vector3d& omega_world, double h) {
   const double w = omega_world.norm();
   if (w == 0.0) return;
+  const double half = 0.5 * w * h;
   double s, c;
-  SinCos(0.5 * w * h, s, c);
+  if (half < 1e-3) {
+    const double x2 = half * half;
+    s = half * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0);
+  } else {
+    s = std::sin(half);
+    c = std::cos(half);
+  }
   const Eigen::Vector3d axis = omega_world * (s / w);
   q = Eigen::Quaterniond(c, axis.x(), axis.y(), axis.z()) * q;
   q.normalize();
@@ -48,32 +43,17 @@ inline void RotateFreeBody(Eigen::Quaterniond& q,
                            const Eigen::Vector3d& inertia,
                            double h) {
   Eigen::Vector3d l_body = q.conjugate() * angular_momentum_world;
-  Eigen::Vector4d qc = q.coeffs();  // x, y, z, w
-  // The three divisions at once, off the chain of the five turns (each turn needs the last).
-  const Eigen::Vector3d inverse_inertia = inertia.cwiseInverse();
-  // A turn by phi about body axis i, written out: q = q (cos phi/2, sin phi/2 e_i), and the
-  // body-frame momentum turned by -phi about e_i (a plane rotation of its other two components).
-  auto sub_rotation = [&](int i, double tau) {
-    const double phi = tau * l_body[i] * inverse_inertia[i];
-    double s, c;
-    SinCos(0.5 * phi, s, c);
-    const int j = (i + 1) % 3, k = (i + 2) % 3;
-    const Eigen::Vector4d old = qc;
-    qc[3] = c * old[3] - s * old[i];
-    qc[i] = c * old[i] + s * old[3];
-    qc[j] = c * old[j] + s * old[k];
-    qc[k] = c * old[k] - s * old[j];
-    const double cos_phi = 1.0 - 2.0 * s * s, sin_phi = 2.0 * s * c;
-    const double lj = l_body[j], lk = l_body[k];
-    l_body[j] = cos_phi * lj + sin_phi * lk;
-    l_body[k] = cos_phi * lk - sin_phi * lj;
+  auto sub_rotation = [&](int axis, double tau) {
+    const double phi = tau * l_body[axis] / inertia[axis];
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(phi, Eigen::Vector3d::Unit(axis)));
+    q = q * dq;
+    l_body = dq.conjugate() * l_body;
   };
   sub_rotation(0, 0.5 * h);
   sub_rotation(1, 0.5 * h);
   sub_rotation(2, h);
   sub_rotation(1, 0.5 * h);
   sub_rotation(0, 0.5 * h);
-  q.coeffs() = qc;
   q.normalize();
 }
 

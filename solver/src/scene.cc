@@ -653,7 +653,7 @@ struct Scene::Impl {
         internal::RotateIsotropic(c_q[c], c_omega[c], dt);
     } else {
       internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
-      c_omega[c] = Omega(c, l_new);  // as a restart computes it: the same bits after a resume
+      c_omega[c] = Omega(c, l_new);
     }
     PlaceSpheres(c, true);
     sums.max_disp = std::max(sums.max_disp, DisplacementBound(c));
