@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -419,17 +420,16 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa, {}\n",
              options.final_strain_percent,
              summary.peak_pressure_kPa,
-             summary.quasi_static ? "quasi-static"
-                                  : fmt::format("NOT quasi-static (inertial number {:.2g})",
-                                                summary.inertial_number));
-  fmt::print(
-      "under the plate: {} pebbles at {} % strain, surface {:.1f} +- {:.1f} mm, first contact "
-      "{:.2f} mm below the plate's zero\n",
-      summary.plate_pebbles,
-      options.validity_plate_pebbles_strain_percent,
-      1e3 * sp.surface_mean_under_plate_m,
-      1e3 * sp.surface_std_under_plate_m,
-      summary.first_contact_penetration_mm);
+             !std::isfinite(summary.inertial_number) ? std::string("no load on the plate")
+             : summary.quasi_static                  ? std::string("quasi-static")
+                                    : fmt::format("NOT quasi-static (inertial number {:.2g})",
+                                                  summary.inertial_number));
+  fmt::print("under the plate: {} pebbles at {} % strain, surface {:.1f} +- {:.1f} mm, {}\n",
+             summary.plate_pebbles,
+             options.validity_plate_pebbles_strain_percent,
+             1e3 * sp.surface_mean_under_plate_m,
+             1e3 * sp.surface_std_under_plate_m,
+             solver::FirstContactText(summary.first_contact_penetration_mm));
   if (summary.valid) {
     fmt::print("validity: valid\n");
   } else {

@@ -24,6 +24,16 @@ double CompressionTest::Impl::UnbalancedLimit() const {
 
 // Settles until both criteria hold (checked every chunk) or the time limit passes.
 void CompressionTest::Impl::RunSettle(Stage next) {
+  // An empty bed never settles (its clock does not move): a layer thinner than the pebbles, all
+  // struck off by the levelling, is the configuration's fault and is said so.
+  if (scene.num_clumps() == 0) {
+    throw Error(fmt::format(
+        "{}: the bed holds no pebble (the levelling removed every one: the layer, {:.1f} mm, "
+        "is thinner than the pebbles, {:.1f} mm across); raise specimen.layer_thickness_m",
+        StageName(stage),
+        1e3 * options.layer_thickness_m,
+        1e3 * MeanDiameter()));
+  }
   while (true) {
     StepChunk(kChunkSteps);
     if (lid >= 0) lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());

@@ -4,6 +4,12 @@
 
 namespace pebbledem::solver {
 
+std::string FirstContactText(double first_contact_penetration_mm) {
+  if (first_contact_penetration_mm < 0.0) return "the plate touched no pebble";
+  return fmt::format("the first contact came {:.2f} mm below the plate's zero",
+                     first_contact_penetration_mm);
+}
+
 void AddStageStatistics(StepStatistics& sum,
                         const StepStatistics& before,
                         const StepStatistics& after) {
@@ -42,11 +48,18 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                                                 std::sqrt(options.density_kg_m3 / mean_pressure)
                                           : std::numeric_limits<double>::infinity();
   s.quasi_static = s.inertial_number <= options.max_inertial_number;
+  // A plate that carried nothing over the second half measured nothing: no inertial number to
+  // judge (the verdict and the warning say what happened instead).
+  const bool unloaded = !(mean_pressure > 0.0);
   s.time_step_deposition_s = dt_soft;
   s.time_step_test_s = dt_test;
   s.steps = scene.step_count();
   s.warnings = warnings;
-  if (!s.quasi_static) {
+  if (unloaded) {
+    s.warnings.push_back(
+        "the plate carried no load over the second half of the test: no pebble stood under it "
+        "(the inertial number, which needs a pressure, is not defined)");
+  } else if (!s.quasi_static) {
     s.warnings.push_back(fmt::format(
         "the test was not quasi-static: inertial number {:.3g} over the second half, at a "
         "mean pressure of {:.3g} kPa and {} mm/min (limit compression.max_inertial_number = "
@@ -128,7 +141,10 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                     test_max_overlap_fraction,
                     o.validity_max_overlap_fraction));
   }
-  if (!s.quasi_static) {
+  if (unloaded) {
+    s.invalid_reasons.push_back(
+        "the plate carried no load over the second half of the test: it pressed nothing");
+  } else if (!s.quasi_static) {
     s.invalid_reasons.push_back(
         fmt::format("not quasi-static: inertial number {:.3g} (compression.max_inertial_number "
                     "= {})",
@@ -196,11 +212,10 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
       o.levelling == Levelling::kLid
           ? fmt::format("the plate's zero is the levelled surface, the layer height {} m (or "
                         "the highest sphere under the footprint where it stands higher: {:.2f} "
-                        "mm above the layer here); the first contact came {:.2f} mm below the "
-                        "zero; strain = penetration / layer thickness",
+                        "mm above the layer here); {}; strain = penetration / layer thickness",
                         o.layer_thickness_m,
                         1e3 * (plate_start_z_m - o.layer_thickness_m),
-                        s.first_contact_penetration_mm)
+                        FirstContactText(s.first_contact_penetration_mm))
           : "the plate starts with its bottom face on the highest sphere under its footprint; "
             "strain = penetration / layer thickness (the configured one)",
       fmt::format("validity: at least {} pebbles on the plate at {} % strain; no pebble whose "

@@ -101,4 +101,29 @@ sed 's/^layer_thickness_m = 0.04$/layer_thickness_m = 0.035/' "$work/small.toml"
 check "another specimen's configuration: exit 1" test "$?" -eq 1
 check "another specimen's configuration: named" grep -q "driver.json: specimen_options" "$work/err"
 
+# A plate that touches nothing (a 10 mm layer of 25 mm pebbles: one left, beside the plate): not
+# valid because it pressed nothing, not "not quasi-static, inertial number inf", no "-1 mm".
+samples=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../samples" && pwd)
+cat >"$work/thin.toml" <<TOML
+library = "$samples/library-photos"
+seed = 1
+[container]
+length_m = 0.1
+width_m = 0.1
+height_m = 0.1
+[specimen]
+layer_thickness_m = 0.01
+[plate]
+length_m = 0.05
+width_m = 0.05
+TOML
+"$bin" --threads 1 simulate "$work/thin.toml" -o "$work/thin" >"$work/thin.out" 2>&1
+check "a plate on nothing: exit 0" test "$?" -eq 0
+check "a plate on nothing: not valid" grep -q '"valid": false' "$work/thin/metadata.json"
+check "a plate on nothing: it pressed nothing" grep -q "it pressed nothing" "$work/thin.out"
+check "a plate on nothing: no load on the plate" grep -q "kPa, no load on the plate" "$work/thin.out"
+check "a plate on nothing: it touched no pebble" grep -q "the plate touched no pebble" "$work/thin.out"
+check "a plate on nothing: no inertial number inf" bash -c "! grep -q 'inertial number inf' '$work/thin.out'"
+check "a plate on nothing: no -1 mm" bash -c "! grep -q -- '-1.00 mm' '$work/thin.out'"
+
 finish

@@ -364,6 +364,27 @@ TEST(CompressionTest, FrictionlessEqualSpheresRainToRandomClosePacking) {
   EXPECT_GT(profile.front()[2], s.specimen.porosity + 0.05);
 }
 
+// A layer thinner than every pebble: the levelling strikes all of them off. The run stops with a
+// message naming the key to change (it used to wait forever for the empty bed to settle).
+TEST(CompressionTest, ALayerThinnerThanThePebblesIsAClearErrorNotAHang) {
+  TempDir dir;
+  CompressionTestOptions o = SmallBed();
+  o.layer_thickness_m = 0.003;                // under half the smallest pebble (8 mm)
+  const clump::Library lib = SmallLibrary();  // the test keeps a reference
+  CompressionTest test(o, lib, dir.path());
+  try {
+    test.Run();
+    ADD_FAILURE() << "ran on an empty bed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("specimen.layer_thickness_m"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("holds no pebble"), std::string::npos) << e.what();
+  }
+  // The console's line for a plate that touched nothing (no "-1 mm").
+  EXPECT_EQ(FirstContactText(-1.0), "the plate touched no pebble");
+  EXPECT_EQ(FirstContactText(0.5), "the first contact came 0.50 mm below the plate's zero");
+}
+
 TEST(CompressionTest, ResumingWithAnotherConfigurationIsRefused) {
   TempDir dir;
   const clump::Library lib = SmallLibrary();

@@ -92,6 +92,10 @@ struct CompressionTestSummary {
   std::vector<std::string> assumptions;
 };
 
+// "the first contact came X mm below the plate's zero", or, for a plate that touched no pebble
+// (first_contact_penetration_mm < 0), that it touched none.
+std::string FirstContactText(double first_contact_penetration_mm);
+
 // What a caller may watch. `on_chunk` runs after every few hundred steps with the stage and the
 // scene's step count; an exception thrown from it stops the run there, as a kill would (the
 // restart files are whatever was last written).
