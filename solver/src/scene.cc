@@ -611,10 +611,10 @@ struct Scene::Impl {
         const int entry = clump_contacts[static_cast<std::size_t>(e)];
         const std::size_t k = static_cast<std::size_t>(entry >> 1);
         // Most listed pairs are not in contact (85 % on a settled bed): their force is zero and
-        // adds nothing, so the one load of its magnitude skips them.
+        // adds nothing, so the one load of its magnitude skips them (a well-predicted branch).
         const double magnitude = p_force_norm[k];
         if (magnitude == 0.0) continue;
-        // +1 for the pair's sphere a, -1 for its sphere b (branch-free: the pattern is random).
+        // +1 for the pair's sphere a, -1 for its sphere b (no branch: that pattern is random).
         const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
         contact_force += static_cast<double>(1 - (entry & 1)) * magnitude;
         force += f;

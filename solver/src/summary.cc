@@ -49,8 +49,8 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                                           : std::numeric_limits<double>::infinity();
   s.quasi_static = s.inertial_number <= options.max_inertial_number;
   // A plate that carried nothing over the second half measured nothing: no inertial number to
-  // judge (the verdict and the warning say what happened instead).
-  const bool unloaded = !(mean_pressure > 0.0);
+  // judge (the verdict and the warning say what happened instead; the console reads the same).
+  const bool unloaded = std::isinf(s.inertial_number);
   s.time_step_deposition_s = dt_soft;
   s.time_step_test_s = dt_test;
   s.steps = scene.step_count();

@@ -66,7 +66,8 @@ struct CompressionTestSummary {
   double peak_pressure_kPa = 0.0;
   double final_pressure_kPa = 0.0;
   // (v / layer) d_mean sqrt(density / p), p the mean pressure of the second half of the
-  // strain: quasi-static below compression.max_inertial_number (1e-3 by default).
+  // strain: quasi-static below compression.max_inertial_number (1e-3 by default); infinite
+  // where the plate carried no load over that half (no pressure: nothing was measured).
   double inertial_number = 0.0;
   bool quasi_static = true;
   double time_step_deposition_s = 0.0;
