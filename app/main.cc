@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
                    edge.low_threshold,
                    "Edge hysteresis, continue (x the gradient's robust spread)")
       ->capture_default_str();
+  process->add_flag(
+      "!--no-region-step",
+      edge.region_fallback,
+      "Where the LoG outline does not close, fail the view (default: find the pebble by its "
+      "colour, a chromaticity seed refined by GrabCut)");
   process
       ->add_option("--max-edge-blur",
                    edge.max_edge_blur_px,

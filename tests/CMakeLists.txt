@@ -45,6 +45,10 @@ pebbledem_add_test(vision_test MODULE vision
           vision/synthetic_photo_test.cc
   LIBS pebbledem::vision pebbledem::vision_synthetic opencv_core opencv_imgproc opencv_imgcodecs
        nlohmann_json::nlohmann_json fmt::fmt)
+pebbledem_add_test(vision_slow_test MODULE vision SLOW
+  SOURCES vision/lamp_catalogue_slow_test.cc
+  LIBS pebbledem::vision pebbledem::vision_synthetic opencv_core opencv_imgcodecs
+       nlohmann_json::nlohmann_json fmt::fmt)
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
           solver/vtk_test.cc solver/micro_analysis_test.cc

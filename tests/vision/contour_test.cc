@@ -331,5 +331,67 @@ TEST(Batch, AFolderWithoutPhotoSetsIsAnError) {
   EXPECT_NE(message.find("no photo set here"), std::string::npos) << message;
 }
 
+// The region step (issue 20) on the desk-lamp catalogue's lamp-04-paper: a pale stone (albedo
+// 0.6) whose shaded side is as dark as the shadow it casts on white paper, so its LoG outline
+// stops there in every view. By its colour the pebble is found, against the renderer's truth.
+double TruthIou(const Mask& mask, const fs::path& truth_png) {
+  const cv::Mat truth = cv::imread(truth_png.string(), cv::IMREAD_GRAYSCALE);
+  long inter = 0, uni = 0;
+  for (int y = 0; y < mask.height; ++y) {
+    for (int x = 0; x < mask.width; ++x) {
+      const bool a = mask.at(x, y) != 0, b = truth.at<std::uint8_t>(y, x) != 0;
+      inter += a && b;
+      uni += a || b;
+    }
+  }
+  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
+}
+
+TEST(RegionStep, FindsAPaleStoneWhoseShadedSideMeetsItsShadow) {
+  TempDir dir;
+  const SyntheticSample s = LampCatalogue()[3];
+  ASSERT_EQ(s.id, "lamp-04-paper");
+  const SyntheticTruth truth = WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  const PhotoSet set = LoadPhotoSet(dir / s.id);
+  ContourOptions log_only;
+  log_only.edge.region_fallback = false;
+  const std::string message = ErrorOf([&] { ExtractContours(set, log_only); });
+  EXPECT_NE(message.find("does not close"), std::string::npos) << message;
+  const PebbleContours c = ExtractContours(set, ContourOptions{});
+  for (View view : kAllViews) {
+    SCOPED_TRACE(ToString(view));
+    const ViewContour& v = c.view(view);
+    EXPECT_EQ(v.segmentation, Segmentation::kRegion);
+    // Measured 0.9955-0.9969; the shipped samples' bound is 0.97.
+    EXPECT_GE(TruthIou(v.mask, dir / s.id / "truth" / (std::string(ToString(view)) + "_mask.png")),
+              0.99);
+  }
+  // The dimensions within the issue's 1.5 % (measured 0.26-0.34 %).
+  EXPECT_NEAR(c.length_mm, truth.length_mm, 0.015 * truth.length_mm);
+  EXPECT_NEAR(c.width_mm, truth.width_mm, 0.015 * truth.width_mm);
+  EXPECT_NEAR(c.height_mm, truth.height_mm, 0.015 * truth.height_mm);
+}
+
+// Where colour cannot tell either, the view still fails with the LoG's reason and the region
+// step's: a grey photograph, and an empty colour one (the backdrop's own chromatic noise).
+TEST(RegionStep, AGreyPhotographOrAnEmptyOneIsStillAClearError) {
+  TempDir dir;
+  SyntheticSample s = LampCatalogue()[3];
+  s.photo.color = false;
+  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "grey");
+  const std::string grey = ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "grey"), {}); });
+  EXPECT_NE(grey.find("front.jpg: the pebble's outline does not close"), std::string::npos) << grey;
+  EXPECT_NE(grey.find("the region step found no pebble by its colour either: the photograph "
+                      "is grey"),
+            std::string::npos)
+      << grey;
+  s = LampCatalogue()[3];
+  s.photo.empty_front = true;
+  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "empty");
+  const std::string empty = ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "empty"), {}); });
+  EXPECT_NE(empty.find("front.jpg: no object found"), std::string::npos) << empty;
+  EXPECT_NE(empty.find("found no pebble by its colour either"), std::string::npos) << empty;
+}
+
 }  // namespace
 }  // namespace pebbledem::vision

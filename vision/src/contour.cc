@@ -67,6 +67,16 @@ void UseSingleThreadedImageOps() {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// The region step (RegionSilhouette): smoothing before the chromaticity (noise in dark pixels),
+// the frame that shows the backdrop, the band GrabCut may move the seed's outline by, its
+// iterations, the least chromatic contrast against the backdrop's own spread, and the fixed
+// seed of its k-means.
+constexpr double kRegionSmoothPx = 3.0;
+constexpr int kRegionFramePx = 16;
+constexpr int kRegionBandPx = 12;
+constexpr int kRegionIterations = 4;
+constexpr double kRegionMinContrast = 4.0;
+constexpr std::uint64_t kRegionRngSeed = 20240321;
 
 double DefaultSigma(const cv::Size& size) {
   return std::max(1.2, std::min(size.width, size.height) / 450.0);
@@ -164,6 +174,12 @@ cv::Mat1b Hysteresis(const cv::Mat1f& strength, double low, double high) {
 cv::Mat Disk(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
+
+// The LoG outline was not found or did not close (the region step may still find the pebble).
+class OutlineNotFound : public Error {
+ public:
+  using Error::Error;
+};
 
 struct Region {
   std::vector<cv::Point> outline;
@@ -270,14 +286,146 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
     return mask;
   }
   if (!large_chain) {
-    throw Error::BadFile(image.string(),
-                         "no object found: expected one pebble clearly set off from the backdrop");
+    throw OutlineNotFound(
+        Error::BadFile(image.string(),
+                       "no object found: expected one pebble clearly set off from the backdrop")
+            .what());
   }
-  // An outline cut by the frame is open where it leaves the image.
-  CheckBorder(edges, image, 2);
-  throw Error::BadFile(image.string(),
-                       "the pebble's outline does not close: expected a pebble with a visible "
-                       "edge all round (try a larger edge.close_px or a smaller edge.sigma_px)");
+  // An outline cut by the frame is open where it leaves the image (or an edge chain of the
+  // backdrop runs off it: the region step, if on, decides, and its silhouette is checked too).
+  try {
+    CheckBorder(edges, image, 2);
+  } catch (const Error& e) {
+    throw OutlineNotFound(e.what());
+  }
+  throw OutlineNotFound(
+      Error::BadFile(image.string(),
+                     "the pebble's outline does not close: expected a pebble with a visible "
+                     "edge all round (try a larger edge.close_px or a smaller edge.sigma_px)")
+          .what());
+}
+
+// The region step, for a view whose LoG outline does not close or is not found: a pale stone's
+// shaded side as dark as the shadow it casts, a dark stone on dark textured felt. Grey levels
+// cannot tell these apart; colour can. A shadow darkens the backdrop without changing its
+// chromaticity (the light is the same, only less of it), while a stone has its own. So:
+// 1. chromaticity (b - r, b + r - 2 g over b + g + r) of the slightly smoothed photograph, and
+//    the backdrop's from the median over a frame along the image's edges (shadow or not);
+// 2. each pixel's chromatic distance from the backdrop, split by Otsu's threshold; the largest
+//    region is the seed;
+// 3. OpenCV's GrabCut (colour models of pebble and backdrop, a contrast-sensitive boundary)
+//    started from the seed (definitely pebble deep inside it, definitely backdrop well outside)
+//    on a crop around it, settles the outline on the photograph's own edges.
+// Throws (naming the image) when the photograph has no colour, or the seed is too small or no
+// stronger than the backdrop's own variation: then the pebble's colour is the backdrop's.
+cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
+                           const OutlineNotFound& log_failure,
+                           const EdgeOptions& options) {
+  const auto refuse = [&](const std::string& why) {
+    throw Error(fmt::format(
+        "{}; the region step found no pebble by its colour either: {}", log_failure.what(), why));
+  };
+  if (bgr.channels() != 3) refuse("the photograph has no colour");
+  cv::Mat3f photo, smooth;
+  bgr.convertTo(photo, CV_32F);
+  cv::GaussianBlur(photo, smooth, cv::Size(), kRegionSmoothPx);
+  std::vector<cv::Mat1f> ch;
+  cv::split(smooth, ch);
+  cv::Mat1f sum, c1, c2;
+  sum = ch[0] + ch[1] + ch[2] + 1.0f;
+  c1 = (ch[0] - ch[2]) / sum;
+  c2 = (ch[0] + ch[2] - 2.0f * ch[1]) / sum;
+  // The backdrop's chromaticity and its spread, over a frame of kRegionFramePx along the edges.
+  std::vector<float> f1, f2;
+  const int frame = std::min({kRegionFramePx, bgr.cols / 4, bgr.rows / 4});
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (x < frame || y < frame || x >= bgr.cols - frame || y >= bgr.rows - frame) {
+        f1.push_back(c1(y, x));
+        f2.push_back(c2(y, x));
+      }
+    }
+  }
+  const auto median = [](std::vector<float> v) {
+    auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  const float b1 = median(f1), b2 = median(f2);
+  cv::Mat1f distance;
+  cv::magnitude(c1 - b1, c2 - b2, distance);
+  std::vector<float> frame_distance(f1.size());
+  for (std::size_t i = 0; i < f1.size(); ++i) {
+    frame_distance[i] = std::hypot(f1[i] - b1, f2[i] - b2);
+  }
+  const double backdrop_spread = median(frame_distance);
+  double largest = 0.0;
+  cv::minMaxLoc(distance, nullptr, &largest);
+  if (!(largest > 0.0)) refuse("the photograph is grey");
+  cv::Mat1b distance8, split;
+  distance.convertTo(distance8, CV_8U, 255.0 / largest);
+  cv::threshold(distance8, split, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const std::vector<Region> regions = OuterRegions(split);
+  const double min_area = options.min_object_fraction * static_cast<double>(bgr.total());
+  if (regions.empty() || regions.front().area < min_area) refuse("no region of its own colour");
+  cv::Mat1b seed(bgr.size(), std::uint8_t{0});
+  cv::drawContours(seed,
+                   std::vector<std::vector<cv::Point>>{regions.front().outline},
+                   0,
+                   cv::Scalar(255),
+                   cv::FILLED);
+  // The seed's typical chromatic distance against the backdrop's own (the median of each).
+  std::vector<float> seed_distance;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (seed(y, x)) seed_distance.push_back(distance(y, x));
+    }
+  }
+  const double contrast = median(seed_distance);
+  if (contrast < kRegionMinContrast * backdrop_spread) {
+    refuse(
+        fmt::format("its colour differs from the backdrop's by {:.3g} (median), less than {} "
+                    "times the backdrop's own variation, {:.3g}: photograph it on a backdrop "
+                    "of another colour, or lit so that its whole outline shows",
+                    contrast,
+                    kRegionMinContrast,
+                    backdrop_spread));
+  }
+  // GrabCut on a crop: definitely backdrop beyond kRegionBandPx outside the seed, probably
+  // backdrop within it, probably pebble in the seed, definitely pebble kRegionBandPx inside.
+  const cv::Rect box = cv::boundingRect(regions.front().outline);
+  const int margin = 3 * kRegionBandPx;
+  const cv::Rect crop =
+      cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+      cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const cv::Mat1b seed_crop = seed(crop);
+  cv::Mat1b outer, inner;
+  cv::dilate(seed_crop, outer, Disk(kRegionBandPx));
+  cv::erode(seed_crop, inner, Disk(kRegionBandPx));
+  cv::Mat1b labels(crop.size(), static_cast<std::uint8_t>(cv::GC_BGD));
+  labels.setTo(cv::GC_PR_BGD, outer);
+  labels.setTo(cv::GC_PR_FGD, seed_crop);
+  labels.setTo(cv::GC_FGD, inner);
+  cv::Mat background_model, foreground_model;
+  cv::theRNG() = cv::RNG(kRegionRngSeed);  // GrabCut's k-means draws: the same outline every run
+  cv::grabCut(bgr(crop),
+              labels,
+              cv::Rect(),
+              background_model,
+              foreground_model,
+              kRegionIterations,
+              cv::GC_INIT_WITH_MASK);
+  cv::Mat1b pebble_crop;
+  pebble_crop = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
+  const std::vector<Region> found = OuterRegions(pebble_crop);
+  if (found.empty() || found.front().area < min_area) refuse("GrabCut kept no pebble");
+  cv::Mat1b mask(bgr.size(), std::uint8_t{0});
+  cv::drawContours(mask(crop),
+                   std::vector<std::vector<cv::Point>>{found.front().outline},
+                   0,
+                   cv::Scalar(1),
+                   cv::FILLED);
+  return mask;
 }
 
 // The filled outline holds the edge pixels themselves, about half of which lie just outside the
@@ -440,8 +588,15 @@ ViewContour ExtractViewContour(const fs::path& image,
       options.edge.close_px > 0.0 ? options.edge.close_px : std::max(2.0, 1.5 * v.sigma_px);
   cv::Mat1b mask;
   try {
-    mask = Silhouette(edges, image, close_px, options.edge);
-    TrimOuterEdgePixels(mask, response);
+    try {
+      mask = Silhouette(edges, image, close_px, options.edge);
+      TrimOuterEdgePixels(mask, response);
+      v.segmentation = Segmentation::kLog;
+    } catch (const OutlineNotFound& e) {
+      if (!options.edge.region_fallback) throw;
+      mask = RegionSilhouette(ReadImage(image, cv::IMREAD_COLOR), e, options.edge);
+      v.segmentation = Segmentation::kRegion;
+    }
     CheckBorder(mask, image, 0);
   } catch (const Error& e) {
     Mask seen;

@@ -7,6 +7,10 @@ namespace pebbledem::vision {
 using Eigen::Vector2d;
 constexpr double kPi = std::numbers::pi;
 
+const char* ToString(Segmentation s) {
+  return s == Segmentation::kRegion ? "region" : "log";
+}
+
 double ViewContour::chord_px() const {
   const double angle = rotation_deg * kPi / 180.0;
   return (chord_end_px - chord_start_px).dot(Vector2d(std::cos(angle), std::sin(angle)));

@@ -647,4 +647,37 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
   return truth;
 }
 
+std::vector<SyntheticSample> LampCatalogue() {
+  std::vector<SyntheticSample> c;
+  const Backdrop backdrops[] = {Backdrop::kPaper, Backdrop::kGreyCard, Backdrop::kDarkCloth};
+  const char* names[] = {"paper", "card", "felt"};
+  const double albedos[] = {0.15, 0.3, 0.45, 0.6, 0.75, 0.22, 0.52, 0.68};
+  for (int i = 0; i < 24; ++i) {
+    const int b = i % 3;
+    SyntheticSample s;
+    s.id = fmt::format("lamp-{:02d}-{}", i + 1, names[b]);
+    // Aspect ratios across the catalogue's range, a little rough.
+    s.solid.length_mm = 30.0 + 2.0 * (i % 8);
+    s.solid.width_mm = s.solid.length_mm * (0.6 + 0.04 * (i % 7));
+    s.solid.height_mm = s.solid.width_mm * (0.45 + 0.05 * (i % 6));
+    s.solid.exponent = 2.0 + 0.1 * (i % 5);
+    s.solid.roughness = 0.04 + 0.01 * (i % 4);
+    s.solid.taper = 0.0;
+    s.solid.seed = static_cast<std::uint64_t>(300 + i);
+    s.photo.mm_per_pixel = 0.085;
+    s.photo.jpeg = true;
+    s.photo.color = true;
+    s.photo.scale_record = ScaleRecord::kPerView;
+    s.photo.seed = s.solid.seed;
+    s.photo.backdrop = backdrops[b];
+    s.photo.stone_albedo = albedos[i % 8];
+    s.photo.lamp_elevation_deg = 30.0 + 40.0 * ((i * 7) % 24) / 23.0;
+    s.photo.shadow_strength = 0.5 + 0.2 * ((i * 5) % 24) / 23.0;
+    s.photo.shadow_blur_px = 3.0 + 5.0 * ((i * 11) % 24) / 23.0;
+    s.photo.noise_sigma = 3.0;
+    c.push_back(s);
+  }
+  return c;
+}
+
 }  // namespace pebbledem::vision

@@ -18,11 +18,7 @@ using pebbledem::vision::PhotoConditions;
 using pebbledem::vision::ScaleRecord;
 using pebbledem::vision::SyntheticSolid;
 
-struct Sample {
-  std::string id;
-  SyntheticSolid solid;
-  PhotoConditions photo;
-};
+using Sample = pebbledem::vision::SyntheticSample;
 
 SyntheticSolid Solid(
     double l, double w, double h, double e, double rough, double taper, std::uint64_t seed) {
@@ -95,34 +91,6 @@ std::vector<Sample> Catalogue() {
   return c;
 }
 
-// Photographs as a desk lamp makes them (issue: "photographs as they come"): 24 pebbles of
-// stone from dark basalt to pale limestone on white paper, grey card and dark felt, lit by a lamp
-// at 30-70 degrees whose shadow starts at the pebble's outline, sensor noise and vignetting.
-std::vector<Sample> LampCatalogue() {
-  std::vector<Sample> c;
-  const Backdrop backdrops[] = {Backdrop::kPaper, Backdrop::kGreyCard, Backdrop::kDarkCloth};
-  const char* names[] = {"paper", "card", "felt"};
-  const double albedos[] = {0.15, 0.3, 0.45, 0.6, 0.75, 0.22, 0.52, 0.68};
-  for (int i = 0; i < 24; ++i) {
-    const int b = i % 3;
-    const auto seed = static_cast<std::uint64_t>(300 + i);
-    // Aspect ratios across the catalogue's range, a little rough.
-    const double l = 30.0 + 2.0 * (i % 8), w = l * (0.6 + 0.04 * (i % 7)),
-                 h = w * (0.45 + 0.05 * (i % 6));
-    Sample s{fmt::format("lamp-{:02d}-{}", i + 1, names[b]),
-             Solid(l, w, h, 2.0 + 0.1 * (i % 5), 0.04 + 0.01 * (i % 4), 0.0, seed),
-             Photo(0.085, true, ScaleRecord::kPerView, seed)};
-    s.photo.backdrop = backdrops[b];
-    s.photo.stone_albedo = albedos[i % 8];
-    s.photo.lamp_elevation_deg = 30.0 + 40.0 * ((i * 7) % 24) / 23.0;
-    s.photo.shadow_strength = 0.5 + 0.2 * ((i * 5) % 24) / 23.0;
-    s.photo.shadow_blur_px = 3.0 + 5.0 * ((i * 11) % 24) / 23.0;
-    s.photo.noise_sigma = 3.0;
-    c.push_back(s);
-  }
-  return c;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -139,7 +107,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"samples", "lamp"}));
   CLI11_PARSE(app, argc, argv);
   try {
-    for (const Sample& s : catalogue == "lamp" ? LampCatalogue() : Catalogue()) {
+    for (const Sample& s : catalogue == "lamp" ? pebbledem::vision::LampCatalogue() : Catalogue()) {
       if (!only.empty() && s.id != only) continue;
       const auto truth =
           pebbledem::vision::WriteSyntheticPhotoSet(s.id, s.solid, s.photo, out / s.id);

@@ -39,6 +39,9 @@ struct EdgeOptions {
   double min_object_fraction = 0.002;
   // A second object whose area is at least this fraction of the largest makes the view ambiguous.
   double second_object_ratio = 0.35;
+  // Where the LoG outline does not close (or nothing is found), find the pebble by its colour:
+  // a chromaticity seed refined by GrabCut (contour.cc, RegionSilhouette). Off: such a view fails.
+  bool region_fallback = true;
 
   // Throws pebbledem::Error naming the field and its bound.
   void Validate() const;

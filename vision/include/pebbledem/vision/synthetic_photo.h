@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace pebbledem::vision {
 
@@ -84,6 +85,20 @@ struct SyntheticTruth {
 
 // Writes front, left and top images, pebble.toml, truth.json and truth/<view>_mask.png into
 // `folder` (created if missing), each file atomically. Returns the ground truth it wrote.
+// A photo set to render: its id, the solid and the photographs' conditions.
+struct SyntheticSample {
+  std::string id;
+  SyntheticSolid solid;
+  PhotoConditions photo;
+};
+
+// Photographs as a desk lamp makes them: 24 pebbles of stone from dark basalt to pale limestone
+// (albedo 0.15-0.75) on white paper, grey card and dark felt, colour JPEGs lit by a lamp at 30-70
+// degrees whose soft shadow (penumbra 3-8 px) starts at the pebble's outline, sensor noise and
+// vignetting. The vision stage's yardstick for photographs it was not tuned on
+// (`render_photosets OUT --catalogue lamp`; tests/vision/lamp_catalogue_slow_test.cc).
+std::vector<SyntheticSample> LampCatalogue();
+
 SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
                                       const SyntheticSolid& solid,
                                       const PhotoConditions& conditions,

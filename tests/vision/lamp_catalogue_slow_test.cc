@@ -1,0 +1,132 @@
+// The vision stage on photographs it was not tuned on: the desk-lamp catalogue (LampCatalogue:
+// soft shadows touching the outline, stones from basalt to limestone on paper, grey card and
+// felt), rendered here with its ground truth (truth.json, truth/<view>_mask.png) and measured as
+// `pebbledem process` does. Issue 20's yardstick; the figures per set are printed.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../test_support.h"
+#include "pebbledem/vision/contour.h"
+#include "pebbledem/vision/synthetic_photo.h"
+
+namespace pebbledem::vision {
+namespace {
+namespace fs = std::filesystem;
+
+double Iou(const Mask& mask, const fs::path& truth_png) {
+  const cv::Mat truth = cv::imread(truth_png.string(), cv::IMREAD_GRAYSCALE);
+  long inter = 0, uni = 0;
+  for (int y = 0; y < mask.height; ++y) {
+    for (int x = 0; x < mask.width; ++x) {
+      const bool a = mask.at(x, y) != 0, b = truth.at<std::uint8_t>(y, x) != 0;
+      inter += a && b;
+      uni += a || b;
+    }
+  }
+  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+struct Measured {
+  int processed = 0;
+  std::vector<double> dimension_errors;  // |relative|, three per processed set
+  std::vector<double> ious;              // three per processed set
+  int region_views = 0;                  // views found by the region step
+  double min_region_iou = 1.0;           // the worst of those views
+};
+
+Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, bool print) {
+  Measured m;
+  for (const SyntheticSample& s : LampCatalogue()) {
+    const fs::path folder = root / s.id;
+    const auto truth = nlohmann::json::parse(testing::ReadFile(folder / "truth.json"));
+    try {
+      const PebbleContours c = ExtractContours(LoadPhotoSet(folder), options);
+      ++m.processed;
+      const auto& d = truth["dimensions_mm"];
+      const double errors[3] = {c.length_mm / d["length"].get<double>() - 1.0,
+                                c.width_mm / d["width"].get<double>() - 1.0,
+                                c.height_mm / d["height"].get<double>() - 1.0};
+      std::string ious;
+      for (View view : kAllViews) {
+        const ViewContour& v = c.view(view);
+        const double iou =
+            Iou(v.mask, folder / truth["views"][ToString(view)]["mask"].get<std::string>());
+        m.ious.push_back(iou);
+        if (v.segmentation == Segmentation::kRegion) {
+          ++m.region_views;
+          m.min_region_iou = std::min(m.min_region_iou, iou);
+        }
+        ious += fmt::format(" {} {:.4f}{}",
+                            ToString(view),
+                            iou,
+                            v.segmentation == Segmentation::kRegion ? " (region)" : "");
+      }
+      for (double e : errors) m.dimension_errors.push_back(std::abs(e));
+      if (print) {
+        std::printf("%s\n",
+                    fmt::format("{:<14} L {:+6.2f} %  W {:+6.2f} %  H {:+6.2f} %  IoU{}",
+                                s.id,
+                                100 * errors[0],
+                                100 * errors[1],
+                                100 * errors[2],
+                                ious)
+                        .c_str());
+      }
+    } catch (const Error& e) {
+      if (print) std::printf("%-14s failed: %s\n", s.id.c_str(), e.what());
+    }
+  }
+  return m;
+}
+
+TEST(LampCatalogue, TheRegionStepFindsThePebblesTheLogOutlineLoses) {
+  testing::TempDir dir;
+  for (const SyntheticSample& s : LampCatalogue()) {
+    WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  }
+  ContourOptions log_only;
+  log_only.edge.region_fallback = false;
+  std::printf("[ the LoG outline alone ]\n");
+  const Measured before = MeasureCatalogue(dir.path(), log_only, true);
+  std::printf("[ with the region step ]\n");
+  const Measured after = MeasureCatalogue(dir.path(), ContourOptions{}, true);
+  std::printf(
+      "processed %d -> %d of 24; views by the region step %d; dimensions median %.2f %% "
+      "worst %.2f %%; IoU min %.4f median %.4f\n",
+      before.processed,
+      after.processed,
+      after.region_views,
+      100 * Median(after.dimension_errors),
+      100 * *std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()),
+      *std::min_element(after.ious.begin(), after.ious.end()),
+      Median(after.ious));
+  // Measured (2026-12-18): the LoG outline alone processes 15 of the 24 sets (the other 9: 6
+  // outlines that stop where a pale stone's shaded side meets its shadow, 3 dark stones on felt
+  // found nowhere); with the region step 22 (19 views by it). Bounds: at least 22 sets; the
+  // issue's median dimension error, 1.5 %; the worst (5.1 %: lamp-09-felt's height, a dark stone
+  // on felt) within 6 %; every view the region step found at IoU 0.96 or more (worst measured
+  // 0.962). The LoG's own views on grey card stay at 0.958-0.965 (a thin band of shadow taken
+  // in): not the region step's, and not tightened here.
+  EXPECT_LE(before.processed, 16);
+  EXPECT_GE(after.processed, 22);
+  EXPECT_GE(after.region_views, 15);
+  EXPECT_LE(Median(after.dimension_errors), 0.015);
+  EXPECT_LE(*std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()), 0.06);
+  EXPECT_GE(after.min_region_iou, 0.96);
+}
+
+}  // namespace
+}  // namespace pebbledem::vision
