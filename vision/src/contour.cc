@@ -391,9 +391,34 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
                     kRegionMinContrast,
                     backdrop_spread));
   }
+  // The seed's chromaticity is the stone's: each pixel goes to the nearer of the two along the
+  // line from the backdrop's to the stone's. (A deep shadow's chromaticity drifts a little, in
+  // a photograph's compression or a bluer room light, but seldom towards the stone's.)
+  std::vector<float> s1, s2;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (seed(y, x)) {
+        s1.push_back(c1(y, x) - b1);
+        s2.push_back(c2(y, x) - b2);
+      }
+    }
+  }
+  const float p1 = median(s1), p2 = median(s2);
+  cv::Mat1f along;
+  along = ((c1 - b1) * p1 + (c2 - b2) * p2) / (p1 * p1 + p2 * p2);
+  cv::Mat1b nearer_stone;
+  nearer_stone = along > 0.5f;
+  const std::vector<Region> stone = OuterRegions(nearer_stone);
+  if (stone.empty() || stone.front().area < min_area) refuse("no region of the stone's colour");
+  seed.setTo(0);
+  cv::drawContours(seed,
+                   std::vector<std::vector<cv::Point>>{stone.front().outline},
+                   0,
+                   cv::Scalar(255),
+                   cv::FILLED);
   // GrabCut on a crop: definitely backdrop beyond kRegionBandPx outside the seed, probably
   // backdrop within it, probably pebble in the seed, definitely pebble kRegionBandPx inside.
-  const cv::Rect box = cv::boundingRect(regions.front().outline);
+  const cv::Rect box = cv::boundingRect(stone.front().outline);
   const int margin = 3 * kRegionBandPx;
   const cv::Rect crop =
       cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
