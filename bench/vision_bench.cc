@@ -59,6 +59,28 @@ void BM_OneView(benchmark::State& state) {
 }
 BENCHMARK(BM_OneView)->Unit(benchmark::kMillisecond);
 
+// A desk-lamp photo set (LampCatalogue's lamp-04-paper, 960 x 720): its LoG outline does not close
+// in any view, so every view also pays for the region step (chromaticity seed and GrabCut).
+const fs::path& LampSetFolder() {
+  static const fs::path folder = [] {
+    const fs::path f = fs::temp_directory_path() / "pebbledem-vision-bench" / "lamp";
+    const SyntheticSample s = LampCatalogue()[3];
+    WriteSyntheticPhotoSet(s.id, s.solid, s.photo, f);
+    return f;
+  }();
+  return folder;
+}
+
+void BM_LampPhotoSetByTheRegionStep(benchmark::State& state) {
+  UseSingleThreadedImageOps();
+  const PhotoSet set = LoadPhotoSet(LampSetFolder());
+  for (auto _ : state) {
+    PebbleContours c = ExtractContours(set, ContourOptions{});
+    benchmark::DoNotOptimize(c.length_mm);
+  }
+}
+BENCHMARK(BM_LampPhotoSetByTheRegionStep)->Unit(benchmark::kMillisecond);
+
 // Decoding, edges, outline, split and the cross-check of a whole photo set (no files written).
 void BM_PhotoSet(benchmark::State& state) {
   UseSingleThreadedImageOps();

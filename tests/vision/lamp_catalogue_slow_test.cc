@@ -117,8 +117,8 @@ TEST(LampCatalogue, TheRegionStepFindsThePebblesTheLogOutlineLoses) {
   // outlines that stop where a pale stone's shaded side meets its shadow, 3 dark stones on felt
   // found nowhere); with the region step 23 (20 views by it; lamp-03-felt's left view, a stone
   // whose colour is close to the felt's, comes out 16 % narrow and its views contradict each
-  // other). Bounds: at least 23 sets; the median dimension error, 1.5 % (0.60 %); the
-  // worst (5.1 %: lamp-09-felt's height, a dark stone on felt) within 6 %; every view the region
+  // other). Bounds: at least 23 sets; the median dimension error, 1.5 % (0.58 %); the
+  // worst (5.05 %: lamp-09-felt's height, a dark stone on felt) within 6 %; every view the region
   // step found at IoU 0.955 or more (worst 0.961). The LoG's own views on grey card stay at
   // 0.958-0.965 (a thin band of shadow taken in): not the region step's, not tightened here.
   EXPECT_LE(before.processed, 16);

@@ -74,7 +74,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kRegionSmoothPx = 3.0;
 constexpr int kRegionFramePx = 16;
 constexpr int kRegionBandPx = 12;
-constexpr int kRegionIterations = 4;
+constexpr int kRegionIterations = 2;
 constexpr double kRegionMinContrast = 4.0;
 constexpr std::uint64_t kRegionRngSeed = 20240321;
 
