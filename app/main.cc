@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
                    edge.low_threshold,
                    "Edge hysteresis, continue (x the gradient's robust spread)")
       ->capture_default_str();
+  process
+      ->add_option("--max-megapixels",
+                   process_options.contour.max_megapixels,
+                   "Refuse photographs above this many million pixels, before decoding them")
+      ->capture_default_str();
   process->add_flag(
       "!--no-region-step",
       edge.region_fallback,
@@ -78,7 +83,7 @@ int main(int argc, char** argv) {
   process
       ->add_option("--max-edge-blur",
                    edge.max_edge_blur_px,
-                   "Edges softer than this (px) are shadow, not pebble")
+                   "Edges softer than this (px) are shadow, not pebble (0: max(3, 1.5 sigma))")
       ->capture_default_str();
   process
       ->add_option(

@@ -179,11 +179,13 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
       "silhouette's extents along and across it.",
       fmt::format("Edge stage: LoG sigma {} px (0: min(width, height) / 450, at least 1.2), "
                   "hysteresis {} / {} x the gradient's robust spread, edges blurred more than {} "
-                  "px rejected as shadow.",
+                  "px (0: max(3, 1.5 sigma)) rejected as shadow; where the LoG outline does not "
+                  "close, the region step (colour) {}.",
                   options.contour.edge.sigma_px,
                   options.contour.edge.high_threshold,
                   options.contour.edge.low_threshold,
-                  options.contour.edge.max_edge_blur_px)};
+                  options.contour.edge.max_edge_blur_px,
+                  options.contour.edge.region_fallback ? "is tried" : "is off")};
   meta.notes = {{"pebbles", std::to_string(summary.pebbles.size())},
                 {"failures", std::to_string(summary.failures.size())}};
   WriteRunMetadata(contours_dir / "metadata.json", meta);

@@ -164,6 +164,43 @@ TEST(BadInput, TruncatedJpegIsRefused) {
   ExpectOneFailure(dir, "bad", "top.jpg: truncated JPEG");
 }
 
+// A photograph whose header declares more pixels than the limit is refused before it is decoded
+// (a 200 KB PNG may declare 16000 x 12000: 4.7 GB and minutes of decoding): the header's size
+// is patched into a real small image, PNG (IHDR) and JPEG (start of frame), so only the header
+// check can see it.
+TEST(BadInput, AnImageAboveThePixelLimitIsRefusedBeforeDecoding) {
+  TempDir dir;
+  const fs::path front = MakeSet(dir, "bad") / "front.png";
+  std::string png = ReadFile(front);
+  const auto put32 = [](std::string& b, std::size_t at, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = static_cast<char>((v >> (24 - 8 * k)) & 0xFF);
+  };
+  put32(png, 16, 16000);
+  put32(png, 20, 12000);
+  WriteFile(front, png);
+  ExpectOneFailure(dir,
+                   "bad",
+                   "front.png: 16000 x 12000 pixels (192.0 megapixels) is above the limit of 50 "
+                   "megapixels (--max-megapixels)");
+  TempDir jpeg_dir;
+  PhotoConditions p = SmallPhoto();
+  p.jpeg = true;
+  const fs::path top = MakeSet(jpeg_dir, "bad", p) / "top.jpg";
+  std::string jpeg = ReadFile(top);
+  const std::size_t sof = jpeg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  jpeg[sof + 5] = static_cast<char>(0x2E);  // height 12000 = 0x2EE0
+  jpeg[sof + 6] = static_cast<char>(0xE0);
+  jpeg[sof + 7] = static_cast<char>(0x3E);  // width 16000 = 0x3E80
+  jpeg[sof + 8] = static_cast<char>(0x80);
+  WriteFile(top, jpeg);
+  ExpectOneFailure(jpeg_dir, "bad", "top.jpg: 16000 x 12000 pixels (192.0 megapixels)");
+  // The limit is the user's to raise (checked: 0.01 to 1000).
+  ContourOptions options;
+  options.max_megapixels = 0.0;
+  EXPECT_NE(ErrorOf([&] { options.Validate(); }).find("max_megapixels"), std::string::npos);
+}
+
 TEST(BadInput, UnreadableImageIsRefused) {
   TempDir dir;
   WriteFile(MakeSet(dir, "bad") / "front.png", "this is not an image at all, just text");
@@ -391,6 +428,49 @@ TEST(RegionStep, AGreyPhotographOrAnEmptyOneIsStillAClearError) {
   const std::string empty = ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "empty"), {}); });
   EXPECT_NE(empty.find("front.jpg: no object found"), std::string::npos) << empty;
   EXPECT_NE(empty.find("found no pebble by its colour either"), std::string::npos) << empty;
+}
+
+// The same scene photographed at 2.5 times the resolution (each view resampled, its scale in
+// pebble.toml divided by 2.5) gives the same outline: the lens blur and penumbrae grow with the
+// pixels, and so do sigma and the penumbra limit (max(3, 1.5 sigma)). With the limit fixed at
+// 3 px, as it was, the sharp edge of the larger photograph reads as a penumbra and the LoG
+// outline does not close.
+TEST(EdgeStage, ALargerPhotographOfTheSameSceneGivesTheSameOutline) {
+  TempDir dir;
+  const SyntheticSample s = LampCatalogue()[0];
+  const SyntheticTruth truth = WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "small");
+  fs::create_directories(dir / "large");
+  for (View view : kAllViews) {
+    const std::string name = std::string(ToString(view)) + ".jpg";
+    const cv::Mat small = cv::imread((dir / "small" / name).string(), cv::IMREAD_COLOR);
+    cv::Mat large;
+    cv::resize(small, large, cv::Size(), 2.5, 2.5, cv::INTER_CUBIC);
+    cv::imwrite((dir / "large" / name).string(), large, {cv::IMWRITE_JPEG_QUALITY, 95});
+  }
+  const PhotoSet small_set = LoadPhotoSet(dir / "small");
+  ASSERT_TRUE(small_set.mm_per_pixel.has_value());
+  const auto& mm = *small_set.mm_per_pixel;
+  WriteFile(dir / "large" / "pebble.toml",
+            fmt::format("id = \"large\"\n[mm_per_pixel]\nfront = {}\nleft = {}\ntop = {}\n",
+                        mm[0] / 2.5,
+                        mm[1] / 2.5,
+                        mm[2] / 2.5));
+  const PhotoSet large_set = LoadPhotoSet(dir / "large");
+  ContourOptions log_only;
+  log_only.edge.region_fallback = false;
+  const PebbleContours a = ExtractContours(small_set, log_only);
+  const PebbleContours b = ExtractContours(large_set, log_only);
+  // Measured: within 0.3 % of each other and 0.8 % of the truth.
+  EXPECT_NEAR(b.length_mm, a.length_mm, 0.01 * a.length_mm);
+  EXPECT_NEAR(b.width_mm, a.width_mm, 0.01 * a.width_mm);
+  EXPECT_NEAR(b.height_mm, a.height_mm, 0.01 * a.height_mm);
+  EXPECT_NEAR(b.length_mm, truth.length_mm, 0.015 * truth.length_mm);
+  EXPECT_NEAR(b.width_mm, truth.width_mm, 0.015 * truth.width_mm);
+  EXPECT_NEAR(b.height_mm, truth.height_mm, 0.015 * truth.height_mm);
+  ContourOptions fixed_limit = log_only;
+  fixed_limit.edge.max_edge_blur_px = 3.0;
+  const std::string message = ErrorOf([&] { ExtractContours(large_set, fixed_limit); });
+  EXPECT_NE(message.find("does not close"), std::string::npos) << message;
 }
 
 }  // namespace

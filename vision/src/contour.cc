@@ -30,8 +30,10 @@ void EdgeOptions::Validate() const {
         "low_threshold",
         low_threshold,
         "positive and at most high_threshold");
-  check(
-      max_edge_blur_px > 0.0, "max_edge_blur_px", max_edge_blur_px, "a positive number of pixels");
+  check(max_edge_blur_px >= 0.0,
+        "max_edge_blur_px",
+        max_edge_blur_px,
+        "0 (from sigma) or a positive number of pixels");
   check(close_px == 0.0 || (close_px >= 1.0 && close_px <= 50.0),
         "close_px",
         close_px,
@@ -48,6 +50,12 @@ void EdgeOptions::Validate() const {
 
 void ContourOptions::Validate() const {
   edge.Validate();
+  if (!(max_megapixels >= 0.01 && max_megapixels <= 1000.0)) {
+    throw Error::BadValue("contour options",
+                          "max_megapixels",
+                          fmt::format("{}", max_megapixels),
+                          "0.01 to 1000 million pixels per photograph");
+  }
   if (samples < 11 || samples > 10001) {
     throw Error::BadValue(
         "contour options", "samples", fmt::format("{}", samples), "11 to 10001 points");
@@ -591,7 +599,7 @@ ViewContour ExtractViewContour(const fs::path& image,
                                double mm_per_pixel,
                                const ContourOptions& options) {
   options.Validate();
-  const cv::Mat grey = ReadImage(image, cv::IMREAD_GRAYSCALE);
+  const cv::Mat grey = ReadImage(image, cv::IMREAD_GRAYSCALE, options.max_megapixels);
   ViewContour v;
   v.view = view;
   v.image = image;
@@ -606,7 +614,12 @@ ViewContour ExtractViewContour(const fs::path& image,
   const cv::Mat1f gradient = GradientMagnitude(smooth, gx);
   v.noise_spread = RobustSpread(gx);
   const cv::Mat1b edges = Hysteresis(
-      ZeroCrossingStrength(grey_f, gradient, response, v.sigma_px, options.edge.max_edge_blur_px),
+      ZeroCrossingStrength(grey_f,
+                           gradient,
+                           response,
+                           v.sigma_px,
+                           options.edge.max_edge_blur_px > 0.0 ? options.edge.max_edge_blur_px
+                                                               : std::max(3.0, 1.5 * v.sigma_px)),
       options.edge.low_threshold * v.noise_spread,
       options.edge.high_threshold * v.noise_spread);
   const double close_px =
@@ -619,7 +632,8 @@ ViewContour ExtractViewContour(const fs::path& image,
       v.segmentation = Segmentation::kLog;
     } catch (const OutlineNotFound& e) {
       if (!options.edge.region_fallback) throw;
-      mask = RegionSilhouette(ReadImage(image, cv::IMREAD_COLOR), e, options.edge);
+      mask = RegionSilhouette(
+          ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels), e, options.edge);
       v.segmentation = Segmentation::kRegion;
     }
     CheckBorder(mask, image, 0);

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iterator>
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "pebbledem/core/atomic_file.h"
@@ -11,7 +12,37 @@
 namespace pebbledem::vision {
 namespace fs = std::filesystem;
 
-cv::Mat ReadImage(const fs::path& path, int flags) {
+std::optional<std::pair<long, long>> DeclaredSize(const std::vector<uchar>& bytes) {
+  const auto be16 = [&](std::size_t i) { return (long{bytes[i]} << 8) | long{bytes[i + 1]}; };
+  const auto be32 = [&](std::size_t i) { return (be16(i) << 16) | be16(i + 2); };
+  if (bytes.size() >= 24 && bytes[0] == 0x89 && bytes[12] == 'I' && bytes[13] == 'H' &&
+      bytes[14] == 'D' && bytes[15] == 'R') {
+    return std::pair{be32(16), be32(20)};
+  }
+  if (bytes.size() < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8) return std::nullopt;
+  // JPEG: walk the marker segments to the first start-of-frame (C0-CF but C4, C8, CC).
+  std::size_t i = 2;
+  while (i + 9 < bytes.size()) {
+    if (bytes[i] != 0xFF) return std::nullopt;
+    const uchar marker = bytes[i + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {  // no length
+      i += 2;
+      continue;
+    }
+    if (marker == 0xDA || marker == 0xD9) return std::nullopt;  // scan data before any frame
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+      return std::pair{be16(i + 7), be16(i + 5)};  // length, precision, height, width
+    }
+    i += 2 + static_cast<std::size_t>(be16(i + 2));
+  }
+  return std::nullopt;
+}
+
+cv::Mat ReadImage(const fs::path& path, int flags, double max_megapixels) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error::BadFile(path.string(), "cannot be opened");
   const std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)),
@@ -36,6 +67,21 @@ cv::Mat ReadImage(const fs::path& path, int flags) {
     }
   } else {
     throw Error::BadFile(path.string(), "not an image: expected a PNG or JPEG file");
+  }
+  if (const auto size = DeclaredSize(bytes)) {
+    const double megapixels =
+        1e-6 * static_cast<double>(size->first) * static_cast<double>(size->second);
+    if (megapixels > max_megapixels) {
+      throw Error::BadFile(
+          path.string(),
+          fmt::format("{} x {} pixels ({:.1f} megapixels) is above the limit of "
+                      "{} megapixels (--max-megapixels): expected a photograph "
+                      "scaled down to it (each megapixel costs about 45 MB of memory)",
+                      size->first,
+                      size->second,
+                      megapixels,
+                      max_megapixels));
+    }
   }
   cv::Mat image = cv::imdecode(bytes, flags);
   if (image.empty()) throw Error::BadFile(path.string(), "the image data cannot be decoded");

@@ -31,8 +31,10 @@ struct EdgeOptions {
   double high_threshold = 10.0;
   double low_threshold = 4.0;
   // Edges blurred more than this beyond the LoG's own sigma (pixels) are rejected: a shadow's
-  // penumbra is soft, a pebble's outline in focus is not.
-  double max_edge_blur_px = 3.0;
+  // penumbra is soft, a pebble's outline in focus is not. 0: max(3, 1.5 sigma), so that a larger
+  // photograph of the same scene (its lens blur and penumbrae as many more pixels wide) keeps
+  // its outline (3 px up to sigma 2, the default sigma of a 900-pixel-high photograph).
+  double max_edge_blur_px = 0.0;
   // Closing radius for gaps in the outline, pixels. 0: 1.5 sigma, at least 2.
   double close_px = 0.0;
   // Objects whose filled area is below this fraction of the image are specks.
@@ -47,8 +49,12 @@ struct EdgeOptions {
   void Validate() const;
 };
 
+// Photographs above this many million pixels are refused before they are decoded.
+inline constexpr double kDefaultMaxMegapixels = 50.0;
+
 struct ContourOptions {
   EdgeOptions edge;
+  double max_megapixels = kDefaultMaxMegapixels;  // per photograph, checked on its header
   int samples = 201;  // points of each sampled curve, x = 0 .. 100 units
   // Relative disagreement between two views' measure of the same dimension: a warning above
   // `warn_tolerance`, an error (nothing written for that pebble) above `fail_tolerance`.
