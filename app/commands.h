@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pebbledem/geometry/clump_builder.h"
+#include "pebbledem/geometry/mesh_io.h"
 #include "pebbledem/geometry/validation.h"
 #include "pebbledem/vision/contour.h"
 
@@ -48,7 +49,8 @@ int RunExport(const Context& ctx, const ExportOptions& options);
 struct ImportOptions {
   std::vector<std::filesystem::path> meshes;
   std::filesystem::path output;
-  std::string unit = "mm";  // the meshes' length unit: mm or m
+  std::string unit = "mm";                                  // the meshes' length unit: mm or m
+  long max_triangles = geometry::kDefaultMaxMeshTriangles;  // a file declaring more is refused
   geometry::ClumpBuilderOptions builder;
   geometry::ValidationOptions validation;
 };

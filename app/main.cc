@@ -154,6 +154,13 @@ int main(int argc, char** argv) {
   importer->add_option("--unit", import_options.unit, "Length unit of the meshes")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
+  importer
+      ->add_option("--max-triangles",
+                   import_options.max_triangles,
+                   "Refuse a mesh file that declares more triangles (a PLY header, a binary "
+                   "STL's count), before reading it")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   importer->add_option("--spheres", import_options.builder.target_spheres, "Spheres per clump")
       ->capture_default_str();
   importer

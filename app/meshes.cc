@@ -283,7 +283,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     ParallelForEach(options.meshes.size(), ctx.threads, [&](std::size_t i) {
       const fs::path& file = options.meshes[i];
       try {
-        geometry::TriangleMesh mesh = geometry::ReadMesh(file);
+        geometry::TriangleMesh mesh = geometry::ReadMesh(file, options.max_triangles);
         for (Eigen::Vector3d& v : mesh.vertices) v *= to_mm;
         builds[i] = geometry::BuildClumpFromMesh(
             mesh, file.stem().string(), file.string(), options.builder);

@@ -1,10 +1,15 @@
 // Every use of assimp in pebbledem, in one translation unit.
 #include "pebbledem/geometry/mesh_io.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -215,11 +220,83 @@ void WriteScene(const fs::path& file, MeshFormat format, const std::vector<Scene
   WriteTextAtomically(file, main);
 }
 
-TriangleMesh ReadMesh(const fs::path& file) {
+namespace {
+
+// What a mesh file declares before it is read: a PLY header's element counts, a binary STL's
+// triangle count (checked against the file's size), or, for any other format, its size.
+void CheckDeclaredSize(const fs::path& file, long max_triangles) {
+  const auto size = static_cast<long>(fs::file_size(file));
+  std::ifstream in(file, std::ios::binary);
+  std::string head(static_cast<std::size_t>(std::min<long>(size, 4096)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  const auto refuse = [&](const std::string& why) { throw Error::BadFile(file.string(), why); };
+  const auto limit = [&](const char* what, long n, long most) {
+    if (n > most) {
+      refuse(
+          fmt::format("declares {} {}, above the limit of {} (import --max-triangles {} "
+                      "triangles): expected one pebble's scan, decimated if need be",
+                      n,
+                      what,
+                      most,
+                      max_triangles));
+    }
+  };
+  if (head.rfind("ply", 0) == 0) {
+    std::istringstream lines(head.substr(0, head.find("end_header")));
+    std::string line;
+    long vertices = 0, faces = 0;
+    while (std::getline(lines, line)) {
+      std::istringstream words(line);
+      std::string keyword, element;
+      long count = 0;
+      if (words >> keyword >> element >> count && keyword == "element") {
+        if (element == "vertex") vertices = count;
+        if (element == "face") faces = count;
+      }
+    }
+    limit("vertices", vertices, 3 * max_triangles);
+    limit("faces", faces, max_triangles);
+    // At least "0 0 0\n" (6 bytes) a vertex in ASCII, 12 bytes in binary.
+    if (6 * vertices > size) {
+      refuse(fmt::format(
+          "declares {} vertices but holds {} bytes: truncated or not a PLY file", vertices, size));
+    }
+    return;
+  }
+  const bool ascii_stl = head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos;
+  if (!ascii_stl && (file.extension() == ".stl" || file.extension() == ".STL") && size >= 84) {
+    std::uint32_t count = 0;
+    for (int k = 3; k >= 0; --k) {
+      count = (count << 8) | static_cast<unsigned char>(head[static_cast<std::size_t>(80 + k)]);
+    }
+    limit("triangles", static_cast<long>(count), max_triangles);
+    if (84 + 50 * static_cast<long>(count) != size) {
+      refuse(
+          fmt::format("a binary STL declaring {} triangles is {} bytes, not {}: truncated or "
+                      "corrupt",
+                      count,
+                      size,
+                      84 + 50 * static_cast<long>(count)));
+    }
+    return;
+  }
+  if (size > 100 * max_triangles) {
+    refuse(
+        fmt::format("{} bytes is above 100 bytes a triangle for the limit of {} triangles "
+                    "(import --max-triangles)",
+                    size,
+                    max_triangles));
+  }
+}
+
+}  // namespace
+
+TriangleMesh ReadMesh(const fs::path& file, long max_triangles) {
   if (!fs::is_regular_file(file)) {
     throw Error::BadFile(file.string(),
                          "cannot be read (expected a mesh file: STL, OBJ, PLY, glTF)");
   }
+  CheckDeclaredSize(file, max_triangles);
   Assimp::Importer importer;
   // Keep vertices where the file put them: no normals or other processing beyond these.
   const aiScene* scene = importer.ReadFile(

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <numbers>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "../test_support.h"
@@ -132,6 +133,51 @@ TEST(MeshFiles, BadFilesAreRefusedNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find("junk.stl"), std::string::npos) << e.what();
   }
   EXPECT_THROW(MeshFormatFromString("fbx"), Error);
+}
+
+// A file that declares more than it could hold or than the limit allows is refused before it is
+// read, naming the file and the count (a PLY header declaring 1e9 vertices ended in
+// std::bad_alloc): a PLY header, a binary STL whose count disagrees with its size, a real STL
+// above a lowered limit; a real one within it reads.
+TEST(MeshFiles, DeclaredSizesAreCheckedBeforeReading) {
+  const pebbledem::testing::TempDir dir;
+  const auto message = [](const std::filesystem::path& file, long max_triangles) {
+    return pebbledem::testing::ErrorOf([&] { ReadMesh(file, max_triangles); });
+  };
+  std::ofstream(dir.path() / "huge.ply")
+      << "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\nproperty float "
+         "y\nproperty float z\nelement face 2000000000\nproperty list uchar int "
+         "vertex_indices\nend_header\n0 0 0\n";
+  const std::string ply = message(dir.path() / "huge.ply", kDefaultMaxMeshTriangles);
+  EXPECT_NE(ply.find("huge.ply: declares 1000000000 vertices, above the limit of 15000000"),
+            std::string::npos)
+      << ply;
+  std::ofstream(dir.path() / "lying.ply")
+      << "ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\nproperty float "
+         "y\nproperty float z\nelement face 10\nproperty list uchar int "
+         "vertex_indices\nend_header\n0 0 0\n";
+  const std::string lying = message(dir.path() / "lying.ply", kDefaultMaxMeshTriangles);
+  EXPECT_NE(lying.find("declares 1000 vertices but holds"), std::string::npos) << lying;
+  // A real binary STL, then its count raised: the size no longer agrees.
+  const TriangleMesh mesh = MeshUnionOfSpheres({Vector4d(0, 0, 0, 0.01)}, 1);
+  const auto stl = dir.path() / "ball.stl";
+  WriteScene(stl, MeshFormat::kStl, {{"ball", mesh}});
+  EXPECT_EQ(ReadMesh(stl, kDefaultMaxMeshTriangles).triangles.size(), mesh.triangles.size());
+  const std::string few = message(stl, 10);
+  EXPECT_NE(few.find(fmt::format("ball.stl: declares {} triangles, above the limit of 10",
+                                 mesh.triangles.size())),
+            std::string::npos)
+      << few;
+  std::string bytes = pebbledem::testing::ReadFile(stl);
+  bytes[83] = static_cast<char>(0x7F);  // about 2.1e9 triangles declared
+  std::ofstream(dir.path() / "bad.stl", std::ios::binary) << bytes;
+  const std::string bad = message(dir.path() / "bad.stl", kDefaultMaxMeshTriangles);
+  EXPECT_NE(bad.find("bad.stl: declares"), std::string::npos) << bad;
+  bytes[83] = 0;
+  bytes[80] = static_cast<char>(static_cast<unsigned char>(bytes[80]) + 1);  // one more
+  std::ofstream(dir.path() / "short.stl", std::ios::binary) << bytes;
+  const std::string truncated = message(dir.path() / "short.stl", kDefaultMaxMeshTriangles);
+  EXPECT_NE(truncated.find("truncated or corrupt"), std::string::npos) << truncated;
 }
 
 }  // namespace

@@ -38,9 +38,16 @@ void WriteScene(const std::filesystem::path& file,
                 MeshFormat format,
                 const std::vector<SceneShape>& shapes);
 
+// A pebble's scan rarely holds a million triangles; files that declare more than this are
+// refused before they are read (a PLY header may declare 1e9 vertices in a few bytes).
+inline constexpr long kDefaultMaxMeshTriangles = 5'000'000;
+
 // Reads every mesh of a file as one triangle mesh (node transforms applied, identical vertices
-// joined, polygons triangulated). Throws pebbledem::Error naming the file when it cannot be read
-// or holds no triangle.
-TriangleMesh ReadMesh(const std::filesystem::path& file);
+// joined, polygons triangulated). Throws pebbledem::Error naming the file when it cannot be read,
+// holds no triangle, or declares (in a PLY header or a binary STL's count) more than
+// `max_triangles` triangles (or three times as many vertices), or more than the file's size can
+// hold (truncated); a file of another format above 100 bytes a triangle is refused too.
+TriangleMesh ReadMesh(const std::filesystem::path& file,
+                      long max_triangles = kDefaultMaxMeshTriangles);
 
 }  // namespace pebbledem::geometry
