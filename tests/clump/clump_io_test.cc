@@ -125,6 +125,31 @@ TEST(ClumpJson, BadFieldsAreNamed) {
             std::string::npos);
 }
 
+// A clump of more spheres than kMaxClumpSpheres, and a file above kMaxClumpFileBytes, are
+// refused naming the file (a 1e6-sphere clump cost 4.7 GB downstream); the limit itself reads.
+TEST(ClumpJson, AClumpAboveTheSizeLimitsIsRefused) {
+  TempDir dir;
+  const auto f = dir / "c.json";
+  const auto clump_of = [](std::size_t n) {
+    std::string spheres;
+    for (std::size_t i = 0; i < n; ++i) spheres += (i ? "," : "") + std::string("[0,0,0,0.01]");
+    return R"({"format_version":1,"id":"a","builder":"x",)"
+           R"("dimensions_mm":{"length":1,"width":1,"height":1},"spheres":[)" +
+           spheres + R"(],"volume_m3":4e-6,"inertia_over_density_m5":[1e-10,1e-10,1e-10]})";
+  };
+  WriteFile(f, clump_of(kMaxClumpSpheres + 1));
+  EXPECT_EQ(ErrorOf([&] { ReadClump(f); }),
+            f.string() +
+                ": spheres = an array of 10001: expected at most 10000 spheres (a "
+                "library's clumps hold 20-50)");
+  WriteFile(f, clump_of(kMaxClumpSpheres));
+  EXPECT_EQ(ReadClump(f).spheres.size(), kMaxClumpSpheres);
+  WriteFile(f, clump_of(1) + std::string(kMaxClumpFileBytes, ' '));
+  EXPECT_NE(ErrorOf([&] { ReadClump(f); }).find(f.string() + ": 16777" /* bytes */),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadClump(f); }).find("above the limit of 16 MiB"), std::string::npos);
+}
+
 TEST(ClumpLibrary, AnIdOrAPathThatWouldLeaveTheFolderIsRefusedAndTheOthersLoad) {
   TempDir dir;
   WriteLibrary(dir.path(), "test", {Dumbbell(), MakeSingleSphere("ball", 0.003)});

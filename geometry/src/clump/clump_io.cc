@@ -38,6 +38,16 @@ namespace {
 Json ParseJsonFile(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error::BadFile(file.string(), "cannot be read (expected a JSON file)");
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(file, ec);
+  if (!ec && bytes > kMaxClumpFileBytes) {
+    throw Error::BadFile(file.string(),
+                         fmt::format("{} bytes is above the limit of {} MiB for a clump file or "
+                                     "a library index (at most {} spheres a clump)",
+                                     bytes,
+                                     kMaxClumpFileBytes >> 20,
+                                     kMaxClumpSpheres));
+  }
   try {
     return Json::parse(in);
   } catch (const Json::parse_error& e) {
@@ -118,6 +128,13 @@ ClumpTemplate ReadClump(const fs::path& file) {
   const Json& spheres = Field(j, "spheres", file, "an array of [x, y, z, r] in metres");
   if (!spheres.is_array() || spheres.empty()) {
     throw Error::BadValue(src, "spheres", spheres.dump(), "a non-empty array of [x, y, z, r]");
+  }
+  if (spheres.size() > kMaxClumpSpheres) {
+    throw Error::BadValue(
+        src,
+        "spheres",
+        fmt::format("an array of {}", spheres.size()),
+        fmt::format("at most {} spheres (a library's clumps hold 20-50)", kMaxClumpSpheres));
   }
   for (std::size_t i = 0; i < spheres.size(); ++i) {
     const Json& s = spheres[i];

@@ -4,6 +4,8 @@
 // "Clump library" contract. Depends on Eigen only in its interface.
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -14,6 +16,10 @@
 namespace pebbledem::clump {
 
 inline constexpr int kClumpFormatVersion = 1;
+// Limits on what a clump file or a library index may hold, checked before it is parsed or used:
+// a library's clumps hold 20-50 spheres; a 1e6-sphere clump cost 4.7 GB downstream.
+inline constexpr std::size_t kMaxClumpSpheres = 10'000;
+inline constexpr std::uintmax_t kMaxClumpFileBytes = 16u << 20;  // 16 MiB
 inline constexpr int kLibraryFormatVersion = 1;
 
 struct Sphere {
