@@ -330,6 +330,20 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   ConfigReader config = ConfigReader::FromFile(config_path);
   const solver::CompressionTestOptions options = solver::LoadCompressionTestOptions(config);
   const clump::Library lib = LoadLibraryReportingFailures(options.library);
+  // What the run will cost, before anything is written: one that could never end is refused.
+  const solver::RunEstimate estimate = solver::EstimateRun(options, lib);
+  spdlog::info(
+      "estimate: about {:.0f} pebbles ({:.3g} spheres), time step {:.3g} s, {:.3g} compression "
+      "steps at the laboratory speed",
+      estimate.pebbles,
+      estimate.spheres,
+      estimate.time_step_s,
+      estimate.compression_steps);
+  if (const std::string beyond = solver::EstimateBeyondLimits(estimate);
+      !beyond.empty() && !sim.no_limits) {
+    throw Error::BadFile(config_path.string(),
+                         beyond + "; or, if it is meant, run it with --no-limits");
+  }
   if (!sim.resume && fs::exists(run)) {
     const bool finished = HoldsFinishedRun(run);
     const bool started = !finished && solver::CompressionTest::HasCheckpoint(run);

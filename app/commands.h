@@ -63,6 +63,7 @@ struct SimulateOptions {
   // one: the configuration may differ from that run's in the test's keys only.
   std::filesystem::path specimen;
   bool force = false;               // overwrite a run folder that holds a run
+  bool no_limits = false;           // run even above solver::kMaxRunSpheres / kMaxCompressionSteps
   std::string engine = "embedded";  // or "liggghts": the deck, run under mpirun, converted
   int processes = 2;                // liggghts: MPI processes
   bool deck_only = false;           // liggghts: write the deck and stop

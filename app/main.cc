@@ -187,6 +187,9 @@ int main(int argc, char** argv) {
                    "compression's records and the verdict")
       ->excludes(sim_resume_opt);
   simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
+  simulate->add_flag("--no-limits",
+                     sim.no_limits,
+                     "Run even when the estimate passes 5e6 spheres or 1e8 compression steps");
   simulate
       ->add_option("--engine",
                    sim.engine,

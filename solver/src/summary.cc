@@ -1,6 +1,7 @@
 // The run's summary: the inertial number, the scale warnings, the verdict, the assumptions.
 
 #include "compression_driver.h"
+#include "pebbledem/solver/contact_law.h"
 
 namespace pebbledem::solver {
 
@@ -250,6 +251,71 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   MeanDiameter()),
   };
   return s;
+}
+
+RunEstimate EstimateRun(const CompressionTestOptions& o, const clump::Library& library) {
+  RunEstimate e;
+  if (library.clumps.empty()) return e;
+  // Each template's scale: size_ratio (uniform draw), or each class's diameter (table draw).
+  std::vector<double> scales;
+  double mean_volume = 0.0, mean_spheres = 0.0;
+  for (const auto& t : library.clumps) mean_spheres += static_cast<double>(t.spheres.size());
+  mean_spheres /= static_cast<double>(library.clumps.size());
+  if (o.draw == DrawMode::kTable) {
+    for (std::size_t i = 0; i < o.size_diameters_mm.size(); ++i) {
+      const double d = 1e-3 * o.size_ratio * o.size_diameters_mm[i];
+      mean_volume += o.size_mass_fractions[i] * std::numbers::pi / 6.0 * d * d * d;
+    }
+  } else {
+    for (const auto& t : library.clumps) mean_volume += t.volume_m3;
+    mean_volume *= std::pow(o.size_ratio, 3) / static_cast<double>(library.clumps.size());
+  }
+  const double bulk = o.container_length_m * o.container_width_m * o.layer_thickness_m;
+  e.pebbles = o.deposition_overfill * bulk * (1.0 - o.deposition_porosity_guess) / mean_volume;
+  e.spheres = e.pebbles * mean_spheres;
+  const double k = std::max(o.kn_N_per_m, o.ks_N_per_m);
+  double dt = std::numeric_limits<double>::infinity();
+  for (const auto& t : library.clumps) {
+    std::vector<double> class_scales;
+    if (o.draw == DrawMode::kTable) {
+      for (double d : o.size_diameters_mm) {
+        class_scales.push_back(1e-3 * o.size_ratio * d / EquivalentDiameter(t));
+      }
+    } else {
+      class_scales.push_back(o.size_ratio);
+    }
+    for (double s : class_scales) {
+      const double mass = o.density_kg_m3 * t.volume_m3 * s * s * s;
+      const Eigen::Vector3d inertia = o.density_kg_m3 * std::pow(s, 5) * t.inertia_over_density_m5;
+      dt = std::min(dt, RigidBodyStepBound(mass, inertia, s * AxisReach(t.spheres), k));
+    }
+  }
+  e.time_step_s = o.time_step_fraction * dt;
+  const double travel_m = 0.01 * o.final_strain_percent * o.layer_thickness_m;
+  e.compression_steps = travel_m / (o.plate_speed_mm_per_min / 60000.0) / e.time_step_s;
+  return e;
+}
+
+std::string EstimateBeyondLimits(const RunEstimate& e) {
+  if (e.spheres > kMaxRunSpheres) {
+    return fmt::format(
+        "about {:.3g} pebbles of {:.3g} spheres in all, above the limit of {:.3g} spheres: check "
+        "container.*_m and specimen.layer_thickness_m (in metres) against the pebbles' size "
+        "(specimen.size_ratio, the library)",
+        e.pebbles,
+        e.spheres,
+        kMaxRunSpheres);
+  }
+  if (!(e.compression_steps <= kMaxCompressionSteps)) {
+    return fmt::format(
+        "the compression alone would take about {:.3g} steps of {:.3g} s, above the limit of "
+        "{:.3g}: check material.kn_N_per_m and ks_N_per_m (N/m), material.density_kg_m3 "
+        "(kg/m3) and plate.speed_mm_per_min",
+        e.compression_steps,
+        e.time_step_s,
+        kMaxCompressionSteps);
+  }
+  return {};
 }
 
 }  // namespace pebbledem::solver

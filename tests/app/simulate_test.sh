@@ -126,4 +126,21 @@ check "a plate on nothing: it touched no pebble" grep -q "the plate touched no p
 check "a plate on nothing: no inertial number inf" bash -c "! grep -q 'inertial number inf' '$work/thin.out'"
 check "a plate on nothing: no -1 mm" bash -c "! grep -q -- '-1.00 mm' '$work/thin.out'"
 
+# A run that could never end is refused before anything is written, naming the file and the
+# keys to check (kn = 1e15 N/m: a step of 3e-10 s and 5e8 compression steps; a box of 20 x 15 m:
+# 1.3 million pebbles); --no-limits starts it regardless (stopped here after a few seconds).
+sed -e '/^\[material\]/,$d' "$work/thin.toml" >"$work/stiff.toml"
+printf '[material]\nkn_N_per_m = 1e15\n' >>"$work/stiff.toml"
+"$bin" --threads 1 simulate "$work/stiff.toml" -o "$work/stiff" >"$work/stiff.out" 2>&1
+check "kn = 1e15: exit 1" test "$?" -eq 1
+check "kn = 1e15: names the file and the key" grep -q "stiff.toml: the compression alone would take about .* steps .*material.kn_N_per_m.*--no-limits" "$work/stiff.out"
+check "kn = 1e15: nothing written" test ! -e "$work/stiff"
+sed -e 's/^length_m = 0.1$/length_m = 20.0/' -e 's/^width_m = 0.1$/width_m = 15.0/' "$work/thin.toml" >"$work/huge.toml"
+"$bin" --threads 1 simulate "$work/huge.toml" -o "$work/huge" >"$work/huge.out" 2>&1
+check "a 20 x 15 m box: exit 1" test "$?" -eq 1
+check "a 20 x 15 m box: names the keys" grep -q "huge.toml: about .* pebbles of .* spheres in all, above the limit.*container" "$work/huge.out"
+timeout 5 "$bin" --threads 1 simulate "$work/stiff.toml" -o "$work/stiff" --no-limits >"$work/nolimits.out" 2>&1
+check "--no-limits: it runs (stopped by the timeout)" test "$?" -eq 124
+check "--no-limits: the run folder is there" test -e "$work/stiff/config.toml"
+
 finish

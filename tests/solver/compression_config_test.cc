@@ -10,6 +10,9 @@
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/solver/compression_test.h"
+#include "pebbledem/solver/scene.h"
+#include "scene_fixtures.h"
 
 namespace pebbledem::solver {
 namespace {
@@ -117,6 +120,57 @@ TEST(CompressionConfig, UnknownKeyIsRejected) {
   auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nfirction = 0.3\n", "run.toml");
   EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
             "run.toml: material.firction: unknown key: check the spelling against the README");
+}
+
+// The run's estimate before it starts: its time step is the one the scene computes for the same
+// pebbles (Scene::CriticalTimeStep over one clump of each template, at size_ratio, on the
+// stiffest spring, times the fraction); the compression's steps are the plate's travel over
+// speed and step; the pebbles are the layer's bulk over the mean pebble. Beyond the limits it
+// says why, naming the keys.
+TEST(RunEstimate, TheTimeStepIsTheScenesAndTheStepsThePlatesTravel) {
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.005));
+  clump::ClumpTemplate d = Dumbbell(0.004);
+  d.id = "dumbbell";
+  lib.clumps.push_back(d);
+  CompressionTestOptions o;
+  o.size_ratio = 1.3;
+  o.kn_N_per_m = 4.8e5;
+  o.ks_N_per_m = 2.4e6;
+  const RunEstimate e = EstimateRun(o, lib);
+  SceneOptions so;
+  so.density_kg_m3 = o.density_kg_m3;
+  so.contact.kn_N_per_m = o.kn_N_per_m;
+  so.contact.ks_N_per_m = o.ks_N_per_m;
+  Scene scene(so);
+  for (std::size_t t = 0; t < lib.clumps.size(); ++t) {
+    scene.AddTemplate(lib.clumps[t]);
+    scene.AddClump({.template_index = static_cast<int>(t),
+                    .position = {0.1 * static_cast<double>(t), 0, 0},
+                    .scale = o.size_ratio});
+  }
+  EXPECT_NEAR(
+      e.time_step_s, o.time_step_fraction * scene.CriticalTimeStep(), 1e-12 * e.time_step_s);
+  const double travel = 0.01 * o.final_strain_percent * o.layer_thickness_m;
+  EXPECT_NEAR(e.compression_steps,
+              travel / (o.plate_speed_mm_per_min / 60000.0) / e.time_step_s,
+              1e-9 * e.compression_steps);
+  const double mean_volume =
+      0.5 * (lib.clumps[0].volume_m3 + lib.clumps[1].volume_m3) * std::pow(1.3, 3);
+  EXPECT_NEAR(e.pebbles,
+              o.deposition_overfill * o.container_length_m * o.container_width_m *
+                  o.layer_thickness_m * (1.0 - o.deposition_porosity_guess) / mean_volume,
+              1e-9 * e.pebbles);
+  EXPECT_NEAR(e.spheres, 1.5 * e.pebbles, 1e-9 * e.spheres);  // 1 and 2 spheres
+  EXPECT_EQ(EstimateBeyondLimits(e), "");
+  o.kn_N_per_m = 1e15;
+  EXPECT_NE(EstimateBeyondLimits(EstimateRun(o, lib)).find("material.kn_N_per_m"),
+            std::string::npos);
+  o.kn_N_per_m = 4.8e5;
+  o.container_length_m = 20.0;
+  o.container_width_m = 15.0;
+  EXPECT_NE(EstimateBeyondLimits(EstimateRun(o, lib)).find("container."), std::string::npos);
 }
 
 }  // namespace

@@ -153,6 +153,26 @@ class CompressionTest {
 };
 
 // The label of a strain checkpoint in file names: 1.13 -> "1.13".
+// What a run will cost, from its configuration and library before anything is built: the
+// pebbles rained (the bulk volume of the layer, overfilled, at the porosity guess, over the mean
+// pebble's volume), their spheres, the test's time step (time_step_fraction of the rigid-body
+// bound of the lightest, smallest pebble on the stiffest spring) and the compression's steps at
+// the laboratory speed (the quasi-static plate may take fewer).
+struct RunEstimate {
+  double pebbles = 0.0;
+  double spheres = 0.0;
+  double time_step_s = 0.0;
+  double compression_steps = 0.0;
+};
+RunEstimate EstimateRun(const CompressionTestOptions& options, const clump::Library& library);
+
+// Limits above which `simulate` refuses a run unless told `--no-limits`: a run that would never
+// end on this kind of machine (kn = 1e15 N/m, a density of 1e-6 kg/m3, a box of a cubic metre).
+inline constexpr double kMaxRunSpheres = 5e6;
+inline constexpr double kMaxCompressionSteps = 1e8;
+// Empty when the estimate is within the limits, else why not, naming the keys to check.
+std::string EstimateBeyondLimits(const RunEstimate& estimate);
+
 std::string StrainLabel(double strain_percent);
 
 }  // namespace pebbledem::solver
