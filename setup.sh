@@ -16,7 +16,7 @@ packages=(
   libopencv-dev libeigen3-dev libceres-dev libcgal-dev libassimp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  clang-format gnuplot-nox
+  zlib1g-dev clang-format gnuplot-nox
 )
 # npm bundles the report page's 3D viewer at build time (a machine's own Node.js may bring it).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi

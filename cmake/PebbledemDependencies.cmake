@@ -11,6 +11,7 @@ find_package(fmt 9 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 of restart files
 if(PEBBLEDEM_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -18,4 +18,4 @@ add_library(pebbledem::solver ALIAS pebbledem_solver)
 target_include_directories(pebbledem_solver PUBLIC include)
 target_link_libraries(pebbledem_solver
   PUBLIC pebbledem::clump pebbledem::core Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -47,7 +47,7 @@ using nlohmann::json;
 // Steps between looks at the scene outside the compression (settling criteria, progress,
 // wall-clock checkpoints). Fixed, so that every decision falls on the same step in a resumed run.
 constexpr int kChunkSteps = 200;
-constexpr int kDriverFormatVersion = 3;
+constexpr int kDriverFormatVersion = 4;  // 4: scene.bin's CRC-32, the spheres' in the library's
 // The switch from the deposition's stiffness to the test's: this many equal ratios.
 constexpr int kStiffeningSteps = 8;
 constexpr int kStiffeningChunks = 2;

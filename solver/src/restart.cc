@@ -1,9 +1,38 @@
 // Restart files: the driver's state, the fingerprints of the library and the configuration,
 // and checkpoint folders replaced by renames.
 
+#include <zlib.h>
+
 #include "compression_driver.h"
 
 namespace pebbledem::solver {
+namespace {
+
+// CRC-32 (zlib's) of a byte range, as 8 hex digits.
+std::string Crc32(const void* data, std::size_t bytes) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  const auto* p = static_cast<const Bytef*>(data);
+  while (bytes > 0) {  // zlib takes at most a uInt at a time
+    const auto n = static_cast<uInt>(std::min<std::size_t>(bytes, 1u << 30));
+    crc = crc32(crc, p, n);
+    p += n;
+    bytes -= n;
+  }
+  return fmt::format("{:08x}", crc);
+}
+
+std::string FileCrc32(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error::BadFile(file.string(), "cannot be read");
+  std::vector<char> bytes(static_cast<std::size_t>(fs::file_size(file)));
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (in.gcount() != static_cast<std::streamsize>(bytes.size())) {
+    throw Error::BadFile(file.string(), "could not be read whole");
+  }
+  return Crc32(bytes.data(), bytes.size());
+}
+
+}  // namespace
 
 json CompressionTest::Impl::DriverState() const {
   std::ostringstream rng_state;
@@ -141,7 +170,21 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
 json CompressionTest::Impl::LibraryFingerprint() const {
   json ids = json::array();
   for (const auto& t : library->clumps) {
-    ids.push_back({t.id, t.spheres.size(), t.volume_m3});
+    // The spheres' and mass properties' bytes too: a template whose spheres moved, with the same
+    // id, count and volume, is another library.
+    std::vector<double> values;
+    for (const auto& sphere : t.spheres) {
+      values.insert(values.end(),
+                    {sphere.center.x(), sphere.center.y(), sphere.center.z(), sphere.radius});
+    }
+    values.insert(values.end(),
+                  {t.inertia_over_density_m5.x(),
+                   t.inertia_over_density_m5.y(),
+                   t.inertia_over_density_m5.z()});
+    ids.push_back({t.id,
+                   t.spheres.size(),
+                   t.volume_m3,
+                   Crc32(values.data(), values.size() * sizeof(double))});
   }
   return ids;
 }
@@ -212,7 +255,9 @@ void CompressionTest::Impl::WriteRestartFiles(const fs::path& dir) const {
   fs::remove_all(fresh);
   fs::create_directories(fresh);
   scene.WriteCheckpoint(fresh / "scene.bin");
-  WriteTextAtomically(fresh / "driver.json", DriverState().dump(1));
+  json driver = DriverState();
+  driver["scene_bin_crc32"] = FileCrc32(fresh / "scene.bin");
+  WriteTextAtomically(fresh / "driver.json", driver.dump(1));
   fs::remove_all(old);
   if (fs::exists(dir)) fs::rename(dir, old);
   fs::rename(fresh, dir);
@@ -233,7 +278,22 @@ void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
     throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
   }
   LoadDriverState(j, driver, whole);
-  scene = Scene::ReadCheckpoint(dir / "scene.bin", MakeSceneOptions());
+  // The scene's bytes as they were written (a same-size corruption reads without complaint).
+  const fs::path scene_file = dir / "scene.bin";
+  if (fs::exists(scene_file)) {
+    const std::string crc = FileCrc32(scene_file);
+    const auto recorded = j.find("scene_bin_crc32");
+    if (recorded == j.end() || !recorded->is_string() || recorded->get<std::string>() != crc) {
+      throw Error::BadFile(
+          scene_file.string(),
+          fmt::format("its CRC-32 is {}, not the {} that driver.json recorded when it was "
+                      "written: the file is damaged or not this checkpoint's; start the run "
+                      "again (--force)",
+                      crc,
+                      recorded == j.end() ? std::string("(none)") : recorded->dump()));
+    }
+  }
+  scene = Scene::ReadCheckpoint(scene_file, MakeSceneOptions());
 }
 
 void CompressionTest::Impl::SaveSpecimen() const {
