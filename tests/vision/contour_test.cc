@@ -473,5 +473,25 @@ TEST(EdgeStage, ALargerPhotographOfTheSameSceneGivesTheSameOutline) {
   EXPECT_NE(message.find("does not close"), std::string::npos) << message;
 }
 
+// The views' cross-check names the view the region step found when it disagrees with a LoG
+// outline: lamp-03-felt's left view (a stone whose colour is close to the felt's) comes out
+// 16 % narrow against the top view's LoG outline; "the larger" would have blamed the top view.
+TEST(RegionStep, TheCrossCheckSuspectsTheViewFoundByColourAgainstALogOutline) {
+  TempDir dir;
+  const SyntheticSample s = LampCatalogue()[2];
+  ASSERT_EQ(s.id, "lamp-03-felt");
+  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  try {
+    ExtractContours(LoadPhotoSet(dir / s.id), ContourOptions{});
+    FAIL() << "lamp-03-felt's views agreed";
+  } catch (const ViewsDisagree& e) {
+    EXPECT_EQ(e.suspect, View::kLeft) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the suspect is the left view's outline (found by its "
+                                         "colour (the region step), the other by its LoG"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace pebbledem::vision

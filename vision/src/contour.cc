@@ -685,6 +685,14 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       Pair{"length", "front", front.length_mm(), "top", top.length_mm()},
       Pair{"width", "left", left.length_mm(), "top", top.height_mm()},
       Pair{"height", "front", front.height_mm(), "left", left.height_mm()}};
+  // Every pair beyond the hard limit is reported. Each view measures two of the three
+  // dimensions, so a view whose outline is wrong (too large or too small) makes both of its
+  // pairs disagree: the view the failing pairs share is the suspect. With one failing pair, a
+  // view the region step found is the suspect before one the LoG outline found (colour can
+  // stop short of the outline or run into a shadow), else the larger (a silhouette that took
+  // in a shadow or the backdrop).
+  std::vector<const Pair*> failing;
+  std::vector<std::string> texts;
   for (const Pair& p : pairs) {
     const double rel = Relative(p.a, p.b);
     const std::string text = fmt::format(
@@ -697,22 +705,72 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
         p.b,
         100.0 * rel);
     if (rel > options.fail_tolerance) {
-      const char* suspect = p.a > p.b ? p.view_a : p.view_b;
-      throw ViewsDisagree(
-          Error::BadFile(
-              set.folder.string(),
-              fmt::format("the views contradict each other: {}; expected within {:.0f} %; the "
-                          "suspect is the {} view's outline, the larger (a shadow or the "
-                          "backdrop taken in?): see its QA image; else check the scale in "
-                          "pebble.toml and that each photograph shows its own view",
-                          text,
-                          100.0 * options.fail_tolerance,
-                          suspect))
-              .what(),
-          result,
-          ViewFromString(suspect));
+      failing.push_back(&p);
+      texts.push_back(text);
+    } else if (rel > options.warn_tolerance) {
+      result.warnings.push_back(text);
     }
-    if (rel > options.warn_tolerance) result.warnings.push_back(text);
+  }
+  if (!failing.empty()) {
+    std::string suspect, why;
+    if (failing.size() == 2) {
+      for (const char* a : {failing[0]->view_a, failing[0]->view_b}) {
+        for (const char* b : {failing[1]->view_a, failing[1]->view_b}) {
+          if (std::string_view(a) == b) suspect = a;
+        }
+      }
+      why = "it disagrees in both the dimensions it measures";
+      // Or the other two are both wrong the same way: where the shared view's outline is the
+      // LoG's and the other two are the region step's, those two are the suspects.
+      std::vector<std::string> others;
+      for (const Pair* p : failing) others.push_back(p->view_a == suspect ? p->view_b : p->view_a);
+      const auto by_region = [&](const std::string& v) {
+        return result.views[static_cast<std::size_t>(ViewFromString(v))].segmentation ==
+               Segmentation::kRegion;
+      };
+      if (!by_region(suspect) && by_region(others[0]) && by_region(others[1])) {
+        why = fmt::format(
+            "and the {} view's: both found by their colour (the region step), against the {} "
+            "view's LoG outline",
+            others[1],
+            suspect);
+        suspect = others[0];
+      }
+    } else {
+      // One pair (or all three: the worst pair decides).
+      const Pair* worst = failing.front();
+      for (const Pair* p : failing) {
+        if (Relative(p->a, p->b) > Relative(worst->a, worst->b)) worst = p;
+      }
+      const bool region_a =
+          result.views[static_cast<std::size_t>(ViewFromString(worst->view_a))].segmentation ==
+          Segmentation::kRegion;
+      const bool region_b =
+          result.views[static_cast<std::size_t>(ViewFromString(worst->view_b))].segmentation ==
+          Segmentation::kRegion;
+      if (region_a != region_b) {
+        suspect = region_a ? worst->view_a : worst->view_b;
+        why = "found by its colour (the region step), the other by its LoG outline";
+      } else {
+        suspect = worst->a > worst->b ? worst->view_a : worst->view_b;
+        why = "the larger: a shadow or the backdrop taken in?";
+      }
+    }
+    std::string joined;
+    for (const std::string& t : texts) joined += (joined.empty() ? "" : "; ") + t;
+    throw ViewsDisagree(
+        Error::BadFile(
+            set.folder.string(),
+            fmt::format("the views contradict each other: {}; expected within {:.0f} %; the "
+                        "suspect is the {} view's outline ({}): see its QA image; else check "
+                        "the scale in pebble.toml and that each photograph shows its own view",
+                        joined,
+                        100.0 * options.fail_tolerance,
+                        suspect,
+                        why))
+            .what(),
+        result,
+        ViewFromString(suspect));
   }
   result.length_mm = 0.5 * (front.length_mm() + top.length_mm());
   result.width_mm = 0.5 * (left.length_mm() + top.height_mm());

@@ -116,7 +116,7 @@ cv::Mat QaImage(const ViewContour& v) {
                   v.mm_per_pixel,
                   v.sigma_px,
                   v.segmentation == Segmentation::kRegion
-                      ? "; outline by colour (region step: the LoG's did not close)"
+                      ? "; outline by colour (region step)"
                       : "")};
   WriteLines(image, {lines.begin(), lines.end()}, cv::Scalar(20, 20, 20));
   return image;
