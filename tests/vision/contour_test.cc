@@ -493,5 +493,20 @@ TEST(RegionStep, TheCrossCheckSuspectsTheViewFoundByColourAgainstALogOutline) {
   }
 }
 
+// A photo set made outside the project (tests/vision/data/grey-stone-grey-card: a grey stone on
+// grey card whose lit side has the card's grey): its LoG outline does not close, and by colour
+// only the lit half is found, leaving the chains round the rest outside. The view fails saying
+// so (it used to be measured as half a pebble, and the views then contradicted each other).
+TEST(RegionStep, APebbleFoundOnlyInPartByColourFailsTheView) {
+  const fs::path set = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests/vision/data/grey-stone-grey-card";
+  const std::string message = ErrorOf([&] { ExtractContours(LoadPhotoSet(set), {}); });
+  EXPECT_NE(message.find("front.jpg: the pebble's outline does not close"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("the region step found part of a pebble by its colour, leaving"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("of the LoG's edge chains outside it"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace pebbledem::vision

@@ -85,6 +85,9 @@ constexpr int kRegionBandPx = 12;
 constexpr int kRegionIterations = 2;
 constexpr double kRegionMinContrast = 4.0;
 constexpr std::uint64_t kRegionRngSeed = 20240321;
+// The region step's check against the LoG's chains (CheckRegionHoldsTheEdges).
+constexpr int kRegionChainMinPx = 60;
+constexpr double kRegionMaxChainsOutside = 0.1;
 
 double DefaultSigma(const cv::Size& size) {
   return std::max(1.2, std::min(size.width, size.height) / 450.0);
@@ -461,6 +464,41 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
   return mask;
 }
 
+// The region step's outline against the LoG's own evidence: every edge chain of some length
+// (kRegionChainMinPx pixels; specks and the backdrop's texture are shorter) lies within
+// kRegionBandPx of it when it holds the whole pebble (measured: all of them, in every view of
+// the lamp catalogue it found). Where a part of the stone has the backdrop's colour the region
+// stops short, and the chains around that part are left outside (a new user's grey stones on
+// grey card: 39-47 % of them outside): then the view fails, saying so, rather than measure part
+// of a pebble.
+void CheckRegionHoldsTheEdges(const cv::Mat1b& region,
+                              const cv::Mat1b& edges,
+                              const OutlineNotFound& log_failure) {
+  cv::Mat labels, stats, centroids;
+  cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8);
+  cv::Mat1b near_region;
+  cv::dilate(region, near_region, Disk(kRegionBandPx));
+  long chains = 0, outside = 0;
+  for (int y = 0; y < edges.rows; ++y) {
+    for (int x = 0; x < edges.cols; ++x) {
+      const int label = labels.at<int>(y, x);
+      if (label == 0 || stats.at<int>(label, cv::CC_STAT_AREA) < kRegionChainMinPx) continue;
+      ++chains;
+      outside += near_region(y, x) == 0;
+    }
+  }
+  const double share =
+      chains > 0 ? static_cast<double>(outside) / static_cast<double>(chains) : 0.0;
+  if (share > kRegionMaxChainsOutside) {
+    throw Error(fmt::format(
+        "{}; the region step found part of a pebble by its colour, leaving {:.0f} % of the LoG's "
+        "edge chains outside it (part of the stone has the backdrop's colour): photograph it on "
+        "a backdrop of another colour, or lit so that its whole outline shows",
+        log_failure.what(),
+        100.0 * share));
+  }
+}
+
 // The filled outline holds the edge pixels themselves, about half of which lie just outside the
 // zero crossing. A boundary pixel whose LoG sign differs from the sign a few pixels inside (the
 // interior side of the crossing, whichever the contrast's polarity) is outside the edge: drop it.
@@ -635,6 +673,7 @@ ViewContour ExtractViewContour(const fs::path& image,
       mask = RegionSilhouette(
           ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels), e, options.edge);
       v.segmentation = Segmentation::kRegion;
+      CheckRegionHoldsTheEdges(mask, edges, e);
     }
     CheckBorder(mask, image, 0);
   } catch (const Error& e) {
