@@ -110,14 +110,13 @@ cv::Mat QaImage(const ViewContour& v) {
                   v.length_mm(),
                   v.height_mm(),
                   v.area_mm2()),
-      fmt::format("chord {:.1f} px at {:.1f} deg, {:.4f} mm/px, LoG sigma {:.2f} px{}",
-                  v.length_px,
-                  v.rotation_deg,
-                  v.mm_per_pixel,
-                  v.sigma_px,
-                  v.segmentation == Segmentation::kRegion
-                      ? "; outline by colour (region step)"
-                      : "")};
+      fmt::format(
+          "chord {:.1f} px at {:.1f} deg, {:.4f} mm/px, LoG sigma {:.2f} px{}",
+          v.length_px,
+          v.rotation_deg,
+          v.mm_per_pixel,
+          v.sigma_px,
+          v.segmentation == Segmentation::kRegion ? "; outline by colour (region step)" : "")};
   WriteLines(image, {lines.begin(), lines.end()}, cv::Scalar(20, 20, 20));
   return image;
 }
