@@ -290,6 +290,32 @@ TEST(Batch, AFailedViewWritesItsQaImageAndTheMessageNamesIt) {
 // Views that contradict each other: the suspect is the view that measures the dimension larger
 // (a silhouette that took in a shadow), named in the message, and the three views' QA images
 // are written as found.
+// Two bad views in one set: one run names both, and draws both (a new user had to run again
+// for each view in turn).
+TEST(Batch, EveryFailedViewIsNamedAndDrawnInOneRun) {
+  TempDir dir;
+  PhotoConditions p = SmallPhoto();
+  p.rotation_deg[0] = 0.0;
+  p.center_px[0] = std::array<double, 2>{60.0, 180.0};  // the left end out of the frame
+  p.rotation_deg[2] = 0.0;
+  p.center_px[2] = std::array<double, 2>{60.0, 180.0};
+  const fs::path set = MakeSet(dir, "bad", p);
+  const BatchSummary s = RunBatch(dir, set);
+  ASSERT_EQ(s.failures.size(), 1u);
+  const std::string& m = s.failures[0].message;
+  EXPECT_NE(m.find("front.png: the pebble is cut by the left border"), std::string::npos) << m;
+  EXPECT_NE(m.find("; and "), std::string::npos) << m;
+  EXPECT_NE(m.find("top.png: the pebble is cut by the left border"), std::string::npos) << m;
+  const fs::path folder = dir / "out" / "failed" / "bad";
+  EXPECT_NE(m.find("(QA images: " + (folder / "front_failed_qa.png").string() + ", " +
+                   (folder / "top_failed_qa.png").string() + ")"),
+            std::string::npos)
+      << m;
+  EXPECT_TRUE(fs::exists(folder / "front_failed_qa.png"));
+  EXPECT_TRUE(fs::exists(folder / "top_failed_qa.png"));
+  EXPECT_FALSE(fs::exists(folder / "left_failed_qa.png"));
+}
+
 TEST(Batch, ContradictingViewsNameTheSuspectViewAndShowIt) {
   TempDir dir;
   const fs::path bad = MakeSet(dir, "bad");

@@ -132,6 +132,16 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
         std::error_code ec;  // an earlier failure's QA images are stale now
         fs::remove_all(FailureFolder(output, set.id), ec);
         outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
+      } catch (const ViewsFailed& e) {
+        std::string qa_list;
+        for (const ViewFailure& f : e.failures) {
+          const fs::path qa = FailureFolder(output, loaded[i]->id) /
+                              fmt::format("{}_failed_qa.png", ToString(f.view));
+          qa_list += (qa_list.empty() ? "" : ", ") + qa.string();
+          WriteQuietly([&] { WriteFailureQa(f, qa); });
+        }
+        outcomes[i].failure =
+            BatchFailure{sets[i], fmt::format("{} (QA images: {})", e.what(), qa_list)};
       } catch (const ViewFailure& e) {
         // What the edge stage saw, for the person who took the photograph.
         const fs::path qa = FailureFolder(output, loaded[i]->id) /

@@ -372,7 +372,11 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
   const double backdrop_spread = median(frame_distance);
   double largest = 0.0;
   cv::minMaxLoc(distance, nullptr, &largest);
-  if (!(largest > 0.0)) refuse("the photograph is grey");
+  if (!(largest > 0.0)) {
+    refuse(
+        "the photograph is grey (in colour, the region step could tell the stone from its "
+        "shadow and the backdrop by their colours)");
+  }
   cv::Mat1b distance8, split;
   distance.convertTo(distance8, CV_8U, 255.0 / largest);
   cv::threshold(distance8, split, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
@@ -694,16 +698,37 @@ ViewContour ExtractViewContour(const fs::path& image,
   return v;
 }
 
+namespace {
+
+std::string JoinedMessages(const std::vector<ViewFailure>& failed) {
+  std::string text;
+  for (const ViewFailure& f : failed)
+    text += (text.empty() ? "" : "; and ") + std::string(f.what());
+  return text;
+}
+
+}  // namespace
+
+ViewsFailed::ViewsFailed(std::vector<ViewFailure> failed)
+    : Error(JoinedMessages(failed)), failures(std::move(failed)) {}
+
 PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& options) {
   options.Validate();
   PebbleContours result;
   result.id = set.id;
   std::array<double, 3> scale{1.0, 1.0, 1.0};
   if (set.mm_per_pixel) scale = *set.mm_per_pixel;
+  std::vector<ViewFailure> failed;
   for (View view : kAllViews) {
     const auto k = static_cast<std::size_t>(view);
-    result.views[k] = ExtractViewContour(set.image(view), view, scale[k], options);
+    try {
+      result.views[k] = ExtractViewContour(set.image(view), view, scale[k], options);
+    } catch (const ViewFailure& e) {
+      failed.push_back(e);  // the other views are still tried: one run names every bad one
+    }
   }
+  if (failed.size() == 1) throw failed.front();
+  if (failed.size() > 1) throw ViewsFailed(std::move(failed));
   auto& front = result.views[static_cast<std::size_t>(View::kFront)];
   auto& left = result.views[static_cast<std::size_t>(View::kLeft)];
   auto& top = result.views[static_cast<std::size_t>(View::kTop)];

@@ -126,15 +126,18 @@ cv::Mat QaImage(const ViewContour& v) {
 void WriteFailureQa(const ViewFailure& failure, const fs::path& file) {
   cv::Mat image = ReadImage(failure.image, cv::IMREAD_COLOR);
   const Mask& e = failure.edges;
-  if (e.width == image.cols && e.height == image.rows) {
-    for (int y = 0; y < e.height; ++y) {
-      for (int x = 0; x < e.width; ++x) {
-        if (e.at(x, y)) image.at<cv::Vec3b>(y, x) = cv::Vec3b(30, 30, 235);
-      }
-    }
-  }
   // The reason, wrapped to the image's width, on white bands at the top.
   const int thick = LineThickness(image);
+  if (e.width == image.cols && e.height == image.rows) {
+    // The chains as wide as the QA image's lines, so that they show at a glance.
+    const cv::Mat chains(e.height, e.width, CV_8U, const_cast<std::uint8_t*>(e.pixels.data()));
+    cv::Mat wide;
+    cv::dilate(
+        chains,
+        wide,
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * thick - 1, 2 * thick - 1)));
+    image.setTo(cv::Scalar(30, 30, 235), wide);
+  }
   const double scale = TextScale(image);
   std::vector<std::string> lines{
       fmt::format("{} view FAILED; edge chains found in red:", ToString(failure.view))};

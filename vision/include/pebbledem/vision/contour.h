@@ -83,6 +83,14 @@ class ViewFailure : public Error {
   Mask edges;
 };
 
+// More than one view's outline was not found: each view's failure, in view order, so that one
+// run names (and draws) every view to take again.
+class ViewsFailed : public Error {
+ public:
+  explicit ViewsFailed(std::vector<ViewFailure> failed);
+  std::vector<ViewFailure> failures;
+};
+
 // The three views were found but disagree: the reason, the views as found, and the view whose
 // outline is the suspect (the one that measures the disagreeing dimension larger: a silhouette
 // that took in a shadow or the backdrop is too large, seldom too small).
@@ -95,7 +103,8 @@ class ViewsDisagree : public Error {
 };
 
 // All three views of a photo set, scaled from its pebble.toml, and the cross-check of the views.
-// Throws ViewFailure for a view whose outline is not found, ViewsDisagree for views that
+// Throws ViewFailure for a view whose outline is not found (ViewsFailed for more than one),
+// ViewsDisagree for views that
 // disagree beyond `fail_tolerance`, pebbledem::Error for anything else (an unreadable image).
 PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& options);
 
