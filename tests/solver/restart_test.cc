@@ -21,23 +21,8 @@ using pebbledem::testing::TempDir;
 struct Stopped {};
 
 TEST(RestartFiles, ADamagedSceneOrAChangedLibraryIsRefusedNamingTheFile) {
-  clump::Library lib;
-  lib.folder = "in-memory";
-  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.005));
-  clump::ClumpTemplate d = Dumbbell(0.0045);
-  d.id = "dumbbell";
-  lib.clumps.push_back(d);
-  CompressionTestOptions o;
-  o.library = "in-memory";
-  o.container_length_m = 0.08;
-  o.container_width_m = 0.07;
-  o.container_height_m = 0.07;
-  o.layer_thickness_m = 0.035;
-  o.plate_length_m = 0.05;
-  o.plate_width_m = 0.045;
-  o.kn_N_per_m = 4.8e5;
-  o.ks_N_per_m = 2.4e6;
-  o.write_vtk = false;
+  const clump::Library lib = SmallLibrary();
+  const CompressionTestOptions o = SmallBed();
   TempDir run;
   CompressionTestHooks stop;
   stop.on_chunk = [](std::string_view, double, std::int64_t) { throw Stopped{}; };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pebbledem/clump/clump.h"
+#include "pebbledem/solver/compression_config.h"
 #include "pebbledem/solver/scene.h"
 
 namespace pebbledem::solver {
@@ -52,6 +53,46 @@ inline Scene DroppedBed(const SceneOptions& o,
     }
   }
   return scene;
+}
+
+// A ball and two dumbbells of touching spheres (exact mass properties), 9-18 mm long.
+inline clump::Library SmallLibrary() {
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.005));
+  clump::ClumpTemplate d = Dumbbell(0.0045);
+  d.id = "dumbbell";
+  lib.clumps.push_back(d);
+  clump::ClumpTemplate t = Dumbbell(0.004);
+  t.id = "dumbbell-small";
+  lib.clumps.push_back(t);
+  return lib;
+}
+
+// The compression tests' small bed of SmallLibrary(): a box of 80 x 70 mm, a layer of 35 mm.
+inline CompressionTestOptions SmallBed() {
+  CompressionTestOptions o;
+  o.library = "in-memory";
+  o.seed = 11;
+  o.container_length_m = 0.08;
+  o.container_width_m = 0.07;
+  o.container_height_m = 0.07;
+  o.layer_thickness_m = 0.035;
+  o.plate_length_m = 0.05;
+  o.plate_width_m = 0.045;
+  o.plate_thickness_m = 0.005;
+  // Deeper than the paper's 5.65 %: the pebbles here are a third of the layer, and the plate
+  // must go past the seating on the few highest ones.
+  o.final_strain_percent = 15.0;
+  o.checkpoints_percent = {0.0, 5.0, 10.0, 15.0};
+  // Ten times softer than the paper's springs (same kn : ks): a longer step, a test in seconds.
+  o.kn_N_per_m = 4.8e5;
+  o.ks_N_per_m = 2.4e6;
+  o.plate_speed_mm_per_min = 3000.0;
+  o.deposition_region_height_m = 0.03;
+  o.record_every_percent = 0.05;
+  o.write_vtk = false;
+  return o;
 }
 
 }  // namespace pebbledem::solver

@@ -10,27 +10,13 @@
 
 #include "../test_support.h"
 #include "pebbledem/vision/contour.h"
+#include "truth_mask.h"
 
 namespace pebbledem::vision {
 namespace {
 namespace fs = std::filesystem;
 
 const fs::path kSamples = fs::path(PEBBLEDEM_SAMPLES_DIR) / "photosets";
-
-double Iou(const Mask& mask, const fs::path& truth_png) {
-  const cv::Mat truth = cv::imread(truth_png.string(), cv::IMREAD_GRAYSCALE);
-  EXPECT_EQ(truth.cols, mask.width);
-  EXPECT_EQ(truth.rows, mask.height);
-  long inter = 0, uni = 0;
-  for (int y = 0; y < mask.height; ++y) {
-    for (int x = 0; x < mask.width; ++x) {
-      const bool a = mask.at(x, y) != 0, b = truth.at<std::uint8_t>(y, x) != 0;
-      inter += a && b;
-      uni += a || b;
-    }
-  }
-  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
-}
 
 // Within 1.5 % of the truth, or within 2 pixels where that is the larger.
 void ExpectDimension(double measured_mm, double truth_mm, double mm_per_px, const char* what) {
@@ -55,7 +41,7 @@ TEST(ContourSamples, EverySampleMatchesItsGroundTruth) {
       ExpectDimension(v.height_mm(), t["height_mm"].get<double>(), px, "height");
       const double area = t["silhouette_area_mm2"].get<double>();
       EXPECT_NEAR(v.area_mm2(), area, 0.02 * area);
-      const double iou = Iou(v.mask, folder / t["mask"].get<std::string>());
+      const double iou = TruthIou(v.mask, folder / t["mask"].get<std::string>());
       EXPECT_GE(iou, 0.97);
       std::printf("%-20s %-5s length %+6.2f %%  height %+6.2f %%  area %+6.2f %%  IoU %.4f\n",
                   folder.filename().c_str(),

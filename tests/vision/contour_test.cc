@@ -14,6 +14,7 @@
 #include "pebbledem/vision/batch.h"
 #include "pebbledem/vision/contour.h"
 #include "pebbledem/vision/synthetic_photo.h"
+#include "truth_mask.h"
 
 namespace pebbledem::vision {
 namespace {
@@ -397,19 +398,6 @@ TEST(Batch, AFolderWithoutPhotoSetsIsAnError) {
 // The region step (issue 20) on the desk-lamp catalogue's lamp-04-paper: a pale stone (albedo
 // 0.6) whose shaded side is as dark as the shadow it casts on white paper, so its LoG outline
 // stops there in every view. By its colour the pebble is found, against the renderer's truth.
-double TruthIou(const Mask& mask, const fs::path& truth_png) {
-  const cv::Mat truth = cv::imread(truth_png.string(), cv::IMREAD_GRAYSCALE);
-  long inter = 0, uni = 0;
-  for (int y = 0; y < mask.height; ++y) {
-    for (int x = 0; x < mask.width; ++x) {
-      const bool a = mask.at(x, y) != 0, b = truth.at<std::uint8_t>(y, x) != 0;
-      inter += a && b;
-      uni += a || b;
-    }
-  }
-  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
-}
-
 TEST(RegionStep, FindsAPaleStoneWhoseShadedSideMeetsItsShadow) {
   TempDir dir;
   const SyntheticSample s = LampCatalogue()[3];

@@ -16,23 +16,11 @@
 #include "../test_support.h"
 #include "pebbledem/vision/contour.h"
 #include "pebbledem/vision/synthetic_photo.h"
+#include "truth_mask.h"
 
 namespace pebbledem::vision {
 namespace {
 namespace fs = std::filesystem;
-
-double Iou(const Mask& mask, const fs::path& truth_png) {
-  const cv::Mat truth = cv::imread(truth_png.string(), cv::IMREAD_GRAYSCALE);
-  long inter = 0, uni = 0;
-  for (int y = 0; y < mask.height; ++y) {
-    for (int x = 0; x < mask.width; ++x) {
-      const bool a = mask.at(x, y) != 0, b = truth.at<std::uint8_t>(y, x) != 0;
-      inter += a && b;
-      uni += a || b;
-    }
-  }
-  return uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
-}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -63,7 +51,7 @@ Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, b
       for (View view : kAllViews) {
         const ViewContour& v = c.view(view);
         const double iou =
-            Iou(v.mask, folder / truth["views"][ToString(view)]["mask"].get<std::string>());
+            TruthIou(v.mask, folder / truth["views"][ToString(view)]["mask"].get<std::string>());
         m.ious.push_back(iou);
         if (v.segmentation == Segmentation::kRegion) {
           ++m.region_views;

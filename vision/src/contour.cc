@@ -389,11 +389,18 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
                    0,
                    cv::Scalar(255),
                    cv::FILLED);
-  // The seed's typical chromatic distance against the backdrop's own (the median of each).
-  std::vector<float> seed_distance;
+  // The seed's typical chromatic distance against the backdrop's own (the median of each), and
+  // its chromaticity, the stone's: each pixel goes to the nearer of the two along the line from
+  // the backdrop's to the stone's. (A deep shadow's chromaticity drifts a little, in a
+  // photograph's compression or a bluer room light, but seldom towards the stone's.)
+  std::vector<float> seed_distance, s1, s2;
   for (int y = 0; y < bgr.rows; ++y) {
     for (int x = 0; x < bgr.cols; ++x) {
-      if (seed(y, x)) seed_distance.push_back(distance(y, x));
+      if (seed(y, x)) {
+        seed_distance.push_back(distance(y, x));
+        s1.push_back(c1(y, x) - b1);
+        s2.push_back(c2(y, x) - b2);
+      }
     }
   }
   const double contrast = median(seed_distance);
@@ -405,18 +412,6 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
                     contrast,
                     kRegionMinContrast,
                     backdrop_spread));
-  }
-  // The seed's chromaticity is the stone's: each pixel goes to the nearer of the two along the
-  // line from the backdrop's to the stone's. (A deep shadow's chromaticity drifts a little, in
-  // a photograph's compression or a bluer room light, but seldom towards the stone's.)
-  std::vector<float> s1, s2;
-  for (int y = 0; y < bgr.rows; ++y) {
-    for (int x = 0; x < bgr.cols; ++x) {
-      if (seed(y, x)) {
-        s1.push_back(c1(y, x) - b1);
-        s2.push_back(c2(y, x) - b2);
-      }
-    }
   }
   const float p1 = median(s1), p2 = median(s2);
   cv::Mat1f along;
@@ -776,6 +771,10 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
     }
   }
   if (!failing.empty()) {
+    const auto by_region = [&](const std::string& v) {
+      return result.views[static_cast<std::size_t>(ViewFromString(v))].segmentation ==
+             Segmentation::kRegion;
+    };
     std::string suspect, why;
     if (failing.size() == 2) {
       for (const char* a : {failing[0]->view_a, failing[0]->view_b}) {
@@ -788,10 +787,6 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       // LoG's and the other two are the region step's, those two are the suspects.
       std::vector<std::string> others;
       for (const Pair* p : failing) others.push_back(p->view_a == suspect ? p->view_b : p->view_a);
-      const auto by_region = [&](const std::string& v) {
-        return result.views[static_cast<std::size_t>(ViewFromString(v))].segmentation ==
-               Segmentation::kRegion;
-      };
       if (!by_region(suspect) && by_region(others[0]) && by_region(others[1])) {
         why = fmt::format(
             "and the {} view's: both found by their colour (the region step), against the {} "
@@ -806,12 +801,7 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       for (const Pair* p : failing) {
         if (Relative(p->a, p->b) > Relative(worst->a, worst->b)) worst = p;
       }
-      const bool region_a =
-          result.views[static_cast<std::size_t>(ViewFromString(worst->view_a))].segmentation ==
-          Segmentation::kRegion;
-      const bool region_b =
-          result.views[static_cast<std::size_t>(ViewFromString(worst->view_b))].segmentation ==
-          Segmentation::kRegion;
+      const bool region_a = by_region(worst->view_a), region_b = by_region(worst->view_b);
       if (region_a != region_b) {
         suspect = region_a ? worst->view_a : worst->view_b;
         why = "found by its colour (the region step), the other by its LoG outline";

@@ -2,6 +2,8 @@
 
 #include <fstream>
 #include <iterator>
+#include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +14,10 @@
 namespace pebbledem::vision {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The width and height a PNG's IHDR or a JPEG's start-of-frame declares, or nullopt where the
+// header does not say (then the decoder decides).
 std::optional<std::pair<long, long>> DeclaredSize(const std::vector<uchar>& bytes) {
   const auto be16 = [&](std::size_t i) { return (long{bytes[i]} << 8) | long{bytes[i + 1]}; };
   const auto be32 = [&](std::size_t i) { return (be16(i) << 16) | be16(i + 2); };
@@ -41,6 +47,8 @@ std::optional<std::pair<long, long>> DeclaredSize(const std::vector<uchar>& byte
   }
   return std::nullopt;
 }
+
+}  // namespace
 
 cv::Mat ReadImage(const fs::path& path, int flags, double max_megapixels) {
   std::ifstream in(path, std::ios::binary);

@@ -2,8 +2,6 @@
 // Image files in and out for the vision module (internal).
 
 #include <filesystem>
-#include <optional>
-#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -20,10 +18,6 @@ namespace pebbledem::vision {
 cv::Mat ReadImage(const std::filesystem::path& path,
                   int flags,
                   double max_megapixels = kDefaultMaxMegapixels);
-
-// The width and height a PNG's IHDR or a JPEG's start-of-frame declares, or nullopt where the
-// header does not say (then the decoder decides).
-std::optional<std::pair<long, long>> DeclaredSize(const std::vector<uchar>& bytes);
 
 // Encodes by the path's extension and writes the file atomically. Throws pebbledem::Error.
 void WriteImage(const std::filesystem::path& path,
