@@ -157,21 +157,25 @@ void EraseMarked(std::vector<T>& v, const std::vector<char>& gone) {
 // Below this many items of work (spheres, pairs, a clump's contacts) a loop runs on one thread:
 // starting a parallel region costs more than the work of a small scene.
 constexpr int kParallelMin = 2048;
-// Items per chunk of the parallel loops over pairs and clumps.
-constexpr int kChunk = 1024;
+// Items per chunk of the parallel loops over pairs and over clumps. A chunk is the unit the
+// threads share, so a scene needs several per thread: with 1024 clumps a chunk, a bed of 474
+// clumps moved on one thread while the other waited (a third of a two-thread run's time was
+// libgomp's spin, perf). A clump's step costs about 25 pairs' (its rotation, gather, spheres).
+constexpr int kPairChunk = 128;
+constexpr int kClumpChunk = 16;
 
-// Calls item(i, sums) for every i in [0, n), in fixed chunks of kChunk shared among the threads
-// where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums in chunk
-// order, so a total added from it is the same bits for any thread count.
+// Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` items shared among the
+// threads where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums
+// in chunk order, so a total added from it is the same bits for any thread count.
 template <typename Sums, typename Item>
-void ForEachChunk(int n, bool parallel, std::vector<Sums>& partial, Item&& item) {
-  const int chunks = (n + kChunk - 1) / kChunk;
+void ForEachChunk(int n, int chunk, bool parallel, std::vector<Sums>& partial, Item&& item) {
+  const int chunks = (n + chunk - 1) / chunk;
   partial.assign(static_cast<std::size_t>(chunks), Sums{});
 #pragma omp parallel for schedule(static) if (parallel && chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     Sums sums;  // summed locally and stored once: neighbouring chunks share cache lines
-    const int end = std::min(n, (c + 1) * kChunk);
-    for (int i = c * kChunk; i < end; ++i) item(i, sums);
+    const int end = std::min(n, (c + 1) * chunk);
+    for (int i = c * chunk; i < end; ++i) item(i, sums);
     partial[static_cast<std::size_t>(c)] = sums;
   }
 }
@@ -550,8 +554,9 @@ struct Scene::Impl {
       c_force_norm_sum.assign(nc, 0.0);
       for (std::size_t c = 0; c < nc; ++c) c_force[c] = c_mass[c] * options.gravity_m_s2;
     }
-    ForEachChunk(
-        np, !scatter, contact_sums, [this](int k, ContactSums& sums) { ContactPair(k, sums); });
+    ForEachChunk(np, kPairChunk, !scatter, contact_sums, [this](int k, ContactSums& sums) {
+      ContactPair(k, sums);
+    });
     ContactSums total;
     for (const ContactSums& part : contact_sums) {
       total.elastic += part.elastic;
@@ -671,7 +676,7 @@ struct Scene::Impl {
     // A step's work on the clumps: their listed spheres and their contact entries (shared
     // among threads only from two chunks of clumps on).
     const int work = static_cast<int>(listed_spheres.size() + clump_contacts.size()) + nc;
-    ForEachChunk(nc, work > kParallelMin, motion_sums, [&](int c, MotionSums& sums) {
+    ForEachChunk(nc, kClumpChunk, work > kParallelMin, motion_sums, [&](int c, MotionSums& sums) {
       MoveClump(c, alpha, g, track_sphere_orientation, sums);
     });
     MotionSums total;
