@@ -72,18 +72,8 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
   const auto begin = [&](int c) { return in.sphere_begin[static_cast<std::size_t>(c)]; };
   const int nc = static_cast<int>(centre.size());
 
-  // Each clump's bounding radius about its position, from where its spheres are now.
-  reach_.resize(static_cast<std::size_t>(nc));
-  double reach_max = 0.0;
-  for (int c = 0; c < nc; ++c) {
-    double r = 0.0;
-    for (int s = begin(c); s < begin(c + 1); ++s) {
-      const std::size_t k = static_cast<std::size_t>(s);
-      r = std::max(r, (pos[k] - centre[static_cast<std::size_t>(c)]).norm() + radius[k]);
-    }
-    reach_[static_cast<std::size_t>(c)] = r;
-    reach_max = std::max(reach_max, r);
-  }
+  const auto& reach = in.clump_reach;
+  const double reach_max = nc > 0 ? *std::max_element(reach.begin(), reach.end()) : 0.0;
   Build(centre, 2.0 * reach_max + skin);
 
   const int chunks = (nc + kClumpsPerChunk - 1) / kClumpsPerChunk;
@@ -97,7 +87,7 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
     for (int ca = chunk * kClumpsPerChunk; ca < last; ++ca) {
       const std::size_t first_pair = pairs.size();
       const Eigen::Vector3d& xa = centre[static_cast<std::size_t>(ca)];
-      const double ra_clump = reach_[static_cast<std::size_t>(ca)];
+      const double ra_clump = reach[static_cast<std::size_t>(ca)];
       const int cell = cell_of_[static_cast<std::size_t>(ca)];
       const int ix = cell % nx_;
       const int iy = (cell / nx_) % ny_;
@@ -112,7 +102,7 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
               const int cb = items_[static_cast<std::size_t>(e)];
               if (cb <= ca) continue;
               const Eigen::Vector3d& xb = centre[static_cast<std::size_t>(cb)];
-              const double rb_clump = reach_[static_cast<std::size_t>(cb)];
+              const double rb_clump = reach[static_cast<std::size_t>(cb)];
               const double clump_reach = ra_clump + rb_clump + skin + kSlack;
               if ((xb - xa).squaredNorm() >= clump_reach * clump_reach) continue;
               near_a.clear();
@@ -165,7 +155,7 @@ std::size_t NeighborGrid::MemoryBytes() const {
   std::size_t pairs = 0;
   for (const auto& p : chunk_pairs_) pairs += p.capacity();
   return (cell_of_.capacity() + cell_start_.capacity() + items_.capacity()) * sizeof(int) +
-         reach_.capacity() * sizeof(double) + pairs * sizeof(long long);
+         pairs * sizeof(long long);
 }
 
 }  // namespace pebbledem::solver::internal

@@ -20,6 +20,10 @@ struct BroadPhaseInput {
   const std::vector<int>& sphere_begin;  // clumps + 1
   const std::vector<Eigen::Vector3d>& sphere_position;
   const std::vector<double>& sphere_radius;
+  // Per clump, a bound on its bounding radius about its position (its spheres' farthest
+  // surface): the template's, scaled, with room for round-off; the pairs are those of the exact
+  // bounding radius, since every test on it only prunes.
+  const std::vector<double>& clump_reach;
 };
 
 class NeighborGrid {
@@ -44,7 +48,6 @@ class NeighborGrid {
   std::vector<int> cell_of_;     // per clump
   std::vector<int> cell_start_;  // per cell + 1, into items_
   std::vector<int> items_;       // clump indices, grouped by cell
-  std::vector<double> reach_;    // per clump: bounding radius about its position
   // Per chunk of clumps, its pairs in order (kept between builds for their capacity).
   std::vector<std::vector<long long>> chunk_pairs_;
 };

@@ -163,6 +163,8 @@ constexpr int kParallelMin = 2048;
 // libgomp's spin, perf). A clump's step costs about 25 pairs' (its rotation, gather, spheres).
 constexpr int kPairChunk = 128;
 constexpr int kClumpChunk = 16;
+// Steps the Verlet skin is chosen to last (NextSkin).
+constexpr double kSkinSteps = 50.0;
 
 // Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` items shared among the
 // threads where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums
@@ -239,6 +241,7 @@ struct Scene::Impl {
   double max_speed_sq = 0.0;       // of any clump after the last step
   bool non_finite = false;         // a clump's state became NaN or infinite
   double skin = 0.0;
+  std::int64_t steps_at_build = -1;  // the step count at the last build (-1: none yet)
   internal::NeighborGrid grid;
 
   // Energy bookkeeping, and the per-chunk partial sums of the last step.
@@ -337,10 +340,25 @@ struct Scene::Impl {
     return max_displacement + max_wall > 0.5 * skin;
   }
 
+  // The skin for the next list: wide enough for about kSkinSteps steps at the rate the spheres
+  // and walls moved since the last build, between a tenth of the largest skin
+  // (`skin_fraction` of the smallest radius) and the largest. The pairs in contact, their
+  // forces and their order do not depend on it, only the cost: a settled bed under a slow
+  // plate rebuilt every 1,900 steps with the largest skin and carried six candidate pairs for
+  // each contact; a falling batch needs the largest.
+  double NextSkin() const {
+    const double largest = options.skin_fraction * MinSphereRadius();
+    if (steps_at_build < 0 || steps <= steps_at_build) return skin > 0.0 ? skin : largest;
+    double max_wall = 0.0;
+    for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
+    const double rate = (max_displacement + max_wall) / static_cast<double>(steps - steps_at_build);
+    return std::clamp(2.0 * kSkinSteps * rate, 0.1 * largest, largest);
+  }
+
   void RebuildNeighbors() {
     const int n = static_cast<int>(s_pos.size());
     const int nc = static_cast<int>(c_pos.size());
-    skin = options.skin_fraction * MinSphereRadius();
+    skin = NextSkin();
     // Every sphere, listed or not.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
     for (int c = 0; c < nc; ++c) PlaceSpheres(c, false);
@@ -348,14 +366,33 @@ struct Scene::Impl {
     std::vector<int> new_a, new_b;
     std::vector<int> sphere_begin(c_sphere_begin);
     sphere_begin.push_back(n);
-    grid.CandidatePairs({c_pos, sphere_begin, s_pos, s_radius}, skin, new_a, new_b);
+    // Each clump's bounding radius from its template: the farthest sphere surface, computed from
+    // the placed spheres, differs from it by round-off only (and cost a square root a sphere,
+    // serially: most of a rebuild in the rain, perf), so 1e-9 of it more is a bound.
+    std::vector<double> reach(static_cast<std::size_t>(nc));
+    for (int c = 0; c < nc; ++c) {
+      reach[static_cast<std::size_t>(c)] =
+          (1.0 + 1e-9) * c_scale[c] *
+          templates[static_cast<std::size_t>(c_template[c])].bounding_radius;
+    }
+    grid.CandidatePairs({c_pos, sphere_begin, s_pos, s_radius, reach}, skin, new_a, new_b);
     // Wall candidates, before the sphere pairs of the same sphere in (a, b) order: walls have
     // negative b = -1 - wall, so each sphere's walls go from the last wall to the first (b
     // ascending), the order the shear-history merge below relies on.
+    // (Each sphere's walls tested in parallel, gathered in order.)
+    const std::size_t nw = walls.size();
+    std::vector<char> near_wall(static_cast<std::size_t>(n) * nw);
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    for (int i = 0; i < n; ++i) {
+      for (std::size_t w = 0; w < nw; ++w) {
+        near_wall[static_cast<std::size_t>(i) * nw + w] =
+            GapToWall(walls[w], s_pos[i]).distance < s_radius[i] + skin;
+      }
+    }
     std::vector<std::pair<int, int>> wall_candidates;
     for (int i = 0; i < n; ++i) {
-      for (std::size_t w = walls.size(); w-- > 0;) {
-        if (GapToWall(walls[w], s_pos[i]).distance < s_radius[i] + skin) {
+      for (std::size_t w = nw; w-- > 0;) {
+        if (near_wall[static_cast<std::size_t>(i) * nw + w]) {
           wall_candidates.emplace_back(i, -1 - static_cast<int>(w));
         }
       }
@@ -442,6 +479,7 @@ struct Scene::Impl {
     }
     c_pos_at_build = c_pos;
     c_q_at_build = c_q;
+    steps_at_build = steps;
     max_displacement = 0.0;
     for (Wall& w : walls) w.moved_since_build.setZero();
     needs_rebuild = false;

@@ -61,7 +61,9 @@ struct SceneOptions {
   // given, and refused (pebbledem::Error) if above the critical step.
   double time_step_s = 0.0;
   double time_step_fraction = 0.2;
-  // Verlet skin, as a fraction of the smallest sphere radius in the scene (0, 2].
+  // The largest Verlet skin, as a fraction of the smallest sphere radius in the scene (0, 2].
+  // Each list is built with a skin for about 50 steps at the rate things moved since the last
+  // build, down to a tenth of this: the contacts and the results are the same for any skin.
   double skin_fraction = 0.4;
   // Safety: a speed above this, or an overlap above this fraction of the smaller radius, or a
   // NaN, stops the run (InstabilityError) and puts back the last good state.
