@@ -163,6 +163,8 @@ constexpr int kParallelMin = 2048;
 // libgomp's spin, perf). A clump's step costs about 25 pairs' (its rotation, gather, spheres).
 constexpr int kPairChunk = 128;
 constexpr int kClumpChunk = 16;
+// The most pairs the contact loop scatters on one thread when there are threads to share them.
+constexpr int kScatterMaxShared = 512;
 // Steps the Verlet skin is chosen to last (NextSkin).
 constexpr double kSkinSteps = 50.0;
 
@@ -584,7 +586,10 @@ struct Scene::Impl {
   // pairs it computes and the clumps it then moves.)
   void ComputeContacts() {
     const int np = static_cast<int>(p_a.size());
-    scatter = np <= kParallelMin;
+    // The scatter saves the gather, but runs on one thread: with threads to share the pairs it
+    // pays only for a small list (a settled 442-clump bed's 1,970 pairs took 65 % of its step
+    // on one thread where the shared loop took 38 %).
+    scatter = np <= (omp_get_max_threads() > 1 ? kScatterMaxShared : kParallelMin);
     if (scatter) {
       const std::size_t nc = c_pos.size();
       c_force.resize(nc);
