@@ -88,7 +88,11 @@ void Progress::Draw(bool force) {
   const double since_last = std::chrono::duration<double>(now - last_draw_).count();
   const double interval = is_terminal_ ? 0.1 : options_.plain_interval_s;
   if (!force && since_last < interval) return;
+  // Finish right after a plain line of the same count: that line already said it.
+  if (force && !is_terminal_ && drawn_any_ && drawn_done_ == done_) return;
   last_draw_ = now;
+  drawn_any_ = true;
+  drawn_done_ = done_;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const std::string line =
       FormatProgress(label_, unit_, done_, total_, elapsed, is_terminal_ ? options_.bar_width : 0);

@@ -45,6 +45,25 @@ TEST(Progress, PlainLinesWhenNotATerminal) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
 }
 
+// A line drawn at the last step is not drawn again by Finish: a run's log ended with its final
+// progress line twice (a new user's report).
+TEST(Progress, TheFinalStateIsOneLine) {
+  testing::TempDir dir;
+  const auto path = dir / "log.txt";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  {
+    Progress p("rain", "clumps", 4, {.out = f, .plain_interval_s = 0.0});
+    p.Advance(2);
+    p.Advance(2);  // drawn (the interval is 0): 4/4
+  }                // Finish: nothing new to say
+  std::fclose(f);
+  const std::string text = testing::ReadFile(path);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2) << text;
+  EXPECT_NE(text.find("rain 2/4"), std::string::npos) << text;
+  EXPECT_NE(text.find("rain 4/4"), std::string::npos) << text;
+}
+
 TEST(Progress, QuietDrawsNothing) {
   testing::TempDir dir;
   const auto path = dir / "log.txt";

@@ -46,6 +46,8 @@ class Progress {
   ProgressOptions options_;
   bool is_terminal_;
   bool finished_ = false;
+  bool drawn_any_ = false;        // a line has been drawn
+  std::uint64_t drawn_done_ = 0;  // the count the last line showed
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
 };
