@@ -526,6 +526,34 @@ TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
   }
 }
 
+// The skin decides which pairs are listed, never which touch nor the order their forces are
+// added in: each build picks its own skin (NextSkin), so the results must not depend on it. Two
+// skins 40 times apart give other lists and rebuild counts and the same positions to the bit.
+TEST(Determinism, TheSkinChangesTheListNotTheResult) {
+  auto run = [](double skin_fraction) {
+    SceneOptions o;
+    o.contact.kn_N_per_m = 1e5;
+    o.contact.ks_N_per_m = 5e4;
+    o.skin_fraction = skin_fraction;
+    Scene scene = DroppedBed(o, Dumbbell(0.0012), 12, 4, 2.0);
+    std::int64_t pairs = 0;
+    int most_contacts = 0;
+    for (int i = 0; i < 20; ++i) {
+      scene.Step(50);
+      pairs += scene.statistics().candidate_pairs;
+      most_contacts = std::max(most_contacts, scene.statistics().active_contacts);
+    }
+    EXPECT_GT(most_contacts, 10);  // the run exercised contacts
+    return std::make_tuple(scene.SpherePositions(), pairs, scene.statistics().neighbor_rebuilds);
+  };
+  const auto [thin, thin_pairs, thin_builds] = run(0.05);
+  const auto [wide, wide_pairs, wide_builds] = run(2.0);
+  EXPECT_GT(wide_pairs, thin_pairs);
+  EXPECT_LT(wide_builds, thin_builds);
+  ASSERT_EQ(thin.size(), wide.size());
+  for (std::size_t i = 0; i < thin.size(); ++i) EXPECT_EQ(thin[i], wide[i]) << i;
+}
+
 TEST(TimeStep, AStepAboveTheCriticalOneIsRefused) {
   Scene scene(SceneOptions{});
   const int t = scene.AddTemplate(clump::MakeSingleSphere("s", 0.01));
