@@ -80,6 +80,11 @@ int main(int argc, char** argv) {
       edge.region_fallback,
       "Where the LoG outline does not close, fail the view (default: find the pebble by its "
       "colour, a chromaticity seed refined by GrabCut)");
+  process->add_flag("!--no-colour-check",
+                    edge.colour_check,
+                    "Keep a closed LoG outline as it is (default: on a colour photograph, keep it "
+                    "where the region step agrees; a grey stone's outline on grey card takes in "
+                    "the halo where it meets the sheet)");
   process
       ->add_option("--max-edge-blur",
                    edge.max_edge_blur_px,

@@ -180,12 +180,16 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
       fmt::format("Edge stage: LoG sigma {} px (0: min(width, height) / 450, at least 1.2), "
                   "hysteresis {} / {} x the gradient's robust spread, edges blurred more than {} "
                   "px (0: max(3, 1.5 sigma)) rejected as shadow; where the LoG outline does not "
-                  "close, the region step (colour) {}.",
+                  "close, the region step (colour) {}; where it closes on a colour photograph, "
+                  "the colour check {}.",
                   options.contour.edge.sigma_px,
                   options.contour.edge.high_threshold,
                   options.contour.edge.low_threshold,
                   options.contour.edge.max_edge_blur_px,
-                  options.contour.edge.region_fallback ? "is tried" : "is off")};
+                  options.contour.edge.region_fallback ? "is tried" : "is off",
+                  options.contour.edge.colour_check
+                      ? "keeps the outline where the region step agrees"
+                      : "is off")};
   meta.notes = {{"pebbles", std::to_string(summary.pebbles.size())},
                 {"failures", std::to_string(summary.failures.size())}};
   WriteRunMetadata(contours_dir / "metadata.json", meta);

@@ -92,6 +92,20 @@ void BM_PhotoSet(benchmark::State& state) {
 }
 BENCHMARK(BM_PhotoSet)->Unit(benchmark::kMillisecond);
 
+// The same without the colour check (`--no-colour-check`): what the check costs a set whose LoG
+// outlines close.
+void BM_PhotoSetWithoutColourCheck(benchmark::State& state) {
+  UseSingleThreadedImageOps();
+  const PhotoSet set = LoadPhotoSet(PhotoSetFolder());
+  ContourOptions options;
+  options.edge.colour_check = false;
+  for (auto _ : state) {
+    PebbleContours c = ExtractContours(set, options);
+    benchmark::DoNotOptimize(c.length_mm);
+  }
+}
+BENCHMARK(BM_PhotoSetWithoutColourCheck)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

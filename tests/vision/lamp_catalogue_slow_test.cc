@@ -33,7 +33,21 @@ struct Measured {
   std::vector<double> ious;              // three per processed set
   int region_views = 0;                  // views found by the region step
   double min_region_iou = 1.0;           // the worst of those views
+  int colour_views = 0;                  // LoG outlines trimmed by the colour check
+  double min_log_iou = 1.0;              // the worst view not found by the region step
 };
+
+const char* Tag(Segmentation s) {
+  switch (s) {
+    case Segmentation::kRegion:
+      return " (region)";
+    case Segmentation::kLogAndColour:
+      return " (log+colour)";
+    case Segmentation::kLog:
+      break;
+  }
+  return "";
+}
 
 Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, bool print) {
   Measured m;
@@ -56,11 +70,11 @@ Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, b
         if (v.segmentation == Segmentation::kRegion) {
           ++m.region_views;
           m.min_region_iou = std::min(m.min_region_iou, iou);
+        } else {
+          m.colour_views += v.segmentation == Segmentation::kLogAndColour ? 1 : 0;
+          m.min_log_iou = std::min(m.min_log_iou, iou);
         }
-        ious += fmt::format(" {} {:.4f}{}",
-                            ToString(view),
-                            iou,
-                            v.segmentation == Segmentation::kRegion ? " (region)" : "");
+        ious += fmt::format(" {} {:.4f}{}", ToString(view), iou, Tag(v.segmentation));
       }
       for (double e : errors) m.dimension_errors.push_back(std::abs(e));
       if (print) {
@@ -80,41 +94,53 @@ Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, b
   return m;
 }
 
-TEST(LampCatalogue, TheRegionStepFindsThePebblesTheLogOutlineLoses) {
+TEST(LampCatalogue, TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens) {
   testing::TempDir dir;
   for (const SyntheticSample& s : LampCatalogue()) {
     WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
   }
   ContourOptions log_only;
   log_only.edge.region_fallback = false;
+  log_only.edge.colour_check = false;
   std::printf("[ the LoG outline alone ]\n");
   const Measured before = MeasureCatalogue(dir.path(), log_only, true);
-  std::printf("[ with the region step ]\n");
+  std::printf("[ with the region step and the colour check ]\n");
   const Measured after = MeasureCatalogue(dir.path(), ContourOptions{}, true);
   std::printf(
-      "processed %d -> %d of 24; views by the region step %d; dimensions median %.2f %% "
-      "worst %.2f %%; IoU min %.4f median %.4f\n",
+      "processed %d -> %d of 24; views by the region step %d, LoG outlines trimmed by colour %d; "
+      "dimensions median %.2f %% worst %.2f %%; IoU min %.4f median %.4f; LoG views' IoU min "
+      "%.4f -> %.4f\n",
       before.processed,
       after.processed,
       after.region_views,
+      after.colour_views,
       100 * Median(after.dimension_errors),
       100 * *std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()),
       *std::min_element(after.ious.begin(), after.ious.end()),
-      Median(after.ious));
-  // Measured (2026-12-18): the LoG outline alone processes 15 of the 24 sets (the other 9: 6
-  // outlines that stop where a pale stone's shaded side meets its shadow, 3 dark stones on felt
-  // found nowhere); with the region step 23 (20 views by it; lamp-03-felt's left view, a stone
-  // whose colour is close to the felt's, comes out 16 % narrow and its views contradict each
-  // other). Bounds: at least 23 sets; the median dimension error, 1.5 % (0.58 %); the
-  // worst (5.05 %: lamp-09-felt's height, a dark stone on felt) within 6 %; every view the region
-  // step found at IoU 0.955 or more (worst 0.961). The LoG's own views on grey card stay at
-  // 0.958-0.965 (a thin band of shadow taken in): not the region step's, not tightened here.
+      Median(after.ious),
+      before.min_log_iou,
+      after.min_log_iou);
+  // Measured (2026-12-18, the colour check 2026-12-20): the LoG outline alone processes 15 of
+  // the 24 sets (the other 9: 6 outlines that stop where a pale stone's shaded side meets its
+  // shadow, 3 dark stones on felt found nowhere), its worst view at IoU 0.958 (lamp-08-card: on
+  // grey card the outline takes in the contact shadow's halo, dimensions 2.4-2.6 % large); with
+  // the region step and the colour check 23 (20 views by the region step; lamp-03-felt's left
+  // view, a stone whose colour is close to the felt's, comes out 16 % narrow and its views
+  // contradict each other), 47 LoG outlines trimmed by colour, the worst of them at 0.973
+  // (lamp-11-card's front), every grey-card set's dimensions within 1 %. Bounds: at least 23
+  // sets; the median dimension error, 1.5 % (0.40 %); the worst (5.05 %: lamp-09-felt's
+  // height, a dark stone on felt) within 6 %; every view the region step found at IoU 0.955 or
+  // more (worst 0.961); every other view at 0.97 or more, where without the check one is under
+  // 0.965.
   EXPECT_LE(before.processed, 16);
   EXPECT_GE(after.processed, 23);
   EXPECT_GE(after.region_views, 15);
   EXPECT_LE(Median(after.dimension_errors), 0.015);
   EXPECT_LE(*std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()), 0.06);
   EXPECT_GE(after.min_region_iou, 0.955);
+  EXPECT_LT(before.min_log_iou, 0.965);
+  EXPECT_GE(after.min_log_iou, 0.97);
+  EXPECT_GE(after.colour_views, 40);
 }
 
 }  // namespace

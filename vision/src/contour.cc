@@ -88,6 +88,13 @@ constexpr std::uint64_t kRegionRngSeed = 20240321;
 // The region step's check against the LoG's chains (CheckRegionHoldsTheEdges).
 constexpr int kRegionChainMinPx = 60;
 constexpr double kRegionMaxChainsOutside = 0.1;
+// The colour check (TrimByColour): below this IoU between the LoG's outline and the region
+// step's, the two are not outlines of the same pebble and the LoG's stands (the least on the
+// lamp catalogue: 0.960).
+constexpr double kColourCheckMinAgreement = 0.9;
+// ... and the region step's outline is taken as uncertain by this many pixels (GrabCut puts it a
+// pixel inside the stone's blurred rim on white paper, a pixel outside on felt).
+constexpr int kColourCheckTolerancePx = 1;
 
 double DefaultSigma(const cv::Size& size) {
   return std::max(1.2, std::min(size.width, size.height) / 450.0);
@@ -330,11 +337,11 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
 // Throws (naming the image) when the photograph has no colour, or the seed is too small or no
 // stronger than the backdrop's own variation: then the pebble's colour is the backdrop's.
 cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
-                           const OutlineNotFound& log_failure,
+                           const std::string& log_failure,
                            const EdgeOptions& options) {
   const auto refuse = [&](const std::string& why) {
     throw Error(fmt::format(
-        "{}; the region step found no pebble by its colour either: {}", log_failure.what(), why));
+        "{}; the region step found no pebble by its colour either: {}", log_failure, why));
   };
   if (bgr.channels() != 3) refuse("the photograph has no colour");
   cv::Mat3f photo, smooth;
@@ -472,7 +479,7 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
 // of a pebble.
 void CheckRegionHoldsTheEdges(const cv::Mat1b& region,
                               const cv::Mat1b& edges,
-                              const OutlineNotFound& log_failure) {
+                              const std::string& log_failure) {
   cv::Mat labels, stats, centroids;
   cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8);
   cv::Mat1b near_region;
@@ -493,9 +500,58 @@ void CheckRegionHoldsTheEdges(const cv::Mat1b& region,
         "{}; the region step found part of a pebble by its colour, leaving {:.0f} % of the LoG's "
         "edge chains outside it (part of the stone has the backdrop's colour): photograph it on "
         "a backdrop of another colour, or lit so that its whole outline shows",
-        log_failure.what(),
+        log_failure,
         100.0 * share));
   }
+}
+
+// The colour check of a closed LoG outline. Where the stone's rim is about as bright as the
+// backdrop (a grey stone on grey card), the faint dark halo a pebble casts where it meets the
+// sheet softens the step outwards, and the LoG's zero crossing follows the halo's outer side:
+// the outline takes in a band of backdrop 2 to 4 px wide (IoU 0.958-0.974 on the lamp
+// catalogue's grey card). The halo has the backdrop's colour, not the stone's, so the region
+// step, run on the same view, stops at the stone. Each cue errs its own way: the LoG outline by
+// taking in backdrop that looks like an edge, the region step by about a pixel either way where
+// the colours blend. So a pixel is pebble where the LoG outline holds it and the region step's,
+// widened by kColourCheckTolerancePx, does too: a band of backdrop is cut away, a pixel's
+// disagreement is not (measured: the catalogue's worst LoG view 0.958 -> 0.973, every grey-card
+// view 0.985 or more; the shipped samples' views as good or better, 0.995 -> 0.999 at best).
+// The check is skipped, and the LoG's outline kept, where colour cannot tell the stone from the
+// backdrop (a grey photograph, a stone of the backdrop's colour: the region step's own refusals,
+// or its region leaving LoG chains outside) or where the two outlines are not one pebble's (IoU
+// under kColourCheckMinAgreement).
+void TrimByColour(cv::Mat1b& mask,
+                  const cv::Mat1b& edges,
+                  const fs::path& image,
+                  const ContourOptions& options,
+                  ViewContour& v) {
+  cv::Mat1b region;
+  try {
+    const cv::Mat colour = ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels);
+    region = RegionSilhouette(colour, "the colour check", options.edge);
+    CheckRegionHoldsTheEdges(region, edges, "the colour check");
+  } catch (const Error&) {
+    return;  // colour cannot tell this stone from its backdrop: the LoG's outline stands
+  }
+  cv::Mat1b both_mask, either_mask;
+  cv::bitwise_and(mask, region, both_mask);
+  cv::bitwise_or(mask, region, either_mask);
+  const double both = cv::countNonZero(both_mask);
+  const double either = cv::countNonZero(either_mask);
+  v.colour_agreement = either > 0.0 ? both / either : 0.0;
+  if (v.colour_agreement < kColourCheckMinAgreement) return;
+  cv::Mat1b grown;
+  cv::dilate(region, grown, Disk(kColourCheckTolerancePx));
+  cv::bitwise_and(mask, grown, both_mask);
+  const std::vector<Region> regions = OuterRegions(both_mask);
+  if (regions.empty()) return;
+  mask.setTo(0);
+  cv::drawContours(mask,
+                   std::vector<std::vector<cv::Point>>{regions.front().outline},
+                   0,
+                   cv::Scalar(1),
+                   cv::FILLED);
+  v.segmentation = Segmentation::kLogAndColour;
 }
 
 // The filled outline holds the edge pixels themselves, about half of which lie just outside the
@@ -667,12 +723,13 @@ ViewContour ExtractViewContour(const fs::path& image,
       mask = Silhouette(edges, image, close_px, options.edge);
       TrimOuterEdgePixels(mask, response);
       v.segmentation = Segmentation::kLog;
+      if (options.edge.colour_check) TrimByColour(mask, edges, image, options, v);
     } catch (const OutlineNotFound& e) {
       if (!options.edge.region_fallback) throw;
       mask = RegionSilhouette(
-          ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels), e, options.edge);
+          ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels), e.what(), options.edge);
       v.segmentation = Segmentation::kRegion;
-      CheckRegionHoldsTheEdges(mask, edges, e);
+      CheckRegionHoldsTheEdges(mask, edges, e.what());
     }
     CheckBorder(mask, image, 0);
   } catch (const Error& e) {

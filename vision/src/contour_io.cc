@@ -110,13 +110,15 @@ cv::Mat QaImage(const ViewContour& v) {
                   v.length_mm(),
                   v.height_mm(),
                   v.area_mm2()),
-      fmt::format(
-          "chord {:.1f} px at {:.1f} deg, {:.4f} mm/px, LoG sigma {:.2f} px{}",
-          v.length_px,
-          v.rotation_deg,
-          v.mm_per_pixel,
-          v.sigma_px,
-          v.segmentation == Segmentation::kRegion ? "; outline by colour (region step)" : "")};
+      fmt::format("chord {:.1f} px at {:.1f} deg, {:.4f} mm/px, LoG sigma {:.2f} px{}",
+                  v.length_px,
+                  v.rotation_deg,
+                  v.mm_per_pixel,
+                  v.sigma_px,
+                  v.segmentation == Segmentation::kRegion ? "; outline by colour (region step)"
+                  : v.segmentation == Segmentation::kLogAndColour
+                      ? "; LoG outline where colour agrees"
+                      : "")};
   WriteLines(image, {lines.begin(), lines.end()}, cv::Scalar(20, 20, 20));
   return image;
 }
@@ -199,6 +201,8 @@ void WriteContours(const PebbleContours& contours, const fs::path& folder) {
         {"chord_px",
          {{v.chord_start_px.x(), v.chord_start_px.y()}, {v.chord_end_px.x(), v.chord_end_px.y()}}},
         {"segmentation", ToString(v.segmentation)},
+        {"colour_agreement",
+         v.colour_agreement >= 0.0 ? nlohmann::json(v.colour_agreement) : nlohmann::json()},
         {"sigma_px", v.sigma_px},
         {"log_noise_spread", v.noise_spread},
         {"curves", name + "_curves.csv"},

@@ -8,7 +8,15 @@ using Eigen::Vector2d;
 constexpr double kPi = std::numbers::pi;
 
 const char* ToString(Segmentation s) {
-  return s == Segmentation::kRegion ? "region" : "log";
+  switch (s) {
+    case Segmentation::kLog:
+      return "log";
+    case Segmentation::kLogAndColour:
+      return "log+colour";
+    case Segmentation::kRegion:
+      return "region";
+  }
+  return "log";
 }
 
 double ViewContour::chord_px() const {

@@ -44,6 +44,10 @@ struct EdgeOptions {
   // Where the LoG outline does not close (or nothing is found), find the pebble by its colour:
   // a chromaticity seed refined by GrabCut (contour.cc, RegionSilhouette). Off: such a view fails.
   bool region_fallback = true;
+  // Where the LoG outline closes on a colour photograph, trim it to where the region step agrees
+  // (contour.cc, TrimByColour): a grey stone's outline on grey card takes in the faint halo
+  // where it meets the sheet. Off: the LoG's outline as it is.
+  bool colour_check = true;
 
   // Throws pebbledem::Error naming the field and its bound.
   void Validate() const;

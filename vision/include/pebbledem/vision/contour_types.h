@@ -22,14 +22,17 @@ struct Mask {
   std::uint8_t at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
-// How a view's silhouette was found: the LoG outline (the paper's method), or, where that did
-// not close, the region step (chromaticity seed and GrabCut; contour.cc, RegionSilhouette).
-enum class Segmentation { kLog, kRegion };
+// How a view's silhouette was found: the LoG outline (the paper's method); the LoG outline where
+// the region step's agrees (the colour check, contour.cc, TrimByColour); or, where the LoG
+// outline did not close, the region step (chromaticity seed and GrabCut; RegionSilhouette).
+enum class Segmentation { kLog, kLogAndColour, kRegion };
 const char* ToString(Segmentation s);
 
 struct ViewContour {
   View view = View::kFront;
   Segmentation segmentation = Segmentation::kLog;
+  // The IoU of the LoG's outline and the region step's where the colour check ran (else -1).
+  double colour_agreement = -1.0;
   std::filesystem::path image;
   double sigma_px = 0.0;      // the LoG sigma used
   double noise_spread = 0.0;  // robust spread of the gradient, grey levels/px (thresholds' unit)
