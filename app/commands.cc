@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -131,11 +132,13 @@ bool HoldsFinishedRun(const fs::path& run) {
 // a run's, a config.toml of one's own, is not the program's to overwrite). The one exception:
 // a folder holding only the config.toml this run would write (a run that failed before its
 // first step, started again: a study retries such runs) is this run's own.
-void PrepareRunFolder(const fs::path& run,
-                      bool force,
-                      bool holds_run,
-                      const std::string& config_text = {}) {
-  if (!fs::exists(run)) return;
+// Returns the earlier run's files, for the caller to set aside (RunFolderGuard) rather than
+// remove, so that a new run refused on the way does not lose it.
+std::vector<fs::path> PrepareRunFolder(const fs::path& run,
+                                       bool force,
+                                       bool holds_run,
+                                       const std::string& config_text = {}) {
+  if (!fs::exists(run)) return {};
   if (!fs::is_directory(run)) {
     throw Error::BadFile(run.string(), "is not a folder: -o names the run's folder");
   }
@@ -163,15 +166,67 @@ void PrepareRunFolder(const fs::path& run,
                                        "for the run",
                                        first));
     }
-    return;
+    return {};
   }
   if (!force) {
     throw Error::BadFile(run.string(),
                          "holds a finished run; choose another folder or pass --force to "
                          "overwrite it");
   }
-  for (const fs::path& p : ours) fs::remove_all(p);
+  return ours;
 }
+
+// A new run's folder as it was before the run, until Keep(): on an Error on the way (a user's
+// mistake found once the run has begun) the destructor removes what the run wrote and puts back
+// the earlier run that --force replaced, which waits meanwhile in a staging folder beside the
+// run folder (StagedFolder). Keep() (the run finished) lets the earlier run go.
+class RunFolderGuard {
+ public:
+  explicit RunFolderGuard(fs::path run)
+      : run_(std::move(run)), existed_(fs::exists(run_)), folder_(fs::is_directory(run_)) {
+    if (!folder_) return;  // none yet, or a file (PrepareRunFolder refuses it)
+    for (const auto& entry : fs::directory_iterator(run_)) {
+      before_.insert(entry.path().filename().string());
+    }
+  }
+  ~RunFolderGuard() {
+    if (kept_) return;
+    try {
+      if (!existed_) {
+        fs::remove_all(run_);
+      } else if (folder_) {
+        for (const auto& entry : fs::directory_iterator(run_)) {
+          const std::string name = entry.path().filename().string();
+          if (before_.count(name) == 0 && IsRunOutput(entry)) fs::remove_all(entry.path());
+        }
+      }
+      if (earlier_) earlier_->Commit(StagedFolder::Mode::kMerge);
+    } catch (const std::exception& e) {
+      spdlog::error("{}: could not restore the folder as it was: {}", run_.string(), e.what());
+    }
+  }
+  RunFolderGuard(const RunFolderGuard&) = delete;
+  RunFolderGuard& operator=(const RunFolderGuard&) = delete;
+
+  // Moves the earlier run's files (PrepareRunFolder's list) aside.
+  void SetAside(const std::vector<fs::path>& files) {
+    if (files.empty()) return;
+    earlier_.emplace(run_);
+    for (const fs::path& p : files) {
+      fs::rename(p, earlier_->path() / p.filename());
+      before_.erase(p.filename().string());
+    }
+  }
+  void Keep() { kept_ = true; }
+
+ private:
+  fs::path run_;
+  bool existed_;
+  bool folder_;
+  std::set<std::string> before_;
+  std::optional<StagedFolder> earlier_;  // uncommitted at the end: removed
+  bool kept_ = false;
+};
 
 // One progress bar per stage of the test.
 class StageProgress {
@@ -229,6 +284,10 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
   ConfigReader config = ConfigReader::FromFile(sim.convert_only ? run / "config.toml" : sim.config);
   const solver::CompressionTestOptions options = solver::LoadCompressionTestOptions(config);
   const clump::Library lib = LoadLibraryReportingFailures(options.library);
+  if (const std::string beyond = solver::ClumpsBeyondContainer(options, lib);
+      !beyond.empty() && !sim.convert_only) {
+    throw Error::BadFile(sim.config.string(), beyond);
+  }
   if (sim.convert_only) {
     const liggghts::LiggghtsRun r = liggghts::ConvertOutput(deck_folder, options, run);
     fmt::print("converted {}: {} clumps, surface {:.1f} mm, peak pressure {:.2f} kPa\n",
@@ -238,10 +297,13 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
                r.peak_pressure_kPa);
     return 0;
   }
-  PrepareRunFolder(run, sim.force, HoldsFinishedRun(run) || fs::exists(run / "liggghts"));
+  RunFolderGuard guard(run);
+  guard.SetAside(
+      PrepareRunFolder(run, sim.force, HoldsFinishedRun(run) || fs::exists(run / "liggghts")));
   fs::create_directories(run);
   WriteTextAtomically(run / "config.toml", config.EffectiveToml());
   const liggghts::DeckSummary deck = liggghts::WriteDeck(options, lib, deck_folder);
+  guard.Keep();  // the deck is written: what LIGGGHTS does with it stays for the log's reader
   fmt::print(
       "deck: {} ({} templates, {} clumps to rain, {:.3f} kg; time steps {:.3g} s deposition, "
       "{:.3g} s test; {} plate steps)\n",
@@ -344,6 +406,12 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
     throw Error::BadFile(config_path.string(),
                          beyond + "; or, if it is meant, run it with --no-limits");
   }
+  if (const std::string beyond = solver::ClumpsBeyondContainer(options, lib);
+      !beyond.empty() && !sim.resume) {
+    throw Error::BadFile(config_path.string(), beyond);
+  }
+  std::optional<RunFolderGuard> guard;  // a resumed run's folder is its own already
+  if (!sim.resume) guard.emplace(run);
   if (!sim.resume && fs::exists(run)) {
     const bool finished = HoldsFinishedRun(run);
     const bool started = !finished && solver::CompressionTest::HasCheckpoint(run);
@@ -353,7 +421,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
                            "--resume " +
                                run.string() + "` or pass --force to start again");
     }
-    PrepareRunFolder(run, sim.force, finished || started, config.EffectiveToml());
+    guard->SetAside(PrepareRunFolder(run, sim.force, finished || started, config.EffectiveToml()));
   }
   fs::create_directories(run);
   if (!sim.resume) WriteTextAtomically(run / "config.toml", config.EffectiveToml());
@@ -419,6 +487,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   meta.warnings = summary.warnings;
   meta.validity = RunMetadata::Validity{summary.valid, summary.invalid_reasons};
   WriteRunMetadata(run / "metadata.json", meta);
+  if (guard) guard->Keep();
 
   fmt::print(
       "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f} "
@@ -460,18 +529,8 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
 
 int RunDemo(const Context& ctx, const DemoOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  // The vision stage and the clump builder on the shipped photo sets, as `pebbledem process`.
-  ProcessOptions vision_options;
-  vision_options.photos = options.samples / "photosets";
-  vision_options.output = options.output;
-  const int vision_rc = RunProcess(ctx, vision_options);
-  if (vision_rc != 0) return vision_rc;
-  const double process_s = SecondsSince(start);
-
-  // The library the chain just built from the photographs, through the solver's reader.
-  const clump::Library lib = LoadLibraryReportingFailures(options.output);
-
-  // The shipped demo configuration, pointed at that library, written beside it as used.
+  // The shipped demo configuration, pointed at the library the chain builds, is read before the
+  // chain starts: a samples folder without a good one writes nothing.
   const fs::path shipped = options.samples / "demo.toml";
   std::ifstream in(shipped);
   if (!in) throw Error::BadFile(shipped.string(), "cannot be read");
@@ -489,6 +548,21 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
     config_text += line + "\n";
   }
   if (!replaced) throw Error::BadField(shipped.string(), "library", "missing: expected a path");
+  ConfigReader early = ConfigReader::FromString(config_text, shipped.string());
+  solver::LoadCompressionTestOptions(early);
+
+  // The vision stage and the clump builder on the shipped photo sets, as `pebbledem process`.
+  ProcessOptions vision_options;
+  vision_options.photos = options.samples / "photosets";
+  vision_options.output = options.output;
+  const int vision_rc = RunProcess(ctx, vision_options);
+  if (vision_rc != 0) return vision_rc;
+  const double process_s = SecondsSince(start);
+
+  // The library the chain just built from the photographs, through the solver's reader.
+  const clump::Library lib = LoadLibraryReportingFailures(options.output);
+
+  // The demo configuration, written beside the library as used.
   const fs::path config_path = options.output / "demo.toml";
   WriteTextAtomically(config_path, config_text);
   ConfigReader config = ConfigReader::FromFile(config_path);

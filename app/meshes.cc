@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
+#include "pebbledem/core/names.h"
 #include "pebbledem/core/parallel.h"
 #include "pebbledem/core/progress.h"
 #include "pebbledem/study/curve.h"
@@ -225,8 +227,18 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   const clump::Library library = clump::ReadLibrary(options.library);
   for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
   const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;
-  std::vector<geometry::TriangleMesh> meshes(library.clumps.size());
   std::vector<std::string> ids;
+  for (const auto& c : library.clumps) ids.push_back(c.id);
+  // The bed is read before any mesh is made: a bad bed file costs no meshing.
+  std::vector<std::vector<Eigen::Affine3d>> placements;
+  if (!options.bed.empty()) {
+    placements = ReadBed(options.bed, ids);
+    if (std::all_of(
+            placements.begin(), placements.end(), [](const auto& p) { return p.empty(); })) {
+      throw Error::BadFile(options.bed.string(), "places no clump");
+    }
+  }
+  std::vector<geometry::TriangleMesh> meshes(library.clumps.size());
   {
     Progress progress("meshes", "clumps", library.clumps.size(), QuietProgress(ctx.quiet));
     std::mutex mutex;
@@ -241,11 +253,12 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
     });
     progress.Finish();
   }
-  for (const auto& c : library.clumps) ids.push_back(c.id);
-  WriteLibraryMeshes(out, format, ids, meshes, scale);
+  // Every file into a staging folder beside `out`, moved into it once all are written: an error
+  // on the way leaves `out` as it was (its other files are kept either way).
+  StagedFolder staged(out);
+  WriteLibraryMeshes(staged.path(), format, ids, meshes, scale);
   std::size_t placed = 0;
   if (!options.bed.empty()) {
-    const auto placements = ReadBed(options.bed, ids);
     std::vector<geometry::SceneShape> shapes;
     for (std::size_t i = 0; i < meshes.size(); ++i) {
       if (placements[i].empty()) continue;
@@ -254,9 +267,10 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
       placed += placements[i].size();
       shapes.push_back(std::move(shape));
     }
-    if (shapes.empty()) throw Error::BadFile(options.bed.string(), "places no clump");
-    geometry::WriteScene(out / ("bed" + std::string(geometry::Extension(format))), format, shapes);
+    geometry::WriteScene(
+        staged.path() / ("bed" + std::string(geometry::Extension(format))), format, shapes);
   }
+  staged.Commit(StagedFolder::Mode::kMerge);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   spdlog::info("{} clump meshes{} as {} ({}) in {:.2f} s ({} threads): {}",
@@ -277,11 +291,38 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
   const double to_mm = 1000.0 / UnitScale(options.unit);
   std::vector<std::optional<geometry::ClumpBuild>> builds(options.meshes.size());
   std::vector<std::string> errors(options.meshes.size());
+  // A mesh's file name becomes its clump's id and file names: one that is not a safe name, that
+  // is one of the library's own (library.json, metadata.json), or that an earlier mesh has, is
+  // refused before any work, in the order given.
+  std::map<std::string, fs::path> owner;
+  for (std::size_t i = 0; i < options.meshes.size(); ++i) {
+    const fs::path& file = options.meshes[i];
+    const std::string id = file.stem().string();
+    try {
+      CheckSafeId(file.string(), "file name", id);
+      CheckIdNotReserved(file.string(), "file name", id, {"library", "metadata"});
+      const auto [it, fresh] = owner.emplace(id, file);
+      if (!fresh) {
+        throw Error::BadValue(
+            file.string(),
+            "file name",
+            fmt::format("\"{}\"", id),
+            fmt::format("a name no other mesh has ({} has it: the clump id)", it->second.string()));
+      }
+    } catch (const Error& e) {
+      errors[i] = e.what();
+    }
+  }
   {
     Progress progress("meshes", "meshes", options.meshes.size(), QuietProgress(ctx.quiet));
     std::mutex mutex;
     ParallelForEach(options.meshes.size(), ctx.threads, [&](std::size_t i) {
       const fs::path& file = options.meshes[i];
+      if (!errors[i].empty()) {
+        std::lock_guard lock(mutex);
+        progress.Advance();
+        return;
+      }
       try {
         geometry::TriangleMesh mesh = geometry::ReadMesh(file, options.max_triangles);
         for (Eigen::Vector3d& v : mesh.vertices) v *= to_mm;

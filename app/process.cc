@@ -148,6 +148,9 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   vision::BatchOptions batch;
   batch.contour = options.contour;
   batch.threads = ctx.threads;
+  // contours/summary.csv and metadata.json; the library's library.json (and
+  // meshes/library.glb) and metadata.json, which a clump's <id>.json would overwrite.
+  batch.reserved_ids = {"summary.csv", "metadata.json", "library", "metadata"};
   const fs::path contours_dir = options.output / "contours";
   std::unique_ptr<Progress> progress;
   ProgressOptions progress_options;

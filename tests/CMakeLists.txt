@@ -77,6 +77,10 @@ pebbledem_add_test(liggghts_test MODULE liggghts
 # The command as a user runs it: --help, exit codes, error lines, no partial output.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)
+# No partial output on error: export, report, simulate and process refuse a bad input leaving
+# the output folder as it was.
+add_test(NAME app.partial_output COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/partial_output_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.partial_output PROPERTIES LABELS "fast;app" TIMEOUT 300)
 # `pebbledem simulate` end to end with a kill -9 and --resume, and the README's main command.
 add_test(NAME app.simulate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/simulate_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)

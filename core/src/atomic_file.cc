@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <system_error>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -98,6 +99,92 @@ void WriteTextAtomically(const fs::path& path, std::string_view text) {
   WriteFileAtomically(path, [text](std::ostream& out) {
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
   });
+}
+
+namespace {
+
+// `final_folder` as a name with a parent: "." and "out/" become their absolute form.
+fs::path Named(const fs::path& final_folder) {
+  fs::path p = final_folder.lexically_normal();
+  if (p.has_filename()) return p;
+  return fs::absolute(p).lexically_normal().parent_path();
+}
+
+void Rename(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) {
+    throw Error::BadFile(to.string(),
+                         "cannot move the finished output into place: " + ec.message());
+  }
+}
+
+}  // namespace
+
+StagedFolder::StagedFolder(fs::path final_folder) : final_path_(Named(final_folder)) {
+  temp_path_ =
+      final_path_.parent_path() / fmt::format(".{}.partial", final_path_.filename().string());
+  std::error_code ec;
+  fs::remove_all(temp_path_, ec);
+  fs::create_directories(temp_path_, ec);
+  if (ec) {
+    throw Error::BadFile(temp_path_.string(), "cannot create folder: " + ec.message());
+  }
+}
+
+StagedFolder::~StagedFolder() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(temp_path_, ec);  // best effort; nothing under the final name was touched
+  }
+}
+
+fs::path StagedFolder::FinalPathOf(const fs::path& staged) const {
+  return final_path_ / staged.lexically_relative(temp_path_);
+}
+
+void StagedFolder::Commit(Mode mode) {
+  if (committed_) return;
+  if (!fs::exists(final_path_)) {
+    Rename(temp_path_, final_path_);
+  } else if (mode == Mode::kReplace) {
+    // The earlier folder aside, the new one in, the earlier one removed: a kill between the
+    // renames leaves the earlier result complete under .NAME.old.
+    fs::path old = temp_path_;
+    old.replace_extension(".old");
+    std::error_code ec;
+    fs::remove_all(old, ec);
+    Rename(final_path_, old);
+    Rename(temp_path_, final_path_);
+    fs::remove_all(old, ec);
+  } else {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::recursive_directory_iterator(temp_path_)) {
+      if (!entry.is_directory()) files.push_back(entry.path());
+    }
+    // Every name checked before the first file moves, so a clash moves none.
+    for (const fs::path& file : files) {
+      const fs::path target = FinalPathOf(file);
+      if (fs::is_directory(target)) {
+        throw Error::BadFile(target.string(), "is a folder: cannot put a file of that name there");
+      }
+      for (fs::path up = target.parent_path(); up != final_path_ && up != up.parent_path();
+           up = up.parent_path()) {
+        if (fs::exists(up) && !fs::is_directory(up)) {
+          throw Error::BadFile(up.string(), "is a file: cannot make a folder of that name");
+        }
+      }
+    }
+    for (const fs::path& file : files) {
+      const fs::path target = FinalPathOf(file);
+      std::error_code ec;
+      fs::create_directories(target.parent_path(), ec);
+      Rename(file, target);
+    }
+    std::error_code ec;
+    fs::remove_all(temp_path_, ec);
+  }
+  committed_ = true;
 }
 
 }  // namespace pebbledem

@@ -1,6 +1,9 @@
 #include "pebbledem/core/names.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "pebbledem/core/error.h"
 
@@ -25,6 +28,21 @@ void CheckSafeId(std::string_view source, std::string_view field, std::string_vi
                           "1 to 100 letters, digits, '.', '_' or '-', not starting with '.' (it "
                           "becomes a file name)");
   }
+}
+
+void CheckIdNotReserved(std::string_view source,
+                        std::string_view field,
+                        std::string_view id,
+                        const std::vector<std::string>& reserved) {
+  if (std::find(reserved.begin(), reserved.end(), id) == reserved.end()) return;
+  std::vector<std::string> sorted = reserved;
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  throw Error::BadValue(
+      source,
+      field,
+      fmt::format("\"{}\"", id),
+      fmt::format("a name other than {} (the output folder's own files)", fmt::join(sorted, ", ")));
 }
 
 void CheckInsidePath(std::string_view source,

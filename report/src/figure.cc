@@ -87,16 +87,18 @@ std::string Data(const Figure& f) {
   return out.str();
 }
 
-std::string Script(const Figure& f, const fs::path& folder) {
+// Its files by name alone: gnuplot runs in the figure's folder (RunGnuplot), and the script still
+// works once that folder is moved (a report is drawn in a staging folder) or copied.
+std::string Script(const Figure& f) {
   std::ostringstream gp;
-  const std::string dat = (folder / (f.name + ".dat")).string();
+  const std::string dat = f.name + ".dat";
   gp << "set encoding utf8\n";
   gp << fmt::format(
       "set terminal svg size {},{} dynamic noenhanced font 'Helvetica,14' background "
       "rgb 'white'\n",
       f.width_px,
       f.height_px);
-  gp << "set output " << Quote((folder / (f.name + ".svg.part")).string()) << "\n";
+  gp << "set output " << Quote(f.name + ".svg.part") << "\n";
   std::string title = f.title;
   const bool notes_in_title = f.equal_axes || f.polar;  // no corner free of data
   if (notes_in_title) {
@@ -132,14 +134,18 @@ std::string Script(const Figure& f, const fs::path& folder) {
       "rgb 'white'\n",
       2 * f.width_px,
       2 * f.height_px);
-  gp << "set output " << Quote((folder / (f.name + ".png.part")).string()) << "\nreplot\n";
+  gp << "set output " << Quote(f.name + ".png.part") << "\nreplot\n";
   gp << "set output\n";
   return gp.str();
 }
 
 // Runs gnuplot on the script; its messages go to `log`. Returns the exit status (-1: not run).
 int RunGnuplot(const fs::path& script, const fs::path& log) {
-  return RunProgram({.arguments = {GnuplotProgram(), script.string()}, .log = log});
+  std::string program = GnuplotProgram();  // a path is taken from here, not from the folder
+  if (program.find('/') != std::string::npos) program = fs::absolute(program).string();
+  return RunProgram({.arguments = {program, script.filename().string()},
+                     .log = log,
+                     .directory = fs::absolute(script.parent_path())});
 }
 
 }  // namespace
@@ -176,7 +182,7 @@ void Draw(const Figure& f, const fs::path& folder) {
   fs::create_directories(folder);
   WriteTextAtomically(folder / (f.name + ".dat"), Data(f));
   const fs::path script = folder / (f.name + ".gp");
-  WriteTextAtomically(script, Script(f, folder));
+  WriteTextAtomically(script, Script(f));
   const fs::path log = folder / (f.name + ".log");
   const int status = RunGnuplot(script, log);
   std::string messages;

@@ -929,7 +929,10 @@ FolderKind DetectFolder(const fs::path& dir) {
 ReportSummary WriteReport(const fs::path& dir) {
   ReportSummary summary;
   summary.kind = DetectFolder(dir);
-  const fs::path out = dir / "figures" / "report";
+  // The figures and the page into a staging folder beside DIR, moved into DIR once all are
+  // drawn: a file that cannot be read half-way leaves DIR as it was (an earlier report kept).
+  StagedFolder staged(dir);
+  const fs::path out = staged.path() / "figures" / "report";
   Page page;
   page.title = fmt::format("pebbledem {}: {}", ToString(summary.kind), dir.filename().string());
   switch (summary.kind) {
@@ -943,9 +946,10 @@ ReportSummary WriteReport(const fs::path& dir) {
       StudyFigures(dir, out, page);
       break;
   }
-  summary.figures = page.figures;
+  WriteTextAtomically(staged.path() / "report.html", Html(page));
+  staged.Commit(StagedFolder::Mode::kMerge);
   summary.html = dir / "report.html";
-  WriteTextAtomically(summary.html, Html(page));
+  for (const fs::path& svg : page.figures) summary.figures.push_back(staged.FinalPathOf(svg));
   return summary;
 }
 

@@ -23,22 +23,47 @@ std::pair<int, double> CompressionTest::Impl::Draw() {
       t, options.size_ratio * d / EquivalentDiameter(library->clumps[static_cast<std::size_t>(t)])};
 }
 
-// The largest clump the draw can produce (bounding diameter, m).
-double CompressionTest::Impl::LargestClumpDiameter() const {
-  double d = 0.0;
-  for (std::size_t t = 0; t < library->clumps.size(); ++t) {
-    const double bounding = 2.0 * library->clumps[t].BoundingRadius();
+LargestClump FindLargestClump(const CompressionTestOptions& options,
+                              const clump::Library& library) {
+  LargestClump largest;
+  const auto consider = [&largest](std::size_t t, double d) {
+    if (d > largest.diameter_m) largest = {static_cast<int>(t), d};
+  };
+  for (std::size_t t = 0; t < library.clumps.size(); ++t) {
+    const double bounding = 2.0 * library.clumps[t].BoundingRadius();
     if (options.draw == DrawMode::kTable) {
       for (double class_mm : options.size_diameters_mm) {
-        d = std::max(d,
-                     options.size_ratio * 1e-3 * class_mm / EquivalentDiameter(library->clumps[t]) *
-                         bounding);
+        consider(t,
+                 options.size_ratio * 1e-3 * class_mm / EquivalentDiameter(library.clumps[t]) *
+                     bounding);
       }
     } else {
-      d = std::max(d, options.size_ratio * bounding);
+      consider(t, options.size_ratio * bounding);
     }
   }
-  return d;
+  return largest;
+}
+
+std::string ClumpsBeyondContainer(const CompressionTestOptions& options,
+                                  const clump::Library& library) {
+  const LargestClump largest = FindLargestClump(options, library);
+  const double narrowest = std::min(options.container_length_m, options.container_width_m);
+  if (largest.template_index < 0 || largest.diameter_m < narrowest) return "";
+  return fmt::format(
+      "specimen.size_ratio = {}: expected less than {:.3g}, so that the largest clump the draw "
+      "makes (template '{}', {:.1f} mm across) is narrower than the container "
+      "(container.length_m = {}, container.width_m = {})",
+      options.size_ratio,
+      options.size_ratio * narrowest / largest.diameter_m,
+      library.clumps[static_cast<std::size_t>(largest.template_index)].id,
+      1e3 * largest.diameter_m,
+      options.container_length_m,
+      options.container_width_m);
+}
+
+// The largest clump the draw can produce (bounding diameter, m).
+double CompressionTest::Impl::LargestClumpDiameter() const {
+  return FindLargestClump(options, *library).diameter_m;
 }
 
 // The insertion layer's thickness: deposition.region_height_m, or 1.25 x the largest clump

@@ -227,14 +227,14 @@ std::string Study::ConfigText(const RunSpec& spec, const ConfigReader& config) c
 }
 
 std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
-  fs::create_directories(folder_ / "configs");
-  fs::create_directories(folder_ / "runs");
-  fs::create_directories(folder_ / "logs");
-
   std::vector<RunOutcome> outcomes(specs.size());
   std::vector<RunRequest> requests(specs.size());
   std::vector<std::size_t> pending;
   std::vector<solver::CompressionTestOptions> options;
+  // Every run's configuration is read, and checked against the folder, before the first file is
+  // written: a bad value of the fifth run leaves the study folder as it was.
+  std::vector<std::string> texts(specs.size());
+  std::vector<bool> replace(specs.size(), false);
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const RunSpec& spec = specs[i];
     for (std::size_t j = 0; j < i; ++j) {
@@ -244,7 +244,8 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
     }
     ConfigReader config = Config(spec);
     options.push_back(solver::LoadCompressionTestOptions(config));
-    const std::string text = ConfigText(spec, config);
+    texts[i] = ConfigText(spec, config);
+    const std::string& text = texts[i];
     RunRequest& req = requests[i];
     req.config = folder_ / "configs" / (spec.name + ".toml");
     req.folder = folder_ / "runs" / spec.name;
@@ -259,9 +260,17 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
                                  " (another study's folder?): choose another output folder or "
                                  "pass --force to run it again");
       }
-      fs::remove_all(req.folder);
+      replace[i] = true;
     }
-    WriteTextAtomically(req.config, text);
+  }
+  fs::create_directories(folder_ / "configs");
+  fs::create_directories(folder_ / "runs");
+  fs::create_directories(folder_ / "logs");
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const RunSpec& spec = specs[i];
+    RunRequest& req = requests[i];
+    if (replace[i]) fs::remove_all(req.folder);
+    WriteTextAtomically(req.config, texts[i]);
     outcomes[i].spec = spec;
     outcomes[i].folder = req.folder;
     if (fs::exists(req.folder / "metadata.json")) {

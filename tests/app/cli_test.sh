@@ -151,9 +151,11 @@ for f in "" --force; do
 done
 check "own files: metadata.json kept" grep -q mine "$work/own-files/metadata.json"
 check "own files: config.toml kept" grep -qx '# mine' "$work/own-files/config.toml"
-# A run that failed before its first step leaves its config.toml (here: the copy of the one a
-# run of big.toml wrote); started again over it, the folder is its own, and the run goes on to
-# its own error (a pebble too big for the box).
+# A run that cannot start (a pebble too big for the box) is refused before it writes anything.
+# A folder holding only the config.toml this run would write (a run of an earlier version that
+# failed before its first step, or one killed then) is the run's own: started again over it,
+# the run goes on to its own error (here: --specimen names no specimen), and the folder is left
+# as it was. The config.toml is the one a deck-only LIGGGHTS run writes (the same keys).
 cat >"$work/big.toml" <<TOML
 library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
 [specimen]
@@ -161,14 +163,25 @@ size_ratio = 40
 TOML
 run simulate "$work/big.toml" -o "$work/failed-run"
 check "a run that cannot start: exit 1" test "$rc" -eq 1
-mkdir -p "$work/retry"
-cp "$work/failed-run/config.toml" "$work/retry/config.toml"
-run simulate "$work/big.toml" -o "$work/retry"
+check "a run that cannot start: nothing written" test ! -e "$work/failed-run"
+cat >"$work/top.toml" <<TOML
+library = "$(cd "$(dirname "$0")/../../samples/library" && pwd)"
+[specimen]
+levelling = "top"
+TOML
+run simulate "$work/top.toml" --engine liggghts --deck-only -o "$work/deck"
+check "a deck-only run: exit 0" test "$rc" -eq 0
+mkdir -p "$work/retry" "$work/no-specimen"
+cp "$work/deck/config.toml" "$work/retry/config.toml"
+run simulate "$work/top.toml" -o "$work/retry" --specimen "$work/no-specimen" --no-limits
 check "started again over its own config.toml: the run's error, not the folder's" \
-  grep -q "too large for the container" <<<"$err"
+  grep -q "holds no saved specimen" <<<"$err"
+check "started again over its own config.toml: left as it was" \
+  cmp -s "$work/deck/config.toml" "$work/retry/config.toml"
+check "started again over its own config.toml: nothing else" test "$(ls -A "$work/retry")" = config.toml
 mkdir -p "$work/retry2"
-{ cat "$work/failed-run/config.toml"; echo '# edited'; } >"$work/retry2/config.toml"
-run simulate "$work/big.toml" -o "$work/retry2"
+{ cat "$work/deck/config.toml"; echo '# edited'; } >"$work/retry2/config.toml"
+run simulate "$work/top.toml" -o "$work/retry2" --specimen "$work/no-specimen" --no-limits
 check "a config.toml that differs: the folder refused" \
   grep -q "retry2: holds 'config.toml' and no run" <<<"$err"
 check "a config.toml that differs: kept" grep -qx '# edited' "$work/retry2/config.toml"

@@ -2,6 +2,7 @@
 #include "pebbledem/core/names.h"
 
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -31,6 +32,14 @@ TEST(Names, ASafeIdIsAFileNameAndNothingElse) {
   // A control character is shown escaped, never written into the message as it is.
   EXPECT_NE(ErrorOf([] { CheckSafeId("p.toml", "id", "a\nb"); }).find("a\\x0ab"),
             std::string::npos);
+}
+
+TEST(Names, AReservedIdIsRefusedNamingTheFileFieldAndTheReservedNames) {
+  const std::vector<std::string> reserved = {"summary.csv", "library", "failed"};
+  EXPECT_EQ(ErrorOf([&] { CheckIdNotReserved("p.toml", "id", "pebble-01", reserved); }), "");
+  EXPECT_EQ(ErrorOf([&] { CheckIdNotReserved("p.toml", "id", "summary.csv", reserved); }),
+            "p.toml: id = \"summary.csv\": expected a name other than failed, library, "
+            "summary.csv (the output folder's own files)");
 }
 
 TEST(Names, APathInAnIndexStaysInsideItsFolder) {

@@ -7,7 +7,9 @@
 
 #include <fmt/format.h>
 
+#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/names.h"
 #include "pebbledem/core/parallel.h"
 #include "pebbledem/vision/contour.h"
 
@@ -42,18 +44,9 @@ namespace {
 // Writes into a hidden sibling folder and renames it into place, so <output>/<id> is either the
 // earlier complete result or the new complete one.
 void WriteWhole(const PebbleContours& contours, const fs::path& final_folder) {
-  const fs::path temp =
-      final_folder.parent_path() / fmt::format(".{}.partial", final_folder.filename().string());
-  fs::remove_all(temp);
-  try {
-    WriteContours(contours, temp);
-    fs::remove_all(final_folder);
-    fs::rename(temp, final_folder);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(temp, ec);
-    throw;
-  }
+  StagedFolder staged(final_folder);
+  WriteContours(contours, staged.path());
+  staged.Commit(StagedFolder::Mode::kReplace);
 }
 
 // A failed set's QA images: <output>/failed/<id>/ (ids are checked when the set is read).
@@ -104,9 +97,12 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
   // depend on thread timing.
   std::vector<std::optional<PhotoSet>> loaded(sets.size());
   std::map<std::string, fs::path> owner;
+  std::vector<std::string> reserved = options.reserved_ids;
+  reserved.emplace_back("failed");
   for (std::size_t i = 0; i < sets.size(); ++i) {
     try {
       PhotoSet set = LoadPhotoSet(sets[i]);
+      CheckIdNotReserved((sets[i] / "pebble.toml").string(), "id", set.id, reserved);
       auto [it, fresh] = owner.emplace(set.id, sets[i]);
       if (!fresh) {
         throw Error::BadFile((sets[i] / "pebble.toml").string(),

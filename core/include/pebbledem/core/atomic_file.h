@@ -44,4 +44,36 @@ void WriteFileAtomically(const std::filesystem::path& path,
 // Shorthand for text content already in memory.
 void WriteTextAtomically(const std::filesystem::path& path, std::string_view text);
 
+// A hidden folder beside `final_folder` (.NAME.partial, in the same parent so that the renames
+// stay on one file system) for a command that writes many files: they are written there, with
+// the layout they will have under `final_folder`, and moved into place by Commit() once all are
+// written. Without Commit() (an error on the way) the destructor removes the staging folder, and
+// `final_folder` is as it was: nothing half-written in it, an earlier result not lost. A stale
+// staging folder of an earlier, interrupted command is removed first.
+class StagedFolder {
+ public:
+  enum class Mode {
+    kReplace,  // `final_folder` becomes the staged folder (its earlier content removed)
+    kMerge,    // each staged file goes over its namesake in `final_folder`; the others are kept
+  };
+  explicit StagedFolder(std::filesystem::path final_folder);
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  // Where to write: the folder that becomes (or is merged into) final_path().
+  const std::filesystem::path& path() const { return temp_path_; }
+  const std::filesystem::path& final_path() const { return final_path_; }
+  // The path that `staged` (a path under path()) has after Commit().
+  std::filesystem::path FinalPathOf(const std::filesystem::path& staged) const;
+  // Moves the staged files into place (see Mode) and removes the staging folder. Throws Error if
+  // a rename fails (a staged file whose name is a folder in `final_folder`, say).
+  void Commit(Mode mode);
+
+ private:
+  std::filesystem::path final_path_;
+  std::filesystem::path temp_path_;
+  bool committed_ = false;
+};
+
 }  // namespace pebbledem

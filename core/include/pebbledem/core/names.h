@@ -3,7 +3,9 @@
 // checked here before they become file names or paths.
 
 #include <filesystem>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace pebbledem {
 
@@ -11,6 +13,15 @@ namespace pebbledem {
 // '.', '_', '-', not starting with '.' (no "..", no hidden file, no separator). Throws
 // pebbledem::Error naming `source`, `field` and the value.
 void CheckSafeId(std::string_view source, std::string_view field, std::string_view id);
+
+// An id that is not one of `reserved`: the names a folder holds for itself, that an id would
+// collide with as a file or folder name (a pebble "summary.csv" beside contours/summary.csv, a
+// clump "library" whose library.json would be the index). Throws pebbledem::Error naming
+// `source`, `field`, the value and the reserved names.
+void CheckIdNotReserved(std::string_view source,
+                        std::string_view field,
+                        std::string_view id,
+                        const std::vector<std::string>& reserved);
 
 // A path that must stay inside the folder it is relative to: not empty, not absolute, no ".."
 // component. Throws pebbledem::Error naming `source`, `field` and the value.

@@ -173,6 +173,19 @@ inline constexpr double kMaxCompressionSteps = 1e8;
 // Empty when the estimate is within the limits, else why not, naming the keys to check.
 std::string EstimateBeyondLimits(const RunEstimate& estimate);
 
+// The largest clump the draw can make: its template (an index into the library) and its
+// bounding diameter (m) at the scale the draw gives it.
+struct LargestClump {
+  int template_index = -1;
+  double diameter_m = 0.0;
+};
+LargestClump FindLargestClump(const CompressionTestOptions& options, const clump::Library& library);
+// Empty when the largest clump fits the container (narrower than its length and width, as the
+// rain asks of every clump it draws), else "specimen.size_ratio = V: expected ..." with the
+// bound and the clump: `simulate` asks before it writes anything.
+std::string ClumpsBeyondContainer(const CompressionTestOptions& options,
+                                  const clump::Library& library);
+
 std::string StrainLabel(double strain_percent);
 
 }  // namespace pebbledem::solver

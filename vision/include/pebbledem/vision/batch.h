@@ -35,6 +35,9 @@ struct BatchOptions {
   int threads = 1;  // pebbles processed at once
   // Called after each photo set (from worker threads, one call at a time).
   std::function<void(std::size_t done, std::size_t total)> progress;
+  // Names the caller writes from or beside the ids (summary.csv in <output>, a library's
+  // library.json): a set whose id is one of these, or "failed" (<output>/failed/), is refused.
+  std::vector<std::string> reserved_ids;
 };
 
 // `photos` is one photo set (a folder with pebble.toml) or a folder of them. Writes each pebble's
