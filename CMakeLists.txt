@@ -13,6 +13,7 @@ option(PEBBLEDEM_WERROR "Treat compiler warnings as errors" ON)
 option(PEBBLEDEM_BUILD_TESTS "Build the test suite" ON)
 option(PEBBLEDEM_BUILD_BENCH "Build the Google Benchmark executables (never run as tests)" ON)
 option(PEBBLEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PEBBLEDEM_FUZZ "Build the libFuzzer targets (clang; everything with ASan+UBSan)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(PebbledemWarnings)
@@ -35,6 +36,9 @@ if(PEBBLEDEM_BUILD_TESTS)
 endif()
 if(PEBBLEDEM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(PEBBLEDEM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # The design's module table, enforced on the target graph at configure time: a forbidden

@@ -6,6 +6,8 @@
 #   ./setup.sh demo       ... then run the main job on the shipped samples (pebbledem demo)
 #   ./setup.sh test       ... then run the whole test suite (release), and the fast tests under
 #                         ASan+UBSan (asan preset)
+#   ./setup.sh fuzz [S]   ... clang-14 and libFuzzer too, then run each fuzz target S seconds
+#                         (default 600; fuzz/run.sh)
 #
 # Idempotent: packages already installed are not touched, builds are incremental.
 set -euo pipefail
@@ -22,6 +24,8 @@ packages=(
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 # The browser test (the report pages in headless Chromium) and the LIGGGHTS comparison.
 test_packages=(chromium chromium-driver python3-selenium liggghts openmpi-bin)
+# The fuzz targets (fuzz/): clang and its libFuzzer and sanitizer runtimes.
+fuzz_packages=(clang-14 libclang-rt-14-dev)
 
 install_missing() {
   local missing=()
@@ -69,8 +73,13 @@ case "$mode" in
     build asan
     ctest --preset asan
     ;;
+  fuzz)
+    packages+=("${fuzz_packages[@]}")
+    install_missing
+    fuzz/run.sh "${2:-600}"
+    ;;
   *)
-    echo "usage: ./setup.sh [deps|build|demo|test]" >&2
+    echo "usage: ./setup.sh [deps|build|demo|test|fuzz [SECONDS]]" >&2
     exit 1
     ;;
 esac

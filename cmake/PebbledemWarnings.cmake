@@ -3,7 +3,8 @@ add_library(pebbledem_warnings INTERFACE)
 target_compile_options(pebbledem_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wold-style-cast -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Woverloaded-virtual -Wcast-align -Wnull-dereference -Wdouble-promotion
-  -Wformat=2 -Wimplicit-fallthrough -Wmisleading-indentation -Wduplicated-cond -Wlogical-op)
+  -Wformat=2 -Wimplicit-fallthrough -Wmisleading-indentation
+  $<$<CXX_COMPILER_ID:GNU>:-Wduplicated-cond -Wlogical-op>)
 if(PEBBLEDEM_WERROR)
   target_compile_options(pebbledem_warnings INTERFACE -Werror)
 endif()
@@ -11,5 +12,15 @@ endif()
 if(PEBBLEDEM_SANITIZE)
   target_compile_options(pebbledem_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(pebbledem_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(PEBBLEDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PEBBLEDEM_FUZZ needs clang (libFuzzer): use the fuzz preset")
+  endif()
+  # Every library instrumented for libFuzzer's coverage, and under the sanitizers; the fuzz
+  # targets themselves link libFuzzer's main (fuzz/CMakeLists.txt).
+  target_compile_options(pebbledem_warnings INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(pebbledem_warnings INTERFACE -fsanitize=address,undefined)
 endif()

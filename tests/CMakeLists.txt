@@ -36,6 +36,11 @@ pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
           geometry/clump_builder_test.cc geometry/mass_properties_test.cc geometry/mesh_test.cc
   LIBS pebbledem::geometry nlohmann_json::nlohmann_json fmt::fmt)
+# The fuzz targets' findings (fuzz/regressions/), each read again: a clear error, no hang.
+pebbledem_add_test(fuzz_regression_test MODULE fuzz
+  SOURCES fuzz/fuzz_regression_test.cc
+  LIBS pebbledem::geometry pebbledem::vision pebbledem::study pebbledem::solver
+       pebbledem::vision_data pebbledem::clump pebbledem::core)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc geometry/mesh_import_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core

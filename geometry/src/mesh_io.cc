@@ -5,11 +5,16 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -222,6 +227,77 @@ void WriteScene(const fs::path& file, MeshFormat format, const std::vector<Scene
 
 namespace {
 
+// A PLY header as the format defines it (Turk's PLY: "ply", format, comment, obj_info, element
+// NAME COUNT, property TYPE NAME, property list COUNT_TYPE ITEM_TYPE NAME, end_header), checked
+// before assimp reads it: assimp 5.2's PLY parser hung on a header that never ends (end_header
+// misspelt or cut off) and leaked on a malformed list property (both found by fuzz/fuzz_mesh).
+// `head` is the file's beginning; `whole_file` when it is all of it. Returns the vertex and face
+// counts; throws Error naming the file and the line.
+std::pair<long, long> CheckPlyHeader(const std::string& head,
+                                     bool whole_file,
+                                     const fs::path& file) {
+  static const std::set<std::string> kTypes = {"char",
+                                               "uchar",
+                                               "short",
+                                               "ushort",
+                                               "int",
+                                               "uint",
+                                               "float",
+                                               "double",
+                                               "int8",
+                                               "uint8",
+                                               "int16",
+                                               "uint16",
+                                               "int32",
+                                               "uint32",
+                                               "float32",
+                                               "float64"};
+  std::istringstream lines(head);
+  std::string line;
+  long vertices = 0, faces = 0;
+  std::set<std::string> elements;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    if (lines.eof() && !whole_file) break;  // a line cut off at the end of what was read
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream in(line);
+    std::vector<std::string> w{std::istream_iterator<std::string>(in),
+                               std::istream_iterator<std::string>()};
+    const auto bad = [&](const std::string& expected) {
+      throw Error::BadFile(
+          file.string(),
+          fmt::format(
+              "PLY header line {} (\"{}\"): expected {}", number, line.substr(0, 60), expected));
+    };
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "end_header") return {vertices, faces};
+    if (number == 1) {
+      if (w.size() != 1 || w[0] != "ply") bad("\"ply\"");
+    } else if (w[0] == "format") {
+      if (w.size() != 3) bad("format ascii|binary_little_endian|binary_big_endian 1.0");
+    } else if (w[0] == "element") {
+      char* end = nullptr;
+      const long count = w.size() == 3 ? std::strtol(w[2].c_str(), &end, 10) : -1;
+      if (w.size() != 3 || *end != '\0' || count < 0) bad("element NAME COUNT");
+      if (!elements.insert(w[1]).second) bad("each element declared once");
+      if (w[1] == "vertex") vertices = count;
+      if (w[1] == "face") faces = count;
+    } else if (w[0] == "property") {
+      if (elements.empty()) bad("an element before its properties");
+      const bool list = w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3]);
+      const bool scalar = w.size() == 3 && kTypes.count(w[1]);
+      if (!list && !scalar) bad("property TYPE NAME or property list COUNT_TYPE ITEM_TYPE NAME");
+    } else {
+      bad("format, comment, element, property or end_header");
+    }
+  }
+  throw Error::BadFile(file.string(),
+                       fmt::format("the PLY header has no end_header line in its first {} bytes: "
+                                   "expected a header ending with end_header",
+                                   head.size()));
+}
+
 // What a mesh file declares before it is read: a PLY header's element counts, a binary STL's
 // triangle count (checked against the file's size), or, for any other format, its size.
 void CheckDeclaredSize(const fs::path& file, long max_triangles) {
@@ -242,18 +318,8 @@ void CheckDeclaredSize(const fs::path& file, long max_triangles) {
     }
   };
   if (head.rfind("ply", 0) == 0) {
-    std::istringstream lines(head.substr(0, head.find("end_header")));
-    std::string line;
-    long vertices = 0, faces = 0;
-    while (std::getline(lines, line)) {
-      std::istringstream words(line);
-      std::string keyword, element;
-      long count = 0;
-      if (words >> keyword >> element >> count && keyword == "element") {
-        if (element == "vertex") vertices = count;
-        if (element == "face") faces = count;
-      }
-    }
+    const auto [vertices, faces] =
+        CheckPlyHeader(head, static_cast<long>(head.size()) == size, file);
     limit("vertices", vertices, 3 * max_triangles);
     limit("faces", faces, max_triangles);
     // At least "0 0 0\n" (6 bytes) a vertex in ASCII, 12 bytes in binary.
@@ -298,10 +364,15 @@ TriangleMesh ReadMesh(const fs::path& file, long max_triangles) {
   }
   CheckDeclaredSize(file, max_triangles);
   Assimp::Importer importer;
-  // Keep vertices where the file put them: no normals or other processing beyond these.
-  const aiScene* scene = importer.ReadFile(
-      file.string(),
-      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+  // Keep vertices where the file put them: no normals or other processing beyond these. The
+  // data structure is validated first (a face index out of range is refused, where assimp's
+  // later steps abort: found by fuzz/fuzz_mesh); polygons are triangulated below, not by
+  // aiProcess_Triangulate, whose ai_assert (compiled into Debian's assimp 5.2.5) aborts the
+  // program on a malformed PLY face list.
+  const aiScene* scene =
+      importer.ReadFile(file.string(),
+                        aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices |
+                            aiProcess_PreTransformVertices);
   if (scene == nullptr) {
     throw Error::BadFile(file.string(),
                          fmt::format("not a mesh assimp can read: {}", importer.GetErrorString()));
@@ -322,9 +393,12 @@ TriangleMesh ReadMesh(const fs::path& file, long max_triangles) {
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines
-      out.triangles.push_back(
-          {index[face.mIndices[0]], index[face.mIndices[1]], index[face.mIndices[2]]});
+      // Points and lines are skipped; a polygon is cut into a fan of triangles from its first
+      // corner (a scan's quads are convex).
+      for (unsigned k = 2; k < face.mNumIndices; ++k) {
+        out.triangles.push_back(
+            {index[face.mIndices[0]], index[face.mIndices[k - 1]], index[face.mIndices[k]]});
+      }
     }
   }
   if (out.triangles.empty()) throw Error::BadFile(file.string(), "holds no triangle");

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -133,6 +134,70 @@ TEST(MeshFiles, BadFilesAreRefusedNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find("junk.stl"), std::string::npos) << e.what();
   }
   EXPECT_THROW(MeshFormatFromString("fbx"), Error);
+}
+
+// A cube written as six quads (OBJ and PLY) is cut into 12 triangles by the reader's own fan
+// (assimp's Triangulate step aborts on some malformed PLY faces, so it is not used): closed, of
+// volume 8 (a 2 x 2 x 2 cube), the exact answer.
+TEST(MeshFiles, QuadFacesAreTriangulatedIntoAClosedSolidOfTheRightVolume) {
+  const pebbledem::testing::TempDir dir;
+  const char* const corners =
+      "-1 -1 -1\n1 -1 -1\n1 1 -1\n-1 1 -1\n-1 -1 1\n1 -1 1\n1 1 1\n-1 1 1\n";
+  // Each face counter-clockwise seen from outside (0-based corners).
+  const int quads[6][4] = {
+      {0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  std::string obj, ply_faces;
+  for (const char* c = corners; *c != '\0';) {
+    const char* end = std::strchr(c, '\n');
+    obj += "v " + std::string(c, end) + "\n";
+    c = end + 1;
+  }
+  for (const auto& q : quads) {
+    obj += fmt::format("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+    ply_faces += fmt::format("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
+  }
+  std::ofstream(dir.path() / "cube.obj") << obj;
+  std::ofstream(dir.path() / "cube.ply")
+      << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n"
+      << corners << ply_faces;
+  for (const char* name : {"cube.obj", "cube.ply"}) {
+    SCOPED_TRACE(name);
+    const TriangleMesh cube = ReadMesh(dir.path() / name);
+    EXPECT_EQ(cube.vertices.size(), 8u);
+    EXPECT_EQ(cube.triangles.size(), 12u);
+    const MeshProperties p = MeasureMesh(cube);
+    EXPECT_TRUE(p.closed);
+    EXPECT_NEAR(std::abs(p.volume), 8.0, 1e-9);
+  }
+}
+
+// A PLY header is checked line by line before assimp reads it (a header with no end_header hung
+// assimp's parser): each mistake is refused naming the file and the line.
+TEST(MeshFiles, AMalformedPlyHeaderIsRefusedNamingTheLine) {
+  const pebbledem::testing::TempDir dir;
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto refused = [&](const std::string& header) {
+    std::ofstream(dir.path() / "h.ply") << header << body;
+    return pebbledem::testing::ErrorOf([&] { ReadMesh(dir.path() / "h.ply"); });
+  };
+  const std::string vertex =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string no_end = refused("ply\nformat ascii 1.0\n" + vertex + face + "and_header\n");
+  EXPECT_NE(no_end.find("h.ply: PLY header line 9 (\"and_header\"): expected format, comment"),
+            std::string::npos)
+      << no_end;
+  const std::string twice =
+      refused("ply\nformat ascii 1.0\n" + vertex + face + face + "end_header\n");
+  EXPECT_NE(twice.find("line 9 (\"element face 1\"): expected each element declared once"),
+            std::string::npos)
+      << twice;
+  const std::string list = refused("ply\nformat ascii 1.0\n" + vertex +
+                                   "element face 1\nproperty list u z\nend_header\n");
+  EXPECT_NE(list.find("line 8 (\"property list u z\"): expected property TYPE NAME or"),
+            std::string::npos)
+      << list;
 }
 
 // A file that declares more than it could hold or than the limit allows is refused before it is

@@ -50,7 +50,7 @@ Json ParseJsonFile(const fs::path& file) {
   }
   try {
     return Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number like 1e9999
     throw Error::BadFile(file.string(), fmt::format("not valid JSON: {}", e.what()));
   }
 }
