@@ -32,6 +32,7 @@ inline std::filesystem::path WriteInput(const std::uint8_t* data,
                                         std::size_t size,
                                         const std::string& name) {
   const std::filesystem::path file = ScratchFolder() / name;
+  std::filesystem::create_directories(file.parent_path());
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return file;

@@ -45,7 +45,9 @@ pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc geometry/mesh_import_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core
        opencv_imgcodecs nlohmann_json::nlohmann_json)
-pebbledem_add_test(vision_test MODULE vision
+# Fast in release (seconds; the shipped samples' table 11 s), four to six times that under ASan,
+# where 60 s was too close (ContourSamples 45 s with a second job on the machine): 240 s.
+pebbledem_add_test(vision_test MODULE vision TIMEOUT 240
   SOURCES vision/photo_set_test.cc vision/contour_samples_test.cc vision/contour_test.cc
           vision/synthetic_photo_test.cc
   LIBS pebbledem::vision pebbledem::vision_synthetic opencv_core opencv_imgproc opencv_imgcodecs
@@ -79,13 +81,14 @@ pebbledem_add_test(liggghts_test MODULE liggghts
   SOURCES liggghts/liggghts_test.cc
   LIBS pebbledem::liggghts pebbledem::solver pebbledem::clump pebbledem::core fmt::fmt)
 
-# The command as a user runs it: --help, exit codes, error lines, no partial output.
+# The command as a user runs it: --help, exit codes, error lines, no partial output. Under ASan
+# the two take 64-94 s and 112-132 s (a second job on the machine): 600 s.
 add_test(NAME app.cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh" $<TARGET_FILE:pebbledem>)
-set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 300)
+set_tests_properties(app.cli PROPERTIES LABELS "fast;app" TIMEOUT 600)
 # No partial output on error: export, report, simulate and process refuse a bad input leaving
 # the output folder as it was.
 add_test(NAME app.partial_output COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/partial_output_test.sh" $<TARGET_FILE:pebbledem>)
-set_tests_properties(app.partial_output PROPERTIES LABELS "fast;app" TIMEOUT 300)
+set_tests_properties(app.partial_output PROPERTIES LABELS "fast;app" TIMEOUT 600)
 # `pebbledem simulate` end to end with a kill -9 and --resume, and the README's main command.
 add_test(NAME app.simulate COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/simulate_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.simulate PROPERTIES LABELS "slow;app" TIMEOUT 900)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -227,6 +228,12 @@ void WriteScene(const fs::path& file, MeshFormat format, const std::vector<Scene
 
 namespace {
 
+std::string LowerExtension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
 // A PLY header as the format defines it (Turk's PLY: "ply", format, comment, obj_info, element
 // NAME COUNT, property TYPE NAME, property list COUNT_TYPE ITEM_TYPE NAME, end_header), checked
 // before assimp reads it: assimp 5.2's PLY parser hung on a header that never ends (end_header
@@ -317,7 +324,10 @@ void CheckDeclaredSize(const fs::path& file, long max_triangles) {
                       max_triangles));
     }
   };
-  if (head.rfind("ply", 0) == 0) {
+  // A PLY by its name or by its first word in any case: assimp's PLY reader takes both.
+  std::string first_word = head.substr(0, 3);
+  for (char& c : first_word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (first_word == "ply" || LowerExtension(file) == ".ply") {
     const auto [vertices, faces] =
         CheckPlyHeader(head, static_cast<long>(head.size()) == size, file);
     limit("vertices", vertices, 3 * max_triangles);
@@ -361,6 +371,16 @@ TriangleMesh ReadMesh(const fs::path& file, long max_triangles) {
   if (!fs::is_regular_file(file)) {
     throw Error::BadFile(file.string(),
                          "cannot be read (expected a mesh file: STL, OBJ, PLY, glTF)");
+  }
+  // Only the formats named: assimp picks a reader by content where the name says nothing, and
+  // one it was not asked for (a PLY reader for any file holding "ply" near its start) is one
+  // more parser a stranger's file reaches.
+  static const std::set<std::string> kReadable = {".stl", ".obj", ".ply", ".gltf", ".glb"};
+  if (kReadable.count(LowerExtension(file)) == 0) {
+    throw Error::BadFile(file.string(),
+                         fmt::format("has the extension \"{}\": expected .stl, .obj, .ply, .gltf "
+                                     "or .glb (a mesh file: STL, OBJ, PLY, glTF)",
+                                     file.extension().string().substr(0, 20)));
   }
   CheckDeclaredSize(file, max_triangles);
   Assimp::Importer importer;

@@ -1,8 +1,11 @@
 // The inputs of the fuzz targets' findings (fuzz/regressions/TARGET/), each read again by the
-// reader that failed on it (fuzz/readers.h): each is a bad input, so each must now be refused
-// with a pebbledem::Error (the one line `main` prints), in the time of a fast test. Before their
-// fixes: number-overflow.json escaped as nlohmann's out_of_range (an abort in the fuzz target, a
-// message naming no file in `pebbledem`), ply-header-without-end.ply hung `import`.
+// reader that failed on it (fuzz/readers.h), in the time of a fast test: each now either reads
+// or is refused with a pebbledem::Error (the one line `main` prints); any other exception fails
+// the test, an abort or a hang (the test's timeout) fails it too. Before their fixes:
+// number-overflow.json escaped as nlohmann's out_of_range (a message naming no file),
+// ply-header-without-end.ply and ply-capitalised-header.ply hung `import` inside assimp,
+// ply-face-index-out-of-range.ply and ply-face-list-malformed.ply aborted it (assimp's asserts).
+// Those whose whole fix is a refusal are expected refused (`must_refuse`).
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -34,25 +37,37 @@ std::vector<fs::path> KeptInputs(const std::string& target) {
   return files;
 }
 
+// Reads every kept input of `target`; those named in `must_refuse` must be refused.
 template <typename Reader>
-void ExpectEveryKeptInputRefused(const std::string& target, Reader read) {
+void ReadEveryKeptInput(const std::string& target,
+                        Reader read,
+                        const std::vector<std::string>& must_refuse) {
   const std::vector<fs::path> inputs = KeptInputs(target);
   ASSERT_FALSE(inputs.empty()) << "no kept inputs under fuzz/regressions/" << target;
   for (const fs::path& input : inputs) {
     SCOPED_TRACE(input.string());
     const std::vector<std::uint8_t> bytes = Bytes(input);
-    EXPECT_TRUE(read(bytes.data(), bytes.size()));
+    const bool refused = read(bytes.data(), bytes.size());
+    const std::string name = input.filename().string();
+    if (std::find(must_refuse.begin(), must_refuse.end(), name) != must_refuse.end()) {
+      EXPECT_TRUE(refused);
+    }
   }
   std::error_code ec;
   fs::remove_all(ScratchFolder(), ec);
 }
 
-TEST(FuzzRegressions, EveryKeptClumpJsonIsAClearError) {
-  ExpectEveryKeptInputRefused("fuzz_clump_json", ReadClumpJson);
+TEST(FuzzRegressions, EveryKeptClumpJsonIsReadOrAClearError) {
+  ReadEveryKeptInput("fuzz_clump_json", ReadClumpJson, {"number-overflow.json"});
 }
 
-TEST(FuzzRegressions, EveryKeptMeshIsAClearErrorNotAHang) {
-  ExpectEveryKeptInputRefused("fuzz_mesh", ReadMeshFile);
+TEST(FuzzRegressions, EveryKeptMeshIsReadOrAClearErrorNeverAHangOrAnAbort) {
+  ReadEveryKeptInput("fuzz_mesh",
+                     ReadMeshFile,
+                     {"ply-header-without-end.ply",
+                      "ply-capitalised-header.ply",
+                      "ply-list-property-malformed.ply",
+                      "ply-face-index-out-of-range.ply"});
 }
 
 }  // namespace

@@ -134,6 +134,12 @@ TEST(MeshFiles, BadFilesAreRefusedNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find("junk.stl"), std::string::npos) << e.what();
   }
   EXPECT_THROW(MeshFormatFromString("fbx"), Error);
+  // Only the formats named are read: assimp would pick a reader by content for any other name.
+  std::ofstream(dir.path() / "scan.xyz") << "ply\nformat ascii 1.0\n";
+  const std::string other = pebbledem::testing::ErrorOf([&] { ReadMesh(dir.path() / "scan.xyz"); });
+  EXPECT_NE(other.find("scan.xyz: has the extension \".xyz\": expected .stl, .obj, .ply"),
+            std::string::npos)
+      << other;
 }
 
 // A cube written as six quads (OBJ and PLY) is cut into 12 triangles by the reader's own fan
@@ -188,6 +194,10 @@ TEST(MeshFiles, AMalformedPlyHeaderIsRefusedNamingTheLine) {
   EXPECT_NE(no_end.find("h.ply: PLY header line 9 (\"and_header\"): expected format, comment"),
             std::string::npos)
       << no_end;
+  // assimp takes "Ply" for a PLY too, and hung on this one (fuzz/regressions/fuzz_mesh).
+  const std::string capital = refused("Ply\nformat ascii 1.0\n" + vertex + face + "end_header\n");
+  EXPECT_NE(capital.find("h.ply: PLY header line 1 (\"Ply\"): expected \"ply\""), std::string::npos)
+      << capital;
   const std::string twice =
       refused("ply\nformat ascii 1.0\n" + vertex + face + face + "end_header\n");
   EXPECT_NE(twice.find("line 9 (\"element face 1\"): expected each element declared once"),

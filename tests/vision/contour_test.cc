@@ -444,48 +444,6 @@ TEST(RegionStep, AGreyPhotographOrAnEmptyOneIsStillAClearError) {
   EXPECT_NE(empty.find("found no pebble by its colour either"), std::string::npos) << empty;
 }
 
-// The colour check on the desk-lamp catalogue's lamp-08-card: a grey stone (albedo 0.52) on grey
-// card, whose rim is about as bright as the card, so the faint halo where it meets the sheet
-// carries its LoG outline 2 to 4 px outwards on the lit side. Its outlines close, so the region
-// step is not asked; the colour check cuts the halo's band away, against the renderer's truth.
-// Off, the LoG's outline is kept as it is; on a grey photograph there is no colour to check.
-TEST(ColourCheck, CutsTheHaloBandFromAGreyStonesOutlineOnGreyCard) {
-  TempDir dir;
-  SyntheticSample s = LampCatalogue()[7];
-  ASSERT_EQ(s.id, "lamp-08-card");
-  const SyntheticTruth truth = WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
-  const PhotoSet set = LoadPhotoSet(dir / s.id);
-  ContourOptions log_only;
-  log_only.edge.colour_check = false;
-  const PebbleContours before = ExtractContours(set, log_only);
-  const PebbleContours after = ExtractContours(set, ContourOptions{});
-  for (View view : kAllViews) {
-    SCOPED_TRACE(ToString(view));
-    const fs::path truth_mask = dir / s.id / "truth" / (std::string(ToString(view)) + "_mask.png");
-    EXPECT_EQ(before.view(view).segmentation, Segmentation::kLog);
-    EXPECT_EQ(after.view(view).segmentation, Segmentation::kLogAndColour);
-    EXPECT_GT(after.view(view).colour_agreement, 0.9);
-    // Measured 0.958-0.974 without the check (under the 0.97 in two views), 0.985-0.994
-    // with it.
-    EXPECT_LT(TruthIou(before.view(view).mask, truth_mask), 0.976);
-    EXPECT_GE(TruthIou(after.view(view).mask, truth_mask), 0.98);
-  }
-  // The halo made every dimension 1.4-2.5 % large; with the check within 1 % (measured
-  // 0.1-0.5 %).
-  EXPECT_GT(before.height_mm, 1.015 * truth.height_mm);
-  EXPECT_NEAR(after.length_mm, truth.length_mm, 0.01 * truth.length_mm);
-  EXPECT_NEAR(after.width_mm, truth.width_mm, 0.01 * truth.width_mm);
-  EXPECT_NEAR(after.height_mm, truth.height_mm, 0.01 * truth.height_mm);
-
-  s.photo.color = false;
-  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "grey");
-  const PebbleContours grey = ExtractContours(LoadPhotoSet(dir / "grey"), ContourOptions{});
-  for (View view : kAllViews) {
-    EXPECT_EQ(grey.view(view).segmentation, Segmentation::kLog);
-    EXPECT_LT(grey.view(view).colour_agreement, 0.0);
-  }
-}
-
 // The same scene photographed at 2.5 times the resolution (each view resampled, its scale in
 // pebble.toml divided by 2.5) gives the same outline: the lens blur and penumbrae grow with the
 // pixels, and so do sigma and the penumbra limit (max(3, 1.5 sigma)). With the limit fixed at
@@ -512,8 +470,9 @@ TEST(EdgeStage, ALargerPhotographOfTheSameSceneGivesTheSameOutline) {
                         mm[1] / 2.5,
                         mm[2] / 2.5));
   const PhotoSet large_set = LoadPhotoSet(dir / "large");
-  ContourOptions log_only;
+  ContourOptions log_only;  // the LoG edge stage alone: what the limit's scaling is about
   log_only.edge.region_fallback = false;
+  log_only.edge.colour_check = false;
   const PebbleContours a = ExtractContours(small_set, log_only);
   const PebbleContours b = ExtractContours(large_set, log_only);
   // Measured: within 0.3 % of each other and 0.8 % of the truth.

@@ -143,5 +143,48 @@ TEST(LampCatalogue, TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesO
   EXPECT_GE(after.colour_views, 40);
 }
 
+// The colour check on the desk-lamp catalogue's lamp-08-card: a grey stone (albedo 0.52) on grey
+// card, whose rim is about as bright as the card, so the faint halo where it meets the sheet
+// carries its LoG outline 2 to 4 px outwards on the lit side. Its outlines close, so the region
+// step is not asked; the colour check cuts the halo's band away, against the renderer's truth.
+// Off, the LoG's outline is kept as it is; on a grey photograph there is no colour to check.
+// Slow (7 s in release, over a minute under ASan): GrabCut on nine 960 x 720 views.
+TEST(ColourCheck, CutsTheHaloBandFromAGreyStonesOutlineOnGreyCard) {
+  testing::TempDir dir;
+  SyntheticSample s = LampCatalogue()[7];
+  ASSERT_EQ(s.id, "lamp-08-card");
+  const SyntheticTruth truth = WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  const PhotoSet set = LoadPhotoSet(dir / s.id);
+  ContourOptions log_only;
+  log_only.edge.colour_check = false;
+  const PebbleContours before = ExtractContours(set, log_only);
+  const PebbleContours after = ExtractContours(set, ContourOptions{});
+  for (View view : kAllViews) {
+    SCOPED_TRACE(ToString(view));
+    const fs::path truth_mask = dir / s.id / "truth" / (std::string(ToString(view)) + "_mask.png");
+    EXPECT_EQ(before.view(view).segmentation, Segmentation::kLog);
+    EXPECT_EQ(after.view(view).segmentation, Segmentation::kLogAndColour);
+    EXPECT_GT(after.view(view).colour_agreement, 0.9);
+    // Measured 0.958-0.974 without the check (under the 0.97 in two views), 0.985-0.994
+    // with it.
+    EXPECT_LT(TruthIou(before.view(view).mask, truth_mask), 0.976);
+    EXPECT_GE(TruthIou(after.view(view).mask, truth_mask), 0.98);
+  }
+  // The halo made every dimension 1.4-2.5 % large; with the check within 1 % (measured
+  // 0.1-0.5 %).
+  EXPECT_GT(before.height_mm, 1.015 * truth.height_mm);
+  EXPECT_NEAR(after.length_mm, truth.length_mm, 0.01 * truth.length_mm);
+  EXPECT_NEAR(after.width_mm, truth.width_mm, 0.01 * truth.width_mm);
+  EXPECT_NEAR(after.height_mm, truth.height_mm, 0.01 * truth.height_mm);
+
+  s.photo.color = false;
+  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "grey");
+  const PebbleContours grey = ExtractContours(LoadPhotoSet(dir / "grey"), ContourOptions{});
+  for (View view : kAllViews) {
+    EXPECT_EQ(grey.view(view).segmentation, Segmentation::kLog);
+    EXPECT_LT(grey.view(view).colour_agreement, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace pebbledem::vision
