@@ -90,9 +90,23 @@ LiggghtsRun ConvertOutput(const fs::path& folder,
   if (!fs::is_regular_file(folder / "deck.json")) {
     throw Error::BadFile((folder / "deck.json").string(), "not found: the deck's plan is needed");
   }
-  const nlohmann::json deck = nlohmann::json::parse(std::ifstream(folder / "deck.json"));
-  const double v = deck.at("plate_speed_m_s").get<double>();
-  const double dt = deck.at("time_step_test_s").get<double>();
+  // The deck's plan, as `simulate --engine liggghts` wrote it; a hand-edited or damaged one is
+  // refused naming the file (nlohmann's own exception named none).
+  const fs::path plan = folder / "deck.json";
+  double v = 0.0, dt = 0.0;
+  std::vector<double> template_mass;
+  try {
+    const nlohmann::json deck = nlohmann::json::parse(std::ifstream(plan));
+    v = deck.at("plate_speed_m_s").get<double>();
+    dt = deck.at("time_step_test_s").get<double>();
+    template_mass = deck.at("template_mass_kg").get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error::BadFile(
+        plan.string(),
+        fmt::format("is not the deck's plan as simulate wrote it (plate_speed_m_s, "
+                    "time_step_test_s, template_mass_kg): {}",
+                    e.what()));
+  }
   const double layer = o.layer_thickness_m;
   const double area = o.plate_length_m * o.plate_width_m;
 
@@ -103,7 +117,6 @@ LiggghtsRun ConvertOutput(const fs::path& folder,
   r.plate_start_m = log.plate_start_m;
   // The clumps left after levelling: each body's mass as LIGGGHTS integrates it, and its
   // template, whose exact mass the deck gave.
-  const std::vector<double> template_mass = deck.at("template_mass_kg");
   for (const auto& row : DumpRows(folder / "specimen_bodies.txt", 2)) {
     ++r.clumps;
     r.mass_kg += row[0];

@@ -155,6 +155,26 @@ TEST(LiggghtsDeck, ScalesBySizeRatioAndRefusesASizeTable) {
   }
 }
 
+// A deck.json that is not the plan simulate wrote (a hand edit, a damaged file) is refused
+// naming the file and the keys, before any output is read: nlohmann's own exception named none.
+TEST(LiggghtsConvert, ADamagedDeckPlanIsRefusedNamingTheFile) {
+  TempDir dir;
+  const clump::Library lib = OneSphere(dir / "lib");
+  const solver::CompressionTestOptions o = Options(lib.folder);
+  const fs::path deck = dir / "deck";
+  WriteDeck(o, lib, deck);
+  for (const char* text :
+       {"{\"plate_speed_m_s\": 1e99999}", "{\"plate_speed_m_s\": \"fast\"}", "[1]"}) {
+    SCOPED_TRACE(text);
+    WriteFile(deck / "deck.json", text);
+    const std::string message =
+        pebbledem::testing::ErrorOf([&] { ConvertOutput(deck, o, dir / "run"); });
+    EXPECT_NE(message.find("deck.json: is not the deck's plan as simulate wrote it"),
+              std::string::npos)
+        << message;
+  }
+}
+
 TEST(LiggghtsConvert, WritesTheCurveAndTheContactStatisticsOfTheEnginesOutput) {
   TempDir dir;
   const clump::Library lib = OneSphere(dir / "lib");
