@@ -228,10 +228,13 @@ void WriteScene(const fs::path& file, MeshFormat format, const std::vector<Scene
 
 namespace {
 
+std::string Lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
 std::string LowerExtension(const fs::path& file) {
-  std::string ext = file.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
+  return Lowercase(file.extension().string());
 }
 
 // A PLY header as the format defines it (Turk's PLY: "ply", format, comment, obj_info, element
@@ -325,9 +328,7 @@ void CheckDeclaredSize(const fs::path& file, long max_triangles) {
     }
   };
   // A PLY by its name or by its first word in any case: assimp's PLY reader takes both.
-  std::string first_word = head.substr(0, 3);
-  for (char& c : first_word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (first_word == "ply" || LowerExtension(file) == ".ply") {
+  if (Lowercase(head.substr(0, 3)) == "ply" || LowerExtension(file) == ".ply") {
     const auto [vertices, faces] =
         CheckPlyHeader(head, static_cast<long>(head.size()) == size, file);
     limit("vertices", vertices, 3 * max_triangles);

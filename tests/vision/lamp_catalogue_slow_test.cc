@@ -37,16 +37,9 @@ struct Measured {
   double min_log_iou = 1.0;              // the worst view not found by the region step
 };
 
-const char* Tag(Segmentation s) {
-  switch (s) {
-    case Segmentation::kRegion:
-      return " (region)";
-    case Segmentation::kLogAndColour:
-      return " (log+colour)";
-    case Segmentation::kLog:
-      break;
-  }
-  return "";
+// " (region)", " (log+colour)": which step found a view, where it was not the LoG alone.
+std::string Tag(Segmentation s) {
+  return s == Segmentation::kLog ? "" : fmt::format(" ({})", ToString(s));
 }
 
 Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, bool print) {
