@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -28,8 +29,43 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<const char*, 6> kCheckpoints = {
-    "0.00", "1.13", "2.26", "3.39", "4.52", "5.65"};
+// A run's checkpoints, as its files name them: force_pdf_<s>.csv, directions_<s>.csv,
+// vtk/force_chains_<s>.vtp, vtk/velocity_<s>.vtp, the strain s in percent (digits, a point,
+// digits), sorted by strain. Taken from the folder, not from a list of the paper's strains,
+// so a run with other compression.checkpoints_percent gets its figures. A name of any other
+// form is not a checkpoint (and never reaches a figure's name or the page).
+struct Checkpoint {
+  double strain_percent;
+  std::string label;  // as in the file names
+};
+
+std::vector<Checkpoint> RunCheckpoints(const fs::path& dir) {
+  std::map<double, std::string> found;
+  const auto scan =
+      [&](const fs::path& folder,
+          std::initializer_list<std::pair<std::string_view, std::string_view>> names) {
+        std::error_code ec;
+        if (!fs::is_directory(folder, ec)) return;
+        for (const auto& e : fs::directory_iterator(folder, ec)) {
+          const std::string name = e.path().filename().string();
+          for (const auto& [prefix, suffix] : names) {
+            if (name.size() <= prefix.size() + suffix.size() || !name.starts_with(prefix) ||
+                !name.ends_with(suffix)) {
+              continue;
+            }
+            const std::string label =
+                name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+            if (!std::regex_match(label, std::regex("[0-9]+\\.[0-9]+"))) continue;
+            found.emplace(std::stod(label), label);
+          }
+        }
+      };
+  scan(dir, {{"force_pdf_", ".csv"}, {"directions_", ".csv"}});
+  scan(dir / "vtk", {{"force_chains_", ".vtp"}, {"velocity_", ".vtp"}});
+  std::vector<Checkpoint> out;
+  for (const auto& [strain, label] : found) out.push_back({strain, label});
+  return out;
+}
 
 std::string ReadText(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -485,7 +521,9 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   pdf.title = "Normalised contact forces";
   pdf.x_label = "normal force / mean normal force (-)";
   pdf.y_label = "probability density (-)";
-  for (const char* s : kCheckpoints) {
+  const std::vector<Checkpoint> checkpoints = RunCheckpoints(dir);
+  for (const Checkpoint& c : checkpoints) {
+    const std::string& s = c.label;
     const fs::path file = dir / fmt::format("force_pdf_{}.csv", s);
     if (!fs::is_regular_file(file)) continue;
     Series series = PdfSeries(ReadCsvCells(file), 0, All, fmt::format("strain {} %", s));
@@ -499,10 +537,13 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
               "checkpoints (Figures 12, 13, 20).");
   }
 
+  // The roses of the test's second half, as the paper's (3.39, 4.52 and 5.65 % of a test to
+  // 5.65 %): the checkpoints at or past half the last one's strain.
   std::vector<std::pair<std::string, Rows>> directions;  // strain, its directions file
-  for (const char* strain : {"3.39", "4.52", "5.65"}) {
-    const fs::path file = dir / fmt::format("directions_{}.csv", strain);
-    if (fs::is_regular_file(file)) directions.emplace_back(strain, ReadCsvCells(file));
+  for (const Checkpoint& c : checkpoints) {
+    if (c.strain_percent < 0.5 * checkpoints.back().strain_percent) continue;
+    const fs::path file = dir / fmt::format("directions_{}.csv", c.label);
+    if (fs::is_regular_file(file)) directions.emplace_back(c.label, ReadCsvCells(file));
   }
   AddRoses(
       page,
@@ -527,7 +568,8 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
       });
   page.sections.push_back(HtmlTable(dir / "contact_forces.csv",
                                     "Contact forces at the checkpoints (the paper's Table 2)"));
-  for (const char* s : kCheckpoints) {
+  for (const Checkpoint& c : checkpoints) {
+    const std::string& s = c.label;
     if (auto f = ForceChainFigure(dir / "vtk" / fmt::format("force_chains_{}.vtp", s), s)) {
       AddFigure(page,
                 *f,

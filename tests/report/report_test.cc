@@ -279,6 +279,42 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   EXPECT_EQ(html.find("http"), html.find("http://www.w3.org"));  // nothing fetched but XML names
 }
 
+// A run pressed with other compression.checkpoints_percent (0.5, 1 and 2 %) gets its figures:
+// the report takes the checkpoints from the run's files (it held the paper's six strains as
+// text, and such a run's PDFs, roses and force chains were silently left out).
+TEST(Report, ARunWithOtherCheckpointsGetsItsFigures) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  FakeRun(run);
+  for (const auto& [from, to] : {std::pair{"0.00", "0.50"}, {"3.39", "1.00"}, {"5.65", "2.00"}}) {
+    for (const char* kind : {"force_pdf", "directions"}) {
+      fs::rename(run / fmt::format("{}_{}.csv", kind, from),
+                 run / fmt::format("{}_{}.csv", kind, to));
+    }
+  }
+  fs::rename(run / "vtk" / "force_chains_3.39.vtp", run / "vtk" / "force_chains_1.00.vtp");
+  fs::rename(run / "vtk" / "velocity_3.39.vtp", run / "vtk" / "velocity_1.00.vtp");
+  // Not checkpoints: names of another form are left alone, never drawn.
+  WriteFile(run / "force_pdf_<b>.csv", "x\n");
+  WriteFile(run / "directions_1.csv", "x\n");
+  const ReportSummary summary = WriteReport(run);
+  const fs::path figures = run / "figures" / "report";
+  EXPECT_EQ(summary.figures.size(), 7u);  // curve, PDF, three roses, chains, velocities
+  const auto pdf_texts = Texts(ReadFile(figures / "force_pdf.svg"));
+  EXPECT_EQ(PlotCount(ReadFile(figures / "force_pdf.svg")), 3);
+  for (const char* t : {"strain 0.50 %", "strain 1.00 %", "strain 2.00 %"}) {
+    EXPECT_TRUE(pdf_texts.count(t)) << t;
+  }
+  // The roses of the second half: 1 and 2 % (at or past half of 2 %), not 0.5 %.
+  EXPECT_EQ(PlotCount(ReadFile(figures / "rose_XOZ.svg")), 2);
+  EXPECT_TRUE(fs::exists(figures / "force_chains_1.00.svg"));
+  EXPECT_TRUE(fs::exists(figures / "velocity_1.00.svg"));
+  const std::string html = ReadFile(summary.html);
+  EXPECT_NE(html.find("Force chains at strain 1.00 %"), std::string::npos);
+  EXPECT_EQ(html.find("&lt;b&gt;"), std::string::npos);
+  EXPECT_EQ(html.find("<b>"), std::string::npos);
+}
+
 TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   TempDir dir;
   WriteFile(dir / "cal" / "calibration.csv",
