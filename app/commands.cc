@@ -333,16 +333,16 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
   meta.timings_s = {{"liggghts", engine_s}, {"total", SecondsSince(start)}};
   meta.assumptions = deck.differences;
   meta.notes = {{"engine", "liggghts"},
-                {"mpi_processes", std::to_string(sim.processes)},
-                {"clumps", std::to_string(r.clumps)},
-                {"spheres", std::to_string(r.spheres)},
-                {"mass_kg", fmt::format("{:.6g}", r.mass_kg)},
-                {"planned_mass_kg", fmt::format("{:.6g}", deck.planned_mass_kg)},
-                {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * r.surface_mean_m)},
-                {"surface_max_mm", fmt::format("{:.2f}", 1e3 * r.surface_max_m)},
-                {"peak_pressure_kPa", fmt::format("{:.4g}", r.peak_pressure_kPa)},
-                {"time_step_deposition_s", fmt::format("{:.4g}", deck.time_step_deposition_s)},
-                {"time_step_test_s", fmt::format("{:.4g}", deck.time_step_test_s)}};
+                {"mpi_processes", sim.processes},
+                {"clumps", r.clumps},
+                {"spheres", r.spheres},
+                {"mass_kg", r.mass_kg},
+                {"planned_mass_kg", deck.planned_mass_kg},
+                {"surface_mean_mm", 1e3 * r.surface_mean_m},
+                {"surface_max_mm", 1e3 * r.surface_max_m},
+                {"peak_pressure_kPa", r.peak_pressure_kPa},
+                {"time_step_deposition_s", deck.time_step_deposition_s},
+                {"time_step_test_s", deck.time_step_test_s}};
   WriteRunMetadata(run / "metadata.json", meta);
   fmt::print(
       "specimen (LIGGGHTS): {} clumps ({} spheres, {:.3f} kg), surface {:.1f} mm (layer "
@@ -450,37 +450,37 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   meta.timings_s = summary.timings_s;
   meta.timings_s.emplace_back("total", SecondsSince(start));
   meta.assumptions = summary.assumptions;
-  meta.notes = {
-      {"resumed", sim.resume ? "yes (timings are this session's)" : "no"},
-      {"specimen_from",
-       specimen.empty() ? std::string("this run")
-                        : fs::absolute(sim.specimen).lexically_normal().string()},
-      {"clumps", std::to_string(sp.clumps)},
-      {"spheres", std::to_string(sp.spheres)},
-      {"clumps_removed_by_levelling", std::to_string(sp.clumps_removed_by_levelling)},
-      {"surface_mean_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_m)},
-      {"surface_max_mm", fmt::format("{:.2f}", 1e3 * sp.surface_max_m)},
-      {"porosity", fmt::format("{:.4f}", sp.porosity)},
-      {"porosity_layer", fmt::format("{:.4f}", sp.porosity_layer)},
-      {"surface_mean_under_plate_mm", fmt::format("{:.2f}", 1e3 * sp.surface_mean_under_plate_m)},
-      {"surface_std_under_plate_mm", fmt::format("{:.2f}", 1e3 * sp.surface_std_under_plate_m)},
-      {"lid_peak_pressure_kPa", fmt::format("{:.3g}", sp.lid_peak_pressure_kPa)},
-      {"plate_zero_mm", fmt::format("{:.2f}", 1e3 * sp.plate_zero_m)},
-      {"plate_gap_mm", fmt::format("{:.3f}", 1e3 * sp.plate_gap_m)},
-      {"first_contact_penetration_mm", fmt::format("{:.3f}", summary.first_contact_penetration_mm)},
-      {"plate_pebbles", std::to_string(summary.plate_pebbles)},
-      {"floor_pebble_share_max", fmt::format("{:.3f}", summary.floor_pebble_share_max)},
-      {"max_overlap_fraction", fmt::format("{:.4f}", summary.max_overlap_fraction)},
-      {"coordination_number", fmt::format("{:.3f}", sp.coordination_number)},
-      {"floor_force_over_weight", fmt::format("{:.4f}", sp.floor_force_over_weight)},
-      {"peak_pressure_kPa", fmt::format("{:.4g}", summary.peak_pressure_kPa)},
-      {"inertial_number", fmt::format("{:.3g}", summary.inertial_number)},
-      {"quasi_static", summary.quasi_static ? "yes" : "no"},
-      {"time_step_deposition_s", fmt::format("{:.4g}", summary.time_step_deposition_s)},
-      {"time_step_test_s", fmt::format("{:.4g}", summary.time_step_test_s)},
-      {"steps", std::to_string(summary.steps)},
-      {"peak_resident_MB", fmt::format("{:.0f}", PeakResidentMegabytes())},
-      {"mean_diameter_mm", fmt::format("{:.2f}", 1e3 * sp.mean_diameter_m)}};
+  // Numbers as numbers, in the units their keys name (metadata format 2).
+  meta.notes = {{"resumed", sim.resume},  // timings are this session's when true
+                {"specimen_from",
+                 specimen.empty() ? std::string("this run")
+                                  : fs::absolute(sim.specimen).lexically_normal().string()},
+                {"clumps", sp.clumps},
+                {"spheres", sp.spheres},
+                {"clumps_removed_by_levelling", sp.clumps_removed_by_levelling},
+                {"surface_mean_mm", 1e3 * sp.surface_mean_m},
+                {"surface_max_mm", 1e3 * sp.surface_max_m},
+                {"porosity", sp.porosity},
+                {"porosity_layer", sp.porosity_layer},
+                {"surface_mean_under_plate_mm", 1e3 * sp.surface_mean_under_plate_m},
+                {"surface_std_under_plate_mm", 1e3 * sp.surface_std_under_plate_m},
+                {"lid_peak_pressure_kPa", sp.lid_peak_pressure_kPa},
+                {"plate_zero_mm", 1e3 * sp.plate_zero_m},
+                {"plate_gap_mm", 1e3 * sp.plate_gap_m},
+                {"first_contact_penetration_mm", summary.first_contact_penetration_mm},
+                {"plate_pebbles", summary.plate_pebbles},
+                {"floor_pebble_share_max", summary.floor_pebble_share_max},
+                {"max_overlap_fraction", summary.max_overlap_fraction},
+                {"coordination_number", sp.coordination_number},
+                {"floor_force_over_weight", sp.floor_force_over_weight},
+                {"peak_pressure_kPa", summary.peak_pressure_kPa},
+                {"inertial_number", summary.inertial_number},
+                {"quasi_static", summary.quasi_static},
+                {"time_step_deposition_s", summary.time_step_deposition_s},
+                {"time_step_test_s", summary.time_step_test_s},
+                {"steps", summary.steps},
+                {"peak_resident_MB", PeakResidentMegabytes()},
+                {"mean_diameter_mm", 1e3 * sp.mean_diameter_m}};
   for (const auto& [stage, line] : summary.solver_profile) {
     meta.notes.emplace_back("solver_profile " + stage, line);
   }
@@ -586,7 +586,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   RunMetadata meta = SimulateMetadata(ctx, test, config);
   meta.command = "demo";
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
-  meta.notes = {{"clumps", std::to_string(lib.clumps.size())}, {"run", sim.run.string()}};
+  meta.notes = {{"clumps", lib.clumps.size()}, {"run", sim.run.string()}};
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(

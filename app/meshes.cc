@@ -377,8 +377,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
                     "greedily.",
                     options.builder.voxels_along_length,
                     options.builder.target_spheres)};
-    meta.notes = {{"clumps", std::to_string(clumps.size())},
-                  {"failures", std::to_string(failures)}};
+    meta.notes = {{"clumps", clumps.size()}, {"failures", failures}};
     WriteRunMetadata(options.output / "metadata.json", meta);
     spdlog::info(
         "{} clumps from meshes: {}", clumps.size(), (options.output / "library.json").string());

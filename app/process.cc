@@ -193,8 +193,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                   options.contour.edge.colour_check
                       ? "keeps the outline where the region step agrees"
                       : "is off")};
-  meta.notes = {{"pebbles", std::to_string(summary.pebbles.size())},
-                {"failures", std::to_string(summary.failures.size())}};
+  meta.notes = {{"pebbles", summary.pebbles.size()}, {"failures", summary.failures.size()}};
   WriteRunMetadata(contours_dir / "metadata.json", meta);
 
   spdlog::info("{} pebbles in {:.2f} s ({} threads): contours, masks and QA images in {}",
@@ -242,7 +241,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     }
     meta.timings_s.emplace_back("clump builder", build_s);
     meta.timings_s.emplace_back("validation", validate_s);
-    meta.notes.emplace_back("clumps", std::to_string(clumps.size()));
+    meta.notes.emplace_back("clumps", clumps.size());
     meta.assumptions.push_back(fmt::format(
         "Clump builder {}: {} x {} circles, {} spheres at most, streamlining stops before the "
         "union loses {:.0f} % of its volume; IoU and volume figures on a voxel grid of "

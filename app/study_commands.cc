@@ -76,14 +76,15 @@ void WriteStudyMetadata(const Context& ctx,
                         const StudyCommandOptions& options,
                         const std::string& command,
                         double seconds,
-                        std::vector<std::pair<std::string, std::string>> notes) {
+                        std::vector<std::pair<std::string, NoteValue>> notes) {
   RunMetadata meta;
   meta.command = command;
   meta.arguments = ctx.arguments;
   meta.threads = ctx.threads;
   meta.timings_s = {{"total", seconds}};
   notes.emplace_back("base_config", fs::absolute(options.config).lexically_normal().string());
-  notes.emplace_back("jobs", options.jobs > 0 ? std::to_string(options.jobs) : "one per core");
+  notes.emplace_back("jobs",
+                     options.jobs > 0 ? NoteValue(options.jobs) : NoteValue("one per core"));
   meta.notes = std::move(notes);
   meta.assumptions = {
       "each run is `pebbledem simulate` on configs/<run>.toml in its own process; the runs are "
@@ -176,10 +177,10 @@ int RunCalibrate(const Context& ctx, const StudyCommandOptions& options) {
                      "calibrate",
                      SecondsSince(start),
                      {{"reference", reference.name},
-                      {"best_friction", fmt::format("{:.4g}", best.friction)},
-                      {"best_mean_rmse_kPa", fmt::format("{:.4g}", best.mean_rmse_kPa)},
-                      {"runs", std::to_string(total)},
-                      {"failed_runs", std::to_string(result.failures.size())}});
+                      {"best_friction", best.friction},
+                      {"best_mean_rmse_kPa", best.mean_rmse_kPa},
+                      {"runs", total},
+                      {"failed_runs", result.failures.size()}});
   return ReportFailures(result.failures, total);
 }
 
@@ -214,13 +215,12 @@ int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
       "study_force_pdf.csv, study_directions.csv{1}\n",
       options.output.string(),
       sweep.key == "specimen.size_ratio" ? ", comparison.md" : "");
-  WriteStudyMetadata(ctx,
-                     options,
-                     "study",
-                     SecondsSince(start),
-                     {{"key", sweep.key},
-                      {"runs", std::to_string(outcomes.size())},
-                      {"failed_runs", std::to_string(failures.size())}});
+  WriteStudyMetadata(
+      ctx,
+      options,
+      "study",
+      SecondsSince(start),
+      {{"key", sweep.key}, {"runs", outcomes.size()}, {"failed_runs", failures.size()}});
   return ReportFailures(failures, outcomes.size());
 }
 

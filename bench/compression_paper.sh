@@ -24,11 +24,11 @@ import json, sys
 m = json.load(open(sys.argv[1]))
 print("  stages: " + ", ".join(f"{k} {v:.0f} s" for k, v in m["timings_s"].items()))
 n = m["notes"]
-print(f"  {n['clumps']} clumps, {n['spheres']} spheres, surface {n['surface_mean_mm']} mm, "
-      f"porosity {n['porosity']}, coordination {n['coordination_number']}, "
-      f"peak memory {n['peak_resident_MB']} MB")
-print(f"  peak pressure {n['peak_pressure_kPa']} kPa, inertial number {n['inertial_number']}, "
-      f"steps {n['steps']}, time steps {n['time_step_deposition_s']} / {n['time_step_test_s']} s")
+print(f"  {n['clumps']} clumps, {n['spheres']} spheres, surface {n['surface_mean_mm']:.2f} mm, "
+      f"porosity {n['porosity']:.4f}, coordination {n['coordination_number']:.3f}, "
+      f"peak memory {n['peak_resident_MB']:.0f} MB")
+print(f"  peak pressure {n['peak_pressure_kPa']:.4g} kPa, inertial number {n['inertial_number']}, "
+      f"steps {n['steps']}, time steps {n['time_step_deposition_s']:.4g} / {n['time_step_test_s']:.4g} s")
 PY
 }
 case "$which" in

@@ -1,6 +1,7 @@
 #include "pebbledem/core/metadata.h"
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 
 #include <fmt/format.h>
@@ -49,7 +50,18 @@ void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& meta
   for (const auto& [phase, seconds] : metadata.timings_s) timings[phase] = seconds;
   j["assumptions"] = metadata.assumptions;
   auto& notes = j["notes"] = nlohmann::ordered_json::object();
-  for (const auto& [key, value] : metadata.notes) notes[key] = value;
+  for (const auto& [key, note] : metadata.notes) {
+    std::visit(
+        [&](const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, double>) {
+            notes[key] = std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
+          } else {
+            notes[key] = v;
+          }
+        },
+        note.value());
+  }
   j["warnings"] = metadata.warnings;
   if (metadata.validity) {
     j["validity"] = {{"valid", metadata.validity->valid}, {"reasons", metadata.validity->reasons}};

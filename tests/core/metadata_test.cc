@@ -1,5 +1,7 @@
 #include "pebbledem/core/metadata.h"
 
+#include <limits>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -18,7 +20,11 @@ TEST(RunMetadata, WritesEveryFieldAsJson) {
   m.config_toml = "seed = 42\n";
   m.timings_s = {{"deposition", 1.5}, {"compression", 2.5}};
   m.assumptions = {"plate speed inside the simulation: 0.1 m/s"};
-  m.notes = {{"clumps", "12"}};
+  m.notes = {{"clumps", std::size_t{12}},
+             {"porosity", 0.4237},
+             {"inertial_number", std::numeric_limits<double>::infinity()},
+             {"quasi_static", true},
+             {"engine", "liggghts"}};
   WriteRunMetadata(dir / "metadata.json", m);
 
   const auto j = nlohmann::json::parse(testing::ReadFile(dir / "metadata.json"));
@@ -32,7 +38,16 @@ TEST(RunMetadata, WritesEveryFieldAsJson) {
   EXPECT_EQ(j["config_toml"], "seed = 42\n");
   EXPECT_DOUBLE_EQ(j["timings_s"]["compression"].get<double>(), 2.5);
   EXPECT_EQ(j["assumptions"][0], "plate speed inside the simulation: 0.1 m/s");
-  EXPECT_EQ(j["notes"]["clumps"], "12");
+  // Numbers as numbers (format 2; format 1 wrote "12" and "0.4237"), a number that is not
+  // finite as null, booleans as booleans.
+  EXPECT_TRUE(j["notes"]["clumps"].is_number_integer());
+  EXPECT_EQ(j["notes"]["clumps"], 12);
+  EXPECT_TRUE(j["notes"]["porosity"].is_number_float());
+  EXPECT_DOUBLE_EQ(j["notes"]["porosity"].get<double>(), 0.4237);
+  EXPECT_TRUE(j["notes"]["inertial_number"].is_null());
+  EXPECT_EQ(j["notes"]["quasi_static"], true);
+  EXPECT_EQ(j["notes"]["engine"], "liggghts");
+  EXPECT_EQ(kRunMetadataFormatVersion, 2);
   const std::string written = j["written_utc"];
   EXPECT_EQ(written.size(), 20u) << written;  // 2026-12-13T22:09:31Z
   EXPECT_EQ(written.back(), 'Z');

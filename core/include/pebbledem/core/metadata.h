@@ -2,17 +2,38 @@
 // metadata.json of a run folder: what made it (version, git revision), with what (config, seed,
 // threads), how long each phase took, and every assumption the paper does not state.
 
+#include <concepts>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 namespace pebbledem {
 
 std::string_view Version();      // "0.1.0"
 std::string_view GitRevision();  // from `git describe` at configure time, or "unknown"
+
+// A result kept in metadata.json's "notes": written as a JSON string, integer, number or
+// boolean, so that a reader (Python's json, pandas) gets numbers as numbers. A number that is not
+// finite (an inertial number with no load) is written as null.
+class NoteValue {
+ public:
+  using Value = std::variant<std::string, std::int64_t, double, bool>;
+  NoteValue(std::string text) : value_(std::move(text)) {}
+  NoteValue(const char* text) : value_(std::string(text)) {}
+  NoteValue(double number) : value_(number) {}
+  NoteValue(bool flag) : value_(flag) {}
+  template <std::integral T>
+  requires(!std::same_as<T, bool>) NoteValue(T number)
+      : value_(static_cast<std::int64_t>(number)) {}
+  const Value& value() const { return value_; }
+
+ private:
+  Value value_;
+};
 
 struct RunMetadata {
   std::string command;                 // the subcommand, e.g. "simulate"
@@ -24,8 +45,8 @@ struct RunMetadata {
   std::vector<std::pair<std::string, double>> timings_s;
   // One sentence each: values and choices the paper does not state.
   std::vector<std::string> assumptions;
-  // Free-form results worth keeping with the run (key, value as text).
-  std::vector<std::pair<std::string, std::string>> notes;
+  // Results worth keeping with the run (key, value), in SI-prefixed units the key names.
+  std::vector<std::pair<std::string, NoteValue>> notes;
   // What the run warned of, one sentence each (written as the array "warnings").
   std::vector<std::string> warnings;
   // A run's verdict, where the command gives one (design.md, the compression test's protocol):
@@ -37,7 +58,9 @@ struct RunMetadata {
   std::optional<Validity> validity;
 };
 
-constexpr int kRunMetadataFormatVersion = 1;
+// 2: notes hold numbers and booleans as JSON numbers and booleans (1: every note was text).
+// The readers (a run's verdict, whether a folder holds a finished run) read either.
+constexpr int kRunMetadataFormatVersion = 2;
 
 // Writes `metadata` as JSON (with format_version, version, git revision and UTC start time),
 // atomically.
