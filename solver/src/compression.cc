@@ -174,9 +174,31 @@ void CompressionTest::Impl::MicroAnalysis(double strain, double plate_force_N) {
   WriteDirectionsCsv(run / fmt::format("directions_{}.csv", label), contacts);
   WriteContactForceTable(run / "contact_forces.csv", table);
   if (options.write_vtk) {
-    WriteSpheresVtu(run / "vtk" / fmt::format("spheres_{}.vtu", label), scene);
-    WriteClumpVelocityVtp(run / "vtk" / fmt::format("velocity_{}.vtp", label), scene);
-    WriteForceChainsVtp(run / "vtk" / fmt::format("force_chains_{}.vtp", label), scene, contacts);
+    const fs::path vtk = run / "vtk";
+    const VtkStamp stamp{strain, scene.time_s()};
+    WriteSpheresVtu(vtk / fmt::format("spheres_{}.vtu", label), scene, stamp);
+    WriteClumpVelocityVtp(vtk / fmt::format("velocity_{}.vtp", label), scene, stamp);
+    WriteForceChainsVtp(vtk / fmt::format("force_chains_{}.vtp", label), scene, contacts, stamp);
+    const Apparatus apparatus{
+        {options.container_length_m, options.container_width_m, options.container_height_m},
+        scene.wall_position(plate),
+        0.5 * Eigen::Vector3d(
+                  options.plate_length_m, options.plate_width_m, options.plate_thickness_m)};
+    WriteApparatusVtp(vtk / fmt::format("apparatus_{}.vtp", label), apparatus, stamp);
+    // One ParaView collection per series, strain as its time, over the checkpoints so far (the
+    // table holds them, restored on a resume).
+    for (const auto& [series, extension] : {std::pair{"spheres", "vtu"},
+                                            {"velocity", "vtp"},
+                                            {"force_chains", "vtp"},
+                                            {"apparatus", "vtp"}}) {
+      std::vector<std::pair<double, std::string>> files;
+      for (const ContactForceSummary& row : table) {
+        files.emplace_back(
+            row.strain_percent,
+            fmt::format("{}_{}.{}", series, StrainLabel(row.strain_percent), extension));
+      }
+      WriteVtkCollection(vtk / fmt::format("{}.pvd", series), files);
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 #include "pebbledem/solver/vtk.h"
 
 #include <algorithm>
+#include <array>
 #include <ostream>
 #include <string>
 #include <utility>
@@ -13,7 +14,24 @@
 
 namespace pebbledem::solver {
 
-void WriteSpheresVtu(const std::filesystem::path& file, const Scene& scene) {
+namespace {
+
+// The <FieldData> element of a dataset: one-value arrays, ParaView shows them per time step.
+std::string FieldData(const VtkStamp& stamp) {
+  return fmt::format(
+      "<FieldData>\n"
+      "<DataArray type=\"Float64\" Name=\"strain_percent\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">\n{}\n</DataArray>\n"
+      "<DataArray type=\"Float64\" Name=\"time_s\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">\n{}\n</DataArray>\n"
+      "</FieldData>\n",
+      stamp.strain_percent,
+      stamp.time_s);
+}
+
+}  // namespace
+
+void WriteSpheresVtu(const std::filesystem::path& file, const Scene& scene, const VtkStamp& stamp) {
   const std::vector<Eigen::Vector4d> spheres = scene.SpherePositions();
   // Owner and velocity of each sphere: spheres come in clump order.
   std::vector<int> owner;
@@ -32,6 +50,7 @@ void WriteSpheresVtu(const std::filesystem::path& file, const Scene& scene) {
     out << "<?xml version=\"1.0\"?>\n"
            "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
            "<UnstructuredGrid>\n";
+    out << FieldData(stamp);
     out << fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
     out << "<PointData Scalars=\"radius_m\" Vectors=\"velocity_m_s\">\n"
            "<DataArray type=\"Float64\" Name=\"radius_m\" format=\"ascii\">\n";
@@ -63,24 +82,31 @@ namespace pebbledem::solver {
 
 namespace {
 
-// A PolyData file of points, optional lines between them, and per-point or per-cell arrays.
+// A PolyData file of points, optional lines or quadrilaterals between them, and per-point or
+// per-cell arrays.
 struct PolyData {
   std::vector<Eigen::Vector3d> points;
   std::vector<std::pair<int, int>> lines;
+  std::vector<std::array<int, 4>> quads;
   std::vector<std::pair<std::string, std::vector<double>>> scalars;  // per cell if lines
   std::vector<std::pair<std::string, std::vector<Eigen::Vector3d>>> vectors;
+  VtkStamp stamp;
 
   void Write(const std::filesystem::path& file) const {
     WriteFileAtomically(file, [this](std::ostream& out) {
-      const bool cells = !lines.empty();
+      const bool polys = !quads.empty();
+      const bool cells = !lines.empty() || polys;
       out << "<?xml version=\"1.0\"?>\n"
              "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
              "<PolyData>\n";
+      out << FieldData(stamp);
       out << fmt::format(
-          "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\">\n",
+          "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" "
+          "NumberOfPolys=\"{}\">\n",
           points.size(),
           cells ? 0 : points.size(),
-          lines.size());
+          lines.size(),
+          quads.size());
       out << (cells ? "<CellData>\n" : "<PointData>\n");
       for (const auto& [name, values] : scalars) {
         out << fmt::format("<DataArray type=\"Float64\" Name=\"{}\" format=\"ascii\">\n", name);
@@ -98,17 +124,20 @@ struct PolyData {
       out << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
       for (const auto& p : points) out << fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
       out << "</DataArray>\n</Points>\n";
-      const char* kind = cells ? "Lines" : "Verts";
+      const char* kind = polys ? "Polys" : cells ? "Lines" : "Verts";
       out << fmt::format(
           "<{}>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n", kind);
-      if (cells) {
+      if (polys) {
+        for (const auto& q : quads) out << fmt::format("{} {} {} {}\n", q[0], q[1], q[2], q[3]);
+      } else if (cells) {
         for (const auto& [a, b] : lines) out << a << " " << b << "\n";
       } else {
         for (std::size_t i = 0; i < points.size(); ++i) out << i << "\n";
       }
       out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
-      const std::size_t n = cells ? lines.size() : points.size();
-      for (std::size_t i = 0; i < n; ++i) out << (cells ? 2 * (i + 1) : i + 1) << "\n";
+      const std::size_t n = polys ? quads.size() : cells ? lines.size() : points.size();
+      const std::size_t per_cell = polys ? 4 : cells ? 2 : 1;
+      for (std::size_t i = 0; i < n; ++i) out << per_cell * (i + 1) << "\n";
       out << fmt::format("</DataArray>\n</{}>\n</Piece>\n</PolyData>\n</VTKFile>\n", kind);
     });
   }
@@ -116,8 +145,11 @@ struct PolyData {
 
 }  // namespace
 
-void WriteClumpVelocityVtp(const std::filesystem::path& file, const Scene& scene) {
+void WriteClumpVelocityVtp(const std::filesystem::path& file,
+                           const Scene& scene,
+                           const VtkStamp& stamp) {
   PolyData pd;
+  pd.stamp = stamp;
   std::vector<Eigen::Vector3d> velocity;
   std::vector<double> speed;
   for (int c = 0; c < scene.num_clumps(); ++c) {
@@ -133,8 +165,10 @@ void WriteClumpVelocityVtp(const std::filesystem::path& file, const Scene& scene
 
 void WriteForceChainsVtp(const std::filesystem::path& file,
                          const Scene& scene,
-                         const std::vector<ContactRecord>& contacts) {
+                         const std::vector<ContactRecord>& contacts,
+                         const VtkStamp& stamp) {
   PolyData pd;
+  pd.stamp = stamp;
   for (int c = 0; c < scene.num_clumps(); ++c) pd.points.push_back(scene.clump(c).position);
   // Sum the sphere contacts of each clump pair (sorted so each pair is one line).
   struct Link {
@@ -176,6 +210,67 @@ void WriteForceChainsVtp(const std::filesystem::path& file,
   pd.scalars.emplace_back("force_N", std::move(force));
   pd.scalars.emplace_back("normal_force_N", std::move(normal));
   pd.Write(file);
+}
+
+namespace {
+
+// The six faces of the box [lo, hi] (outward normals), the top face left out when `open_top`,
+// appended to `pd` with cell value `part`.
+void AddBoxFaces(PolyData& pd,
+                 const Eigen::Vector3d& lo,
+                 const Eigen::Vector3d& hi,
+                 bool open_top,
+                 double part,
+                 std::vector<double>& parts) {
+  const int base = static_cast<int>(pd.points.size());
+  for (int k = 0; k < 8; ++k) {  // corner k: bit 0 x, bit 1 y, bit 2 z
+    pd.points.emplace_back(
+        k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+  }
+  const std::array<std::array<int, 4>, 6> faces = {{{0, 2, 3, 1},    // bottom (z lo)
+                                                    {0, 1, 5, 4},    // y lo
+                                                    {2, 6, 7, 3},    // y hi
+                                                    {0, 4, 6, 2},    // x lo
+                                                    {1, 3, 7, 5},    // x hi
+                                                    {4, 5, 7, 6}}};  // top (z hi)
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (open_top && f == 5) continue;
+    pd.quads.push_back(
+        {base + faces[f][0], base + faces[f][1], base + faces[f][2], base + faces[f][3]});
+    parts.push_back(part);
+  }
+}
+
+}  // namespace
+
+void WriteApparatusVtp(const std::filesystem::path& file,
+                       const Apparatus& apparatus,
+                       const VtkStamp& stamp) {
+  PolyData pd;
+  pd.stamp = stamp;
+  std::vector<double> parts;
+  AddBoxFaces(pd, Eigen::Vector3d::Zero(), apparatus.container_size, true, 0.0, parts);
+  AddBoxFaces(pd,
+              apparatus.plate_center - apparatus.plate_half_extents,
+              apparatus.plate_center + apparatus.plate_half_extents,
+              false,
+              1.0,
+              parts);
+  pd.scalars.emplace_back("part", std::move(parts));
+  pd.Write(file);
+}
+
+void WriteVtkCollection(const std::filesystem::path& pvd,
+                        const std::vector<std::pair<double, std::string>>& series) {
+  WriteFileAtomically(pvd, [&](std::ostream& out) {
+    out << "<?xml version=\"1.0\"?>\n"
+           "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+           "<Collection>\n";
+    for (const auto& [strain, name] : series) {
+      out << fmt::format("<DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", strain, name);
+    }
+    out << "</Collection>\n</VTKFile>\n";
+  });
 }
 
 }  // namespace pebbledem::solver

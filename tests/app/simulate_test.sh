@@ -20,10 +20,27 @@ for f in config.toml metadata.json pressure_strain.csv contact_forces.csv specim
 done
 for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
   for f in contacts force_pdf directions; do check "wrote ${f}_$s.csv" test -s "$work/whole/${f}_$s.csv"; done
-  for f in spheres_$s.vtu velocity_$s.vtp force_chains_$s.vtp; do
+  for f in spheres_$s.vtu velocity_$s.vtp force_chains_$s.vtp apparatus_$s.vtp; do
     check "wrote vtk/$f" grep -q "</VTKFile>" "$work/whole/vtk/$f"
+    check "vtk/$f: its strain as field data" grep -A1 -q "Name=\"strain_percent\"" "$work/whole/vtk/$f"
   done
 done
+# ParaView's time series: each collection lists the six checkpoints in order, strain as time,
+# and every file it names is there, carrying that strain.
+for series in spheres velocity force_chains apparatus; do
+  pvd=$work/whole/vtk/$series.pvd
+  check "vtk/$series.pvd: six checkpoints" test "$(grep -c '<DataSet timestep=' "$pvd")" -eq 6
+  check "vtk/$series.pvd: strain as time" test "$(sed -n 's/.*timestep="\([^"]*\)".*/\1/p' "$pvd" | tr '\n' ' ')" = "0 1.13 2.26 3.39 4.52 5.65 "
+  for f in $(sed -n 's/.*file="\([^"]*\)".*/\1/p' "$pvd"); do
+    strain=$(grep -A1 'Name="strain_percent"' "$work/whole/vtk/$f" | tail -1)
+    check "vtk/$series.pvd: $f holds its strain" grep -q "timestep=\"$strain\" part=\"0\" file=\"$f\"" "$pvd"
+  done
+done
+check "metadata: numbers as numbers" python3 -c "
+import json, sys
+n = json.load(open(sys.argv[1]))['notes']
+assert isinstance(n['porosity'], float) and isinstance(n['clumps'], int), n
+assert isinstance(n['quasi_static'], bool) and n['resumed'] is False, n" "$work/whole/metadata.json"
 check "curve header" grep -q "^strain_percent,penetration_mm,pressure_kPa,plate_force_N" "$work/whole/pressure_strain.csv"
 check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$work/whole/pressure_strain.csv"
 check "Table 2: six checkpoints" test "$(wc -l <"$work/whole/contact_forces.csv")" -eq 7
@@ -62,7 +79,8 @@ check "resume exits 0" test "$?" -eq 0
 for f in pressure_strain.csv contact_forces.csv specimen.json contacts_5.65.csv; do
   check "resumed $f identical" cmp -s "$work/whole/$f" "$work/killed/$f"
 done
-check "resume recorded" grep -q '"resumed": "yes' "$work/killed/metadata.json"
+check "resume recorded" grep -q '"resumed": true' "$work/killed/metadata.json"
+check "resumed vtk/spheres.pvd lists every checkpoint" cmp -s "$work/whole/vtk/spheres.pvd" "$work/killed/vtk/spheres.pvd"
 
 # One specimen, many tests: the finished run's specimen pressed again with its own
 # configuration gives its bits; with the quasi-static plate and another friction it runs, and
