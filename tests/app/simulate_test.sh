@@ -36,6 +36,31 @@ for series in spheres velocity force_chains apparatus; do
     check "vtk/$series.pvd: $f holds its strain" grep -q "timestep=\"$strain\" part=\"0\" file=\"$f\"" "$pvd"
   done
 done
+# ParaView itself (pvpython, Debian's paraview) reads the collections: the strains as its time
+# steps, the spheres at 2.26 % with their field data, and the plate at 5.65 % where the
+# prescribed motion puts it: its zero less 5.65 % of the 40 mm layer, within a micrometre (the
+# plate moves a whole number of steps of about 0.1 um each).
+cat >"$work/paraview_check.py" <<'PY'
+import json, sys
+from paraview.simple import PVDReader
+from paraview import servermanager
+run = sys.argv[1]
+notes = json.load(open(run + "/metadata.json"))["notes"]
+spheres = PVDReader(FileName=run + "/vtk/spheres.pvd")
+assert list(spheres.TimestepValues) == [0.0, 1.13, 2.26, 3.39, 4.52, 5.65], spheres.TimestepValues
+spheres.UpdatePipeline(time=2.26)
+bed = servermanager.Fetch(spheres)
+assert bed.GetNumberOfPoints() == notes["spheres"], (bed.GetNumberOfPoints(), notes["spheres"])
+assert bed.GetFieldData().GetArray("strain_percent").GetValue(0) == 2.26
+apparatus = PVDReader(FileName=run + "/vtk/apparatus.pvd")
+apparatus.UpdatePipeline(time=5.65)
+walls = servermanager.Fetch(apparatus)
+plate_bottom_mm = 1e3 * min(walls.GetPoint(k)[2] for k in range(8, 16))
+expected_mm = notes["plate_zero_mm"] - 0.0565 * 40.0
+assert abs(plate_bottom_mm - expected_mm) < 1e-3, (plate_bottom_mm, expected_mm)
+print("paraview: 6 time steps, %d spheres, plate at %.4f mm" % (bed.GetNumberOfPoints(), plate_bottom_mm))
+PY
+check "ParaView reads the collections (pvpython)" pvpython --force-offscreen-rendering "$work/paraview_check.py" "$work/whole"
 check "metadata: numbers as numbers" python3 -c "
 import json, sys
 n = json.load(open(sys.argv[1]))['notes']
