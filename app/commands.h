@@ -37,11 +37,15 @@ int RunProcess(const Context& ctx, const ProcessOptions& options);
 // `pebbledem export`: a library's clumps as meshes, each alone and all on a grid, and a bed.
 struct ExportOptions {
   std::filesystem::path library;
-  std::filesystem::path output;  // empty: LIBRARY/meshes
-  std::string format = "stl";    // stl, obj, ply, glb
-  std::string unit = "m";        // m or mm
-  int subdivisions = 2;          // union-of-balls mesh refinements
-  std::filesystem::path bed;     // a run folder (its specimen_clumps.csv) or such a CSV
+  std::filesystem::path output;  // empty: LIBRARY/meshes (templates: LIBRARY/templates/FORMAT)
+  std::string format = "stl";    // stl, obj, ply, glb; csv, liggghts, yade: clump templates
+  // m or mm; empty: the format's (mm for STL, OBJ and PLY, as scans and CAD come; m for glTF,
+  // whose lengths are metres by its specification)
+  std::string unit;
+  int subdivisions = 2;           // union-of-balls mesh refinements
+  std::filesystem::path bed;      // a run folder (its specimen_clumps.csv) or such a CSV
+  std::vector<std::string> only;  // these clump ids alone; empty: every clump
+  double density_kg_m3 = 2777.0;  // clump templates (csv, liggghts, yade): their masses at it
 };
 int RunExport(const Context& ctx, const ExportOptions& options);
 
@@ -49,7 +53,9 @@ int RunExport(const Context& ctx, const ExportOptions& options);
 struct ImportOptions {
   std::vector<std::filesystem::path> meshes;
   std::filesystem::path output;
-  std::string unit = "mm";                                  // the meshes' length unit: mm or m
+  // the meshes' length unit, mm or m; empty: the unit the file states (WriteScene's stamp, glTF's
+  // metre), else mm
+  std::string unit;
   long max_triangles = geometry::kDefaultMaxMeshTriangles;  // a file declaring more is refused
   geometry::ClumpBuilderOptions builder;
   geometry::ValidationOptions validation;

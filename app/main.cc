@@ -129,10 +129,24 @@ int main(int argc, char** argv) {
   // export
   pebbledem::app::ExportOptions export_options;
   auto* exporter = app.add_subcommand(
-      "export", "Clump library to meshes (STL, OBJ, PLY, glTF): each clump, all on a grid, a bed");
+      "export",
+      "Clump library to meshes (STL, OBJ, PLY, glTF: each clump, all on a grid, a bed) or to "
+      "clump templates for other DEM codes (CSV, LIGGGHTS, Yade)");
   exporter->add_option("LIBRARY", export_options.library, "Clump library folder")->required();
-  exporter->add_option("--format", export_options.format, "Mesh format")
-      ->check(CLI::IsMember({"stl", "obj", "ply", "glb"}))
+  exporter
+      ->add_option("--format",
+                   export_options.format,
+                   "Mesh format (stl, obj, ply, glb), or clump templates for other DEM codes "
+                   "(csv, liggghts, yade)")
+      ->check(CLI::IsMember({"stl", "obj", "ply", "glb", "csv", "liggghts", "yade"}))
+      ->capture_default_str();
+  exporter->add_option("--only", export_options.only, "These clump ids alone (comma-separated)")
+      ->delimiter(',');
+  exporter
+      ->add_option("--density",
+                   export_options.density_kg_m3,
+                   "Clump templates: the density of their masses and inertia, kg/m3")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   exporter->add_option(
       "-o,--output", export_options.output, "Folder for the meshes (default: LIBRARY/meshes)");

@@ -12,15 +12,18 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
+#include "pebbledem/clump/peer_templates.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
 #include "pebbledem/core/names.h"
 #include "pebbledem/core/parallel.h"
 #include "pebbledem/core/progress.h"
+#include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/study/curve.h"
 
 namespace pebbledem::app {
@@ -139,11 +142,58 @@ void WriteValidationTables(const fs::path& folder,
   WriteTextAtomically(folder / "validation_thresholds.csv", thresholds);
 }
 
+namespace {
+
+double UnitScale(const std::string& unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "mm") return 1000.0;
+  throw Error(fmt::format("--unit {}: expected m or mm", unit));
+}
+
+}  // namespace
+
+void CheckPebbleSize(const fs::path& file, double length_mm, const std::string& unit) {
+  if (length_mm >= kMinPebbleLengthMm && length_mm <= kMaxPebbleLengthMm) return;
+  const std::string other = unit == "mm" ? "m" : "mm";
+  throw Error::BadValue(file.string(),
+                        "size",
+                        fmt::format("{:.4g} mm long, reading its lengths in {}", length_mm, unit),
+                        fmt::format("a pebble {} to {} mm long: is its unit {} (--unit {})?",
+                                    kMinPebbleLengthMm,
+                                    kMaxPebbleLengthMm,
+                                    other,
+                                    other));
+}
+
+namespace {
+
+// The metadata's sentence on the units the meshes were read in.
+std::string MeshUnitsAssumption(const std::vector<fs::path>& meshes,
+                                const std::vector<std::string>& units,
+                                bool from_files) {
+  std::map<std::string, std::vector<std::string>> by_unit;
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    if (!units[i].empty()) by_unit[units[i]].push_back(meshes[i].filename().string());
+  }
+  std::vector<std::string> parts;
+  for (const auto& [unit, files] : by_unit) {
+    parts.push_back(fmt::format("in {}: {}", unit, fmt::join(files, ", ")));
+  }
+  return fmt::format("Mesh coordinates {} ({}).",
+                     fmt::join(parts, "; "),
+                     from_files ? "the unit each file states (pebbledem's own meshes, glTF's "
+                                  "metre), mm where it states none"
+                                : "as --unit says");
+}
+
+}  // namespace
+
 void WriteLibraryMeshes(const fs::path& folder,
                         geometry::MeshFormat format,
                         const std::vector<std::string>& ids,
                         const std::vector<geometry::TriangleMesh>& meshes_m,
-                        double scale) {
+                        const std::string& unit) {
+  const double scale = UnitScale(unit);
   std::vector<geometry::SceneShape> shapes;
   for (std::size_t i = 0; i < ids.size(); ++i) {
     geometry::SceneShape shape;
@@ -151,7 +201,7 @@ void WriteLibraryMeshes(const fs::path& folder,
     shape.mesh = geometry::Transformed(
         meshes_m[i], Eigen::Matrix3d::Identity() * scale, Eigen::Vector3d::Zero());
     geometry::WriteScene(
-        folder / (ids[i] + std::string(geometry::Extension(format))), format, {shape});
+        folder / (ids[i] + std::string(geometry::Extension(format))), format, {shape}, unit);
     shapes.push_back(std::move(shape));
   }
   // A tenth of the largest clump between neighbours.
@@ -161,7 +211,7 @@ void WriteLibraryMeshes(const fs::path& folder,
   }
   geometry::LayOutOnGrid(shapes, 0.4 * largest);
   geometry::WriteScene(
-      folder / ("library" + std::string(geometry::Extension(format))), format, shapes);
+      folder / ("library" + std::string(geometry::Extension(format))), format, shapes, unit);
 }
 
 namespace {
@@ -170,12 +220,6 @@ ProgressOptions QuietProgress(bool quiet) {
   ProgressOptions p;
   p.quiet = quiet;
   return p;
-}
-
-double UnitScale(const std::string& unit) {
-  if (unit == "m") return 1.0;
-  if (unit == "mm") return 1000.0;
-  throw Error(fmt::format("--unit {}: expected m or mm", unit));
 }
 
 // The placements of a bed: a run folder's specimen_clumps.csv (or that file itself). Each clump
@@ -220,11 +264,92 @@ std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed,
 
 }  // namespace
 
+namespace {
+
+// The clumps `--only` names, in the library's order; every clump without it. An id the library
+// does not hold is refused, naming the ids it holds.
+clump::Library SelectClumps(clump::Library library, const std::vector<std::string>& only) {
+  if (only.empty()) return library;
+  for (const std::string& id : only) {
+    const bool held = std::any_of(library.clumps.begin(),
+                                  library.clumps.end(),
+                                  [&](const clump::ClumpTemplate& c) { return c.id == id; });
+    if (!held) {
+      std::vector<std::string> ids;
+      for (const auto& c : library.clumps) ids.push_back(c.id);
+      throw Error::BadValue("--only",
+                            "clump id",
+                            fmt::format("\"{}\"", id.substr(0, 80)),
+                            fmt::format("one of the library's: {}", fmt::join(ids, ", ")));
+    }
+  }
+  std::vector<clump::ClumpTemplate> kept;
+  for (const auto& c : library.clumps) {
+    if (std::find(only.begin(), only.end(), c.id) != only.end()) kept.push_back(c);
+  }
+  library.clumps = std::move(kept);
+  return library;
+}
+
+// `export --format csv|liggghts|yade`: the clump templates for other DEM codes, in SI units.
+int ExportTemplates(const ExportOptions& options, const clump::Library& library) {
+  if (!options.unit.empty() && options.unit != "m") {
+    throw Error(fmt::format(
+        "--unit {} with --format {}: clump templates are in SI units (metres, kg); expected "
+        "--unit m or no --unit",
+        options.unit,
+        options.format));
+  }
+  if (!options.bed.empty()) {
+    throw Error(
+        fmt::format("--bed with --format {}: a bed is written as a mesh (stl, obj, ply, "
+                    "glb); templates are the clumps alone",
+                    options.format));
+  }
+  const fs::path out =
+      options.output.empty() ? options.library / "templates" / options.format : options.output;
+  StagedFolder staged(out);
+  const std::vector<fs::path> files =
+      options.format == "liggghts"
+          ? liggghts::WriteTemplates(library.clumps, options.density_kg_m3, staged.path())
+          : clump::WritePeerTemplates(
+                library.clumps,
+                options.format == "csv" ? clump::PeerFormat::kCsv : clump::PeerFormat::kYade,
+                options.density_kg_m3,
+                staged.path());
+  staged.Commit(StagedFolder::Mode::kMerge);
+  spdlog::info("{} clump templates for {} (density {} kg/m3, SI units): {} files in {}",
+               library.clumps.size(),
+               options.format,
+               options.density_kg_m3,
+               files.size(),
+               out.string());
+  return library.failures.empty() ? 0 : 1;
+}
+
+}  // namespace
+
 int RunExport(const Context& ctx, const ExportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  if (options.format == "csv" || options.format == "liggghts" || options.format == "yade") {
+    const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
+    for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
+    return ExportTemplates(options, library);
+  }
   const geometry::MeshFormat format = geometry::MeshFormatFromString(options.format);
-  const double scale = UnitScale(options.unit);
-  const clump::Library library = clump::ReadLibrary(options.library);
+
+  // One default unit for meshes, export's and import's alike: mm (scans and CAD files come in
+  // it); glTF's lengths are metres by its specification.
+  const bool gltf = format == geometry::MeshFormat::kGlb;
+  if (gltf && !options.unit.empty() && options.unit != "m") {
+    throw Error(fmt::format(
+        "--unit {} with --format glb: glTF's lengths are metres (glTF 2.0, section 3.5.1); "
+        "expected --unit m or no --unit",
+        options.unit));
+  }
+  const std::string unit = !options.unit.empty() ? options.unit : gltf ? "m" : "mm";
+  const double scale = UnitScale(unit);
+  const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
   for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
   const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;
   std::vector<std::string> ids;
@@ -256,7 +381,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   // Every file into a staging folder beside `out`, moved into it once all are written: an error
   // on the way leaves `out` as it was (its other files are kept either way).
   StagedFolder staged(out);
-  WriteLibraryMeshes(staged.path(), format, ids, meshes, scale);
+  WriteLibraryMeshes(staged.path(), format, ids, meshes, unit);
   std::size_t placed = 0;
   if (!options.bed.empty()) {
     std::vector<geometry::SceneShape> shapes;
@@ -268,7 +393,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
       shapes.push_back(std::move(shape));
     }
     geometry::WriteScene(
-        staged.path() / ("bed" + std::string(geometry::Extension(format))), format, shapes);
+        staged.path() / ("bed" + std::string(geometry::Extension(format))), format, shapes, unit);
   }
   staged.Commit(StagedFolder::Mode::kMerge);
   const double seconds =
@@ -277,7 +402,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
                meshes.size(),
                placed > 0 ? fmt::format(" and a bed of {} clumps", placed) : "",
                options.format,
-               options.unit,
+               unit,
                seconds,
                ctx.threads,
                out.string());
@@ -288,8 +413,9 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   options.builder.Validate();
   options.validation.Validate();
-  const double to_mm = 1000.0 / UnitScale(options.unit);
+  if (!options.unit.empty()) UnitScale(options.unit);  // refuses another unit before any work
   std::vector<std::optional<geometry::ClumpBuild>> builds(options.meshes.size());
+  std::vector<std::string> units(options.meshes.size());  // each mesh's, as read
   std::vector<std::string> errors(options.meshes.size());
   // A mesh's file name becomes its clump's id and file names: one that is not a safe name, that
   // is one of the library's own (library.json, metadata.json), or that an earlier mesh has, is
@@ -324,8 +450,20 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
         return;
       }
       try {
+        // The unit the file states (pebbledem's own meshes, glTF) unless --unit says it; one
+        // that contradicts the file is refused rather than guessed between.
+        const std::string stated = geometry::StatedLengthUnit(file);
+        if (!options.unit.empty() && !stated.empty() && stated != options.unit) {
+          throw Error::BadValue(file.string(),
+                                "length unit",
+                                fmt::format("--unit {}", options.unit),
+                                fmt::format("{}, as the file states (leave --unit out)", stated));
+        }
+        units[i] = !options.unit.empty() ? options.unit : !stated.empty() ? stated : "mm";
         geometry::TriangleMesh mesh = geometry::ReadMesh(file, options.max_triangles);
+        const double to_mm = 1000.0 / UnitScale(units[i]);
         for (Eigen::Vector3d& v : mesh.vertices) v *= to_mm;
+        CheckPebbleSize(file, geometry::BoundingBox(mesh).sizes().maxCoeff(), units[i]);
         builds[i] = geometry::BuildClumpFromMesh(
             mesh, file.stem().string(), file.string(), options.builder);
       } catch (const Error& e) {
@@ -358,7 +496,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     }
     clump::WriteLibrary(options.output, "meshes", clumps);
     WriteValidationTables(options.output, clumps, options.validation);
-    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, 1.0);
+    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
     for (const auto& b : built) {
       WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
                           geometry::ClumpFigureSvg(b));
@@ -371,7 +509,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
         {"import",
          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
     meta.assumptions = {
-        fmt::format("Mesh coordinates are in {}.", options.unit),
+        MeshUnitsAssumption(options.meshes, units, options.unit.empty()),
         fmt::format("Each mesh is moved to its centroid and principal axes (X the longest), "
                     "voxelised at length / {}, and filled with {} inscribed spheres, placed "
                     "greedily.",

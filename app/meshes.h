@@ -28,12 +28,21 @@ void WriteValidationTables(const std::filesystem::path& folder,
                            const std::vector<clump::ClumpTemplate>& clumps,
                            const geometry::ValidationOptions& options);
 
-// `<id><ext>` per clump and `library<ext>` with all of them on a grid, in `folder`; vertices
-// scaled by `scale` (1: metres, 1000: millimetres).
+// `<id><ext>` per clump and `library<ext>` with all of them on a grid, in `folder`; coordinates
+// in `unit` ("m" or "mm"), which each file states where its format allows (WriteScene).
 void WriteLibraryMeshes(const std::filesystem::path& folder,
                         geometry::MeshFormat format,
                         const std::vector<std::string>& ids,
                         const std::vector<geometry::TriangleMesh>& meshes_m,
-                        double scale);
+                        const std::string& unit);
+
+// A pebble is between these lengths (fine gravel to boulders); a mesh or clump outside them was
+// almost surely read in the wrong unit (a metre file read as millimetres is 1000 times small).
+inline constexpr double kMinPebbleLengthMm = 1.0;
+inline constexpr double kMaxPebbleLengthMm = 1000.0;
+
+// Throws pebbledem::Error naming `file` when `length_mm` is outside those bounds, saying which
+// unit it was read in and which to try.
+void CheckPebbleSize(const std::filesystem::path& file, double length_mm, const std::string& unit);
 
 }  // namespace pebbledem::app

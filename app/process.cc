@@ -233,7 +233,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     clump::WriteLibrary(options.output, fmt::format("photos: {}", options.photos.string()), clumps);
     WriteTextAtomically(options.output / "clumps.csv", ClumpsCsv(clumps));
     WriteValidationTables(options.output, clumps, options.validation);
-    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, 1.0);
+    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
     WriteTextAtomically(options.output / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
       WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),

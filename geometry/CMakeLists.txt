@@ -1,6 +1,6 @@
 # pebbledem::clump: the clump template and its JSON reader/writer, shared by geometry and solver.
 # Eigen in the interface, a JSON library inside; nothing else (design.md, module table).
-add_library(pebbledem_clump STATIC src/clump/clump_io.cc)
+add_library(pebbledem_clump STATIC src/clump/clump_io.cc src/clump/peer_templates.cc)
 add_library(pebbledem::clump ALIAS pebbledem_clump)
 target_include_directories(pebbledem_clump PUBLIC include)
 target_link_libraries(pebbledem_clump

@@ -100,6 +100,11 @@ add_test(NAME app.liggghts COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/liggght
 set_tests_properties(app.liggghts PROPERTIES LABELS "slow;app;liggghts" TIMEOUT 1800)
 # The demo's output is kept in the build folder for the browser test.
 set(demo_out "${CMAKE_CURRENT_BINARY_DIR}/demo-out")
+# Clump templates loaded by the peers (LIGGGHTS-PUBLIC and Yade, which `./setup.sh test`
+# installs): seconds, but it needs those programs, so it runs with the slow suite.
+add_test(NAME app.templates COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/templates_test.sh" $<TARGET_FILE:pebbledem>)
+set_tests_properties(app.templates PROPERTIES LABELS "slow;app;liggghts" TIMEOUT 600)
+
 add_test(NAME app.demo COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/demo_test.sh" $<TARGET_FILE:pebbledem> "${demo_out}")
 set_tests_properties(app.demo PROPERTIES LABELS "slow;app" TIMEOUT 1800 FIXTURES_SETUP demo_output)
 # The demo's two report pages in headless Chromium (Debian's chromium, chromium-driver and

@@ -195,8 +195,26 @@ void LayOutOnGrid(std::vector<SceneShape>& shapes, double gap) {
   }
 }
 
-void WriteScene(const fs::path& file, MeshFormat format, const std::vector<SceneShape>& shapes) {
+namespace {
+
+constexpr std::string_view kUnitStamp = "pebbledem length unit: ";
+
+}  // namespace
+
+void WriteScene(const fs::path& file,
+                MeshFormat format,
+                const std::vector<SceneShape>& shapes,
+                std::string_view length_unit) {
   if (shapes.empty()) throw Error::BadFile(file.string(), "nothing to write: no mesh");
+  if (length_unit != "m" && length_unit != "mm") {
+    throw Error::BadValue(file.string(), "length unit", std::string(length_unit), "m or mm");
+  }
+  if (format == MeshFormat::kGlb && length_unit != "m") {
+    throw Error::BadValue(file.string(),
+                          "length unit",
+                          std::string(length_unit),
+                          "m: glTF's lengths are metres (glTF 2.0, section 3.5.1)");
+  }
   const std::unique_ptr<aiScene> scene = MakeScene(format, shapes);
   // The exporter writes to a path of its own; the rename makes the file appear whole. OBJ also
   // writes a material library beside it, named after the file.
@@ -222,6 +240,20 @@ void WriteScene(const fs::path& file, MeshFormat format, const std::vector<Scene
     if (at != std::string::npos) {
       main.replace(at, default_name.size(), "mtllib " + mtl.filename().string());
     }
+  }
+  // The unit, where the format has room for it.
+  const std::string stamp = std::string(kUnitStamp) + std::string(length_unit);
+  if (format == MeshFormat::kStl && main.size() >= 84) {
+    std::string header = stamp;  // never "solid ...": that begins an ASCII STL
+    header.resize(80, ' ');
+    main.replace(0, 80, header);
+  } else if (format == MeshFormat::kObj) {
+    main.insert(0, "# " + stamp + "\n");
+  } else if (format == MeshFormat::kPly) {
+    // After "ply" and the format line: comments may stand anywhere in the header after them.
+    const std::size_t first = main.find('\n');
+    const std::size_t second = first == std::string::npos ? first : main.find('\n', first + 1);
+    if (second != std::string::npos) main.insert(second + 1, "comment " + stamp + "\n");
   }
   WriteTextAtomically(file, main);
 }
@@ -424,6 +456,21 @@ TriangleMesh ReadMesh(const fs::path& file, long max_triangles) {
   }
   if (out.triangles.empty()) throw Error::BadFile(file.string(), "holds no triangle");
   return out;
+}
+
+std::string StatedLengthUnit(const fs::path& file) {
+  const std::string extension = LowerExtension(file);
+  if (extension == ".glb" || extension == ".gltf") return "m";
+  std::ifstream in(file, std::ios::binary);
+  std::string head(512, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  const std::size_t at = head.find(kUnitStamp);
+  if (at == std::string::npos) return "";
+  std::size_t end = at + kUnitStamp.size();
+  while (end < head.size() && std::isalpha(static_cast<unsigned char>(head[end]))) ++end;
+  const std::string unit = head.substr(at + kUnitStamp.size(), end - at - kUnitStamp.size());
+  return unit == "m" || unit == "mm" ? unit : "";
 }
 
 }  // namespace pebbledem::geometry

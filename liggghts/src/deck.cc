@@ -11,6 +11,7 @@
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/names.h"
 #include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/solver/compression_test.h"
 #include "pebbledem/solver/contact_law.h"
@@ -107,6 +108,92 @@ std::uint64_t NextPrime(std::uint64_t n) {
   }
 }
 
+namespace {
+
+// A template's sphere file for `spheres file`: "x y z r" a line, metres, body frame.
+std::string SphereFile(const clump::ClumpTemplate& c) {
+  std::string spheres;
+  for (const clump::Sphere& sp : c.spheres) {
+    spheres += fmt::format("{:.12g} {:.12g} {:.12g} {:.12g}\n",
+                           sp.center.x(),
+                           sp.center.y(),
+                           sp.center.z(),
+                           sp.radius);
+  }
+  return spheres;
+}
+
+// Template `n` (its multisphere type) at scale `s`, reading `file`, with the union's exact mass
+// and principal inertia at density `rho` (LIGGGHTS would estimate them by Monte Carlo).
+std::string TemplateFix(const clump::ClumpTemplate& c,
+                        int n,
+                        std::uint64_t seed,
+                        double rho,
+                        double s,
+                        const std::string& file) {
+  const double volume = c.volume_m3 * s * s * s;
+  const Eigen::Vector3d inertia = rho * std::pow(s, 5) * c.inertia_over_density_m5;
+  // The spheres are in the body frame at the union's centroid along its principal axes, so
+  // the inertia tensor is diagonal.
+  return fmt::format(
+      "# {}: {} spheres, volume {:.6g} m3 (exact, of the union)\n"
+      "fix pts{} all particletemplate/multisphere {} atom_type 1 density constant {:.9g} "
+      "nspheres {} ntry 100000 spheres file {} scale {:.9g} type {} mass {:.9g} "
+      "inertia_tensor {:.9g} 0 0 {:.9g} 0 {:.9g} use_density\n",
+      c.id,
+      c.spheres.size(),
+      volume,
+      n,
+      seed,
+      rho,
+      c.spheres.size(),
+      file,
+      s,
+      n,
+      rho * volume,
+      inertia.x(),
+      inertia.y(),
+      inertia.z());
+}
+
+}  // namespace
+
+std::vector<fs::path> WriteTemplates(const std::vector<clump::ClumpTemplate>& clumps,
+                                     double density_kg_m3,
+                                     const fs::path& folder) {
+  if (!(density_kg_m3 > 0.0) || !std::isfinite(density_kg_m3)) {
+    throw Error(fmt::format("--density {}: expected a density in kg/m3 above 0", density_kg_m3));
+  }
+  if (clumps.empty()) throw Error::BadFile(folder.string(), "no clump to write");
+  fs::create_directories(folder);
+  std::vector<fs::path> written;
+  std::string fixes =
+      "# pebbledem clump templates for LIGGGHTS-PUBLIC (pebbledem export --format liggghts):\n"
+      "# lengths in metres in each clump's body frame (the union's centroid and principal\n"
+      "# axes), masses in kg, the union's exact mass and inertia. `include templates.liggghts`\n"
+      "# after the atom style, then insert with `distributiontemplate pdd` (atom_style sphere,\n"
+      "# fix multisphere, as LIGGGHTS's multisphere examples).\n";
+  std::string distribution;
+  int n = 0;
+  for (const clump::ClumpTemplate& c : clumps) {
+    CheckSafeId(folder.string(), "clump id", c.id);
+    ++n;
+    const std::string file = c.id + ".txt";
+    WriteTextAtomically(folder / file, SphereFile(c));
+    written.push_back(folder / file);
+    fixes += TemplateFix(
+        c, n, NextPrime(10000 + 100 * static_cast<std::uint64_t>(n)), density_kg_m3, 1.0, file);
+    distribution += fmt::format(" pts{} {:.9g}", n, 1.0 / static_cast<double>(clumps.size()));
+  }
+  fixes += fmt::format("fix pdd all particledistribution/discrete/numberbased {} {}{}\n",
+                       NextPrime(10000 + 50),
+                       clumps.size(),
+                       distribution);
+  WriteTextAtomically(folder / "templates.liggghts", fixes);
+  written.push_back(folder / "templates.liggghts");
+  return written;
+}
+
 DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
                       const clump::Library& library,
                       const fs::path& folder) {
@@ -160,38 +247,12 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
     mean_mass += mass / d.templates;
     critical = std::min(
         critical, solver::RigidBodyStepBound(mass, inertia, s * solver::AxisReach(c.spheres), k));
-    std::string spheres;
-    for (const clump::Sphere& sp : c.spheres) {
+    for (const clump::Sphere& sp : c.spheres)
       smallest_sphere = std::min(smallest_sphere, s * sp.radius);
-      spheres += fmt::format("{:.12g} {:.12g} {:.12g} {:.12g}\n",
-                             sp.center.x(),
-                             sp.center.y(),
-                             sp.center.z(),
-                             sp.radius);
-    }
     const std::string file = fmt::format("templates/{}.txt", c.id);
-    WriteTextAtomically(folder / file, spheres);
-    // The spheres are in the body frame at the union's centroid along its principal axes, so
-    // the inertia tensor is diagonal.
-    templates += fmt::format(
-        "# {}: {} spheres, volume {:.6g} m3 (exact, of the union)\n"
-        "fix pts{} all particletemplate/multisphere {} atom_type 1 density constant {:.9g} "
-        "nspheres {} ntry 100000 spheres file {} scale {:.9g} type {} mass {:.9g} "
-        "inertia_tensor {:.9g} 0 0 {:.9g} 0 {:.9g} use_density\n",
-        c.id,
-        c.spheres.size(),
-        volume,
-        n,
-        NextPrime(seed_base + 100 * static_cast<std::uint64_t>(n)),
-        rho,
-        c.spheres.size(),
-        file,
-        s,
-        n,
-        mass,
-        inertia.x(),
-        inertia.y(),
-        inertia.z());
+    WriteTextAtomically(folder / file, SphereFile(c));
+    templates +=
+        TemplateFix(c, n, NextPrime(seed_base + 100 * static_cast<std::uint64_t>(n)), rho, s, file);
     distribution += fmt::format(" pts{} {:.9g}", n, 1.0 / d.templates);
   }
   const double L = o.container_length_m, W = o.container_width_m, layer = o.layer_thickness_m;

@@ -273,6 +273,7 @@ RunEstimate EstimateRun(const CompressionTestOptions& o, const clump::Library& l
   const double bulk = o.container_length_m * o.container_width_m * o.layer_thickness_m;
   e.pebbles = o.deposition_overfill * bulk * (1.0 - o.deposition_porosity_guess) / mean_volume;
   e.spheres = e.pebbles * mean_spheres;
+  e.mean_diameter_m = std::cbrt(6.0 * mean_volume / std::numbers::pi);
   const double k = std::max(o.kn_N_per_m, o.ks_N_per_m);
   double dt = std::numeric_limits<double>::infinity();
   for (const auto& t : library.clumps) {
@@ -297,23 +298,33 @@ RunEstimate EstimateRun(const CompressionTestOptions& o, const clump::Library& l
 }
 
 std::string EstimateBeyondLimits(const RunEstimate& e) {
+  const std::string size =
+      e.mean_diameter_m >= 1e-3 && e.mean_diameter_m <= 1.0
+          ? ""
+          : fmt::format(
+                "; the pebbles are {:.3g} mm (volume-equivalent diameter), outside 1 mm "
+                "to 1 m: was the library imported in the wrong unit (pebbledem import "
+                "--unit)?",
+                1e3 * e.mean_diameter_m);
   if (e.spheres > kMaxRunSpheres) {
     return fmt::format(
         "about {:.3g} pebbles of {:.3g} spheres in all, above the limit of {:.3g} spheres: check "
         "container.*_m and specimen.layer_thickness_m (in metres) against the pebbles' size "
-        "(specimen.size_ratio, the library)",
+        "(specimen.size_ratio, the library){}",
         e.pebbles,
         e.spheres,
-        kMaxRunSpheres);
+        kMaxRunSpheres,
+        size);
   }
   if (!(e.compression_steps <= kMaxCompressionSteps)) {
     return fmt::format(
         "the compression alone would take about {:.3g} steps of {:.3g} s, above the limit of "
         "{:.3g}: check material.kn_N_per_m and ks_N_per_m (N/m), material.density_kg_m3 "
-        "(kg/m3) and plate.speed_mm_per_min",
+        "(kg/m3) and plate.speed_mm_per_min{}",
         e.compression_steps,
         e.time_step_s,
-        kMaxCompressionSteps);
+        kMaxCompressionSteps,
+        size);
   }
   return {};
 }

@@ -78,6 +78,31 @@ check "validation.csv has the clump" grep -q "^pebble-01,mesh-import," "$work/im
 check "validation against the scan itself" grep -q '"truth":' "$imported"
 check "import wrote its glb" test -s "$work/imported/meshes/pebble-01.glb"
 
+# Units: one default (mm) for export and import; each mesh file of ours states its unit, so a
+# mesh exported in metres is imported at its size without --unit (it used to come back as a
+# clump 0.04 mm long whose validation said pass); a foreign metre file that states nothing is
+# refused as a 0.04 mm pebble with the unit to try, and --unit against a file's own is refused.
+"$bin" --quiet export "$lib" --format stl -o "$work/default_unit" 2>/dev/null
+check "export's default unit is mm, stated in the file" grep -q "pebbledem length unit: mm" "$work/default_unit/pebble-01.stl"
+"$bin" --quiet export "$lib" --format obj --unit m -o "$work/obj_m" 2>/dev/null
+check "export --unit m: stated in an OBJ" grep -q "^# pebbledem length unit: m$" "$work/obj_m/pebble-01.obj"
+"$bin" --quiet export "$lib" --format stl --unit m -o "$work/in_m" 2>/dev/null
+"$bin" --quiet import "$work/in_m/pebble-01.stl" -o "$work/from_m" 2>"$work/err_from_m"
+check "a metre mesh imported without --unit exits 0" test "$?" -eq 0
+v2=$(json_number "$work/from_m/pebble-01.json" volume_m3)
+check "its clump has the clump's volume within 3 % ($v2 vs $v0)" \
+  awk -v a="$v2" -v b="$v0" 'BEGIN { exit !(a / b > 0.97 && a / b < 1.03) }'
+check "the metadata says the unit it read" grep -q "Mesh coordinates in m: pebble-01.stl" "$work/from_m/metadata.json"
+# Another program's binary STL in metres: the same triangles under a header of its own.
+{ printf 'exported by a scanner%59s' ''; tail -c +81 "$work/in_m/pebble-01.stl"; } >"$work/foreign.stl"
+"$bin" --quiet import "$work/foreign.stl" -o "$work/foreign" 2>"$work/err_foreign"
+check "a foreign metre mesh read as mm is refused" test "$?" -eq 1
+check "and the unit to try is named" grep -q "foreign.stl: size = 0.0.* mm long, reading its lengths in mm: expected a pebble 1 to 1000 mm long: is its unit m (--unit m)?" "$work/err_foreign"
+"$bin" --quiet import "$work/in_m/pebble-01.stl" --unit mm -o "$work/contradicted" 2>"$work/err_contradicted"
+check "--unit against the file's own is refused" grep -q "length unit = --unit mm: expected m, as the file states" "$work/err_contradicted"
+"$bin" --quiet export "$lib" --format glb --unit mm -o "$work/glb_mm" 2>"$work/err_glb_mm"
+check "glb in mm is refused (glTF is metres)" grep -q "glTF's lengths are metres" "$work/err_glb_mm"
+
 # Bad meshes: an open one and junk; the batch goes on with the good one.
 head -c 2000 "$work/scan/pebble-01.stl" >"$work/open.stl"
 printf 'solid junk\nnot a facet\n' >"$work/junk.stl"

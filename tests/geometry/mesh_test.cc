@@ -88,7 +88,7 @@ TEST_P(MeshRoundTrip, VertexCountVolumeAndBoundingBoxSurvive) {
   const MeshProperties before = MeasureMesh(mesh);
   const pebbledem::testing::TempDir dir;
   const auto file = dir.path() / ("clump" + std::string(Extension(GetParam())));
-  WriteScene(file, GetParam(), {{"clump", mesh}});
+  WriteScene(file, GetParam(), {{"clump", mesh}}, "m");
   const TriangleMesh back = ReadMesh(file);
   EXPECT_EQ(back.vertices.size(), mesh.vertices.size());
   EXPECT_EQ(back.triangles.size(), mesh.triangles.size());
@@ -107,7 +107,7 @@ TEST_P(MeshRoundTrip, PlacementsAreWrittenWhereTheyWereAsked) {
   }
   const pebbledem::testing::TempDir dir;
   const auto file = dir.path() / ("bed" + std::string(Extension(GetParam())));
-  WriteScene(file, GetParam(), {shape});
+  WriteScene(file, GetParam(), {shape}, "m");
   const TriangleMesh back = ReadMesh(file);
   EXPECT_EQ(back.vertices.size(), 3 * mesh.vertices.size());
   const MeshProperties p = MeasureMesh(back), one = MeasureMesh(mesh);
@@ -115,6 +115,33 @@ TEST_P(MeshRoundTrip, PlacementsAreWrittenWhereTheyWereAsked) {
   EXPECT_NEAR(p.hi.x(), one.hi.x() + 10.0, 1e-5);
   EXPECT_TRUE(p.closed);
   EXPECT_NEAR(p.volume, 3.0 * one.volume, 1e-5 * one.volume);
+}
+
+// Each file states the unit it was written in, where its format has room (STL's header, OBJ's
+// and PLY's comments), and still reads as the same mesh; glTF is metres by its specification,
+// and a glTF file in millimetres is refused.
+TEST_P(MeshRoundTrip, TheFileStatesItsLengthUnit) {
+  const TriangleMesh mesh = MeshUnionOfSpheres({Vector4d(0, 0, 0, 10.0)}, 0);
+  const pebbledem::testing::TempDir dir;
+  const auto file = dir.path() / ("ball" + std::string(Extension(GetParam())));
+  if (GetParam() == MeshFormat::kGlb) {
+    const std::string refused = pebbledem::testing::ErrorOf([&] {
+      WriteScene(file, GetParam(), {{"ball", mesh}}, "mm");
+    });
+    EXPECT_NE(refused.find("glTF's lengths are metres"), std::string::npos) << refused;
+    EXPECT_FALSE(std::filesystem::exists(file));
+    WriteScene(file, GetParam(), {{"ball", mesh}}, "m");
+    EXPECT_EQ(StatedLengthUnit(file), "m");
+  } else {
+    for (const char* unit : {"mm", "m"}) {
+      WriteScene(file, GetParam(), {{"ball", mesh}}, unit);
+      EXPECT_EQ(StatedLengthUnit(file), unit);
+      EXPECT_EQ(ReadMesh(file).triangles.size(), mesh.triangles.size());
+    }
+  }
+  // A file that says nothing of its unit (another program's) states none.
+  std::ofstream(dir.path() / "other.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_EQ(StatedLengthUnit(dir.path() / "other.obj"), "");
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -236,7 +263,7 @@ TEST(MeshFiles, DeclaredSizesAreCheckedBeforeReading) {
   // A real binary STL, then its count raised: the size no longer agrees.
   const TriangleMesh mesh = MeshUnionOfSpheres({Vector4d(0, 0, 0, 0.01)}, 1);
   const auto stl = dir.path() / "ball.stl";
-  WriteScene(stl, MeshFormat::kStl, {{"ball", mesh}});
+  WriteScene(stl, MeshFormat::kStl, {{"ball", mesh}}, "m");
   EXPECT_EQ(ReadMesh(stl, kDefaultMaxMeshTriangles).triangles.size(), mesh.triangles.size());
   const std::string few = message(stl, 10);
   EXPECT_NE(few.find(fmt::format("ball.stl: declares {} triangles, above the limit of 10",

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -171,6 +172,17 @@ TEST(RunEstimate, TheTimeStepIsTheScenesAndTheStepsThePlatesTravel) {
   o.container_length_m = 20.0;
   o.container_width_m = 15.0;
   EXPECT_NE(EstimateBeyondLimits(EstimateRun(o, lib)).find("container."), std::string::npos);
+  EXPECT_EQ(EstimateBeyondLimits(EstimateRun(o, lib)).find("wrong unit"), std::string::npos);
+  // The mean pebble's volume-equivalent diameter (closed form); a library a thousand times too
+  // small (a metre mesh read as millimetres) is refused naming the unit.
+  EXPECT_NEAR(e.mean_diameter_m, std::cbrt(6.0 * mean_volume / std::numbers::pi), 1e-12);
+  o.container_length_m = 0.343;
+  o.container_width_m = 0.236;
+  o.size_ratio = 1e-3;
+  const std::string tiny = EstimateBeyondLimits(EstimateRun(o, lib));
+  EXPECT_NE(tiny.find("outside 1 mm to 1 m: was the library imported in the wrong unit"),
+            std::string::npos)
+      << tiny;
 }
 
 }  // namespace

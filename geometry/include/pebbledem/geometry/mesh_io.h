@@ -32,11 +32,19 @@ struct SceneShape {
 // whole library can be looked at in one scene.
 void LayOutOnGrid(std::vector<SceneShape>& shapes, double gap);
 
-// Writes the scene atomically (a temporary file, then a rename). Throws pebbledem::Error naming
-// the file when assimp cannot write it.
+// Writes the scene atomically (a temporary file, then a rename), its coordinates in
+// `length_unit` ("m" or "mm"), which the file states where its format has room for it: a binary
+// STL's 80-byte header, an OBJ comment and a PLY comment each say "pebbledem length unit: mm";
+// glTF's lengths are metres by its specification (glTF 2.0, 3.5.1), so a .glb takes only "m".
+// Throws pebbledem::Error naming the file when assimp cannot write it.
 void WriteScene(const std::filesystem::path& file,
                 MeshFormat format,
-                const std::vector<SceneShape>& shapes);
+                const std::vector<SceneShape>& shapes,
+                std::string_view length_unit);
+
+// The length unit a mesh file states: "m" or "mm" where WriteScene wrote it (or another program
+// wrote the same words), "m" for glTF (.glb, .gltf); empty where the file says nothing.
+std::string StatedLengthUnit(const std::filesystem::path& file);
 
 // A pebble's scan rarely holds a million triangles; files that declare more than this are
 // refused before they are read (a PLY header may declare 1e9 vertices in a few bytes).

@@ -49,6 +49,15 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& options,
                       const clump::Library& library,
                       const std::filesystem::path& folder);
 
+// A library's templates for a LIGGGHTS-PUBLIC script of one's own (`pebbledem export --format
+// liggghts`), into `folder` (created): templates.liggghts, a `fix particletemplate/multisphere`
+// per clump (read from <id>.txt, its spheres in metres in the body frame) with the union's exact
+// mass and principal inertia at `density_kg_m3`, the fixes the deck writes, and a
+// `fix particledistribution/discrete/numberbased` drawing them equally. Returns the files.
+std::vector<std::filesystem::path> WriteTemplates(const std::vector<clump::ClumpTemplate>& clumps,
+                                                  double density_kg_m3,
+                                                  const std::filesystem::path& folder);
+
 struct RunOptions {
   int processes = 2;  // MPI ranks (1: no mpirun)
   // The programs: $PEBBLEDEM_LIGGGHTS or `liggghts`, $PEBBLEDEM_MPIRUN or `mpirun`, if empty.

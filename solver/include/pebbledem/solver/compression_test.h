@@ -163,6 +163,7 @@ struct RunEstimate {
   double spheres = 0.0;
   double time_step_s = 0.0;
   double compression_steps = 0.0;
+  double mean_diameter_m = 0.0;  // of the mean pebble's volume, as rained (size_ratio applied)
 };
 RunEstimate EstimateRun(const CompressionTestOptions& options, const clump::Library& library);
 
@@ -170,7 +171,8 @@ RunEstimate EstimateRun(const CompressionTestOptions& options, const clump::Libr
 // end on this kind of machine (kn = 1e15 N/m, a density of 1e-6 kg/m3, a box of a cubic metre).
 inline constexpr double kMaxRunSpheres = 5e6;
 inline constexpr double kMaxCompressionSteps = 1e8;
-// Empty when the estimate is within the limits, else why not, naming the keys to check.
+// Empty when the estimate is within the limits, else why not, naming the keys to check; where the
+// pebbles are outside 1 mm to 1 m (a library imported in the wrong unit), it says so too.
 std::string EstimateBeyondLimits(const RunEstimate& estimate);
 
 // The largest clump the draw can make: its template (an index into the library) and its
