@@ -363,6 +363,26 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
   return 0;
 }
 
+std::string SimulateConfigText(const fs::path& config_path) {
+  if (!config_path.empty()) {
+    ConfigReader config = ConfigReader::FromFile(config_path);
+    solver::LoadCompressionTestOptions(config);
+    return fmt::format("# {} as `pebbledem simulate` uses it, every default filled in\n{}",
+                       config_path.string(),
+                       config.EffectiveToml());
+  }
+  ConfigReader config = ConfigReader::FromString("library = \"LIBRARY\"\n", "(the defaults)");
+  solver::LoadCompressionTestOptions(config);
+  std::string text = config.EffectiveToml();
+  // The library is the one key without a default: a placeholder, not this folder's LIBRARY.
+  const std::string absolute = fs::absolute("LIBRARY").lexically_normal().string();
+  const std::size_t at = text.find(absolute);
+  if (at != std::string::npos) text.replace(at, absolute.size(), "PATH/TO/YOUR/LIBRARY");
+  return "# Every key of `pebbledem simulate` with its default (the README's configuration table\n"
+         "# says what each means); set library to your clump library's folder.\n" +
+         text;
+}
+
 int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   const fs::path specimen =
       sim.specimen.empty() ? fs::path() : solver::CompressionTest::SpecimenFolder(sim.specimen);

@@ -77,6 +77,9 @@ struct SimulateOptions {
 };
 
 int RunSimulate(const Context& ctx, const SimulateOptions& options);
+// `simulate [CONFIG] --print-config`: CONFIG's configuration as a run would use it, every key
+// and default filled in (without CONFIG, the defaults alone, `library` a placeholder to set).
+std::string SimulateConfigText(const std::filesystem::path& config);
 
 // `pebbledem calibrate` (values: the friction sweep) and `pebbledem study` (key and values).
 struct StudyCommandOptions {

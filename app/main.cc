@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
   app.add_option("--threads", ctx.threads, "Worker threads for parallel stages (0: all cores)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   app.add_flag("-q,--quiet", ctx.quiet, "No progress display and only warnings and errors");
 
@@ -205,6 +205,14 @@ int main(int argc, char** argv) {
                    "one; CONFIG may differ from that run's in the plate, the friction, the "
                    "compression's records and the verdict")
       ->excludes(sim_resume_opt);
+  bool print_config = false;
+  simulate
+      ->add_flag("--print-config",
+                 print_config,
+                 "Print the configuration with every key and its default filled in (of CONFIG, "
+                 "or the defaults alone without it) and stop")
+      ->excludes(sim_resume_opt)
+      ->excludes(sim_output);
   simulate->add_flag("--force", sim.force, "Overwrite a run folder that already holds a run");
   simulate->add_flag("--no-limits",
                      sim.no_limits,
@@ -309,6 +317,10 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate) {
+      if (print_config) {
+        std::fputs(pebbledem::app::SimulateConfigText(sim.config).c_str(), stdout);
+        return 0;
+      }
       if (!sim_resume.empty()) {
         sim.run = sim_resume;
         sim.resume = true;
@@ -342,8 +354,12 @@ int main(int argc, char** argv) {
                    summary.html.string());
       return 0;
     }
-    std::fputs(app.help().c_str(), stdout);
-    return 0;
+    // No subcommand: the usage, and a failure (a script that forgot its subcommand did nothing).
+    std::fputs(app.help().c_str(), stderr);
+    spdlog::error(
+        "no subcommand: expected one of process, export, import, simulate, calibrate, "
+        "study, report, demo (pebbledem --help)");
+    return 1;
   } catch (const pebbledem::Error& e) {
     spdlog::error("{}", e.what());
     return 1;

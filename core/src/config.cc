@@ -1,5 +1,6 @@
 #include "pebbledem/core/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -326,15 +327,53 @@ fs::path ConfigReader::RequiredPath(std::string_view key) {
   return value;
 }
 
+namespace {
+
+// Levenshtein distance: the fewest one-character insertions, deletions and substitutions from
+// `a` to `b`.
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
 void ConfigReader::RejectUnknownKeys() const {
   std::vector<std::string> unread;
   impl_->CollectUnread(impl_->root, "", unread);
   if (!unread.empty()) {
     std::string others;
     if (unread.size() > 1) others = fmt::format(" (and {} more)", unread.size() - 1);
-    throw Error::BadField(impl_->source,
-                          unread.front(),
-                          "unknown key" + others + ": check the spelling against the README");
+    // The known key nearest in spelling, where one is near: a typo, a key in the wrong table.
+    const std::string& key = unread.front();
+    std::string nearest;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 4) + 1;
+    const auto leaf = [](std::string_view k) { return k.substr(k.rfind('.') + 1); };
+    for (const std::string& known : impl_->read_keys) {
+      // The same name in another table (friction under [plate]) is as near as a typo.
+      const std::size_t d = leaf(key) == leaf(known) ? 1 : EditDistance(key, known);
+      if (d < best) {
+        best = d;
+        nearest = known;
+      }
+    }
+    throw Error::BadField(
+        impl_->source,
+        key,
+        "unknown key" + others +
+            (nearest.empty()
+                 ? std::string(": check the spelling against the README")
+                 : fmt::format(": did you mean {}? (the README lists every key)", nearest)));
   }
 }
 

@@ -23,6 +23,30 @@ run --version
 check "--version exits 0" test "$rc" -eq 0
 check "--version names the program" grep -q "^pebbledem [0-9]" <<<"$out"
 
+# No subcommand is a mistake (a script that forgot it did nothing): the usage and exit 1.
+run
+check "no subcommand: exit 1" test "$rc" -eq 1
+check "no subcommand: the usage on stderr" grep -qi "usage" <<<"$err"
+check "no subcommand: says what to give" grep -q "no subcommand: expected one of process" <<<"$err"
+run --threads -1 report "$work"
+check "--threads -1: exit 1" test "$rc" -ne 0
+check "--threads -1: a readable range" grep -q "not in range 0 to 1024$" <<<"$err"
+
+# The defaults as a configuration to start from, and any configuration with its defaults filled.
+run simulate --print-config
+check "simulate --print-config exits 0" test "$rc" -eq 0
+check "--print-config: every table" grep -q "^\[material\]" <<<"$out"
+check "--print-config: the paper's friction" grep -q "^friction = 0.37$" <<<"$out"
+check "--print-config: the library a placeholder" grep -q "^library = .PATH/TO/YOUR/LIBRARY.$" <<<"$out"
+sed "s|PATH/TO/YOUR/LIBRARY|$work/lib|" <<<"$out" >"$work/defaults.toml"
+run simulate "$work/defaults.toml" --print-config
+check "--print-config of the defaults reads back to the same keys" \
+  diff <(grep -v '^#' "$work/defaults.toml") <(grep -v '^#' <<<"$out")
+printf 'library = "x"\n[plate]\nspeeed_mm_per_min = 3\n' >"$work/typo.toml"
+run simulate "$work/typo.toml" --print-config
+check "a misspelt key: exit 1" test "$rc" -eq 1
+check "a misspelt key: the key meant" grep -q "plate.speeed_mm_per_min: unknown key: did you mean plate.speed_mm_per_min?" <<<"$err"
+
 # process: an empty folder is a mistake (exit 1, nothing written).
 mkdir -p "$work/photos"
 run process "$work/photos" -o "$work/lib"

@@ -70,7 +70,19 @@ TEST(ConfigReader, UnknownKeyIsRejected) {
   auto c = ConfigReader::FromString("[material]\nfriction = 0.3\nfricton = 0.4\n", "f.toml");
   c.Number("material.friction", 0.37);
   EXPECT_EQ(ErrorOf([&] { c.RejectUnknownKeys(); }),
-            "f.toml: material.fricton: unknown key: check the spelling against the README");
+            "f.toml: material.fricton: unknown key: did you mean material.friction? (the README "
+            "lists every key)");
+  // A known name in the wrong table is pointed to its table; a key near none gets no guess.
+  auto wrong_table = ConfigReader::FromString("[plate]\nfriction = 0.3\n", "t.toml");
+  wrong_table.Number("material.friction", 0.37);
+  wrong_table.Number("plate.speed_mm_per_min", 200);
+  EXPECT_EQ(ErrorOf([&] { wrong_table.RejectUnknownKeys(); }),
+            "t.toml: plate.friction: unknown key: did you mean material.friction? (the README "
+            "lists every key)");
+  auto far = ConfigReader::FromString("colour = 1\n", "c.toml");
+  far.Number("material.friction", 0.37);
+  EXPECT_EQ(ErrorOf([&] { far.RejectUnknownKeys(); }),
+            "c.toml: colour: unknown key: check the spelling against the README");
 }
 
 TEST(ConfigReader, EffectiveTomlRoundTripsEveryValueRead) {

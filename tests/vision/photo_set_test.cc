@@ -62,8 +62,10 @@ TEST(PhotoSet, BadInputIsNamed) {
   EXPECT_EQ(ErrorOf([&] { LoadPhotoSet(dir.path()); }),
             toml.string() + ": dimensions.height_mm: missing: expected a number > 0");
   WriteFile(toml, "mm_per_pixel = 0.05\nmm_per_pxl = 0.05\n");
-  EXPECT_EQ(ErrorOf([&] { LoadPhotoSet(dir.path()); }),
-            toml.string() + ": mm_per_pxl: unknown key: check the spelling against the README");
+  EXPECT_EQ(
+      ErrorOf([&] { LoadPhotoSet(dir.path()); }),
+      toml.string() +
+          ": mm_per_pxl: unknown key: did you mean mm_per_pixel? (the README lists every key)");
   WriteFile(toml, "");
   EXPECT_NE(ErrorOf([&] { LoadPhotoSet(dir.path()); }).find("give exactly one of"),
             std::string::npos);
