@@ -85,6 +85,19 @@ check "study: directions at 5.65 %" grep -q '^1.6,5,5.65,XOY' "$work/size/study_
 check "study: comparison with the paper" grep -q "38.8" "$work/size/comparison.md"
 check "study: rain layer raised at 1.6" grep -q "raised to 1.25 x the largest clump, 32.0 mm" "$work/size/runs/size_ratio=1.6_seed5/metadata.json"
 check "study: not at 1.0" grep -q "above the rim\"" "$work/size/runs/size_ratio=1.0_seed5/metadata.json"
+# The Python reader on the study: a row a run, each run's peak its own curve's (read_run).
+cat >"$work/study_check.py" <<'PY'
+import os, sys
+sys.path.insert(0, sys.argv[2])
+import pebbledem
+study = pebbledem.read_study(sys.argv[1])
+assert study.kind == "study" and len(study.runs) == 2, study.runs
+for _, row in study.runs.iterrows():
+    run = pebbledem.read_run(os.path.join(sys.argv[1], row.run))
+    assert abs(run.curve.pressure_kPa.max() - row.peak_kPa) <= 1e-3 * max(1.0, row.peak_kPa), (row.run, row.peak_kPa)
+assert set(study.curves["specimen.size_ratio"]) == {1.0, 1.6}, study.curves.columns
+PY
+check "python reader: the study's runs and their curves" /usr/bin/python3 "$work/study_check.py" "$work/size" "$(dirname "$0")/../../python"
 
 # A study of the library itself (e.g. one library per sphere count): a path per value, relative
 # to the configuration's folder.

@@ -61,6 +61,8 @@ assert abs(plate_bottom_mm - expected_mm) < 1e-3, (plate_bottom_mm, expected_mm)
 print("paraview: 6 time steps, %d spheres, plate at %.4f mm" % (bed.GetNumberOfPoints(), plate_bottom_mm))
 PY
 check "ParaView reads the collections (pvpython)" pvpython --force-offscreen-rendering "$work/paraview_check.py" "$work/whole"
+check "python reader (pandas): the run and the library, each figure against a second source" \
+  /usr/bin/python3 "$(dirname "$0")/../python/check_reader.py" "$work/whole" "$(dirname "$0")/../../samples/library"
 check "metadata: numbers as numbers" python3 -c "
 import json, sys
 n = json.load(open(sys.argv[1]))['notes']
