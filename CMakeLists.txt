@@ -29,6 +29,7 @@ add_subdirectory(study)
 add_subdirectory(report)
 add_subdirectory(liggghts)
 add_subdirectory(app)
+include(PebbledemInstall)
 
 if(PEBBLEDEM_BUILD_TESTS)
   enable_testing()

@@ -24,8 +24,8 @@ packages=(
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 # The browser test (the report pages in headless Chromium), the LIGGGHTS comparison, and the
 # peers that read back what pebbledem writes: ParaView (the VTK collections), LIGGGHTS and Yade
-# (the clump templates).
-test_packages=(chromium chromium-driver python3-selenium liggghts openmpi-bin paraview yade)
+# (the clump templates), pandas (python/pebbledem.py).
+test_packages=(chromium chromium-driver python3-selenium python3-pandas liggghts openmpi-bin paraview yade)
 # The fuzz targets (fuzz/): clang and its libFuzzer and sanitizer runtimes.
 fuzz_packages=(clang-14 libclang-rt-14-dev)
 

@@ -15,7 +15,9 @@ add_library(pebbledem_solver STATIC
   src/scene.cc
   src/vtk.cc)
 add_library(pebbledem::solver ALIAS pebbledem_solver)
-target_include_directories(pebbledem_solver PUBLIC include)
+target_include_directories(pebbledem_solver
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+set_target_properties(pebbledem_solver PROPERTIES EXPORT_NAME solver)
 target_link_libraries(pebbledem_solver
   PUBLIC pebbledem::clump pebbledem::core Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json ZLIB::ZLIB)

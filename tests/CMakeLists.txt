@@ -153,3 +153,26 @@ if(PEBBLEDEM_CLANG_FORMAT)
 endif()
 add_test(NAME app.meshes COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/app/mesh_test.sh" $<TARGET_FILE:pebbledem>)
 set_tests_properties(app.meshes PROPERTIES LABELS "slow;app" TIMEOUT 600)
+
+# The installed package: `cmake --install` into a scratch prefix, a program of one's own built
+# against it with find_package(pebbledem) and run.
+add_test(NAME install.package COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh" "${CMAKE_BINARY_DIR}")
+set_tests_properties(install.package PROPERTIES LABELS "slow;app" TIMEOUT 600)
+
+# The longest tests' seconds as measured on a 2-core machine running 2 at once (`ctest --preset
+# release`, 2026-12-21). CTest starts the costliest first when it has no timings of its own (a
+# clean clone in CI), so the short tests fill the gaps beside them; without this, two of the
+# longest started last and ran alone for six minutes at the end (20.4 min against 19 of work).
+set_tests_properties(app.liggghts PROPERTIES COST 410)
+set_tests_properties(app.calibrate PROPERTIES COST 360)
+set_tests_properties(CompressionTest.SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness PROPERTIES COST 254)
+set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePacking PROPERTIES COST 197)
+set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 149)
+set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 140)
+set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 140)
+set_tests_properties(app.demo PROPERTIES COST 112)
+set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 111)
+set_tests_properties(app.simulate PROPERTIES COST 91)
+set_tests_properties(app.meshes PROPERTIES COST 80)
+set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 38)
+set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 36)
