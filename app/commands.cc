@@ -363,17 +363,43 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
   return 0;
 }
 
+namespace {
+
+// The deposition's friction follows material.friction (and its wall friction the walls') unless
+// given: printed as comments where the configuration does not give them, so that a file started
+// from the print keeps that link (a written value would freeze it at 0.37).
+std::string CommentDerivedKeys(const ConfigReader& config, std::string text) {
+  const std::size_t table = text.find("\n[deposition]\n");
+  if (table == std::string::npos) return text;
+  const std::size_t end = std::min(text.find("\n[", table + 1), text.size());
+  const char* wall_follows =
+      config.Has("deposition.friction") ? "deposition.friction" : "material.wall_friction";
+  for (const auto& [key, follows] :
+       {std::pair{"friction", "material.friction"}, {"wall_friction", wall_follows}}) {
+    if (config.Has(fmt::format("deposition.{}", key))) continue;
+    const std::string line = fmt::format("\n{} = ", key);
+    const std::size_t at = text.find(line, table);
+    if (at == std::string::npos || at > end) continue;
+    const std::size_t eol = text.find('\n', at + 1);
+    text.insert(eol, fmt::format("  (follows {} unless set)", follows));
+    text.insert(at + 1, "# ");
+  }
+  return text;
+}
+
+}  // namespace
+
 std::string SimulateConfigText(const fs::path& config_path) {
   if (!config_path.empty()) {
     ConfigReader config = ConfigReader::FromFile(config_path);
     solver::LoadCompressionTestOptions(config);
     return fmt::format("# {} as `pebbledem simulate` uses it, every default filled in\n{}",
                        config_path.string(),
-                       config.EffectiveToml());
+                       CommentDerivedKeys(config, config.EffectiveToml()));
   }
   ConfigReader config = ConfigReader::FromString("library = \"LIBRARY\"\n", "(the defaults)");
   solver::LoadCompressionTestOptions(config);
-  std::string text = config.EffectiveToml();
+  std::string text = CommentDerivedKeys(config, config.EffectiveToml());
   // The library is the one key without a default: a placeholder, not this folder's LIBRARY.
   const std::string absolute = fs::absolute("LIBRARY").lexically_normal().string();
   const std::size_t at = text.find(absolute);
@@ -414,9 +440,16 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   const clump::Library lib = LoadLibraryReportingFailures(options.library);
   // What the run will cost, before anything is written: one that could never end is refused.
   const solver::RunEstimate estimate = solver::EstimateRun(options, lib);
+  if (options.density_kg_m3 < 1000.0 || options.density_kg_m3 > 10000.0) {
+    spdlog::warn(
+        "{}: material.density_kg_m3 = {}: rock is about 2,000 to 3,500 kg/m3 (the paper's "
+        "pebbles 2,777): is it in another unit (g/cm3)?",
+        config_path.string(),
+        options.density_kg_m3);
+  }
   spdlog::info(
       "estimate: about {:.0f} pebbles ({:.3g} spheres), time step {:.3g} s, {:.3g} compression "
-      "steps at the laboratory speed",
+      "steps at plate.speed_mm_per_min",
       estimate.pebbles,
       estimate.spheres,
       estimate.time_step_s,

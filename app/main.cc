@@ -4,7 +4,9 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -22,6 +24,30 @@
 namespace {
 
 using pebbledem::app::Context;
+
+// A number at or above `low` (`inclusive`), or above it, with a one-clause message: CLI11's
+// PositiveNumber and NonNegativeNumber print the end of their range, 1.8e308, in 300 digits.
+CLI::Validator NumberFrom(double low, bool inclusive) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(v)) {
+          return fmt::format("{} is not a number", text);
+        }
+        if (inclusive ? v < low : v <= low) {
+          return fmt::format(
+              "{} is not a number {} {}", text, inclusive ? "of at least" : "above", low);
+        }
+        return std::string();
+      },
+      inclusive ? "NUMBER >= 0" : "NUMBER > 0");
+}
 
 }  // namespace
 
@@ -146,10 +172,12 @@ int main(int argc, char** argv) {
       ->add_option("--density",
                    export_options.density_kg_m3,
                    "Clump templates: the density of their masses and inertia, kg/m3")
-      ->check(CLI::PositiveNumber)
+      ->check(NumberFrom(0.0, false))
       ->capture_default_str();
   exporter->add_option(
-      "-o,--output", export_options.output, "Folder for the meshes (default: LIBRARY/meshes)");
+      "-o,--output",
+      export_options.output,
+      "Folder to write (default: LIBRARY/meshes; templates: LIBRARY/templates/FORMAT)");
   exporter->add_option("--unit", export_options.unit, "Length unit of the meshes")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
@@ -167,7 +195,7 @@ int main(int argc, char** argv) {
   // import
   pebbledem::app::ImportOptions import_options;
   auto* importer = app.add_subcommand(
-      "import", "Closed meshes (STL, OBJ, PLY: 3D scans of pebbles) to a clump library");
+      "import", "Closed meshes (STL, OBJ, PLY, glTF: 3D scans of pebbles) to a clump library");
   importer->add_option("MESHES", import_options.meshes, "Mesh files, one pebble each")->required();
   importer->add_option("-o,--output", import_options.output, "Library folder to write")->required();
   importer->add_option("--unit", import_options.unit, "Length unit of the meshes")
@@ -178,7 +206,7 @@ int main(int argc, char** argv) {
                    import_options.max_triangles,
                    "Refuse a mesh file that declares more triangles (a PLY header, a binary "
                    "STL's count), before reading it")
-      ->check(CLI::PositiveNumber)
+      ->check(NumberFrom(0.0, false))
       ->capture_default_str();
   importer->add_option("--spheres", import_options.builder.target_spheres, "Spheres per clump")
       ->capture_default_str();
@@ -225,7 +253,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"embedded", "liggghts"}))
       ->capture_default_str();
   simulate->add_option("--np", sim.processes, "MPI processes for --engine liggghts")
-      ->check(CLI::PositiveNumber)
+      ->check(NumberFrom(0.0, false))
       ->capture_default_str();
   simulate->add_flag(
       "--deck-only", sim.deck_only, "With --engine liggghts: write the deck, do not run it");
@@ -255,10 +283,10 @@ int main(int argc, char** argv) {
       ->add_option("--refine",
                    cal.refine_steps,
                    "Golden-section evaluations on the mean RMSE after the sweep (0: none)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NumberFrom(0.0, true))
       ->capture_default_str();
   calibrate->add_option("--jobs", cal.jobs, "Runs at once (0: one per core)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NumberFrom(0.0, true))
       ->capture_default_str();
   calibrate->add_flag("--force", cal.force, "Run again runs whose configuration changed");
   calibrate->add_option(
@@ -282,7 +310,7 @@ int main(int argc, char** argv) {
       ->excludes(study_values);
   study->add_option("--seeds", stu.seeds, "Seeds, each value run with each (default: CONFIG's)");
   study->add_option("--jobs", stu.jobs, "Runs at once (0: one per core)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NumberFrom(0.0, true))
       ->capture_default_str();
   study->add_flag("--force", stu.force, "Run again runs whose configuration changed");
   study->add_option("--set", stu.sets, "KEY=VALUE in CONFIG for every run");

@@ -268,8 +268,12 @@ namespace {
 
 // The clumps `--only` names, in the library's order; every clump without it. An id the library
 // does not hold is refused, naming the ids it holds.
-clump::Library SelectClumps(clump::Library library, const std::vector<std::string>& only) {
+clump::Library SelectClumps(clump::Library library, std::vector<std::string> only) {
   if (only.empty()) return library;
+  for (std::string& id : only) {  // "a, b" as "a,b"
+    id.erase(0, id.find_first_not_of(' '));
+    id.erase(id.find_last_not_of(' ') + 1);
+  }
   for (const std::string& id : only) {
     const bool held = std::any_of(library.clumps.begin(),
                                   library.clumps.end(),
@@ -332,6 +336,11 @@ int ExportTemplates(const ExportOptions& options, const clump::Library& library)
 int RunExport(const Context& ctx, const ExportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.format == "csv" || options.format == "liggghts" || options.format == "yade") {
+    if (!options.only.empty() && !options.bed.empty()) {
+      throw Error(
+          "--only with --bed: a bed is written with every clump its run placed; export the "
+          "bed without --only");
+    }
     const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
     for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
     return ExportTemplates(options, library);
@@ -349,6 +358,11 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   }
   const std::string unit = !options.unit.empty() ? options.unit : gltf ? "m" : "mm";
   const double scale = UnitScale(unit);
+  if (!options.only.empty() && !options.bed.empty()) {
+    throw Error(
+        "--only with --bed: a bed is written with every clump its run placed; export the "
+        "bed without --only");
+  }
   const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
   for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
   const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;

@@ -5,7 +5,7 @@
     run.curve.plot(x="strain_percent", y="pressure_kPa")
     run.metadata["validity"], run.notes["porosity"]
     run.checkpoint("3.39").contacts            # every contact at 3.39 % strain
-    lib = pebbledem.read_library("demo-out/library")
+    lib = pebbledem.read_library("demo-out")
     lib.clumps, lib.spheres                    # one row a clump, one row a sphere
     study = pebbledem.read_study("size-study")
     study.runs, study.summary, study.curves

@@ -59,6 +59,27 @@ std::string LeafKey(std::string_view key) {
 
 }  // namespace
 
+namespace {
+
+// Levenshtein distance: the fewest one-character insertions, deletions and substitutions from
+// `a` to `b`.
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
 struct ConfigReader::Impl {
   std::string source;
   std::string file_source;             // the source before any Override
@@ -320,33 +341,25 @@ fs::path ConfigReader::Path(std::string_view key, const fs::path& default_value)
 
 fs::path ConfigReader::RequiredPath(std::string_view key) {
   auto text = impl_->ReadString(key, {});
-  if (!text) throw Error::BadField(impl_->source, key, "missing: expected a path");
+  if (!text) {
+    // A misspelt required key is missing and unknown at once: name the one the file has.
+    std::vector<std::string> unread;
+    impl_->CollectUnread(impl_->root, "", unread);
+    for (const std::string& k : unread) {
+      if (EditDistance(k, key) <= 2) {
+        throw Error::BadField(
+            impl_->source,
+            key,
+            fmt::format("missing: expected a path (the file has {}: is it {}?)", k, key));
+      }
+    }
+    throw Error::BadField(impl_->source, key, "missing: expected a path");
+  }
   fs::path value(*text);
   if (value.is_relative()) value = (impl_->base_dir / value).lexically_normal();
   impl_->Remember(key, fs::absolute(value).lexically_normal().string());
   return value;
 }
-
-namespace {
-
-// Levenshtein distance: the fewest one-character insertions, deletions and substitutions from
-// `a` to `b`.
-std::size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
 
 void ConfigReader::RejectUnknownKeys() const {
   std::vector<std::string> unread;

@@ -171,8 +171,9 @@ std::vector<fs::path> WriteTemplates(const std::vector<clump::ClumpTemplate>& cl
       "# pebbledem clump templates for LIGGGHTS-PUBLIC (pebbledem export --format liggghts):\n"
       "# lengths in metres in each clump's body frame (the union's centroid and principal\n"
       "# axes), masses in kg, the union's exact mass and inertia. `include templates.liggghts`\n"
-      "# after the atom style, then insert with `distributiontemplate pdd` (atom_style sphere,\n"
-      "# fix multisphere, as LIGGGHTS's multisphere examples).\n";
+      "# after the atom style, then insert with `distributiontemplate pdd` (atom_style granular,\n"
+      "# fix multisphere, as LIGGGHTS's multisphere examples). Each body's mass, inertia and\n"
+      "# template: compute ID all multisphere property masstotal (inertia, clumptype).\n";
   std::string distribution;
   int n = 0;
   for (const clump::ClumpTemplate& c : clumps) {

@@ -10,7 +10,6 @@
 #include <functional>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -39,6 +38,19 @@ struct Checkpoint {
   std::string label;  // as in the file names
 };
 
+// Digits, a point, digits ("1.13"). (Not std::regex: GCC 12 warns inside it under the sanitizers'
+// -O1, and the warnings are errors.)
+bool IsStrainLabel(std::string_view label) {
+  const std::size_t point = label.find('.');
+  const auto digits = [](std::string_view part) {
+    return !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+      return std::isdigit(static_cast<unsigned char>(c)) != 0;
+    });
+  };
+  return point != std::string_view::npos && digits(label.substr(0, point)) &&
+         digits(label.substr(point + 1));
+}
+
 std::vector<Checkpoint> RunCheckpoints(const fs::path& dir) {
   std::map<double, std::string> found;
   const auto scan =
@@ -55,7 +67,7 @@ std::vector<Checkpoint> RunCheckpoints(const fs::path& dir) {
             }
             const std::string label =
                 name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-            if (!std::regex_match(label, std::regex("[0-9]+\\.[0-9]+"))) continue;
+            if (!IsStrainLabel(label)) continue;
             found.emplace(std::stod(label), label);
           }
         }

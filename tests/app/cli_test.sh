@@ -42,6 +42,19 @@ sed "s|PATH/TO/YOUR/LIBRARY|$work/lib|" <<<"$out" >"$work/defaults.toml"
 run simulate "$work/defaults.toml" --print-config
 check "--print-config of the defaults reads back to the same keys" \
   diff <(grep -v '^#' "$work/defaults.toml") <(grep -v '^#' <<<"$out")
+# The deposition's friction follows the material's unless given: the print leaves it a comment,
+# so a file started from it and given another material.friction still follows (it froze 0.37).
+check "--print-config: the deposition's friction follows the material's" \
+  grep -q "^# friction = 0.37  (follows material.friction unless set)$" <<<"$out"
+sed "s|^friction = 0.37$|friction = 0.6|" "$work/defaults.toml" >"$work/friction.toml"
+run simulate "$work/friction.toml" --print-config
+check "a file from the print, another friction: the deposition's follows it" \
+  grep -q "^# friction = 0.6  (follows material.friction unless set)$" <<<"$out"
+printf 'librery = "x"\n' >"$work/librery.toml"
+run simulate "$work/librery.toml" --print-config
+check "a misspelt library key is named" grep -q "library: missing: expected a path (the file has librery: is it library?)" <<<"$err"
+run export "$work" --format csv --density 0
+check "--density 0: a readable message" grep -q "0 is not a number above 0$" <<<"$err"
 printf 'library = "x"\n[plate]\nspeeed_mm_per_min = 3\n' >"$work/typo.toml"
 run simulate "$work/typo.toml" --print-config
 check "a misspelt key: exit 1" test "$rc" -eq 1

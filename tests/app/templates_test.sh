@@ -120,6 +120,10 @@ check "Yade: every clump's mass and inertia the library's within 1 %" \
 check "--only: the clumps named" test "$(cut -d, -f1 "$work/only/template_properties.csv" | tail -n +2 | tr '\n' ' ')" = "ellipsoid-02 pebble-01 "
 "$bin" --quiet export "$lib" --format stl --only pebble-01 --subdivisions 0 -o "$work/only_stl" 2>/dev/null
 check "--only with meshes: one clump and the library" test "$(ls "$work/only_stl" | tr '\n' ' ')" = "library.stl pebble-01.stl "
+"$bin" --quiet export "$lib" --format csv --only "pebble-01, ellipsoid-02" -o "$work/only_spaced" 2>/dev/null
+check "--only: spaces after the commas are not part of the ids" cmp -s "$work/only/template_properties.csv" "$work/only_spaced/template_properties.csv"
+"$bin" --quiet export "$lib" --format stl --only pebble-01 --bed "$work" -o "$work/only_bed" 2>"$work/err_only_bed"
+check "--only with --bed is refused, saying why" grep -q "a bed is written with every clump its run placed" "$work/err_only_bed"
 "$bin" --quiet export "$lib" --format yade --only no-such -o "$work/bad_only" 2>"$work/err_only"
 check "--only with an unknown id fails" test "$?" -ne 0
 check "and names the ids there are" grep -q '"no-such": expected one of the library.s: ellipsoid-01' "$work/err_only"
