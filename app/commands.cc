@@ -515,6 +515,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
                 {"surface_max_mm", 1e3 * sp.surface_max_m},
                 {"porosity", sp.porosity},
                 {"porosity_layer", sp.porosity_layer},
+                {"porosity_interior", sp.porosity_interior},
                 {"surface_mean_under_plate_mm", 1e3 * sp.surface_mean_under_plate_m},
                 {"surface_std_under_plate_mm", 1e3 * sp.surface_std_under_plate_m},
                 {"lid_peak_pressure_kPa", sp.lid_peak_pressure_kPa},
@@ -544,14 +545,17 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
 
   fmt::print(
       "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f} "
-      "(interior; whole layer {:.3f}), "
+      "({}), "
       "coordination number {:.2f}\n",
       sp.clumps,
       sp.spheres,
       1e3 * sp.surface_mean_m,
       1e3 * options.layer_thickness_m,
       sp.porosity,
-      sp.porosity_layer,
+      sp.porosity_interior
+          ? fmt::format("interior; whole layer {:.3f}", sp.porosity_layer)
+          : std::string("the whole layer's: no interior a mean diameter from the walls, the "
+                        "floor and the top"),
       sp.coordination_number);
   fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa, {}\n",
              options.final_strain_percent,

@@ -176,9 +176,9 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   const BedVoxels voxels(spheres, L, W, top);
   r.porosity_layer = voxels.Porosity({0.0, 0.0, 0.0}, {L, W, top});
   const double d = mean_diameter_m;
-  r.porosity = top > 2.0 * d && L > 2.0 * d && W > 2.0 * d
-                   ? voxels.Porosity({d, d, d}, {L - d, W - d, top - d})
-                   : r.porosity_layer;
+  r.porosity_interior = top > 2.0 * d && L > 2.0 * d && W > 2.0 * d;
+  r.porosity =
+      r.porosity_interior ? voxels.Porosity({d, d, d}, {L - d, W - d, top - d}) : r.porosity_layer;
   // The surface under the plate: the cells whose centre lies under the footprint.
   {
     const SurfaceCells cells = HighestTops(spheres, L, W, d);
@@ -439,6 +439,7 @@ nlohmann::json ToJson(const SpecimenReport& s) {
           {"surface_max_m", s.surface_max_m},
           {"porosity", s.porosity},
           {"porosity_layer", s.porosity_layer},
+          {"porosity_interior", s.porosity_interior},
           {"surface_mean_under_plate_m", s.surface_mean_under_plate_m},
           {"surface_std_under_plate_m", s.surface_std_under_plate_m},
           {"lid_peak_pressure_kPa", s.lid_peak_pressure_kPa},
@@ -462,6 +463,7 @@ SpecimenReport SpecimenFromJson(const nlohmann::json& j) {
   s.surface_max_m = j.at("surface_max_m");
   s.porosity = j.at("porosity");
   s.porosity_layer = j.at("porosity_layer");
+  s.porosity_interior = j.value("porosity_interior", true);  // restart files before it had one
   s.surface_mean_under_plate_m = j.at("surface_mean_under_plate_m");
   s.surface_std_under_plate_m = j.at("surface_std_under_plate_m");
   s.lid_peak_pressure_kPa = j.at("lid_peak_pressure_kPa");

@@ -80,6 +80,9 @@ check "summary: pebbles under the plate" grep -q "^under the plate: [0-9]* pebbl
 check "porosity profile" grep -q "^z_low_mm,z_high_mm,porosity" "$work/whole/porosity_profile.csv"
 # The specimen's porosity is the interior's, the whole layer's beside it.
 check "specimen: both porosities" grep -q '"porosity_layer"' "$work/whole/specimen.json"
+# Its layer is 3.5 mean diameters deep: an interior a diameter from walls, floor and top exists.
+check "specimen: the porosity is the interior's" grep -q '"porosity_interior": true' "$work/whole/specimen.json"
+check "summary: the porosity's region" grep -q "porosity [0-9.]* (interior; whole layer" "$work/out"
 check "no temporary file left" test -z "$(find "$work/whole" -name '.*tmp*')"
 
 "$bin" --quiet simulate "$work/small.toml" -o "$work/whole" 2>"$work/err"

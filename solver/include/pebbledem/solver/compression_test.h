@@ -46,6 +46,9 @@ struct SpecimenReport {
   // them). porosity_layer: the whole layer [0, L] x [0, W] x [0, min(layer, surface_mean)].
   double porosity = 0.0;
   double porosity_layer = 0.0;
+  // true when `porosity` is the interior's; false when the bed has none (a layer or box under
+  // two mean diameters) and `porosity` is the whole layer's.
+  bool porosity_interior = true;
   double coordination_number = 0.0;  // clump-clump contacts (distinct pairs) per clump
   double mass_kg = 0.0;
   double floor_force_over_weight = 0.0;  // at rest: what the floor carries of the bed's weight
