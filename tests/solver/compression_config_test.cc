@@ -120,7 +120,8 @@ TEST(CompressionConfig, LevellingIsTheLidUnlessAnotherIsNamed) {
 TEST(CompressionConfig, UnknownKeyIsRejected) {
   auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nfirction = 0.3\n", "run.toml");
   EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
-            "run.toml: material.firction: unknown key: check the spelling against the README");
+            "run.toml: material.firction: unknown key: did you mean material.friction? (the "
+            "README lists every key)");
 }
 
 // The run's estimate before it starts: its time step is the one the scene computes for the same
