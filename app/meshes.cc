@@ -335,14 +335,14 @@ int ExportTemplates(const ExportOptions& options, const clump::Library& library)
 
 int RunExport(const Context& ctx, const ExportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  if (!options.only.empty() && !options.bed.empty()) {
+    throw Error(
+        "--only with --bed: a bed is written with every clump its run placed; export the "
+        "bed without --only");
+  }
+  const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
+  for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
   if (options.format == "csv" || options.format == "liggghts" || options.format == "yade") {
-    if (!options.only.empty() && !options.bed.empty()) {
-      throw Error(
-          "--only with --bed: a bed is written with every clump its run placed; export the "
-          "bed without --only");
-    }
-    const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
-    for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
     return ExportTemplates(options, library);
   }
   const geometry::MeshFormat format = geometry::MeshFormatFromString(options.format);
@@ -358,13 +358,6 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   }
   const std::string unit = !options.unit.empty() ? options.unit : gltf ? "m" : "mm";
   const double scale = UnitScale(unit);
-  if (!options.only.empty() && !options.bed.empty()) {
-    throw Error(
-        "--only with --bed: a bed is written with every clump its run placed; export the "
-        "bed without --only");
-  }
-  const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
-  for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
   const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;
   std::vector<std::string> ids;
   for (const auto& c : library.clumps) ids.push_back(c.id);
