@@ -135,6 +135,13 @@ struct Raster {
     cells.assign(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
   }
   Vector2d Center(int ix, int iy) const { return lo + Vector2d(ix + 0.5, iy + 0.5) * cell; }
+  // |Center(ix, iy) - c|^2 in scalars, to the bit (the hot loops run without Eigen's
+  // expressions, which the sanitizers' -O1 build leaves as calls).
+  double SquaredDistance(int ix, int iy, const Vector2d& c) const {
+    const double dx = (lo.x() + (ix + 0.5) * cell) - c.x();
+    const double dy = (lo.y() + (iy + 0.5) * cell) - c.y();
+    return dx * dx + dy * dy;
+  }
   std::uint8_t& at(int ix, int iy) {
     return cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) +
                  static_cast<std::size_t>(ix)];
@@ -341,22 +348,36 @@ struct Grid {
   Vector3d Center(int i, int j, int k) const {
     return lo + Vector3d(i + 0.5, j + 0.5, k + 0.5) * h;
   }
+  // One coordinate of a voxel centre less c's: Center(i, j, k)[axis] - c, to the bit.
+  double Offset(int axis, int index, double c) const { return (lo[axis] + (index + 0.5) * h) - c; }
   // Calls f(index, i, j, k) for every voxel whose centre is inside the sphere (every `stride`-th
   // along each axis, from even indices, when stride > 1).
+  // The voxels a sphere's bounding box covers, clipped to the grid.
+  struct Box {
+    int i0, i1, j0, j1, k0, k1;
+  };
+  Box BoxOf(const Sphere3& s) const {
+    return {std::max(0, static_cast<int>(std::floor((s.c.x() - s.r - lo.x()) / h))),
+            std::min(nx - 1, static_cast<int>(std::floor((s.c.x() + s.r - lo.x()) / h))),
+            std::max(0, static_cast<int>(std::floor((s.c.y() - s.r - lo.y()) / h))),
+            std::min(ny - 1, static_cast<int>(std::floor((s.c.y() + s.r - lo.y()) / h))),
+            std::max(0, static_cast<int>(std::floor((s.c.z() - s.r - lo.z()) / h))),
+            std::min(nz - 1, static_cast<int>(std::floor((s.c.z() + s.r - lo.z()) / h)))};
+  }
+  // The first index from v on that a stride visits (even ones for a stride of 2).
+  static int FirstOf(int v, int stride) { return stride > 1 ? v + (v % stride) : v; }
   template <class F>
   void ForEachIn(const Sphere3& s, F&& f, int stride = 1) const {
-    const int i0 = std::max(0, static_cast<int>(std::floor((s.c.x() - s.r - lo.x()) / h)));
-    const int i1 = std::min(nx - 1, static_cast<int>(std::floor((s.c.x() + s.r - lo.x()) / h)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((s.c.y() - s.r - lo.y()) / h)));
-    const int j1 = std::min(ny - 1, static_cast<int>(std::floor((s.c.y() + s.r - lo.y()) / h)));
-    const int k0 = std::max(0, static_cast<int>(std::floor((s.c.z() - s.r - lo.z()) / h)));
-    const int k1 = std::min(nz - 1, static_cast<int>(std::floor((s.c.z() + s.r - lo.z()) / h)));
+    const Box b = BoxOf(s);
     const double r2 = s.r * s.r;
-    auto first = [stride](int v) { return stride > 1 ? v + (v % stride) : v; };
-    for (int k = first(k0); k <= k1; k += stride) {
-      for (int j = first(j0); j <= j1; j += stride) {
-        for (int i = first(i0); i <= i1; i += stride) {
-          if ((Center(i, j, k) - s.c).squaredNorm() <= r2) f(Index(i, j, k), i, j, k);
+    for (int k = FirstOf(b.k0, stride); k <= b.k1; k += stride) {
+      const double dz = Offset(2, k, s.c.z());
+      for (int j = FirstOf(b.j0, stride); j <= b.j1; j += stride) {
+        const double dy = Offset(1, j, s.c.y());
+        for (int i = FirstOf(b.i0, stride); i <= b.i1; i += stride) {
+          const double dx = Offset(0, i, s.c.x());
+          // (Center - c).squaredNorm()'s order of sums.
+          if ((dx * dx + dy * dy) + dz * dz <= r2) f(Index(i, j, k), i, j, k);
         }
       }
     }
@@ -544,7 +565,7 @@ Measures Measure(const Context& ctx, const std::vector<Sphere3>& spheres) {
           projection.ny - 1, static_cast<int>((c.y() + s.r - projection.lo.y()) / projection.cell));
       for (int iy = y0; iy <= y1; ++iy) {
         for (int ix = x0; ix <= x1; ++ix) {
-          if ((projection.Center(ix, iy) - c).squaredNorm() <= s.r * s.r) projection.at(ix, iy) = 1;
+          if (projection.SquaredDistance(ix, iy, c) <= s.r * s.r) projection.at(ix, iy) = 1;
         }
       }
     }
@@ -664,6 +685,24 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
   std::vector<std::uint8_t> covered(g.size(), 0);
   std::size_t covered_count = 0;
   const double voxel_volume = std::pow(g.h, 3);
+  // Gains counted on every other voxel along each axis (an eighth of the work), by rows: a
+  // sphere meets a row of voxels in one run of them, so a row's count is two reads of its
+  // prefix sums of uncovered even voxels (O(r^2) a gain, not O(r^3)). The run's ends are found
+  // with the voxel test itself, so the count is the voxel-by-voxel one to the bit.
+  const auto row_length = static_cast<std::size_t>(g.nx) + 1;
+  std::vector<std::uint32_t> uncovered_before(row_length * static_cast<std::size_t>(g.ny) *
+                                              static_cast<std::size_t>(g.nz));
+  auto refresh_row = [&](int j, int k) {
+    std::uint32_t* p = &uncovered_before[(static_cast<std::size_t>(k) * g.ny + j) * row_length];
+    const std::size_t row = g.Index(0, j, k);
+    p[0] = 0;
+    for (int i = 0; i < g.nx; ++i) {
+      p[i + 1] = p[i] + ((i % 2 == 0 && !covered[row + static_cast<std::size_t>(i)]) ? 1 : 0);
+    }
+  };
+  for (int k = 0; k < g.nz; ++k) {
+    for (int j = 0; j < g.ny; ++j) refresh_row(j, k);
+  }
   auto place = [&](const Sphere3& s) {
     g.ForEachIn(s, [&](std::size_t v, int, int, int) {
       if (!covered[v]) {
@@ -671,14 +710,55 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
         ++covered_count;
       }
     });
+    const Grid::Box b = g.BoxOf(s);
+    for (int k = b.k0; k <= b.k1; ++k) {
+      for (int j = b.j0; j <= b.j1; ++j) refresh_row(j, k);
+    }
     placed.push_back(s);
     covered_mm3.push_back(static_cast<double>(covered_count) * voxel_volume);
   };
-  // Gains counted on every other voxel along each axis (an eighth of the work).
   auto gain_of = [&](const Sphere3& s) {
+    const Grid::Box b = g.BoxOf(s);
+    const double r2 = s.r * s.r;
+    double dy = 0.0, dz = 0.0;  // the row's
+    auto in = [&](int i) {
+      const double dx = g.Offset(0, i, s.c.x());
+      return (dx * dx + dy * dy) + dz * dz <= r2;
+    };
     std::size_t n = 0;
-    g.ForEachIn(
-        s, [&](std::size_t v, int, int, int) { n += covered[v] ? 0 : 1; }, 2);
+    const double t = (s.c.x() - g.lo.x()) / g.h - 0.5;  // the centre, in voxel index units
+    for (int k = Grid::FirstOf(b.k0, 2); k <= b.k1; k += 2) {
+      dz = g.Offset(2, k, s.c.z());
+      for (int j = Grid::FirstOf(b.j0, 2); j <= b.j1; j += 2) {
+        dy = g.Offset(1, j, s.c.y());
+        // A voxel of the run: the nearest to the centre is one of three.
+        const int m = std::clamp(static_cast<int>(std::floor(t + 0.5)), b.i0, b.i1);
+        int seed = -1;
+        for (int i : {m, m - 1, m + 1}) {
+          if (i >= b.i0 && i <= b.i1 && in(i)) {
+            seed = i;
+            break;
+          }
+        }
+        if (seed < 0) continue;
+        const double w = std::sqrt(std::max(0.0, r2 - dy * dy - dz * dz)) / g.h;
+        int lo = std::clamp(static_cast<int>(std::ceil(t - w)), b.i0, seed);
+        if (in(lo)) {
+          while (lo > b.i0 && in(lo - 1)) --lo;
+        } else {
+          while (!in(lo)) ++lo;
+        }
+        int hi = std::clamp(static_cast<int>(std::floor(t + w)), seed, b.i1);
+        if (in(hi)) {
+          while (hi < b.i1 && in(hi + 1)) ++hi;
+        } else {
+          while (!in(hi)) --hi;
+        }
+        const std::uint32_t* p =
+            &uncovered_before[(static_cast<std::size_t>(k) * g.ny + j) * row_length];
+        n += p[hi + 1] - p[lo];
+      }
+    }
     return n;
   };
   struct Entry {
