@@ -176,3 +176,18 @@ set_tests_properties(app.simulate PROPERTIES COST 91)
 set_tests_properties(app.meshes PROPERTIES COST 80)
 set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 38)
 set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 36)
+
+# The sanitizers' build runs the same tests several times slower (ASan's shadow memory, UBSan's
+# checks, -O1): its preset scales every timeout by PEBBLEDEM_TEST_TIMEOUT_SCALE, so a hung test
+# still fails there but a loaded CI machine does not time a sound one out.
+set(PEBBLEDEM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's TIMEOUT")
+if(NOT PEBBLEDEM_TEST_TIMEOUT_SCALE EQUAL 1)
+  get_directory_property(all_tests TESTS)
+  foreach(t IN LISTS all_tests)
+    get_test_property(${t} TIMEOUT seconds)
+    if(seconds)
+      math(EXPR seconds "${seconds} * ${PEBBLEDEM_TEST_TIMEOUT_SCALE}")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${seconds})
+    endif()
+  endforeach()
+endif()
