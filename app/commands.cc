@@ -612,6 +612,7 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   ProcessOptions vision_options;
   vision_options.photos = options.samples / "photosets";
   vision_options.output = options.output;
+  vision_options.force = true;  // a second demo into its folder replaces the first
   const int vision_rc = RunProcess(ctx, vision_options);
   if (vision_rc != 0) return vision_rc;
   const double process_s = SecondsSince(start);

@@ -80,7 +80,10 @@ int main(int argc, char** argv) {
       app.add_subcommand("process", "Photo sets (front/left/top + pebble.toml) to a clump library");
   process->add_option("PHOTOS", process_options.photos, "A photo-set folder, or a folder of them")
       ->required();
-  process->add_option("-o,--output", process_options.output, "Library folder to write")->required();
+  process->add_option("-o,--output", process_options.output, "Library folder to write (a new one)")
+      ->required();
+  process->add_flag(
+      "--force", process_options.force, "Replace the library already in the output folder, whole");
   process
       ->add_option("--sigma",
                    edge.sigma_px,
@@ -197,7 +200,10 @@ int main(int argc, char** argv) {
   auto* importer = app.add_subcommand(
       "import", "Closed meshes (STL, OBJ, PLY, glTF: 3D scans of pebbles) to a clump library");
   importer->add_option("MESHES", import_options.meshes, "Mesh files, one pebble each")->required();
-  importer->add_option("-o,--output", import_options.output, "Library folder to write")->required();
+  importer->add_option("-o,--output", import_options.output, "Library folder to write (a new one)")
+      ->required();
+  importer->add_flag(
+      "--force", import_options.force, "Replace the library already in the output folder, whole");
   importer->add_option("--unit", import_options.unit, "Length unit of the meshes")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();

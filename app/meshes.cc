@@ -418,6 +418,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
 
 int RunImport(const Context& ctx, const ImportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  CheckLibraryOutput(options.output, options.force);
   options.builder.Validate();
   options.validation.Validate();
   if (!options.unit.empty()) UnitScale(options.unit);  // refuses another unit before any work
@@ -490,6 +491,9 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     if (!e.empty()) ++failures;
   }
   if (!built.empty()) {
+    // Written in a staging folder and moved into place whole (see RunProcess).
+    StagedFolder staged(options.output);
+    const fs::path out = staged.path();
     const auto meshes = ValidateAll(built, options.validation, {}, ctx.threads);
     std::vector<clump::ClumpTemplate> clumps;
     std::vector<std::string> ids;
@@ -501,11 +505,13 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
       clumps.push_back(b.clump);
       ids.push_back(b.clump.id);
     }
-    clump::WriteLibrary(options.output, "meshes", clumps);
-    WriteValidationTables(options.output, clumps, options.validation);
-    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
+    clump::WriteLibrary(out, "meshes", clumps);
+    WriteTextAtomically(out / "clumps.csv", ClumpsCsv(clumps));
+    WriteValidationTables(out, clumps, options.validation);
+    WriteLibraryMeshes(out / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
+    WriteTextAtomically(out / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
-      WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
+      WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),
                           geometry::ClumpFigureSvg(b));
     }
     RunMetadata meta;
@@ -523,7 +529,8 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
                     options.builder.voxels_along_length,
                     options.builder.target_spheres)};
     meta.notes = {{"clumps", clumps.size()}, {"failures", failures}};
-    WriteRunMetadata(options.output / "metadata.json", meta);
+    WriteRunMetadata(out / "metadata.json", meta);
+    staged.Commit(StagedFolder::Mode::kReplace);
     spdlog::info(
         "{} clumps from meshes: {}", clumps.size(), (options.output / "library.json").string());
   }

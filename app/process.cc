@@ -50,51 +50,6 @@ std::string SummaryCsv(const vision::BatchSummary& summary) {
   return out.str();
 }
 
-std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps) {
-  std::ostringstream out;
-  out << "id,builder,spheres,length_mm,width_mm,height_mm,volume_mm3,iou_front,iou_left,iou_top,"
-         "volume_error_vs_visual_hull\n";
-  for (const auto& c : clumps) {
-    const clump::Validation v = c.validation.value_or(clump::Validation{});
-    out << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                       c.id,
-                       c.builder,
-                       c.spheres.size(),
-                       c.dimensions_mm.length,
-                       c.dimensions_mm.width,
-                       c.dimensions_mm.height,
-                       c.volume_m3 * 1e9,
-                       v.silhouette_iou_front,
-                       v.silhouette_iou_left,
-                       v.silhouette_iou_top,
-                       v.volume_error_vs_visual_hull);
-  }
-  return out.str();
-}
-
-std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
-  std::ostringstream out;
-  out << "id,builder,spheres,volume_mm3,volume_error_vs_visual_hull,"
-         "volume_error_vs_scaled_sections,iou_front,iou_left,iou_top\n";
-  for (const auto& b : builds) {
-    for (const auto& r : b.summary.table) {
-      out << fmt::format("{},{},{},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                         b.clump.id,
-                         ToString(b.summary.builder),
-                         r.spheres,
-                         r.volume_mm3,
-                         r.volume_error_vs_hull,
-                         r.volume_error_vs_section,
-                         r.iou[0],
-                         r.iou[1],
-                         r.iou[2]);
-    }
-  }
-  return out.str();
-}
-
-// A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
-// samples do); a malformed file is said and skipped.
 std::optional<double> TruthVolume(const fs::path& photo_set) {
   const fs::path file = photo_set / "truth.json";
   if (!fs::is_regular_file(file)) return std::nullopt;
@@ -144,14 +99,99 @@ std::vector<std::optional<geometry::ClumpBuild>> BuildAll(
 
 }  // namespace
 
+std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps) {
+  std::ostringstream out;
+  out << "id,builder,spheres,length_mm,width_mm,height_mm,volume_mm3,iou_front,iou_left,iou_top,"
+         "volume_error_vs_visual_hull\n";
+  for (const auto& c : clumps) {
+    const clump::Validation v = c.validation.value_or(clump::Validation{});
+    out << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+                       c.id,
+                       c.builder,
+                       c.spheres.size(),
+                       c.dimensions_mm.length,
+                       c.dimensions_mm.width,
+                       c.dimensions_mm.height,
+                       c.volume_m3 * 1e9,
+                       v.silhouette_iou_front,
+                       v.silhouette_iou_left,
+                       v.silhouette_iou_top,
+                       v.volume_error_vs_visual_hull);
+  }
+  return out.str();
+}
+
+std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
+  std::ostringstream out;
+  out << "id,builder,spheres,volume_mm3,volume_error_vs_visual_hull,"
+         "volume_error_vs_scaled_sections,iou_front,iou_left,iou_top\n";
+  for (const auto& b : builds) {
+    for (const auto& r : b.summary.table) {
+      out << fmt::format("{},{},{},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+                         b.clump.id,
+                         ToString(b.summary.builder),
+                         r.spheres,
+                         r.volume_mm3,
+                         r.volume_error_vs_hull,
+                         r.volume_error_vs_section,
+                         r.iou[0],
+                         r.iou[1],
+                         r.iou[2]);
+    }
+  }
+  return out.str();
+}
+
+// A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
+// samples do); a malformed file is said and skipped.
+void CheckLibraryOutput(const fs::path& output, bool replace) {
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return;
+  if (!fs::is_directory(output, ec)) {
+    throw Error::BadField(output.string(), "--output", "is a file: expected a library folder");
+  }
+  if (fs::is_empty(output, ec)) return;
+  const bool library = fs::exists(output / "library.json", ec) ||
+                       fs::exists(output / "contours" / "summary.csv", ec);
+  if (!replace) {
+    throw Error::BadField(
+        output.string(),
+        "--output",
+        library ? "holds a library already: expected a new folder (--force replaces this "
+                  "library whole)"
+                : "is a folder that is not empty: expected a new or empty folder");
+  }
+  if (!library) {
+    throw Error::BadField(output.string(),
+                          "--output",
+                          "holds no library (no library.json) and is not empty: --force replaces "
+                          "only a library; expected a new or empty folder");
+  }
+}
+
+std::string Unstaged(std::string message, const StagedFolder& staged) {
+  const std::string from = staged.path().string(), to = staged.final_path().string();
+  for (std::size_t at = message.find(from); at != std::string::npos;
+       at = message.find(from, at + to.size())) {
+    message.replace(at, from.size(), to);
+  }
+  return message;
+}
+
 int RunProcess(const Context& ctx, const ProcessOptions& options) {
+  CheckLibraryOutput(options.output, options.force);
+  // Everything is written in a staging folder beside the output and moved into place at the
+  // end: an error on the way leaves the output as it was, and a replaced library leaves no file
+  // of its own behind.
+  StagedFolder staged(options.output);
+  const fs::path out = staged.path();
   vision::BatchOptions batch;
   batch.contour = options.contour;
   batch.threads = ctx.threads;
   // contours/summary.csv and metadata.json; the library's library.json (and
   // meshes/library.glb) and metadata.json, which a clump's <id>.json would overwrite.
   batch.reserved_ids = {"summary.csv", "metadata.json", "library", "metadata"};
-  const fs::path contours_dir = options.output / "contours";
+  const fs::path contours_dir = out / "contours";
   std::unique_ptr<Progress> progress;
   ProgressOptions progress_options;
   options.builder.Validate();
@@ -200,7 +240,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                summary.pebbles.size(),
                summary.seconds,
                batch.threads,
-               contours_dir.string());
+               (options.output / "contours").string());
 
   std::vector<vision::BatchFailure> failures = summary.failures;
   const auto build_start = std::chrono::steady_clock::now();
@@ -230,13 +270,13 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   }
   if (!clumps.empty()) {
     // Clump files, then library.json last (WriteLibrary), then the tables and meshes.
-    clump::WriteLibrary(options.output, fmt::format("photos: {}", options.photos.string()), clumps);
-    WriteTextAtomically(options.output / "clumps.csv", ClumpsCsv(clumps));
-    WriteValidationTables(options.output, clumps, options.validation);
-    WriteLibraryMeshes(options.output / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
-    WriteTextAtomically(options.output / "count_table.csv", CountTableCsv(built));
+    clump::WriteLibrary(out, fmt::format("photos: {}", options.photos.string()), clumps);
+    WriteTextAtomically(out / "clumps.csv", ClumpsCsv(clumps));
+    WriteValidationTables(out, clumps, options.validation);
+    WriteLibraryMeshes(out / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
+    WriteTextAtomically(out / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
-      WriteTextAtomically(options.output / "figures" / fmt::format("{}.svg", b.clump.id),
+      WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),
                           geometry::ClumpFigureSvg(b));
     }
     meta.timings_s.emplace_back("clump builder", build_s);
@@ -258,7 +298,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
         "set's truth.json volume_mm3, where present, is the true volume; thresholds in "
         "validation_thresholds.csv.",
         options.validation.mesh_subdivisions));
-    WriteRunMetadata(options.output / "metadata.json", meta);
+    WriteRunMetadata(out / "metadata.json", meta);
     double mean_spheres = 0.0;
     for (const auto& c : clumps) mean_spheres += static_cast<double>(c.spheres.size());
     spdlog::info("{} clumps ({}, {:.1f} spheres on average) in {:.2f} s: {}",
@@ -268,11 +308,18 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                  build_s,
                  (options.output / "library.json").string());
   }
+  // Every photo set failed: an earlier library replaced (--force) is kept rather than lost.
+  if (!clumps.empty() || !fs::exists(options.output / "library.json")) {
+    staged.Commit(StagedFolder::Mode::kReplace);
+  } else {
+    spdlog::error("no clump was built: the library in {} is kept as it was",
+                  options.output.string());
+  }
   if (!failures.empty()) {
     spdlog::error("{} of {} photo sets failed:",
                   failures.size(),
                   summary.failures.size() + summary.pebbles.size());
-    for (const auto& f : failures) spdlog::error("  {}", f.message);
+    for (const auto& f : failures) spdlog::error("  {}", Unstaged(f.message, staged));
     return 1;
   }
   return 0;

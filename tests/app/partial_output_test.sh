@@ -167,6 +167,47 @@ check "process, reserved ids: the library holds the good clump" \
   grep -q '"ellipsoid-01.json"' "$work/lib/library.json"
 check "process, reserved ids: no failed/ folder for them" test ! -e "$work/lib/contours/failed"
 
+# --- process into a folder that holds a library: refused unless --force, which replaces the
+# library whole (no clump, figure or QA image of the earlier one left); a --force run in which
+# every set fails keeps the earlier library; a folder that holds no library is never replaced. ---
+before=$(tree "$work/lib")
+run process "$work/photos/good" -o "$work/lib"
+check "process into a library: exit 1" test "$rc" -eq 1
+check "process into a library: one line naming the folder and --force" \
+  grep -q "lib: --output: holds a library already: expected a new folder (--force replaces" <<<"$err"
+check "process into a library: one line" one_line
+check "process into a library: the folder as it was" test "$(tree "$work/lib")" = "$before"
+mkdir -p "$work/photos2" "$work/photos3"
+cp -r "$samples/photosets/ellipsoid-02" "$work/photos2/"
+echo "mine" >"$work/lib/stale.txt"
+mkdir -p "$work/lib/contours/failed/old"
+run process "$work/photos2" -o "$work/lib" --force
+check "process --force: exit 0" test "$rc" -eq 0
+check "process --force: the new clump" test -s "$work/lib/ellipsoid-02.json"
+check "process --force: the library lists it alone" \
+  test "$(grep -c '\.json"' "$work/lib/library.json")" -eq 1
+for gone in ellipsoid-01.json figures/ellipsoid-01.svg contours/ellipsoid-01 contours/failed stale.txt; do
+  check "process --force: $gone of the earlier library gone" test ! -e "$work/lib/$gone"
+done
+check "process --force: no staging folder left" nothing_beside "$work/lib"
+cp -r "$samples/photosets/ellipsoid-01" "$work/photos3/broken"
+rm "$work/photos3/broken/front.jpg"
+before=$(tree "$work/lib")
+run process "$work/photos3" -o "$work/lib" --force
+check "process --force, every set failing: exit 1" test "$rc" -eq 1
+check "process --force, every set failing: the earlier library kept, said" \
+  grep -q "no clump was built: the library in .*lib is kept as it was" <<<"$err"
+check "process --force, every set failing: the folder as it was" test "$(tree "$work/lib")" = "$before"
+check "process --force, every set failing: no staging folder left" nothing_beside "$work/lib"
+mkdir -p "$work/mine"
+echo "mine" >"$work/mine/notes.txt"
+run process "$work/photos2" -o "$work/mine" --force
+check "process --force into a folder that holds no library: exit 1" test "$rc" -eq 1
+check "process --force into a folder that holds no library: named" \
+  grep -q "mine: --output: holds no library (no library.json) and is not empty" <<<"$err"
+check "process --force into a folder that holds no library: untouched" \
+  test "$(cat "$work/mine/notes.txt")" = "mine" -a "$(ls "$work/mine")" = "notes.txt"
+
 # --- import: a mesh whose name is not a clump id, or is the library's own, or another mesh's, is
 # refused naming the file; the others make the library. ---
 run export "$samples/library" --subdivisions 0 --unit mm -o "$work/scans"
@@ -186,6 +227,18 @@ check "import, a second mesh of one name: refused, the first named" \
 check "import, bad names: the library lists the good clump once" \
   test "$(grep -c '\.json"' "$work/imported/library.json")" -eq 1
 check "import, bad names: the good clump is the sphere" grep -q '"id": "sphere-10mm"' "$work/imported/sphere-10mm.json"
+
+# An import library has the tables of a photographed one: clumps.csv (a row a clump) and
+# count_table.csv (a row per sphere count of the builder's table).
+check "import: clumps.csv, one clump" test "$(grep -c '^sphere-10mm,' "$work/imported/clumps.csv")" -eq 1
+check "import: count_table.csv, five sphere counts" \
+  test "$(grep -c '^sphere-10mm,visual-hull,' "$work/imported/count_table.csv")" -eq 5
+# Into a folder that holds a library, import is refused as process is.
+before=$(tree "$work/imported")
+run import "$work/scans/dumbbell-20mm.stl" -o "$work/imported"
+check "import into a library: exit 1" test "$rc" -eq 1
+check "import into a library: named" grep -q "imported: --output: holds a library already" <<<"$err"
+check "import into a library: the folder as it was" test "$(tree "$work/imported")" = "$before"
 
 # --- study: a bad value of a later run is refused before the first run's files are written. ---
 run study material.kn_N_per_m "$work/lid.toml" -o "$work/study" --values 1e6,-1
