@@ -92,6 +92,13 @@ struct ConfigReader::Impl {
   toml::node_view<const toml::node> Find(std::string_view key) const { return root.at_path(key); }
 
   std::string Shown(toml::node_view<const toml::node> node) const {
+    // A float as its shortest round trip (-0.3, not toml++'s -0.29999999999999999), still
+    // written as a float (-4800000.0).
+    if (const auto* f = node.as_floating_point()) {
+      std::string text = fmt::format("{}", f->get());
+      if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+      return text;
+    }
     std::ostringstream s;
     s << node;
     std::string text = s.str();

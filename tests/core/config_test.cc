@@ -30,6 +30,13 @@ TEST(ConfigReader, OutOfRangeValueNamesFileKeyValueAndBound) {
   auto c = ConfigReader::FromString("[material]\nkn_N_per_m = -4.8e6\n", "run.toml");
   EXPECT_EQ(ErrorOf([&] { c.Number("material.kn_N_per_m", 1.0, Range::Positive()); }),
             "run.toml: material.kn_N_per_m = -4800000.0: expected a number > 0");
+  // Shortest round trip, not the 17 digits toml++ prints by default (-0.29999999999999999).
+  auto f =
+      ConfigReader::FromString("[material]\nfriction = -0.3\nkn_N_per_m = 1.5e-320\n", "f.toml");
+  EXPECT_EQ(ErrorOf([&] { f.Number("material.friction", 0.3, Range::AtLeast(0.0)); }),
+            "f.toml: material.friction = -0.3: expected a number >= 0");
+  EXPECT_EQ(ErrorOf([&] { f.Number("material.kn_N_per_m", 1.0, Range::AtLeast(1.0)); }),
+            "f.toml: material.kn_N_per_m = 1.5e-320: expected a number >= 1");
 }
 
 TEST(ConfigReader, WrongTypeNamesExpectedType) {
