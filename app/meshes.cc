@@ -531,8 +531,8 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     meta.notes = {{"clumps", clumps.size()}, {"failures", failures}};
     WriteRunMetadata(out / "metadata.json", meta);
     staged.Commit(StagedFolder::Mode::kReplace);
-    spdlog::info(
-        "{} clumps from meshes: {}", clumps.size(), (options.output / "library.json").string());
+    fmt::print(
+        "{} clumps from meshes: {}\n", clumps.size(), (options.output / "library.json").string());
   }
   if (failures > 0) {
     spdlog::error("{} of {} meshes failed:", failures, options.meshes.size());

@@ -236,11 +236,12 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   meta.notes = {{"pebbles", summary.pebbles.size()}, {"failures", summary.failures.size()}};
   WriteRunMetadata(contours_dir / "metadata.json", meta);
 
-  spdlog::info("{} pebbles in {:.2f} s ({} threads): contours, masks and QA images in {}",
-               summary.pebbles.size(),
-               summary.seconds,
-               batch.threads,
-               (options.output / "contours").string());
+  // The command's results on stdout, as simulate's; progress and warnings on stderr.
+  fmt::print("{} pebbles in {:.2f} s ({} threads): contours, masks and QA images in {}\n",
+             summary.pebbles.size(),
+             summary.seconds,
+             batch.threads,
+             (options.output / "contours").string());
 
   std::vector<vision::BatchFailure> failures = summary.failures;
   const auto build_start = std::chrono::steady_clock::now();
@@ -301,12 +302,12 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     WriteRunMetadata(out / "metadata.json", meta);
     double mean_spheres = 0.0;
     for (const auto& c : clumps) mean_spheres += static_cast<double>(c.spheres.size());
-    spdlog::info("{} clumps ({}, {:.1f} spheres on average) in {:.2f} s: {}",
-                 clumps.size(),
-                 ToString(options.builder.builder),
-                 mean_spheres / static_cast<double>(clumps.size()),
-                 build_s,
-                 (options.output / "library.json").string());
+    fmt::print("{} clumps ({}, {:.1f} spheres on average) in {:.2f} s: {}\n",
+               clumps.size(),
+               ToString(options.builder.builder),
+               mean_spheres / static_cast<double>(clumps.size()),
+               build_s,
+               (options.output / "library.json").string());
   }
   // Every photo set failed: an earlier library replaced (--force) is kept rather than lost.
   if (!clumps.empty() || !fs::exists(options.output / "library.json")) {

@@ -77,6 +77,9 @@ run process "$work/photos" -o "$work/lib" --threads 2 --quiet
 check "process, one bad set: exit 1" test "$rc" -eq 1
 check "process, one bad set: names the file" grep -q "broken/left: missing image" <<<"$err"
 check "process, one bad set: good one written" test -s "$work/lib/contours/ellipsoid-01/contours.json"
+# Its results on stdout, as simulate's (even with --quiet); the failures on stderr.
+check "process: the summary on stdout" grep -q "^1 clumps (three-view, .* spheres on average) in .* s: .*lib/library.json$" <<<"$out"
+check "process: the failures on stderr, not stdout" test -z "$(grep broken <<<"$out")"
 check "process, one bad set: QA image" test -s "$work/lib/contours/ellipsoid-01/front_qa.png"
 check "process, one bad set: bad one not written" test ! -e "$work/lib/contours/pebble-01"
 check "process: summary lists the good pebble" test "$(wc -l <"$work/lib/contours/summary.csv")" -eq 2
