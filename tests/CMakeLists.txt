@@ -35,7 +35,7 @@ pebbledem_add_test(clump_test MODULE clump
 pebbledem_add_test(geometry_test MODULE geometry
   SOURCES geometry/contour_polynomial_test.cc geometry/contour_fit_test.cc
           geometry/clump_builder_test.cc geometry/mass_properties_test.cc geometry/mesh_test.cc
-  LIBS pebbledem::geometry nlohmann_json::nlohmann_json fmt::fmt)
+  LIBS pebbledem::geometry nlohmann_json::nlohmann_json fmt::fmt assimp::assimp)
 # The fuzz targets' findings (fuzz/regressions/), each read again: a clear error, no hang.
 pebbledem_add_test(fuzz_regression_test MODULE fuzz
   SOURCES fuzz/fuzz_regression_test.cc

@@ -49,7 +49,9 @@ const char* AssimpId(MeshFormat format) {
   return "";
 }
 
-aiMesh* MakeMesh(const std::string& name, const TriangleMesh& m) {
+// with_normals: per-vertex normals, the sum of the faces' area vectors around each vertex made
+// unit (a glTF viewer shades a mesh without them flat, or not at all).
+aiMesh* MakeMesh(const std::string& name, const TriangleMesh& m, bool with_normals) {
   auto* mesh = new aiMesh();
   mesh->mName = aiString(name);
   mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
@@ -68,6 +70,21 @@ aiMesh* MakeMesh(const std::string& name, const TriangleMesh& m) {
     face.mNumIndices = 3;
     face.mIndices = new unsigned[3];
     for (std::size_t k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(m.triangles[f][k]);
+  }
+  if (with_normals) {
+    std::vector<Eigen::Vector3d> sum(m.vertices.size(), Eigen::Vector3d::Zero());
+    for (const auto& t : m.triangles) {
+      const Eigen::Vector3d area =
+          (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+      for (int k = 0; k < 3; ++k) sum[t[k]] += area;
+    }
+    mesh->mNormals = new aiVector3D[m.vertices.size()];
+    for (std::size_t i = 0; i < sum.size(); ++i) {
+      const Eigen::Vector3d n =
+          sum[i].norm() > 0.0 ? sum[i].normalized() : Eigen::Vector3d::UnitZ();
+      mesh->mNormals[i] = aiVector3D(
+          static_cast<ai_real>(n.x()), static_cast<ai_real>(n.y()), static_cast<ai_real>(n.z()));
+    }
   }
   return mesh;
 }
@@ -100,7 +117,7 @@ std::unique_ptr<aiScene> MakeScene(MeshFormat format, const std::vector<SceneSha
   if (format == MeshFormat::kGlb) {
     for (const SceneShape& s : shapes) {
       const auto index = static_cast<unsigned>(meshes.size());
-      meshes.push_back(MakeMesh(s.name, s.mesh));
+      meshes.push_back(MakeMesh(s.name, s.mesh, true));
       for (std::size_t p = 0; p < s.placements.size(); ++p) {
         auto* node =
             new aiNode(s.placements.size() == 1 ? s.name : fmt::format("{}#{}", s.name, p));
@@ -118,7 +135,7 @@ std::unique_ptr<aiScene> MakeScene(MeshFormat format, const std::vector<SceneSha
         const auto index = static_cast<unsigned>(meshes.size());
         const std::string mesh_name =
             s.placements.size() == 1 ? s.name : fmt::format("{}_{}", s.name, p);
-        meshes.push_back(MakeMesh(mesh_name, placed));
+        meshes.push_back(MakeMesh(mesh_name, placed, false));
         auto* node = new aiNode(mesh_name);
         node->mNumMeshes = 1;
         node->mMeshes = new unsigned[1]{index};

@@ -4,8 +4,10 @@
 #include <fstream>
 #include <numbers>
 
+#include <assimp/scene.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
 
 #include "../test_support.h"
 #include "pebbledem/core/error.h"
@@ -97,6 +99,34 @@ TEST_P(MeshRoundTrip, VertexCountVolumeAndBoundingBoxSurvive) {
   EXPECT_NEAR(after.volume, before.volume, 1e-5 * before.volume);  // float storage
   EXPECT_NEAR((after.lo - before.lo).norm(), 0.0, 1e-8);
   EXPECT_NEAR((after.hi - before.hi).norm(), 0.0, 1e-8);
+}
+
+// A glb carries per-vertex normals (a viewer shades a mesh without them flat or not at all): read
+// back by assimp's own importer, each one unit long and, on a sphere, along the radius (the
+// exact normal) within the angle of a refined icosahedron's facets.
+TEST(MeshFiles, AGlbCarriesOutwardUnitNormals) {
+  const Vector3d centre(0.02, -0.01, 0.005);
+  const double r = 0.01;
+  const TriangleMesh mesh =
+      MeshUnionOfSpheres({Vector4d(centre.x(), centre.y(), centre.z(), r)}, 2);
+  const pebbledem::testing::TempDir dir;
+  const auto file = dir.path() / "ball.glb";
+  WriteScene(file, MeshFormat::kGlb, {{"ball", mesh}}, "m");
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(file.string(), 0);
+  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(scene->mNumMeshes, 1u);
+  const aiMesh* m = scene->mMeshes[0];
+  ASSERT_TRUE(m->HasNormals());
+  double worst = 1.0;
+  for (unsigned v = 0; v < m->mNumVertices; ++v) {
+    const Vector3d n(m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z);
+    const Vector3d p(m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z);
+    EXPECT_NEAR(n.norm(), 1.0, 1e-5);
+    worst = std::min(worst, n.dot((p - centre).normalized()));
+  }
+  EXPECT_GT(worst, std::cos(5.0 * kPi / 180.0));  // within 5 degrees of the radius
+  // The other formats are left as they were: STL's facets carry their own normals.
 }
 
 TEST_P(MeshRoundTrip, PlacementsAreWrittenWhereTheyWereAsked) {
