@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -14,16 +15,20 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "pebbledem/clump/peer_templates.h"
 #include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/config.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
 #include "pebbledem/core/names.h"
 #include "pebbledem/core/parallel.h"
 #include "pebbledem/core/progress.h"
 #include "pebbledem/liggghts/liggghts.h"
+#include "pebbledem/solver/compression_config.h"
+#include "pebbledem/solver/micro_analysis.h"
 #include "pebbledem/study/curve.h"
 
 namespace pebbledem::app {
@@ -222,6 +227,49 @@ ProgressOptions QuietProgress(bool quiet) {
   return p;
 }
 
+// The apparatus of a run folder as the plate finds the bed (its config.toml and specimen.json):
+// the container [0, L] x [0, W] x [0, H], its floor and four side walls (open top) facing out,
+// and the plate's closed box, centred, its underside at the plate's zero; metres. Empty shapes
+// where the bed is a CSV alone.
+std::vector<geometry::SceneShape> BedApparatus(const fs::path& bed) {
+  if (!fs::is_directory(bed) || !fs::exists(bed / "config.toml") ||
+      !fs::exists(bed / "specimen.json")) {
+    return {};
+  }
+  ConfigReader config = ConfigReader::FromFile(bed / "config.toml");
+  const solver::CompressionTestOptions o = solver::LoadCompressionTestOptions(config);
+  std::ifstream in(bed / "specimen.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error::BadFile((bed / "specimen.json").string(), e.what());
+  }
+  const double zero = solver::SpecimenFromJson(j).plate_zero_m;
+  // A box's faces as quads (counter-clockwise seen from outside), two triangles each.
+  auto box = [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, bool with_top) {
+    geometry::TriangleMesh m;
+    for (int k = 0; k < 8; ++k) {
+      m.vertices.emplace_back(
+          (k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    }
+    std::vector<std::array<int, 4>> quads = {
+        {0, 2, 3, 1}, {0, 1, 5, 4}, {1, 3, 7, 5}, {3, 2, 6, 7}, {2, 0, 4, 6}};
+    if (with_top) quads.push_back({4, 5, 7, 6});
+    for (const auto& q : quads) {
+      m.triangles.push_back({q[0], q[1], q[2]});
+      m.triangles.push_back({q[0], q[2], q[3]});
+    }
+    return m;
+  };
+  const Eigen::Vector3d size(o.container_length_m, o.container_width_m, o.container_height_m);
+  const Eigen::Vector3d centre(0.5 * size.x(), 0.5 * size.y(), zero + 0.5 * o.plate_thickness_m);
+  const Eigen::Vector3d half(
+      0.5 * o.plate_length_m, 0.5 * o.plate_width_m, 0.5 * o.plate_thickness_m);
+  return {{"container", box(Eigen::Vector3d::Zero(), size, false), {Eigen::Affine3d::Identity()}},
+          {"plate", box(centre - half, centre + half, true), {Eigen::Affine3d::Identity()}}};
+}
+
 // The placements of a bed: a run folder's specimen_clumps.csv (or that file itself). Each clump
 // is placed by its template's id (`template_id`), or by its index where the file has no ids.
 std::vector<std::vector<Eigen::Affine3d>> ReadBed(const fs::path& bed,
@@ -397,6 +445,11 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
       geometry::SceneShape shape{ids[i], meshes[i], placements[i]};
       for (Eigen::Affine3d& a : shape.placements) a = Eigen::Scaling(scale) * a;
       placed += placements[i].size();
+      shapes.push_back(std::move(shape));
+    }
+    // The container and the plate, from a run folder: the bed in its apparatus.
+    for (geometry::SceneShape& shape : BedApparatus(options.bed)) {
+      for (Eigen::Affine3d& a : shape.placements) a = Eigen::Scaling(scale) * a;
       shapes.push_back(std::move(shape));
     }
     geometry::WriteScene(

@@ -40,4 +40,32 @@ check "run report: force chains and velocities at six checkpoints" \
   test "$(ls "$d"/run/figures/report/{force_chains,velocity}_*.svg | wc -l)" -eq 12
 check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"
 
+# The bed in its apparatus: `export --bed RUN` adds the container (floor and four walls, open
+# top) and the plate, its underside at the plate's zero, to the placed clumps; checked against
+# the run's config.toml and specimen.json (float storage: 1e-6 m).
+"$bin" --quiet export "$d" --format glb --subdivisions 0 -o "$work/bed" --bed "$d/run" >/dev/null 2>"$work/err_bed"
+check "export --bed RUN exits 0" test "$?" -eq 0
+cat >"$work/bed_check.py" <<'PY'
+import json, struct, sys, tomllib
+glb, config, specimen = sys.argv[1:4]
+data = open(glb, "rb").read()
+scene = json.loads(data[20:20 + struct.unpack("<I", data[12:16])[0]])
+box = {m["name"]: scene["accessors"][m["primitives"][0]["attributes"]["POSITION"]]
+       for m in scene["meshes"]}
+c = tomllib.load(open(config, "rb"))
+zero = json.load(open(specimen))["plate_zero_m"]
+L, W, H = c["container"]["length_m"], c["container"]["width_m"], c["container"]["height_m"]
+pl, pw, pt = c["plate"]["length_m"], c["plate"]["width_m"], c["plate"]["thickness_m"]
+want = {"container": ([0, 0, 0], [L, W, H]),
+        "plate": ([(L - pl) / 2, (W - pw) / 2, zero], [(L + pl) / 2, (W + pw) / 2, zero + pt])}
+for name, (lo, hi) in want.items():
+    got = box[name]
+    assert all(abs(a - b) < 1e-6 for a, b in zip(got["min"] + got["max"], lo + hi)), (name, got, lo, hi)
+# The container has no lid: 5 faces, 10 triangles; the plate is closed: 12.
+tris = {m["name"]: scene["accessors"][m["primitives"][0]["indices"]]["count"] // 3 for m in scene["meshes"]}
+assert tris["container"] == 10 and tris["plate"] == 12, tris
+PY
+check "bed.glb: the container and the plate where the run had them" \
+  /usr/bin/python3 "$work/bed_check.py" "$work/bed/bed.glb" "$d/run/config.toml" "$d/run/specimen.json"
+
 finish
