@@ -382,10 +382,10 @@ int main(int argc, char** argv) {
     }
     if (*report) {
       const auto summary = pebbledem::report::WriteReport(report_dir);
-      spdlog::info("{} report: {} figures, {}",
-                   pebbledem::report::ToString(summary.kind),
-                   summary.figures.size(),
-                   summary.html.string());
+      fmt::print("{} report: {} figures, {}\n",
+                 pebbledem::report::ToString(summary.kind),
+                 summary.figures.size(),
+                 summary.html.string());
       return 0;
     }
     // No subcommand: the usage, and a failure (a script that forgot its subcommand did nothing).

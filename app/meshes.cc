@@ -370,12 +370,12 @@ int ExportTemplates(const ExportOptions& options, const clump::Library& library)
                 options.density_kg_m3,
                 staged.path());
   staged.Commit(StagedFolder::Mode::kMerge);
-  spdlog::info("{} clump templates for {} (density {} kg/m3, SI units): {} files in {}",
-               library.clumps.size(),
-               options.format,
-               options.density_kg_m3,
-               files.size(),
-               out.string());
+  fmt::print("{} clump templates for {} (density {} kg/m3, SI units): {} files in {}\n",
+             library.clumps.size(),
+             options.format,
+             options.density_kg_m3,
+             files.size(),
+             out.string());
   return library.failures.empty() ? 0 : 1;
 }
 
@@ -458,14 +458,14 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   staged.Commit(StagedFolder::Mode::kMerge);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spdlog::info("{} clump meshes{} as {} ({}) in {:.2f} s ({} threads): {}",
-               meshes.size(),
-               placed > 0 ? fmt::format(" and a bed of {} clumps", placed) : "",
-               options.format,
-               unit,
-               seconds,
-               ctx.threads,
-               out.string());
+  fmt::print("{} clump meshes{} as {} ({}) in {:.2f} s ({} threads): {}\n",
+             meshes.size(),
+             placed > 0 ? fmt::format(" and a bed of {} clumps", placed) : "",
+             options.format,
+             unit,
+             seconds,
+             ctx.threads,
+             out.string());
   return library.failures.empty() ? 0 : 1;
 }
 
