@@ -17,7 +17,8 @@ run_folder, library_folder = sys.argv[1], sys.argv[2]
 
 run = pebbledem.read_run(run_folder)
 assert list(run.curve.columns[:3]) == ["strain_percent", "penetration_mm", "pressure_kPa"], run.curve.columns
-assert abs(run.curve.pressure_kPa.max() - run.notes["peak_pressure_kPa"]) <= 1e-9 * max(1.0, run.notes["peak_pressure_kPa"]), (
+# pressure_strain.csv holds the pressure to 6 decimals (kPa), the metadata the double.
+assert abs(run.curve.pressure_kPa.max() - run.notes["peak_pressure_kPa"]) <= 5e-7 + 1e-12 * run.notes["peak_pressure_kPa"], (
     run.curve.pressure_kPa.max(), run.notes["peak_pressure_kPa"])
 assert len(run.bed) == run.specimen["clumps"] == run.notes["clumps"], (len(run.bed), run.specimen["clumps"])
 assert run.checkpoints == ["0.00", "1.13", "2.26", "3.39", "4.52", "5.65"], run.checkpoints
