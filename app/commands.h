@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/geometry/clump_builder.h"
 #include "pebbledem/geometry/mesh_io.h"
 #include "pebbledem/geometry/validation.h"
@@ -36,17 +35,14 @@ struct ProcessOptions {
 
 int RunProcess(const Context& ctx, const ProcessOptions& options);
 
-// Where `process` and `import` write a library: a new or empty folder, or, with `replace`
-// (--force), one that holds an earlier library, replaced whole (no stale clump, mesh or figure
-// of it left). Throws Error naming the folder otherwise, before any work.
 // A library's clumps.csv (one row a clump: dimensions, volume, the validation's IoU) and
 // count_table.csv (each clump's figures of merit at the builder's table of sphere counts).
 std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps);
 std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds);
+// Where `process` and `import` write a library: a new or empty folder, or, with `replace`
+// (--force), one that holds an earlier library, replaced whole (no stale clump, mesh or figure
+// of it left). Throws Error naming the folder otherwise, before any work.
 void CheckLibraryOutput(const std::filesystem::path& output, bool replace);
-// `message` with the staging folder's path put back to the output's (the vision stage names the
-// QA images it wrote where they will be).
-std::string Unstaged(std::string message, const StagedFolder& staged);
 
 // `pebbledem export`: a library's clumps as meshes, each alone and all on a grid, and a bed.
 struct ExportOptions {

@@ -239,13 +239,14 @@ std::vector<geometry::SceneShape> BedApparatus(const fs::path& bed) {
   ConfigReader config = ConfigReader::FromFile(bed / "config.toml");
   const solver::CompressionTestOptions o = solver::LoadCompressionTestOptions(config);
   std::ifstream in(bed / "specimen.json");
-  nlohmann::json j;
+  double zero = 0.0;  // the plate's
   try {
+    nlohmann::json j;
     in >> j;
+    zero = solver::SpecimenFromJson(j).plate_zero_m;
   } catch (const nlohmann::json::exception& e) {
     throw Error::BadFile((bed / "specimen.json").string(), e.what());
   }
-  const double zero = solver::SpecimenFromJson(j).plate_zero_m;
   // A box's faces as quads (counter-clockwise seen from outside), two triangles each.
   auto box = [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, bool with_top) {
     geometry::TriangleMesh m;

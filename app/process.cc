@@ -50,6 +50,8 @@ std::string SummaryCsv(const vision::BatchSummary& summary) {
   return out.str();
 }
 
+// A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
+// samples do); a malformed file is said and skipped.
 std::optional<double> TruthVolume(const fs::path& photo_set) {
   const fs::path file = photo_set / "truth.json";
   if (!fs::is_regular_file(file)) return std::nullopt;
@@ -97,6 +99,17 @@ std::vector<std::optional<geometry::ClumpBuild>> BuildAll(
   return builds;
 }
 
+// `message` with the staging folder's path put back to the output's (the vision stage names the
+// QA images it wrote where they will be).
+std::string Unstaged(std::string message, const StagedFolder& staged) {
+  const std::string from = staged.path().string(), to = staged.final_path().string();
+  for (std::size_t at = message.find(from); at != std::string::npos;
+       at = message.find(from, at + to.size())) {
+    message.replace(at, from.size(), to);
+  }
+  return message;
+}
+
 }  // namespace
 
 std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps) {
@@ -142,8 +155,6 @@ std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
   return out.str();
 }
 
-// A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
-// samples do); a malformed file is said and skipped.
 void CheckLibraryOutput(const fs::path& output, bool replace) {
   std::error_code ec;
   if (!fs::exists(output, ec)) return;
@@ -167,15 +178,6 @@ void CheckLibraryOutput(const fs::path& output, bool replace) {
                           "holds no library (no library.json) and is not empty: --force replaces "
                           "only a library; expected a new or empty folder");
   }
-}
-
-std::string Unstaged(std::string message, const StagedFolder& staged) {
-  const std::string from = staged.path().string(), to = staged.final_path().string();
-  for (std::size_t at = message.find(from); at != std::string::npos;
-       at = message.find(from, at + to.size())) {
-    message.replace(at, from.size(), to);
-  }
-  return message;
 }
 
 int RunProcess(const Context& ctx, const ProcessOptions& options) {

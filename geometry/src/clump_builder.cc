@@ -350,8 +350,6 @@ struct Grid {
   }
   // One coordinate of a voxel centre less c's: Center(i, j, k)[axis] - c, to the bit.
   double Offset(int axis, int index, double c) const { return (lo[axis] + (index + 0.5) * h) - c; }
-  // Calls f(index, i, j, k) for every voxel whose centre is inside the sphere (every `stride`-th
-  // along each axis, from even indices, when stride > 1).
   // The voxels a sphere's bounding box covers, clipped to the grid.
   struct Box {
     int i0, i1, j0, j1, k0, k1;
@@ -366,6 +364,8 @@ struct Grid {
   }
   // The first index from v on that a stride visits (even ones for a stride of 2).
   static int FirstOf(int v, int stride) { return stride > 1 ? v + (v % stride) : v; }
+  // Calls f(index, i, j, k) for every voxel whose centre is inside the sphere (every `stride`-th
+  // along each axis, from even indices, when stride > 1).
   template <class F>
   void ForEachIn(const Sphere3& s, F&& f, int stride = 1) const {
     const Box b = BoxOf(s);
@@ -688,7 +688,8 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
   // Gains counted on every other voxel along each axis (an eighth of the work), by rows: a
   // sphere meets a row of voxels in one run of them, so a row's count is two reads of its
   // prefix sums of uncovered even voxels (O(r^2) a gain, not O(r^3)). The run's ends are found
-  // with the voxel test itself, so the count is the voxel-by-voxel one to the bit.
+  // with the voxel test itself, so the count is the voxel-by-voxel one to the bit. Only the rows
+  // of even j and k are counted on, so only theirs are kept up to date.
   const auto row_length = static_cast<std::size_t>(g.nx) + 1;
   std::vector<std::uint32_t> uncovered_before(row_length * static_cast<std::size_t>(g.ny) *
                                               static_cast<std::size_t>(g.nz));
@@ -700,8 +701,8 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
       p[i + 1] = p[i] + ((i % 2 == 0 && !covered[row + static_cast<std::size_t>(i)]) ? 1 : 0);
     }
   };
-  for (int k = 0; k < g.nz; ++k) {
-    for (int j = 0; j < g.ny; ++j) refresh_row(j, k);
+  for (int k = 0; k < g.nz; k += 2) {
+    for (int j = 0; j < g.ny; j += 2) refresh_row(j, k);
   }
   auto place = [&](const Sphere3& s) {
     g.ForEachIn(s, [&](std::size_t v, int, int, int) {
@@ -711,8 +712,8 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
       }
     });
     const Grid::Box b = g.BoxOf(s);
-    for (int k = b.k0; k <= b.k1; ++k) {
-      for (int j = b.j0; j <= b.j1; ++j) refresh_row(j, k);
+    for (int k = Grid::FirstOf(b.k0, 2); k <= b.k1; k += 2) {
+      for (int j = Grid::FirstOf(b.j0, 2); j <= b.j1; j += 2) refresh_row(j, k);
     }
     placed.push_back(s);
     covered_mm3.push_back(static_cast<double>(covered_count) * voxel_volume);
@@ -727,12 +728,12 @@ std::vector<Sphere3> HullSpheres(const Context& ctx,
     };
     std::size_t n = 0;
     const double t = (s.c.x() - g.lo.x()) / g.h - 0.5;  // the centre, in voxel index units
+    // A voxel of each row's run: the nearest to the centre is one of three around m.
+    const int m = std::clamp(static_cast<int>(std::floor(t + 0.5)), b.i0, b.i1);
     for (int k = Grid::FirstOf(b.k0, 2); k <= b.k1; k += 2) {
       dz = g.Offset(2, k, s.c.z());
       for (int j = Grid::FirstOf(b.j0, 2); j <= b.j1; j += 2) {
         dy = g.Offset(1, j, s.c.y());
-        // A voxel of the run: the nearest to the centre is one of three.
-        const int m = std::clamp(static_cast<int>(std::floor(t + 0.5)), b.i0, b.i1);
         int seed = -1;
         for (int i : {m, m - 1, m + 1}) {
           if (i >= b.i0 && i <= b.i1 && in(i)) {
