@@ -25,14 +25,15 @@ void CompressionTest::Impl::StartCompression() {
     const double dz2 = s.w() * s.w() - dx * dx - dy * dy;
     if (dz2 > 0.0) top = std::max(top, s.z() + std::sqrt(dz2));
   }
-  // The plate's zero: the levelled surface (the lid's height, the paper's strain =
-  // penetration / layer), or the highest sphere where one stands above it (it came back up
-  // a little when the lid went). Without a lid: the highest sphere under the footprint.
-  const double z0 =
-      options.levelling == Levelling::kLid ? std::max(options.layer_thickness_m, top) : top;
+  // The plate's zero: the surface it finds, the highest sphere under its footprint after the
+  // last settle. With the lid that is the layer height, a little above where a pebble came back
+  // up when the lid went, or below where the bed settled further: a specimen made at a higher
+  // friction than the test's (a calibration's) slumps by millimetres in the last settle, and a
+  // plate held at the lid's height would press air for the first percent of its strain.
+  const double z0 = top;
   plate_start_z_m = z0;
   specimen.plate_zero_m = z0;
-  specimen.plate_gap_m = z0 - top;
+  specimen.plate_gap_m = options.layer_thickness_m - z0;
   // What the floor carries of each pebble's weight before the plate: a column is what the
   // plate adds to it.
   floor_force_at_rest = WallForcePerClump(scene.Contacts(), kFloor, scene.num_clumps());

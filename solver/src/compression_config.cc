@@ -222,9 +222,8 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.validity_plate_pebbles_strain_percent = config.Number("validity.plate_pebbles_strain_percent",
                                                           o.validity_plate_pebbles_strain_percent,
                                                           Range::NonNegative());
-  o.validity_max_floor_pebble_share = config.Number("validity.max_floor_pebble_share",
-                                                    o.validity_max_floor_pebble_share,
-                                                    Range{0.0, 1.0, false, true});
+  o.validity_max_floor_pebble_share =
+      config.Number("validity.max_floor_pebble_share", o.validity_max_floor_pebble_share, positive);
   o.validity_max_overlap_fraction =
       config.Number("validity.max_overlap_fraction", o.validity_max_overlap_fraction, positive);
   o.validity_min_layer_diameters = config.Number(

@@ -150,6 +150,9 @@ struct CompressionTest::Impl {
   double target_volume_m3 = 0.0;  // of pebbles to rain in this round
   double rained_volume_m3 = 0.0;  // so far, all rounds
   int round = 0;
+  // The mean surface after the last round's levelling (m; negative before the first): a refill
+  // round that raises it by less than a tenth of a pebble is the last.
+  double levelled_surface_m = -1.0;
   double batch_start_time_s = 0.0;
   double batch_bottom_m = 0.0;  // lowest point of the batch's insertion layer
   bool batch_in_air = false;

@@ -48,6 +48,7 @@ json CompressionTest::Impl::DriverState() const {
   j["target_volume_m3"] = target_volume_m3;
   j["rained_volume_m3"] = rained_volume_m3;
   j["round"] = round;
+  j["levelled_surface_m"] = levelled_surface_m;
   j["batch_start_time_s"] = batch_start_time_s;
   j["batch_bottom_m"] = batch_bottom_m;
   j["batch_in_air"] = batch_in_air;
@@ -133,6 +134,7 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
   target_volume_m3 = j.at("target_volume_m3");
   rained_volume_m3 = j.at("rained_volume_m3");
   round = j.at("round");
+  levelled_surface_m = j.value("levelled_surface_m", -1.0);  // absent before it was kept
   batch_start_time_s = j.at("batch_start_time_s");
   batch_bottom_m = j.at("batch_bottom_m");
   batch_in_air = j.at("batch_in_air");

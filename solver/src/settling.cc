@@ -100,12 +100,17 @@ void CompressionTest::Impl::RunSettle(Stage next) {
   }
   if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
     // Refilled where low: a surface more than a quarter pebble below the layer is rained on
-    // again and levelled again (within deposition.max_rounds).
+    // again and levelled again (within deposition.max_rounds), unless the last round raised it
+    // by less than a tenth of a pebble: then the surface stands this low under the lid by the
+    // pebbles' own roughness (the mean over cells of a diameter of the highest top; 0.3 to 0.5
+    // d below the lid on the test beds), and another round would only spend the time again.
     const double d = MeanDiameter();
     const SurfaceHeight s = MeasureSurface(
         scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
+    const double gain = levelled_surface_m < 0.0 ? d : s.mean_m - levelled_surface_m;
+    levelled_surface_m = s.mean_m;
     if (s.mean_m < options.layer_thickness_m - 0.25 * d) {
-      if (round + 1 < options.deposition_max_rounds) {
+      if (gain >= 0.1 * d && round + 1 < options.deposition_max_rounds) {
         ++round;
         const double wanted =
             options.layer_thickness_m + options.deposition_surface_margin_diameters * d;
@@ -115,12 +120,22 @@ void CompressionTest::Impl::RunSettle(Stage next) {
         EndStage(Stage::kRain);
         return;
       }
-      warnings.push_back(fmt::format(
-          "after levelling the surface is at {:.1f} mm, more than a quarter pebble below the "
-          "layer of {:.1f} mm, and deposition.max_rounds = {} rounds of rain are spent",
-          1e3 * s.mean_m,
-          1e3 * options.layer_thickness_m,
-          options.deposition_max_rounds));
+      warnings.push_back(
+          gain < 0.1 * d
+              ? fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
+                            "pebble below the layer of {:.1f} mm; the last round of rain and "
+                            "levelling raised it by {:.2f} mm (under a tenth of a pebble, {:.1f} "
+                            "mm), so no more are rained: the lid's surface is this rough",
+                            1e3 * s.mean_m,
+                            1e3 * options.layer_thickness_m,
+                            1e3 * gain,
+                            1e2 * d)
+              : fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
+                            "pebble below the layer of {:.1f} mm, and deposition.max_rounds = {} "
+                            "rounds of rain are spent",
+                            1e3 * s.mean_m,
+                            1e3 * options.layer_thickness_m,
+                            options.deposition_max_rounds));
     }
   }
   if (next == Stage::kCompress) {

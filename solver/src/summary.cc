@@ -210,15 +210,13 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   o.deposition_wall_friction,
                   o.friction,
                   o.wall_friction),
-      o.levelling == Levelling::kLid
-          ? fmt::format("the plate's zero is the levelled surface, the layer height {} m (or "
-                        "the highest sphere under the footprint where it stands higher: {:.2f} "
-                        "mm above the layer here); {}; strain = penetration / layer thickness",
-                        o.layer_thickness_m,
-                        1e3 * (plate_start_z_m - o.layer_thickness_m),
-                        FirstContactText(s.first_contact_penetration_mm))
-          : "the plate starts with its bottom face on the highest sphere under its footprint; "
-            "strain = penetration / layer thickness (the configured one)",
+      fmt::format("the plate starts with its bottom face on the highest sphere under its "
+                  "footprint after the last settle ({:.2f} mm below the layer height {} m{}); {}; "
+                  "strain = penetration / layer thickness (the configured one)",
+                  1e3 * (o.layer_thickness_m - plate_start_z_m),
+                  o.layer_thickness_m,
+                  o.levelling == Levelling::kLid ? ", the lid's" : "",
+                  FirstContactText(s.first_contact_penetration_mm)),
       fmt::format("validity: at least {} pebbles on the plate at {} % strain; no pebble whose "
                   "floor force rises by more than {} of the plate force (a column); overlaps "
                   "under {} of the smaller radius; inertial number under {}",

@@ -55,7 +55,7 @@ record_every_percent = 0.05
 max_inertial_number = 1.0
 [validity]
 min_plate_pebbles = 0
-max_floor_pebble_share = 1.0
+max_floor_pebble_share = 10.0
 max_overlap_fraction = 0.5
 [deposition]
 region_height_m = 0.03

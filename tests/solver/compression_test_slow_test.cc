@@ -73,20 +73,21 @@ TEST(CompressionTest, AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain) 
   // Levelled by the lid: the surface (the mean over cells of a diameter of the highest sphere
   // top, lower than the lid by the grains' own roughness) near the layer on this bed of 3.3
   // diameters in a box of 8 (the quarter-diameter target is measured on the demo, README); the
-  // plate's zero at the layer height, or where a pebble left standing above it after the lid
-  // went, and its first contact near that zero. The bounds are from 22 draws (seeds 1 to 10 on
-  // two builds whose forces differ in the last bits, and 11, 12): the surface 0.28 to 0.51 d
-  // below the layer, a pebble left standing at most 0.105 d above it (a quarter diameter, the
-  // flatness the protocol asks, bounds it), the first contact at most 0.073 d below the zero.
-  // They were first set from the single draw of seed 11 (0.5 d, 0.05 d, 0.1 d), which seed 10
-  // and any change of the last bit of a force could fail.
+  // plate's zero on the highest sphere under it, near the layer height (the lid's), and its
+  // first contact at once. The bounds are from draws: with a refill round after each levelling
+  // while the surface stood low, 22 draws (seeds 1 to 10 on two builds whose forces differ in
+  // the last bits, and 11, 12) had the surface 0.28 to 0.51 d below the layer; with a refill
+  // round only while the last one gained a tenth of a pebble, seeds 1 to 10 had it 0.32 to 0.60
+  // d below, the plate's zero 0.064 d below to 0.080 d above the layer (a quarter diameter, the
+  // flatness the protocol asks, bounds it), the first contact within 3e-5 d of the zero (a step
+  // or two of the plate).
   const double d = s.specimen.mean_diameter_m;
-  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.65 * d);
-  EXPECT_NEAR(s.specimen.surface_mean_under_plate_m, o.layer_thickness_m, 0.65 * d);
-  EXPECT_GE(s.specimen.plate_zero_m, o.layer_thickness_m);
-  EXPECT_LT(s.specimen.plate_zero_m, o.layer_thickness_m + 0.25 * d);
+  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.75 * d);
+  EXPECT_NEAR(s.specimen.surface_mean_under_plate_m, o.layer_thickness_m, 0.75 * d);
+  EXPECT_NEAR(s.specimen.plate_zero_m, o.layer_thickness_m, 0.25 * d);
+  EXPECT_NEAR(s.specimen.plate_gap_m, o.layer_thickness_m - s.specimen.plate_zero_m, 1e-12);
   EXPECT_GE(s.first_contact_penetration_mm, 0.0);
-  EXPECT_LT(s.first_contact_penetration_mm, 1e3 * 0.2 * d);
+  EXPECT_LT(s.first_contact_penetration_mm, 1e3 * 0.01 * d);
 
   const auto rows = ReadCsv(dir / "pressure_strain.csv");
   ASSERT_GT(rows.size(), 100u);

@@ -61,7 +61,7 @@ struct SpecimenReport {
   double surface_std_under_plate_m = 0.0;
   double lid_peak_pressure_kPa = 0.0;  // levelling by the lid: the most it carried
   double plate_zero_m = 0.0;           // the plate's bottom face at zero strain
-  double plate_gap_m = 0.0;            // from the plate's zero down to the highest sphere under it
+  double plate_gap_m = 0.0;            // from the layer height down to the plate's zero
 };
 
 struct CompressionTestSummary {
