@@ -3,11 +3,23 @@
 // Each returns true where the reader refused the input with a pebbledem::Error.
 #pragma once
 
+#include <zlib.h>
+
+#include <algorithm>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
 #include "fuzz_support.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/config.h"
 #include "pebbledem/geometry/mesh_io.h"
 #include "pebbledem/solver/compression_config.h"
+#include "pebbledem/solver/compression_test.h"
 #include "pebbledem/study/curve.h"
 #include "pebbledem/vision/contour.h"
 #include "pebbledem/vision/photo_set.h"
@@ -74,6 +86,136 @@ inline bool ReadPhotograph(const std::uint8_t* data, std::size_t size) {
   options.max_megapixels = 0.5;
   return RefusedWithError(
       [&] { vision::ExtractViewContour(file, vision::View::kFront, 0.1, options); });
+}
+
+// --- the compression test's restart files ---
+
+// The bed whose checkpoints the target reads: a few balls and dumbbells of touching spheres in
+// a 40 mm box (about 30 clumps; a step costs microseconds), soft springs, restart files every
+// 400 steps, so that every stage writes some.
+inline clump::Library CheckpointLibrary() {
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.004));
+  clump::ClumpTemplate d = clump::MakeSingleSphere("dumbbell", 0.0035);
+  const double r = 0.0035, v1 = d.volume_m3;
+  d.spheres = {{Eigen::Vector3d(-r, 0, 0), r}, {Eigen::Vector3d(r, 0, 0), r}};
+  d.volume_m3 = 2 * v1;
+  d.inertia_over_density_m5 = Eigen::Vector3d(0.8 * v1 * r * r, 2.8 * v1 * r * r, 2.8 * v1 * r * r);
+  lib.clumps.push_back(d);
+  return lib;
+}
+
+inline solver::CompressionTestOptions CheckpointBed() {
+  solver::CompressionTestOptions o;
+  o.library = "in-memory";
+  o.seed = 3;
+  o.container_length_m = 0.04;
+  o.container_width_m = 0.04;
+  o.container_height_m = 0.05;
+  o.layer_thickness_m = 0.018;
+  o.plate_length_m = 0.025;
+  o.plate_width_m = 0.025;
+  o.plate_thickness_m = 0.004;
+  o.kn_N_per_m = 4.8e5;
+  o.ks_N_per_m = 2.4e6;
+  o.plate_speed_mm_per_min = 3000.0;
+  o.deposition_region_height_m = 0.02;
+  o.record_every_percent = 0.05;
+  o.write_vtk = false;
+  o.checkpoint_every_steps = 400;
+  return o;
+}
+
+// A checkpoint as one input: driver.json's bytes, a NUL byte, scene.bin's bytes.
+inline std::vector<std::uint8_t> CheckpointInput(const std::filesystem::path& checkpoint) {
+  const auto bytes = [](const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+  };
+  std::vector<std::uint8_t> input = bytes(checkpoint / "driver.json");
+  input.push_back(0);
+  const std::vector<std::uint8_t> scene = bytes(checkpoint / "scene.bin");
+  input.insert(input.end(), scene.begin(), scene.end());
+  return input;
+}
+
+// Thrown by the target's hook to end a resumed run after a few chunks of steps.
+struct EnoughSteps {};
+
+// `simulate --resume` on a run folder whose checkpoint/ holds the input (CheckpointInput's
+// layout), then the first two chunks of steps from what it holds: driver.json's fields, scene.bin's
+// templates, clumps, walls and contacts, and the physics of whatever state they describe. Where
+// driver.json is a JSON object its scene_bin_crc32 is set to the CRC-32 of the scene bytes
+// given, so that the reader of scene.bin is reached (the CRC check itself refuses any other
+// change: restart_test checks it).
+inline bool ReadCheckpoint(const std::uint8_t* data, std::size_t size) {
+  const std::uint8_t* nul = std::find(data, data + size, std::uint8_t{0});
+  const std::size_t driver_size = static_cast<std::size_t>(nul - data);
+  const std::uint8_t* scene = nul == data + size ? nul : nul + 1;
+  const std::size_t scene_size = static_cast<std::size_t>(data + size - scene);
+  std::string driver(reinterpret_cast<const char*>(data), driver_size);
+  const nlohmann::json j = nlohmann::json::parse(driver, nullptr, false);
+  if (j.is_object()) {
+    nlohmann::json fixed = j;
+    uLong crc = crc32(0L, Z_NULL, 0);
+    if (scene_size > 0) crc = crc32(crc, scene, static_cast<uInt>(scene_size));
+    fixed["scene_bin_crc32"] = fmt::format("{:08x}", crc);
+    driver = fixed.dump();
+  }
+  const std::filesystem::path run = ScratchFolder() / "run";
+  std::filesystem::remove_all(run);
+  WriteInput(reinterpret_cast<const std::uint8_t*>(driver.data()),
+             driver.size(),
+             "run/checkpoint/driver.json");
+  WriteInput(scene, scene_size, "run/checkpoint/scene.bin");
+  static const clump::Library library = CheckpointLibrary();
+  const solver::CompressionTestOptions options = CheckpointBed();
+  int chunks = 0;
+  solver::CompressionTestHooks hooks;
+  hooks.on_chunk = [&chunks](std::string_view, double, std::int64_t) {
+    if (++chunks > 1) throw EnoughSteps{};
+  };
+  return RefusedWithError([&] {
+    try {
+      solver::CompressionTest::Resume(options, library, run, hooks).Run();
+    } catch (const EnoughSteps&) {
+    }
+  });
+}
+
+// The corpus's first inputs: the checkpoints of CheckpointBed() as its run writes them, the
+// first of each stage up to the compression's, into `folder` (fuzz/run.sh asks for them with
+// PEBBLEDEM_FUZZ_WRITE_SEEDS=FOLDER). Returns how many.
+inline int WriteCheckpointSeeds(const std::filesystem::path& folder) {
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path run = ScratchFolder() / "seed-run";
+  std::filesystem::remove_all(run);
+  const clump::Library library = CheckpointLibrary();
+  std::set<std::string, std::less<>> stages;
+  std::string last_driver;
+  int written = 0;
+  solver::CompressionTestHooks hooks;
+  hooks.on_chunk = [&](std::string_view stage, double, std::int64_t) {
+    const std::filesystem::path checkpoint = run / "checkpoint";
+    if (stages.count(stage) > 0 || !std::filesystem::exists(checkpoint / "driver.json")) return;
+    const std::vector<std::uint8_t> input = CheckpointInput(checkpoint);
+    const std::string driver(input.begin(), std::find(input.begin(), input.end(), 0));
+    if (driver == last_driver) return;  // the stage's own checkpoint is not written yet
+    stages.emplace(stage);
+    last_driver = driver;
+    std::string name = fmt::format("{:02d}-{}", written++, stage);
+    std::replace(name.begin(), name.end(), ' ', '-');
+    std::ofstream(folder / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(input.data()),
+               static_cast<std::streamsize>(input.size()));
+    if (stage == "compression") throw EnoughSteps{};
+  };
+  try {
+    solver::CompressionTest(CheckpointBed(), library, run, hooks).Run();
+  } catch (const EnoughSteps&) {
+  }
+  return written;
 }
 
 }  // namespace pebbledem::fuzz

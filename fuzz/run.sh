@@ -13,7 +13,7 @@ seconds=${1:-600}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh
-  fuzz_run_csv fuzz_photograph)
+  fuzz_run_csv fuzz_photograph fuzz_checkpoint)
 
 cmake --preset fuzz >/dev/null || exit 1
 cmake --build --preset fuzz --target "${targets[@]}" || exit 1
@@ -86,6 +86,8 @@ png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 
 open(sys.argv[1], "wb").write(b"\0" + png)
 PY
       ;;
+    fuzz_checkpoint)  # the restart files of a small run, the first of each stage, as it wrote them
+      PEBBLEDEM_FUZZ_WRITE_SEEDS="$dir" "$root/fuzz/$1" >/dev/null ;;
   esac
 }
 
@@ -94,8 +96,10 @@ for t in "${targets[@]}"; do
   seed "$t"
   mkdir -p "$root/findings/$t"
   log=$root/$t.log
+  max_len=65536
+  [ "$t" = fuzz_checkpoint ] && max_len=262144  # driver.json and scene.bin of ~30 clumps
   ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp "$root/fuzz/$t" "$root/corpus/$t" -max_total_time="$seconds" \
-    -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+    -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
     -artifact_prefix="$root/findings/$t/" >"$log" 2>&1
   rc=$?
   runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | tail -1)

@@ -40,7 +40,8 @@ pebbledem_add_test(geometry_test MODULE geometry
 pebbledem_add_test(fuzz_regression_test MODULE fuzz
   SOURCES fuzz/fuzz_regression_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::study pebbledem::solver
-       pebbledem::vision_data pebbledem::clump pebbledem::core)
+       pebbledem::vision_data pebbledem::clump pebbledem::core ZLIB::ZLIB
+       nlohmann_json::nlohmann_json)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc geometry/mesh_import_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core

@@ -50,7 +50,10 @@ void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& meta
   for (const auto& [phase, seconds] : metadata.timings_s) timings[phase] = seconds;
   j["assumptions"] = metadata.assumptions;
   auto& notes = j["notes"] = nlohmann::ordered_json::object();
-  for (const auto& [key, note] : metadata.notes) {
+  // By entry, not a structured binding: clang 14 (the fuzz preset) cannot capture one in a
+  // lambda.
+  for (const auto& entry : metadata.notes) {
+    const auto& key = entry.first;
     std::visit(
         [&](const auto& v) {
           using T = std::decay_t<decltype(v)>;
@@ -60,7 +63,7 @@ void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& meta
             notes[key] = v;
           }
         },
-        note.value());
+        entry.second.value());
   }
   j["warnings"] = metadata.warnings;
   if (metadata.validity) {

@@ -279,7 +279,13 @@ void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
   } catch (const json::exception& e) {
     throw Error::BadFile(driver.string(), fmt::format("not valid JSON: {}", e.what()));
   }
-  LoadDriverState(j, driver, whole);
+  try {
+    LoadDriverState(j, driver, whole);
+  } catch (const json::exception& e) {
+    // A field missing or of another type (nlohmann's message names it, not the file).
+    throw Error::BadFile(driver.string(),
+                         fmt::format("not a checkpoint this version wrote: {}", e.what()));
+  }
   // The scene's bytes as they were written (a same-size corruption reads without complaint).
   const fs::path scene_file = dir / "scene.bin";
   if (fs::exists(scene_file)) {

@@ -1305,14 +1305,37 @@ class BinaryReader {
     for (int i = 0; i < 3; ++i) v[i] = Get<double>();
     return v;
   }
+  // The state's numbers are finite, its sizes and masses > 0: a file damaged or made by hand
+  // (the CRC-32 in driver.json checks only that the bytes are the ones written) is refused here,
+  // before a NaN becomes a cell index of the neighbour grid or a zero volume an infinite
+  // inverse mass.
+  double GetFinite(std::string_view what) {
+    const double v = Get<double>();
+    if (!std::isfinite(v)) Refuse(what, v, "a finite number");
+    return v;
+  }
+  double GetPositive(std::string_view what) {
+    const double v = Get<double>();
+    if (!(std::isfinite(v) && v > 0.0)) Refuse(what, v, "a finite number > 0");
+    return v;
+  }
+  Vector3d GetFiniteVector(std::string_view what) {
+    Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = GetFinite(what);
+    return v;
+  }
   internal::LinearLaw GetLaw() {
     internal::LinearLaw law;
-    law.kn = Get<double>();
-    law.ks = Get<double>();
-    law.friction = Get<double>();
-    law.normal_damping_ratio = Get<double>();
-    law.shear_damping_ratio = Get<double>();
+    law.kn = GetPositive("kn");
+    law.ks = GetPositive("ks");
+    law.friction = GetFinite("friction");
+    law.normal_damping_ratio = GetFinite("normal damping ratio");
+    law.shear_damping_ratio = GetFinite("shear damping ratio");
     return law;
+  }
+  [[noreturn]] void Refuse(std::string_view what, double v, std::string_view expected) const {
+    throw Error(
+        fmt::format("{}: {} = {}: expected {}; the file is damaged", name_, what, v, expected));
   }
   // A count, checked against a bound so a damaged file cannot ask for terabytes.
   std::size_t GetCount(std::string_view what, std::uint64_t max) {
@@ -1445,8 +1468,9 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
   m.law = r.GetLaw();
   m.options.contact.kn_N_per_m = m.law.kn;
   m.options.contact.ks_N_per_m = m.law.ks;
-  m.dt = r.Get<double>();
-  const double time = r.Get<double>();
+  m.dt = r.GetFinite("time step");  // 0 before the first is set
+  if (m.dt < 0.0) r.Refuse("time step", m.dt, "a number >= 0");
+  const double time = r.GetFinite("time");
   const auto steps = r.Get<std::int64_t>();
   EnergyReport e;
   for (double* x : {&e.kinetic_translational,
@@ -1466,13 +1490,13 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     tt.id = r.GetString("template id", 1000);
     tt.sphere_count = static_cast<int>(r.GetCount("template spheres", kMaxItems));
     tt.sphere_begin = static_cast<int>(m.template_offset.size());
-    tt.volume_m3 = r.Get<double>();
-    tt.inertia_over_density = r.GetVector();
-    tt.bounding_radius = r.Get<double>();
+    tt.volume_m3 = r.GetPositive("template volume");
+    for (int i = 0; i < 3; ++i) tt.inertia_over_density[i] = r.GetPositive("template inertia");
+    tt.bounding_radius = r.GetPositive("template bounding radius");
     std::vector<clump::Sphere> spheres;
     for (int k = 0; k < tt.sphere_count; ++k) {
-      m.template_offset.push_back(r.GetVector());
-      m.template_radius.push_back(r.Get<double>());
+      m.template_offset.push_back(r.GetFiniteVector("sphere offset"));
+      m.template_radius.push_back(r.GetPositive("sphere radius"));
       spheres.push_back({m.template_offset.back(), m.template_radius.back()});
     }
     tt.axis_reach = AxisReach(spheres);
@@ -1483,12 +1507,15 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
   for (std::size_t c = 0; c < num_clumps; ++c) {
     ClumpInit init;
     init.template_index = r.Get<std::int32_t>();
-    init.scale = r.Get<double>();
-    init.position = r.GetVector();
-    init.velocity = r.GetVector();
-    const Vector3d angular_momentum = r.GetVector();
-    const double qw = r.Get<double>(), qx = r.Get<double>(), qy = r.Get<double>(),
-                 qz = r.Get<double>();
+    init.scale = r.GetPositive("clump scale");
+    init.position = r.GetFiniteVector("clump position");
+    init.velocity = r.GetFiniteVector("clump velocity");
+    const Vector3d angular_momentum = r.GetFiniteVector("clump angular momentum");
+    const double qw = r.GetFinite("clump orientation"), qx = r.GetFinite("clump orientation"),
+                 qy = r.GetFinite("clump orientation"), qz = r.GetFinite("clump orientation");
+    if (!(qw * qw + qx * qx + qy * qy + qz * qz > 1e-12)) {
+      r.Refuse("clump orientation's norm", std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz), "1");
+    }
     init.orientation = Quaterniond(qw, qx, qy, qz);
     const int index = scene.AddClump(init);
     // Exactly as written: AddClump normalises, and the momentum must not pass through omega.
@@ -1499,10 +1526,16 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
   for (std::size_t i = 0; i < num_walls; ++i) {
     Wall w;
     w.kind = r.Get<std::uint8_t>() != 0 ? WallKind::kBox : WallKind::kPlane;
-    w.point = r.GetVector();
-    w.normal = r.GetVector();
-    w.half = r.GetVector();
-    w.velocity = r.GetVector();
+    w.point = r.GetFiniteVector("wall point");
+    w.normal = r.GetFiniteVector("wall normal");
+    w.half = r.GetFiniteVector("wall half extents");
+    if (w.kind == WallKind::kPlane && !(w.normal.squaredNorm() > 1e-12)) {
+      r.Refuse("plane normal's length", w.normal.norm(), "1");
+    }
+    if (w.kind == WallKind::kBox && !(w.half.minCoeff() > 0.0)) {
+      r.Refuse("box half extent", w.half.minCoeff(), "a number > 0");
+    }
+    w.velocity = r.GetFiniteVector("wall velocity");
     w.law = r.GetLaw();
     w.load.force = r.GetVector();
     w.load.moment = r.GetVector();
@@ -1526,11 +1559,11 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     }
     m.p_a.push_back(a);
     m.p_b.push_back(b);
-    m.p_shear.push_back(r.GetVector());
-    m.p_overlap_fraction.push_back(r.Get<double>());
-    m.p_force.push_back(r.GetVector());
+    m.p_shear.push_back(r.GetFiniteVector("contact shear"));
+    m.p_overlap_fraction.push_back(r.GetFinite("contact overlap"));
+    m.p_force.push_back(r.GetFiniteVector("contact force"));
     m.p_force_norm.push_back(m.p_force.back().norm());
-    m.p_point.push_back(r.GetVector());
+    m.p_point.push_back(r.GetFiniteVector("contact point"));
   }
   m.stats.active_contacts = r.Get<std::int32_t>();
   m.stats.max_overlap_fraction = r.Get<double>();

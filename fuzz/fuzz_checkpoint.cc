@@ -1,0 +1,21 @@
+// libFuzzer target: pebbledem::fuzz::ReadCheckpoint (readers.h), on every input libFuzzer makes:
+// a run's restart files (driver.json, a NUL byte, scene.bin) resumed and stepped. With
+// PEBBLEDEM_FUZZ_WRITE_SEEDS=FOLDER it writes the corpus's first inputs there and exits
+// (fuzz/run.sh does).
+#include <cstdio>
+#include <cstdlib>
+
+#include "readers.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  if (const char* folder = std::getenv("PEBBLEDEM_FUZZ_WRITE_SEEDS")) {
+    std::printf("%d checkpoints written\n", pebbledem::fuzz::WriteCheckpointSeeds(folder));
+    std::exit(0);
+  }
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  pebbledem::fuzz::ReadCheckpoint(data, size);
+  return 0;
+}
