@@ -297,12 +297,18 @@ ForcePdf NormalisedForcePdf(const std::vector<ContactRecord>& contacts) {
     mean += c.force_on_a.norm();
     ++pdf.total;
   }
-  if (pdf.total == 0) return pdf;
-  mean /= pdf.total;
+  mean /= std::max(1, pdf.total);
+  // No force to normalise by (contacts that carry none, as in a restart file made by hand: the
+  // quotient was 0 / 0, a NaN cast to a bin index): no PDF.
+  if (!(mean > 0.0 && std::isfinite(mean))) {
+    pdf.total = 0;
+    return pdf;
+  }
   for (const auto& c : contacts) {
     if (c.clump_b < 0) continue;
-    const int bin = static_cast<int>(c.force_on_a.norm() / mean / pdf.bin_width);
-    ++pdf.counts[static_cast<std::size_t>(std::min(bin, bins - 1))];
+    const double x = c.force_on_a.norm() / mean / pdf.bin_width;
+    const int bin = x < bins - 1 ? static_cast<int>(x) : bins - 1;
+    ++pdf.counts[static_cast<std::size_t>(bin)];
   }
   return pdf;
 }

@@ -21,6 +21,25 @@ std::string Crc32(const void* data, std::size_t bytes) {
   return fmt::format("{:08x}", crc);
 }
 
+// An integer field of driver.json: a JSON integer within [lo, hi]. nlohmann converts a float,
+// even -5e104, to an integer by a cast whose overflow is undefined behaviour.
+template <typename T>
+T IntegerField(const json& j, const fs::path& file, const char* key, T lo, T hi) {
+  const json& v = j.at(key);
+  if (v.is_number_integer()) {
+    const bool is_unsigned = v.is_number_unsigned();
+    const auto u = is_unsigned ? v.get<std::uint64_t>() : 0;
+    const auto i = is_unsigned ? 0 : v.get<std::int64_t>();
+    const bool in_range =
+        is_unsigned ? u <= static_cast<std::uint64_t>(hi) &&
+                          (lo <= 0 || u >= static_cast<std::uint64_t>(lo))
+                    : i >= static_cast<std::int64_t>(lo) && i <= static_cast<std::int64_t>(hi);
+    if (in_range) return static_cast<T>(is_unsigned ? static_cast<std::int64_t>(u) : i);
+  }
+  throw Error::BadField(
+      file.string(), key, fmt::format("{}: expected an integer in [{}, {}]", v.dump(), lo, hi));
+}
+
 std::string FileCrc32(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error::BadFile(file.string(), "cannot be read");
@@ -119,45 +138,42 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
                           "differs only in the plate, the friction, the compression's records "
                           "or the verdict");
   }
-  const int stage_number = j.at("stage").get<int>();
-  if (stage_number < 0 || stage_number > static_cast<int>(Stage::kDone)) {
-    throw Error::BadField(file.string(),
-                          "stage",
-                          fmt::format("{}: expected a stage number in [0, {}]",
-                                      stage_number,
-                                      static_cast<int>(Stage::kDone)));
-  }
+  const int stage_number =
+      IntegerField<int>(j, file, "stage", 0, static_cast<int>(Stage::kDone));  // a stage number
   stage = static_cast<Stage>(stage_number);
   specimen_source = j.at("specimen_source").get<std::string>();
   std::istringstream rng_state(j.at("rng").get<std::string>());
   rng_state >> rng;
   target_volume_m3 = j.at("target_volume_m3");
   rained_volume_m3 = j.at("rained_volume_m3");
-  round = j.at("round");
+  constexpr std::int64_t kMost = std::int64_t{1} << 53;  // a double's integers
+  round = IntegerField<int>(j, file, "round", 0, 100);
   levelled_surface_m = j.value("levelled_surface_m", -1.0);  // absent before it was kept
   batch_start_time_s = j.at("batch_start_time_s");
   batch_bottom_m = j.at("batch_bottom_m");
   batch_in_air = j.at("batch_in_air");
-  pending_template = j.at("pending_template");
+  pending_template = IntegerField<int>(
+      j, file, "pending_template", -1, static_cast<int>(library->clumps.size()) - 1);
   pending_scale = j.at("pending_scale");
   stage_start_time_s = j.at("stage_start_time_s");
-  lid = j.at("lid");
-  lid_steps_left = j.at("lid_steps_left");
+  lid = IntegerField<int>(j, file, "lid", -1, 1000);
+  lid_steps_left = IntegerField<std::int64_t>(j, file, "lid_steps_left", 0, kMost);
   lid_velocity_m_s = j.at("lid_velocity_m_s");
-  lid_wait_chunks = j.at("lid_wait_chunks");
+  lid_wait_chunks = IntegerField<std::int64_t>(j, file, "lid_wait_chunks", 0, kMost);
   lid_peak_pressure_Pa = j.at("lid_peak_pressure_Pa");
-  plate_pebbles = j.at("plate_pebbles");
+  plate_pebbles = IntegerField<int>(j, file, "plate_pebbles", -1, 1 << 30);
   floor_share_max = j.at("floor_share_max");
   floor_share_strain_percent = j.at("floor_share_strain_percent");
   test_max_overlap_fraction = j.at("test_max_overlap_fraction");
   first_contact_penetration_m = j.at("first_contact_penetration_m");
   floor_force_at_rest = j.at("floor_force_at_rest").get<std::vector<double>>();
-  plate = j.at("plate");
+  plate = IntegerField<int>(j, file, "plate", -1, 1000);
   plate_start_z_m = j.at("plate_start_z_m");
-  compress_start_step = j.at("compress_start_step");
-  compress_steps = j.at("compress_steps");
-  record_steps = j.at("record_steps");
-  next_checkpoint = j.at("next_checkpoint");
+  compress_start_step = IntegerField<std::int64_t>(j, file, "compress_start_step", 0, kMost);
+  compress_steps = IntegerField<std::int64_t>(j, file, "compress_steps", 0, kMost);
+  record_steps = IntegerField<std::int64_t>(j, file, "record_steps", 1, kMost);
+  next_checkpoint =
+      IntegerField<std::size_t>(j, file, "next_checkpoint", 0, options.checkpoints_percent.size());
   penetration_m = j.at("penetration_m");
   plate_velocity_m_s = j.at("plate_velocity_m_s");
   rows = j.at("rows").get<std::vector<CurveRow>>();
@@ -302,6 +318,25 @@ void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
     }
   }
   scene = Scene::ReadCheckpoint(scene_file, MakeSceneOptions());
+  // What driver.json says of the scene, against the scene: its walls, its clumps.
+  const auto wall_index = [&](const char* key, int index) {
+    if (index >= scene.num_walls()) {
+      throw Error::BadField(
+          driver.string(),
+          key,
+          fmt::format("{}: expected a wall of scene.bin's {} (or -1)", index, scene.num_walls()));
+    }
+  };
+  wall_index("lid", lid);
+  wall_index("plate", plate);
+  if (!floor_force_at_rest.empty() &&
+      floor_force_at_rest.size() != static_cast<std::size_t>(scene.num_clumps())) {
+    throw Error::BadField(driver.string(),
+                          "floor_force_at_rest",
+                          fmt::format("{} values: expected one per clump of scene.bin ({})",
+                                      floor_force_at_rest.size(),
+                                      scene.num_clumps()));
+  }
 }
 
 void CompressionTest::Impl::SaveSpecimen() const {

@@ -72,9 +72,15 @@ TEST(FuzzRegressions, EveryKeptMeshIsReadOrAClearErrorNeverAHangOrAnAbort) {
 
 // Restart files (the input of CheckpointBed()'s run, so they pass its fingerprints):
 // driver-field-missing, a driver.json without target_volume_m3, let nlohmann's out_of_range out
-// of the reader, a message naming neither the file nor the run.
+// of the reader, a message naming neither the file nor the run; driver-integer-overflow's
+// plate_pebbles of -5.6e104 went through nlohmann's float-to-int cast (undefined: UBSan in the
+// ASan suite); scene-not-finite's NaN clump position reached the neighbour grid's cell index
+// (the same); contacts-without-force's checkpoint made the force PDF divide 0 by 0 and cast the
+// NaN to a bin index (the same; it now ends as an unstable run, a pebbledem::Error).
 TEST(FuzzRegressions, EveryKeptCheckpointResumesOrIsAClearError) {
-  ReadEveryKeptInput("fuzz_checkpoint", ReadCheckpoint, {"driver-field-missing"});
+  ReadEveryKeptInput("fuzz_checkpoint",
+                     ReadCheckpoint,
+                     {"driver-field-missing", "driver-integer-overflow", "scene-not-finite"});
 }
 
 // The checkpoint target's own frame, against the program's writer: every stage's restart files
