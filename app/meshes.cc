@@ -219,6 +219,27 @@ void WriteLibraryMeshes(const fs::path& folder,
       folder / ("library" + std::string(geometry::Extension(format))), format, shapes, unit);
 }
 
+void WritePreviewMeshes(const fs::path& folder,
+                        const std::vector<std::string>& ids,
+                        const std::vector<geometry::TriangleMesh>& meshes_m,
+                        int threads) {
+  std::vector<geometry::TriangleMesh> previews(ids.size());
+  ParallelForEach(ids.size(), threads, [&](std::size_t i) {
+    try {
+      previews[i] = geometry::DecimateMesh(meshes_m[i], kPreviewTriangles);
+    } catch (const std::exception& e) {  // pebbledem's refusal, or a CGAL precondition
+      spdlog::warn("{}: the page's mesh is the full one ({})", ids[i], e.what());
+      previews[i] = meshes_m[i];
+    }
+  });
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    geometry::SceneShape shape;
+    shape.name = ids[i];
+    shape.mesh = std::move(previews[i]);
+    geometry::WriteScene(folder / (ids[i] + ".glb"), geometry::MeshFormat::kGlb, {shape}, "m");
+  }
+}
+
 namespace {
 
 ProgressOptions QuietProgress(bool quiet) {
@@ -563,6 +584,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     WriteTextAtomically(out / "clumps.csv", ClumpsCsv(clumps));
     WriteValidationTables(out, clumps, options.validation);
     WriteLibraryMeshes(out / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
+    WritePreviewMeshes(out / "meshes" / "preview", ids, meshes, ctx.threads);
     WriteTextAtomically(out / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
       WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),

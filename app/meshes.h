@@ -36,6 +36,16 @@ void WriteLibraryMeshes(const std::filesystem::path& folder,
                         const std::vector<geometry::TriangleMesh>& meshes_m,
                         const std::string& unit);
 
+// The library page's meshes, `folder`/<id>.glb in metres: each clump's mesh decimated to
+// kPreviewTriangles (geometry::DecimateMesh: its volume kept, at most 0.13 mm from the full mesh
+// on the sample pebbles), so that the page of a 100-clump library stays under 30 MB; the full
+// meshes stay beside them. A mesh the decimation refuses goes in whole. On `threads` threads.
+inline constexpr int kPreviewTriangles = 4000;
+void WritePreviewMeshes(const std::filesystem::path& folder,
+                        const std::vector<std::string>& ids,
+                        const std::vector<geometry::TriangleMesh>& meshes_m,
+                        int threads);
+
 // A pebble is between these lengths (fine gravel to boulders); a mesh or clump outside them was
 // almost surely read in the wrong unit (a metre file read as millimetres is 1000 times small).
 inline constexpr double kMinPebbleLengthMm = 1.0;

@@ -277,6 +277,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     WriteTextAtomically(out / "clumps.csv", ClumpsCsv(clumps));
     WriteValidationTables(out, clumps, options.validation);
     WriteLibraryMeshes(out / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
+    WritePreviewMeshes(out / "meshes" / "preview", ids, meshes, batch.threads);
     WriteTextAtomically(out / "count_table.csv", CountTableCsv(built));
     for (const auto& b : built) {
       WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),

@@ -5,7 +5,8 @@ run by the same browser: a page of one line of text (what a browser costs to ope
 
     bench/report_open.py DEMO_DIR [--repeats N]
 
-DEMO_DIR is the output of `pebbledem demo` (its report.html and run/report.html). Each page is
+DEMO_DIR is the output of `pebbledem demo` (its report.html and run/report.html), or a library
+folder that `pebbledem report` wrote a page for (its report.html alone). Each page is
 opened N times (default 7) in a fresh tab of one browser; the median of the load event (every
 figure, image and table laid out) and of the 3D viewer's ready time are printed, with the page's
 size and the ratio to the baseline's median. Run it alone on the machine.
@@ -40,9 +41,10 @@ def main():
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
     pages = [args.demo / "report.html", args.demo / "run" / "report.html"]
-    for p in pages:
-        if not p.is_file():
-            sys.exit(f"report_open: {p} not found: run `pebbledem demo -o {args.demo}` first")
+    if not pages[1].is_file():
+        pages.pop()  # a library's page alone
+    if not pages[0].is_file():
+        sys.exit(f"report_open: {pages[0]} not found: run `pebbledem demo -o {args.demo}` first")
     with tempfile.TemporaryDirectory() as tmp:
         baseline = pathlib.Path(tmp) / "baseline.html"
         baseline.write_text("<!DOCTYPE html><html><body><p>baseline</p></body></html>\n")

@@ -12,6 +12,8 @@
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 #include <CGAL/Union_of_balls_3.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/convex_hull_3.h>
@@ -119,6 +121,36 @@ TriangleMesh MeshUnionOfSpheres(const std::vector<Eigen::Vector4d>& spheres, int
   if (subdivisions > 0)
     CGAL::subdivide_union_of_balls_mesh_3(union_of_balls, polyhedron, subdivisions);
   return FromPolyhedron(polyhedron);
+}
+
+TriangleMesh DecimateMesh(const TriangleMesh& mesh, int max_triangles) {
+  if (static_cast<int>(mesh.triangles.size()) <= max_triangles) return mesh;
+  SurfaceMesh sm;
+  if (!ToSurfaceMesh(mesh, sm) || !CGAL::is_closed(sm)) {
+    throw Error("mesh decimation: expected a closed, manifold triangle mesh");
+  }
+  namespace SMS = CGAL::Surface_mesh_simplification;
+  // Lindstrom and Turk's cost and placement (CGAL's default: the collapsed edge's point keeps
+  // the volume and the boundary, and the cheapest goes first) until the mesh has
+  // `max_triangles` (a closed mesh has 3/2 edges per triangle).
+  SMS::Count_stop_predicate<SurfaceMesh> stop(static_cast<std::size_t>(max_triangles) * 3 / 2);
+  SMS::edge_collapse(sm, stop);
+  sm.collect_garbage();
+  TriangleMesh out;
+  out.vertices.reserve(sm.number_of_vertices());
+  for (const auto v : sm.vertices()) {
+    const Point& p = sm.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (const auto f : sm.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (const auto v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
+      t[static_cast<std::size_t>(k++)] = static_cast<int>(v.idx());
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
 }
 
 Eigen::AlignedBox3d BoundingBox(const TriangleMesh& mesh) {

@@ -602,24 +602,36 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   }
 }
 
-// The interactive 3D viewer of the library's clumps: each clump's glTF file (meshes/<id>.glb)
-// inline as base64, the viewer's script inline after it.
+// The interactive 3D viewer of the library's clumps: each clump's glTF file inline as base64,
+// the viewer's script inline after it. The page's meshes (meshes/preview/<id>.glb, decimated by
+// `process` and `import`) where the library has them, else the full ones (meshes/<id>.glb).
 void ViewerSection(const fs::path& dir, Page& page) {
-  const fs::path meshes = dir / "meshes";
+  const fs::path full = dir / "meshes";
   std::vector<fs::path> files;
-  if (fs::is_directory(meshes)) {
-    for (const auto& e : fs::directory_iterator(meshes)) {
-      if (e.path().extension() == ".glb" && e.path().stem() != "library") files.push_back(e.path());
+  bool preview = false;
+  if (fs::is_directory(full)) {
+    for (const auto& e : fs::directory_iterator(full)) {
+      if (e.path().extension() != ".glb" || e.path().stem() == "library") continue;
+      const fs::path small = full / "preview" / e.path().filename();
+      preview = fs::is_regular_file(small);
+      files.push_back(preview ? small : e.path());
     }
   }
-  std::sort(files.begin(), files.end());
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    return a.filename() < b.filename();
+  });
   if (files.empty()) return;
   std::string html =
       "<section id=\"viewer-section\"><h2>The clumps in 3D</h2>\n"
       "<div id=\"viewer\" data-state=\"loading\"><label>clump <select></select></label> "
-      "<span class=\"viewer-info\"></span><canvas></canvas></div>\n"
-      "<p class=\"note\">Each clump's union-of-spheres surface from meshes/&lt;id&gt;.glb "
-      "(drag to turn, scroll to zoom, right-drag to pan).</p>\n";
+      "<span class=\"viewer-info\"></span><canvas></canvas></div>\n";
+  html += preview ? "<p class=\"note\">Each clump's union-of-spheres surface, decimated for "
+                    "this page (meshes/preview/&lt;id&gt;.glb; the full mesh is "
+                    "meshes/&lt;id&gt;.glb) (drag to turn, scroll to zoom, right-drag to "
+                    "pan).</p>\n"
+                  : "<p class=\"note\">Each clump's union-of-spheres surface from "
+                    "meshes/&lt;id&gt;.glb (drag to turn, scroll to zoom, right-drag to "
+                    "pan).</p>\n";
 #ifdef PEBBLEDEM_HAS_VIEWER
   html += "<script type=\"application/json\" id=\"viewer-meshes\">{";
   for (std::size_t i = 0; i < files.size(); ++i) {

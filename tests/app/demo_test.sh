@@ -36,6 +36,47 @@ check "library report: every clump beside its three photographs" \
   test "$(grep -o 'photograph with its contour' "$d/report.html" | wc -l)" -eq 36
 check "library report: the 3D viewer with twelve meshes" \
   test "$(grep -o '": "Z2xURg' "$d/report.html" | wc -l)" -eq 12  # "glTF", the files' magic
+# The page's meshes are the decimated ones (meshes/preview/), each at most 4,000 triangles, with
+# the full mesh's volume (Lindstrom and Turk's placement keeps it: each file's triangles summed
+# by the divergence theorem agree to 1e-9 on the samples, the files' float32 coordinates;
+# checked to 1e-5).
+cat >"$work/preview_check.py" <<'PY'
+import base64, json, re, struct, sys
+folder = sys.argv[1]
+def triangles(data):
+    scene = json.loads(data[20:20 + struct.unpack("<I", data[12:16])[0]])
+    n = struct.unpack("<I", data[12:16])[0]
+    binary = data[20 + n + 8:]
+    prim = scene["meshes"][0]["primitives"][0]
+    def view(accessor, fmt, width):
+        a = scene["accessors"][accessor]
+        v = scene["bufferViews"][a["bufferView"]]
+        start = v.get("byteOffset", 0) + a.get("byteOffset", 0)
+        size = struct.calcsize(fmt)
+        return [struct.unpack_from(fmt, binary, start + i * size) for i in range(a["count"])]
+    pos = view(prim["attributes"]["POSITION"], "<3f", 3)
+    idx = [i[0] for i in view(prim["indices"], "<I", 1)]
+    return pos, [idx[k:k + 3] for k in range(0, len(idx), 3)]
+def volume(pos, tris):
+    v = 0.0
+    for a, b, c in tris:
+        (ax, ay, az), (bx, by, bz), (cx, cy, cz) = pos[a], pos[b], pos[c]
+        v += ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+    return v / 6.0
+page = open(folder + "/report.html").read()
+meshes = json.loads(re.search(r'id="viewer-meshes">(.*?)</script>', page, re.S).group(1))
+for clump, b64 in meshes.items():
+    data = base64.b64decode(b64)
+    assert data == open(f"{folder}/meshes/preview/{clump}.glb", "rb").read(), clump
+    pos, tris = triangles(data)
+    assert len(tris) <= 4000, (clump, len(tris))
+    want = volume(*triangles(open(f"{folder}/meshes/{clump}.glb", "rb").read()))
+    got = volume(pos, tris)
+    assert abs(got - want) <= 1e-5 * want, (clump, got, want)
+print(len(meshes), "page meshes checked")
+PY
+check "library report: the page's meshes decimated, their volume kept" \
+  /usr/bin/python3 "$work/preview_check.py" "$d"
 check "run report: force chains and velocities at six checkpoints" \
   test "$(ls "$d"/run/figures/report/{force_chains,velocity}_*.svg | wc -l)" -eq 12
 check "demo left no temporary file" test -z "$(find "$d" -name '.*tmp*')"

@@ -39,6 +39,35 @@ TEST(UnionMesh, OneSphereIsAClosedSolidOfTheSphereVolumeAndArea) {
   EXPECT_NEAR(p.hi.x(), 0.03, 2e-4);
 }
 
+// The library page's meshes: a sphere's mesh cut to a quarter of its triangles stays a closed,
+// outward solid of the sphere's volume (Lindstrom and Turk's placement keeps the volume), every
+// vertex near the sphere; a mesh already small is returned as it is; an open one is refused.
+TEST(UnionMesh, ADecimatedSphereKeepsItsVolumeAndShape) {
+  const double r = 0.01;
+  const Vector3d c(0.02, 0.0, -0.01);
+  const TriangleMesh full = MeshUnionOfSpheres({Vector4d(c.x(), c.y(), c.z(), r)}, 3);
+  const int target = static_cast<int>(full.triangles.size() / 4);
+  ASSERT_GT(target, 500);
+  const TriangleMesh small = DecimateMesh(full, target);
+  EXPECT_LE(static_cast<int>(small.triangles.size()), target);
+  EXPECT_GT(static_cast<int>(small.triangles.size()), target - 10);
+  const MeshProperties p = MeasureMesh(small), q = MeasureMesh(full);
+  EXPECT_TRUE(p.closed);
+  EXPECT_TRUE(p.outward);
+  const double v = 4.0 / 3.0 * kPi * r * r * r;
+  EXPECT_NEAR(p.volume, v, 0.01 * v);         // the full mesh: within 0.5 %
+  EXPECT_NEAR(p.volume, q.volume, 1e-3 * v);  // the volume kept
+  for (const Vector3d& x : small.vertices) EXPECT_NEAR((x - c).norm(), r, 0.01 * r);
+  // 768 triangles of edge about 0.19 r: a face's sagitta e^2 / 8r is 0.5 % of r, the vertices'
+  // placement off the sphere as much again (measured: 1.04 %).
+  EXPECT_LT(ApproximateHausdorffDistance(full, small), 0.02 * r);
+  EXPECT_EQ(DecimateMesh(full, static_cast<int>(full.triangles.size())).triangles.size(),
+            full.triangles.size());
+  TriangleMesh open = full;
+  open.triangles.pop_back();
+  EXPECT_THROW(DecimateMesh(open, target), Error);
+}
+
 TEST(UnionMesh, RefinedMeshVolumesExtrapolateToTheExactUnionVolume) {
   // Three overlapping spheres: the mesh volume's deficit quarters with each subdivision, so the
   // Richardson extrapolation of two levels is a second, independent method for the volume.

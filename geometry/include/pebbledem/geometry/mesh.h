@@ -22,6 +22,12 @@ struct TriangleMesh {
 // triangles and quarters the volume deficit: -2.7 % at 1, -0.7 % at 2 for a 40-sphere pebble).
 TriangleMesh MeshUnionOfSpheres(const std::vector<Eigen::Vector4d>& spheres, int subdivisions = 2);
 
+// The mesh with at most `max_triangles`, by CGAL's edge collapse with Lindstrom and Turk's
+// volume-preserving cost and placement (triangles merged where the surface is flat, kept where
+// it curves); the mesh itself where it has no more. Throws pebbledem::Error for a mesh that is not
+// closed and manifold.
+TriangleMesh DecimateMesh(const TriangleMesh& mesh, int max_triangles);
+
 struct MeshProperties {
   bool closed = false;             // every edge shared by exactly two triangles
   bool self_intersecting = false;  // any two non-adjacent triangles intersect
