@@ -207,60 +207,36 @@ json CompressionTest::Impl::LibraryFingerprint() const {
   return ids;
 }
 
+namespace {
+
+// The values of the fields of one role, in VisitFields' order (enums as their numbers).
+json FieldValues(const CompressionTestOptions& o, FieldRole role) {
+  json values = json::array();
+  VisitFields(o, [&](std::string_view, const auto& v, FieldRole r) {
+    using T = std::decay_t<decltype(v)>;
+    if (r != role) return;
+    if constexpr (std::is_enum_v<T>) {
+      values.push_back(static_cast<int>(v));
+    } else if constexpr (std::is_same_v<T, fs::path>) {
+      values.push_back(v.string());
+    } else {
+      values.push_back(v);
+    }
+  });
+  return values;
+}
+
+}  // namespace
+
 json CompressionTest::Impl::SpecimenFingerprint(const CompressionTestOptions& o) {
-  return json{o.seed,
-              o.container_length_m,
-              o.container_width_m,
-              o.container_height_m,
-              o.layer_thickness_m,
-              o.size_ratio,
-              static_cast<int>(o.draw),
-              static_cast<int>(o.levelling),
-              o.lid_speed_m_s,
-              o.lid_max_pressure_kPa,
-              o.deposition_surface_margin_diameters,
-              o.size_diameters_mm,
-              o.size_mass_fractions,
-              o.density_kg_m3,
-              o.kn_N_per_m,
-              o.ks_N_per_m,
-              o.local_damping,
-              o.deposition_friction,
-              o.deposition_wall_friction,
-              o.deposition_stiffness_factor,
-              o.deposition_region_height_m,
-              o.deposition_gap_m,
-              o.deposition_porosity_guess,
-              o.deposition_overfill,
-              o.deposition_max_rounds,
-              o.deposition_max_batch_time_s,
-              o.settle_max_unbalanced_ratio,
-              o.settle_max_kinetic_energy_J_per_kg,
-              o.settle_max_time_s,
-              o.time_step_fraction,
-              o.skin_fraction};
+  return FieldValues(o, FieldRole::kSpecimen);
 }
 
 json CompressionTest::Impl::OptionsFingerprint() const {
-  // Everything that decides the physics: the specimen's making, then the test; the
-  // checkpoint cadence, outputs and the verdict's limits may change.
-  const auto& o = options;
-  return json{SpecimenFingerprint(o),
-              o.friction,
-              o.wall_friction,
-              o.settle_test_max_unbalanced_ratio,
-              o.validity_plate_pebbles_strain_percent,
-              o.plate_length_m,
-              o.plate_width_m,
-              o.plate_thickness_m,
-              o.plate_speed_mm_per_min,
-              o.final_strain_percent,
-              static_cast<int>(o.plate_control),
-              o.plate_max_speed_mm_per_min,
-              o.quasi_static_inertial_number,
-              o.quasi_static_max_unbalanced_ratio,
-              o.checkpoints_percent,
-              o.record_every_percent};
+  // Everything that decides the physics: the specimen's making, then the test (VisitFields).
+  json j = json::array({SpecimenFingerprint(options)});
+  for (auto& v : FieldValues(options, FieldRole::kTest)) j.push_back(std::move(v));
+  return j;
 }
 
 // Scene and driver state go into a new folder that replaces the old one by renames, so a kill

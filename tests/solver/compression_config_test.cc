@@ -1,8 +1,13 @@
 #include "pebbledem/solver/compression_config.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <filesystem>
 #include <numbers>
+#include <string>
+#include <type_traits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +24,71 @@ namespace pebbledem::solver {
 namespace {
 
 using pebbledem::testing::ErrorOf;
+
+// VisitFields lists every field of the options once: sorted by their place in the struct, the
+// fields leave no gap a field could sit in (a gap as wide as the next field's alignment, or
+// the struct's at its end, holds a field the list left out, which the restart files'
+// fingerprints would then ignore), and none overlaps another (none listed twice). Each field's
+// role is the one the public check sees: changing a specimen field makes another specimen,
+// changing any other field does not.
+TEST(CompressionConfig, EveryOptionIsListedOnceWithItsRole) {
+  CompressionTestOptions o;
+  struct Span {
+    std::size_t offset, size, align;
+    std::string name;
+  };
+  std::vector<Span> spans;
+  const auto* base = reinterpret_cast<const unsigned char*>(&o);
+  VisitFields(o, [&](std::string_view name, auto& field, FieldRole) {
+    using T = std::decay_t<decltype(field)>;
+    spans.push_back(
+        {static_cast<std::size_t>(reinterpret_cast<const unsigned char*>(&field) - base),
+         sizeof(T),
+         alignof(T),
+         std::string(name)});
+  });
+  std::sort(
+      spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.offset < b.offset; });
+  ASSERT_FALSE(spans.empty());
+  EXPECT_EQ(spans.front().offset, 0u) << "a field before " << spans.front().name;
+  for (std::size_t i = 1; i < spans.size(); ++i) {
+    const std::size_t end = spans[i - 1].offset + spans[i - 1].size;
+    EXPECT_GE(spans[i].offset, end) << spans[i].name << " overlaps " << spans[i - 1].name;
+    EXPECT_LT(spans[i].offset - end, spans[i].align)
+        << "a field between " << spans[i - 1].name << " and " << spans[i].name
+        << " is not in VisitFields";
+  }
+  EXPECT_LT(sizeof(CompressionTestOptions) - (spans.back().offset + spans.back().size),
+            alignof(CompressionTestOptions))
+      << "a field after " << spans.back().name << " is not in VisitFields";
+
+  for (std::size_t k = 0; k < spans.size(); ++k) {
+    CompressionTestOptions changed;
+    std::size_t i = 0;
+    FieldRole role = FieldRole::kFree;
+    std::string name;
+    VisitFields(changed, [&](std::string_view n, auto& field, FieldRole r) {
+      using T = std::decay_t<decltype(field)>;
+      if (i++ != k) return;
+      role = r;
+      name = n;
+      if constexpr (std::is_enum_v<T>) {
+        field = static_cast<T>(static_cast<int>(field) + 1);
+      } else if constexpr (std::is_same_v<T, bool>) {
+        field = !field;
+      } else if constexpr (std::is_arithmetic_v<T>) {
+        field = static_cast<T>(field + 1);
+      } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
+        field /= "other";
+      } else {
+        field.push_back(1.0);
+      }
+    });
+    EXPECT_EQ(CompressionTest::SameSpecimen(CompressionTestOptions{}, changed),
+              role != FieldRole::kSpecimen)
+        << name;
+  }
+}
 
 TEST(CompressionConfig, DefaultsAreThePapersValues) {
   auto c = ConfigReader::FromString("library = \"lib\"\n", "run.toml");

@@ -169,4 +169,78 @@ struct CompressionTestOptions {
 // Reads every key above from `config` (defaults filled in), validates, and rejects unknown keys.
 CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config);
 
+// What a field decides, for a run's restart files: the specimen's making (another run's
+// specimen is pressed only by a configuration that agrees on these), the test (a checkpoint
+// resumes only with these too), or neither (the outputs, the checkpoint cadence, the verdict's
+// limits: they may change between a run and its resume).
+enum class FieldRole { kSpecimen, kTest, kFree };
+
+// Every field of CompressionTestOptions once, with its name and role: visit(name, field, role).
+// The restart files' fingerprints are made from this list, in its order (a field's place in the
+// list is its place in the fingerprint: add new ones at the end of their role's run);
+// CompressionConfig.EveryOptionIsListedOnceWithItsRole checks that no field is left out.
+template <typename Options, typename Visit>
+void VisitFields(Options& o, Visit&& visit) {
+  using R = FieldRole;
+  visit("seed", o.seed, R::kSpecimen);
+  visit("container_length_m", o.container_length_m, R::kSpecimen);
+  visit("container_width_m", o.container_width_m, R::kSpecimen);
+  visit("container_height_m", o.container_height_m, R::kSpecimen);
+  visit("layer_thickness_m", o.layer_thickness_m, R::kSpecimen);
+  visit("size_ratio", o.size_ratio, R::kSpecimen);
+  visit("draw", o.draw, R::kSpecimen);
+  visit("levelling", o.levelling, R::kSpecimen);
+  visit("lid_speed_m_s", o.lid_speed_m_s, R::kSpecimen);
+  visit("lid_max_pressure_kPa", o.lid_max_pressure_kPa, R::kSpecimen);
+  visit("deposition_surface_margin_diameters", o.deposition_surface_margin_diameters, R::kSpecimen);
+  visit("size_diameters_mm", o.size_diameters_mm, R::kSpecimen);
+  visit("size_mass_fractions", o.size_mass_fractions, R::kSpecimen);
+  visit("density_kg_m3", o.density_kg_m3, R::kSpecimen);
+  visit("kn_N_per_m", o.kn_N_per_m, R::kSpecimen);
+  visit("ks_N_per_m", o.ks_N_per_m, R::kSpecimen);
+  visit("local_damping", o.local_damping, R::kSpecimen);
+  visit("deposition_friction", o.deposition_friction, R::kSpecimen);
+  visit("deposition_wall_friction", o.deposition_wall_friction, R::kSpecimen);
+  visit("deposition_stiffness_factor", o.deposition_stiffness_factor, R::kSpecimen);
+  visit("deposition_region_height_m", o.deposition_region_height_m, R::kSpecimen);
+  visit("deposition_gap_m", o.deposition_gap_m, R::kSpecimen);
+  visit("deposition_porosity_guess", o.deposition_porosity_guess, R::kSpecimen);
+  visit("deposition_overfill", o.deposition_overfill, R::kSpecimen);
+  visit("deposition_max_rounds", o.deposition_max_rounds, R::kSpecimen);
+  visit("deposition_max_batch_time_s", o.deposition_max_batch_time_s, R::kSpecimen);
+  visit("settle_max_unbalanced_ratio", o.settle_max_unbalanced_ratio, R::kSpecimen);
+  visit("settle_max_kinetic_energy_J_per_kg", o.settle_max_kinetic_energy_J_per_kg, R::kSpecimen);
+  visit("settle_max_time_s", o.settle_max_time_s, R::kSpecimen);
+  visit("time_step_fraction", o.time_step_fraction, R::kSpecimen);
+  visit("skin_fraction", o.skin_fraction, R::kSpecimen);
+
+  visit("friction", o.friction, R::kTest);
+  visit("wall_friction", o.wall_friction, R::kTest);
+  visit("settle_test_max_unbalanced_ratio", o.settle_test_max_unbalanced_ratio, R::kTest);
+  // When the plate's pebbles are counted, during the run.
+  visit("validity_plate_pebbles_strain_percent", o.validity_plate_pebbles_strain_percent, R::kTest);
+  visit("plate_length_m", o.plate_length_m, R::kTest);
+  visit("plate_width_m", o.plate_width_m, R::kTest);
+  visit("plate_thickness_m", o.plate_thickness_m, R::kTest);
+  visit("plate_speed_mm_per_min", o.plate_speed_mm_per_min, R::kTest);
+  visit("final_strain_percent", o.final_strain_percent, R::kTest);
+  visit("plate_control", o.plate_control, R::kTest);
+  visit("plate_max_speed_mm_per_min", o.plate_max_speed_mm_per_min, R::kTest);
+  visit("quasi_static_inertial_number", o.quasi_static_inertial_number, R::kTest);
+  visit("quasi_static_max_unbalanced_ratio", o.quasi_static_max_unbalanced_ratio, R::kTest);
+  visit("checkpoints_percent", o.checkpoints_percent, R::kTest);
+  visit("record_every_percent", o.record_every_percent, R::kTest);
+
+  visit("library", o.library, R::kFree);  // the library's own fingerprint is checked instead
+  visit("max_inertial_number", o.max_inertial_number, R::kFree);
+  visit("validity_min_plate_pebbles", o.validity_min_plate_pebbles, R::kFree);
+  visit("validity_max_floor_pebble_share", o.validity_max_floor_pebble_share, R::kFree);
+  visit("validity_max_overlap_fraction", o.validity_max_overlap_fraction, R::kFree);
+  visit("validity_min_layer_diameters", o.validity_min_layer_diameters, R::kFree);
+  visit("validity_min_plate_diameters", o.validity_min_plate_diameters, R::kFree);
+  visit("write_vtk", o.write_vtk, R::kFree);
+  visit("checkpoint_interval_s", o.checkpoint_interval_s, R::kFree);
+  visit("checkpoint_every_steps", o.checkpoint_every_steps, R::kFree);
+}
+
 }  // namespace pebbledem::solver
