@@ -3,6 +3,9 @@
 
 #include <zlib.h>
 
+#include <limits>
+#include <optional>
+
 #include "compression_driver.h"
 
 namespace pebbledem::solver {
@@ -26,15 +29,17 @@ std::string Crc32(const void* data, std::size_t bytes) {
 template <typename T>
 T IntegerField(const json& j, const fs::path& file, const char* key, T lo, T hi) {
   const json& v = j.at(key);
-  if (v.is_number_integer()) {
-    const bool is_unsigned = v.is_number_unsigned();
-    const auto u = is_unsigned ? v.get<std::uint64_t>() : 0;
-    const auto i = is_unsigned ? 0 : v.get<std::int64_t>();
-    const bool in_range =
-        is_unsigned ? u <= static_cast<std::uint64_t>(hi) &&
-                          (lo <= 0 || u >= static_cast<std::uint64_t>(lo))
-                    : i >= static_cast<std::int64_t>(lo) && i <= static_cast<std::int64_t>(hi);
-    if (in_range) return static_cast<T>(is_unsigned ? static_cast<std::int64_t>(u) : i);
+  std::optional<std::int64_t> value;  // every range here lies within int64's
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      value = static_cast<std::int64_t>(u);
+    }
+  } else if (v.is_number_integer()) {
+    value = v.get<std::int64_t>();
+  }
+  if (value && *value >= static_cast<std::int64_t>(lo) && *value <= static_cast<std::int64_t>(hi)) {
+    return static_cast<T>(*value);
   }
   throw Error::BadField(
       file.string(), key, fmt::format("{}: expected an integer in [{}, {}]", v.dump(), lo, hi));
