@@ -45,6 +45,18 @@ T IntegerField(const json& j, const fs::path& file, const char* key, T lo, T hi)
       file.string(), key, fmt::format("{}: expected an integer in [{}, {}]", v.dump(), lo, hi));
 }
 
+// A number field of driver.json: a finite JSON number within [lo, hi] (a damaged one, 1e300 or
+// -1 where a volume belongs, used to rain for ever or fail later naming no file).
+double NumberField(const json& j, const fs::path& file, const char* key, double lo, double hi) {
+  const json& v = j.at(key);
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (std::isfinite(x) && x >= lo && x <= hi) return x;
+  }
+  throw Error::BadField(
+      file.string(), key, fmt::format("{}: expected a number in [{}, {}]", v.dump(), lo, hi));
+}
+
 std::string FileCrc32(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error::BadFile(file.string(), "cannot be read");
@@ -130,8 +142,9 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
   if (whole && j.at("options") != OptionsFingerprint()) {
     throw Error::BadField(file.string(),
                           "options",
-                          "the checkpoint was written with another configuration; resume "
-                          "with the run's own config.toml");
+                          "the checkpoint was written with another configuration than the "
+                          "run folder's config.toml (edited since, or driver.json damaged); "
+                          "put the run's configuration back, or start the run again (--force)");
   }
   if (!whole && j.at("specimen_options") != SpecimenFingerprint(options)) {
     throw Error::BadField(file.string(),
@@ -149,44 +162,59 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
   specimen_source = j.at("specimen_source").get<std::string>();
   std::istringstream rng_state(j.at("rng").get<std::string>());
   rng_state >> rng;
-  target_volume_m3 = j.at("target_volume_m3");
-  rained_volume_m3 = j.at("rained_volume_m3");
+  // A round rains at most a box of solid; all rounds, at most deposition.max_rounds boxes.
+  const double box =
+      options.container_length_m * options.container_width_m * options.container_height_m;
+  const double all_rounds = options.deposition_max_rounds * box;
+  constexpr double kFar = 1e12;  // a time, a height, a speed: finite is what can be checked
+  target_volume_m3 = NumberField(j, file, "target_volume_m3", 0.0, all_rounds);
+  rained_volume_m3 = NumberField(j, file, "rained_volume_m3", 0.0, all_rounds);
+  if (target_volume_m3 - rained_volume_m3 > box) {
+    throw Error::BadField(file.string(),
+                          "target_volume_m3",
+                          fmt::format("{} m3 with {} m3 rained: expected at most the box's {} m3 "
+                                      "more",
+                                      target_volume_m3,
+                                      rained_volume_m3,
+                                      box));
+  }
   constexpr std::int64_t kMost = std::int64_t{1} << 53;  // a double's integers
   round = IntegerField<int>(j, file, "round", 0, 100);
   levelled_surface_m = j.value("levelled_surface_m", -1.0);  // absent before it was kept
-  batch_start_time_s = j.at("batch_start_time_s");
-  batch_bottom_m = j.at("batch_bottom_m");
+  batch_start_time_s = NumberField(j, file, "batch_start_time_s", 0.0, kFar);
+  batch_bottom_m = NumberField(j, file, "batch_bottom_m", -kFar, kFar);
   batch_in_air = j.at("batch_in_air");
   pending_template = IntegerField<int>(
       j, file, "pending_template", -1, static_cast<int>(library->clumps.size()) - 1);
-  pending_scale = j.at("pending_scale");
-  stage_start_time_s = j.at("stage_start_time_s");
+  pending_scale = NumberField(j, file, "pending_scale", 0.0, kFar);
+  stage_start_time_s = NumberField(j, file, "stage_start_time_s", 0.0, kFar);
   lid = IntegerField<int>(j, file, "lid", -1, 1000);
   lid_steps_left = IntegerField<std::int64_t>(j, file, "lid_steps_left", 0, kMost);
-  lid_velocity_m_s = j.at("lid_velocity_m_s");
+  lid_velocity_m_s = NumberField(j, file, "lid_velocity_m_s", -kFar, kFar);
   lid_wait_chunks = IntegerField<std::int64_t>(j, file, "lid_wait_chunks", 0, kMost);
-  lid_peak_pressure_Pa = j.at("lid_peak_pressure_Pa");
+  lid_peak_pressure_Pa = NumberField(j, file, "lid_peak_pressure_Pa", 0.0, kFar);
   plate_pebbles = IntegerField<int>(j, file, "plate_pebbles", -1, 1 << 30);
-  floor_share_max = j.at("floor_share_max");
-  floor_share_strain_percent = j.at("floor_share_strain_percent");
-  test_max_overlap_fraction = j.at("test_max_overlap_fraction");
-  first_contact_penetration_m = j.at("first_contact_penetration_m");
+  floor_share_max = NumberField(j, file, "floor_share_max", 0.0, kFar);
+  floor_share_strain_percent = NumberField(j, file, "floor_share_strain_percent", -kFar, kFar);
+  test_max_overlap_fraction = NumberField(j, file, "test_max_overlap_fraction", 0.0, kFar);
+  first_contact_penetration_m =
+      NumberField(j, file, "first_contact_penetration_m", -1.0, kFar);  // -1: none yet
   floor_force_at_rest = j.at("floor_force_at_rest").get<std::vector<double>>();
   plate = IntegerField<int>(j, file, "plate", -1, 1000);
-  plate_start_z_m = j.at("plate_start_z_m");
+  plate_start_z_m = NumberField(j, file, "plate_start_z_m", -kFar, kFar);
   compress_start_step = IntegerField<std::int64_t>(j, file, "compress_start_step", 0, kMost);
   compress_steps = IntegerField<std::int64_t>(j, file, "compress_steps", 0, kMost);
   record_steps = IntegerField<std::int64_t>(j, file, "record_steps", 1, kMost);
   next_checkpoint =
       IntegerField<std::size_t>(j, file, "next_checkpoint", 0, options.checkpoints_percent.size());
-  penetration_m = j.at("penetration_m");
-  plate_velocity_m_s = j.at("plate_velocity_m_s");
+  penetration_m = NumberField(j, file, "penetration_m", -kFar, kFar);
+  plate_velocity_m_s = NumberField(j, file, "plate_velocity_m_s", -kFar, kFar);
   rows = j.at("rows").get<std::vector<CurveRow>>();
   table.clear();
   for (const auto& t : j.at("table")) table.push_back(ContactForceSummaryFromJson(t));
   specimen = SpecimenFromJson(j.at("specimen"));
-  dt_soft = j.at("dt_soft");
-  dt_test = j.at("dt_test");
+  dt_soft = NumberField(j, file, "dt_soft", 0.0, kFar);
+  dt_test = NumberField(j, file, "dt_test", 0.0, kFar);
   warnings = j.at("warnings").get<std::vector<std::string>>();
 }
 
@@ -280,15 +308,27 @@ void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
     LoadDriverState(j, driver, whole);
   } catch (const json::exception& e) {
     // A field missing or of another type (nlohmann's message names it, not the file).
-    throw Error::BadFile(driver.string(),
-                         fmt::format("not a checkpoint this version wrote: {}", e.what()));
+    // nlohmann's own words after its "[json.exception.out_of_range.403] " tag.
+    const std::string what = e.what();
+    const std::size_t tag = what.find("] ");
+    throw Error::BadFile(
+        driver.string(),
+        fmt::format("damaged: {} (a field missing or of another type); start the run again "
+                    "(--force)",
+                    tag == std::string::npos ? what : what.substr(tag + 2)));
   }
   // The scene's bytes as they were written (a same-size corruption reads without complaint).
   const fs::path scene_file = dir / "scene.bin";
   if (fs::exists(scene_file)) {
     const std::string crc = FileCrc32(scene_file);
     const auto recorded = j.find("scene_bin_crc32");
-    if (recorded == j.end() || !recorded->is_string() || recorded->get<std::string>() != crc) {
+    if (recorded == j.end() || !recorded->is_string()) {
+      throw Error::BadField(driver.string(),
+                            "scene_bin_crc32",
+                            "missing: expected scene.bin's CRC-32 as 8 hex digits; the file is "
+                            "damaged; start the run again (--force)");
+    }
+    if (recorded->get<std::string>() != crc) {
       throw Error::BadFile(
           scene_file.string(),
           fmt::format("its CRC-32 is {}, not the {} that driver.json recorded when it was "
