@@ -42,6 +42,11 @@ pebbledem_add_test(fuzz_regression_test MODULE fuzz
   LIBS pebbledem::geometry pebbledem::vision pebbledem::study pebbledem::solver
        pebbledem::vision_data pebbledem::clump pebbledem::core ZLIB::ZLIB
        nlohmann_json::nlohmann_json)
+pebbledem_add_test(fuzz_checkpoint_slow_test MODULE fuzz SLOW
+  SOURCES fuzz/fuzz_checkpoint_slow_test.cc
+  LIBS pebbledem::geometry pebbledem::vision pebbledem::study pebbledem::solver
+       pebbledem::vision_data pebbledem::clump pebbledem::core ZLIB::ZLIB
+       nlohmann_json::nlohmann_json)
 pebbledem_add_test(geometry_slow_test MODULE geometry SLOW
   SOURCES geometry/clump_samples_slow_test.cc geometry/mesh_import_test.cc
   LIBS pebbledem::geometry pebbledem::vision pebbledem::vision_synthetic opencv_core
