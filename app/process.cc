@@ -314,7 +314,15 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   }
   // Every photo set failed: an earlier library replaced (--force) is kept rather than lost.
   if (!clumps.empty() || !fs::exists(options.output / "library.json")) {
+    const bool replacing = fs::exists(options.output / "library.json");
     staged.Commit(StagedFolder::Mode::kReplace);
+    if (replacing) {
+      fmt::print(
+          "replaced the earlier library in {} whole (its report.html too: `pebbledem "
+          "report {}` writes the new one)\n",
+          options.output.string(),
+          options.output.string());
+    }
   } else {
     spdlog::error("no clump was built: the library in {} is kept as it was",
                   options.output.string());

@@ -184,6 +184,8 @@ mkdir -p "$work/lib/contours/failed/old"
 run process "$work/photos2" -o "$work/lib" --force
 check "process --force: exit 0" test "$rc" -eq 0
 check "process --force: the new clump" test -s "$work/lib/ellipsoid-02.json"
+check "process --force: says it replaced the library" \
+  grep -q "replaced the earlier library in $work/lib whole" <<<"$out"
 check "process --force: the library lists it alone" \
   test "$(grep -c '\.json"' "$work/lib/library.json")" -eq 1
 for gone in ellipsoid-01.json figures/ellipsoid-01.svg contours/ellipsoid-01 contours/failed stale.txt; do
