@@ -9,8 +9,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "pebbledem/core/error.h"
 
@@ -36,6 +38,12 @@ inline std::filesystem::path WriteInput(const std::uint8_t* data,
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return file;
+}
+
+// A file's bytes (an input kept or written by a run).
+inline std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../tests/solver/scene_fixtures.h"  // the solver tests' exact dumbbell
 #include "fuzz_support.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/config.h"
@@ -97,12 +98,7 @@ inline clump::Library CheckpointLibrary() {
   clump::Library lib;
   lib.folder = "in-memory";
   lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.004));
-  clump::ClumpTemplate d = clump::MakeSingleSphere("dumbbell", 0.0035);
-  const double r = 0.0035, v1 = d.volume_m3;
-  d.spheres = {{Eigen::Vector3d(-r, 0, 0), r}, {Eigen::Vector3d(r, 0, 0), r}};
-  d.volume_m3 = 2 * v1;
-  d.inertia_over_density_m5 = Eigen::Vector3d(0.8 * v1 * r * r, 2.8 * v1 * r * r, 2.8 * v1 * r * r);
-  lib.clumps.push_back(d);
+  lib.clumps.push_back(solver::Dumbbell(0.0035));
   return lib;
 }
 
@@ -129,13 +125,9 @@ inline solver::CompressionTestOptions CheckpointBed() {
 
 // A checkpoint as one input: driver.json's bytes, a NUL byte, scene.bin's bytes.
 inline std::vector<std::uint8_t> CheckpointInput(const std::filesystem::path& checkpoint) {
-  const auto bytes = [](const std::filesystem::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
-  };
-  std::vector<std::uint8_t> input = bytes(checkpoint / "driver.json");
+  std::vector<std::uint8_t> input = ReadBytes(checkpoint / "driver.json");
   input.push_back(0);
-  const std::vector<std::uint8_t> scene = bytes(checkpoint / "scene.bin");
+  const std::vector<std::uint8_t> scene = ReadBytes(checkpoint / "scene.bin");
   input.insert(input.end(), scene.begin(), scene.end());
   return input;
 }

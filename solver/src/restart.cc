@@ -307,8 +307,8 @@ void CompressionTest::Impl::ReadRestartFiles(const fs::path& dir,
   try {
     LoadDriverState(j, driver, whole);
   } catch (const json::exception& e) {
-    // A field missing or of another type (nlohmann's message names it, not the file).
-    // nlohmann's own words after its "[json.exception.out_of_range.403] " tag.
+    // A field missing or of another type: nlohmann's message names it, not the file; its
+    // words are kept, after its "[json.exception.out_of_range.403] " tag.
     const std::string what = e.what();
     const std::size_t tag = what.find("] ");
     throw Error::BadFile(

@@ -3,8 +3,6 @@
 // sanitizers on a loaded machine, too near the fast suite's timeout there).
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,11 +12,6 @@
 namespace pebbledem::fuzz {
 namespace {
 namespace fs = std::filesystem;
-
-std::vector<std::uint8_t> Bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // The checkpoint target's own frame, against the program's writer: every stage's restart files
 // of its bed, as the run wrote them, resume and step (none refused: the NUL-split layout and
@@ -30,7 +23,7 @@ TEST(FuzzRegressions, TheCheckpointTargetResumesEveryStagesRestartFilesAndRefuse
   std::vector<std::uint8_t> last;
   for (const auto& entry : fs::directory_iterator(seeds)) {
     SCOPED_TRACE(entry.path().string());
-    last = Bytes(entry.path());
+    last = ReadBytes(entry.path());
     EXPECT_FALSE(ReadCheckpoint(last.data(), last.size()));
   }
   ASSERT_FALSE(last.empty());

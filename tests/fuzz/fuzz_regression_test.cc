@@ -8,8 +8,6 @@
 // Those whose whole fix is a refusal are expected refused (`must_refuse`).
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -20,11 +18,6 @@
 namespace pebbledem::fuzz {
 namespace {
 namespace fs = std::filesystem;
-
-std::vector<std::uint8_t> Bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // Every kept input of `target`, sorted; the test fails if there are none (a folder moved).
 std::vector<fs::path> KeptInputs(const std::string& target) {
@@ -46,7 +39,7 @@ void ReadEveryKeptInput(const std::string& target,
   ASSERT_FALSE(inputs.empty()) << "no kept inputs under fuzz/regressions/" << target;
   for (const fs::path& input : inputs) {
     SCOPED_TRACE(input.string());
-    const std::vector<std::uint8_t> bytes = Bytes(input);
+    const std::vector<std::uint8_t> bytes = ReadBytes(input);
     const bool refused = read(bytes.data(), bytes.size());
     const std::string name = input.filename().string();
     if (std::find(must_refuse.begin(), must_refuse.end(), name) != must_refuse.end()) {

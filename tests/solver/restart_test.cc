@@ -23,13 +23,20 @@ using pebbledem::testing::TempDir;
 
 struct Stopped {};
 
+// A run stopped at its first chunk of steps: its restart files as written before the first step.
+void StopAtTheFirstChunk(const CompressionTestOptions& o,
+                         const clump::Library& lib,
+                         const fs::path& run) {
+  CompressionTestHooks stop;
+  stop.on_chunk = [](std::string_view, double, std::int64_t) { throw Stopped{}; };
+  EXPECT_THROW(CompressionTest(o, lib, run, stop).Run(), Stopped);
+}
+
 TEST(RestartFiles, ADamagedSceneOrAChangedLibraryIsRefusedNamingTheFile) {
   const clump::Library lib = SmallLibrary();
   const CompressionTestOptions o = SmallBed();
   TempDir run;
-  CompressionTestHooks stop;
-  stop.on_chunk = [](std::string_view, double, std::int64_t) { throw Stopped{}; };
-  EXPECT_THROW(CompressionTest(o, lib, run.path(), stop).Run(), Stopped);
+  StopAtTheFirstChunk(o, lib, run.path());
   const fs::path scene = run / "checkpoint" / "scene.bin";
   ASSERT_TRUE(fs::exists(scene));
   EXPECT_NO_THROW(CompressionTest::Resume(o, lib, run.path()));
@@ -60,9 +67,7 @@ TEST(RestartFiles, ADamagedDriverStateIsRefusedNamingTheFileAndTheField) {
   const clump::Library lib = SmallLibrary();
   const CompressionTestOptions o = SmallBed();
   TempDir run;
-  CompressionTestHooks stop;
-  stop.on_chunk = [](std::string_view, double, std::int64_t) { throw Stopped{}; };
-  EXPECT_THROW(CompressionTest(o, lib, run.path(), stop).Run(), Stopped);
+  StopAtTheFirstChunk(o, lib, run.path());
   const fs::path driver = run / "checkpoint" / "driver.json";
   const std::string bytes = ReadFile(driver);
   const auto damaged = [&](const std::function<void(nlohmann::json&)>& damage) {
