@@ -516,6 +516,10 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
                 {"porosity", sp.porosity},
                 {"porosity_layer", sp.porosity_layer},
                 {"porosity_interior", sp.porosity_interior},
+                {"porosity_bulk", sp.porosity_bulk},
+                {"target_porosity", options.target_porosity},
+                {"making_friction", sp.making_friction},
+                {"making_wall_friction", sp.making_wall_friction},
                 {"surface_mean_under_plate_mm", 1e3 * sp.surface_mean_under_plate_m},
                 {"surface_std_under_plate_mm", 1e3 * sp.surface_std_under_plate_m},
                 {"lid_peak_pressure_kPa", sp.lid_peak_pressure_kPa},
@@ -545,8 +549,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
 
   fmt::print(
       "specimen: {} clumps ({} spheres), surface {:.1f} mm (layer {:.1f} mm), porosity {:.3f} "
-      "({}), "
-      "coordination number {:.2f}\n",
+      "({}; bulk {:.3f}{}), made at friction {:.3g}, coordination number {:.2f}\n",
       sp.clumps,
       sp.spheres,
       1e3 * sp.surface_mean_m,
@@ -556,6 +559,10 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
           ? fmt::format("interior; whole layer {:.3f}", sp.porosity_layer)
           : std::string("the whole layer's: no interior a mean diameter from the walls, the "
                         "floor and the top"),
+      sp.porosity_bulk,
+      options.target_porosity > 0.0 ? fmt::format(", target {}", options.target_porosity)
+                                    : std::string(),
+      sp.making_friction,
       sp.coordination_number);
   fmt::print("compression to {:.2f} %: peak pressure {:.2f} kPa, {}\n",
              options.final_strain_percent,

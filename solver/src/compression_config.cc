@@ -81,6 +81,20 @@ void CompressionTestOptions::Validate(std::string_view source) const {
         layer_thickness_m,
         fmt::format("< container.height_m = {}", container_height_m));
   }
+  if (target_porosity != 0.0) {
+    // Random packings of rounded grains lie between about 0.26 (the densest of spheres is
+    // 0.26, ordered) and 0.5 (loose, with walls near): beyond these a target is a typing error.
+    if (target_porosity < 0.2 || target_porosity > 0.8) {
+      bad("specimen.target_porosity", target_porosity, "0 (off) or a porosity in [0.2, 0.8]");
+    }
+    if (levelling != Levelling::kLid) {
+      throw Error::BadValue(source,
+                            "specimen.levelling",
+                            std::string(ToString(levelling)),
+                            "\"lid\" with specimen.target_porosity (the lid presses the "
+                            "rained mass into the layer)");
+    }
+  }
   if (final_strain_percent >= 100.0) {
     bad("plate.final_strain_percent", final_strain_percent, "a number in (0, 100)");
   }
@@ -145,6 +159,8 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
       DrawModeFromString(config.String("specimen.draw", ToString(o.draw), {"uniform", "table"}));
   o.levelling = LevellingFromString(
       config.String("specimen.levelling", ToString(o.levelling), {"lid", "top", "centroid"}));
+  o.target_porosity =
+      config.Number("specimen.target_porosity", o.target_porosity, Range::HalfOpen(0.0, 1.0));
   o.lid_speed_m_s = config.Number("level.lid_speed_m_s", o.lid_speed_m_s, positive);
   o.lid_max_pressure_kPa =
       config.Number("level.lid_max_pressure_kPa", o.lid_max_pressure_kPa, Range::NonNegative());

@@ -51,6 +51,17 @@ constexpr int kDriverFormatVersion = 4;  // 4: scene.bin's CRC-32, the spheres' 
 // The switch from the deposition's stiffness to the test's: this many equal ratios.
 constexpr int kStiffeningSteps = 8;
 constexpr int kStiffeningChunks = 2;
+// specimen.target_porosity: the lid waits this long on a bed that carries more than its limit
+// before the making's friction is lowered by kMakingFrictionStep (about the time a pebble takes
+// to fall its own diameter, sqrt(2 d / g) = 0.07 s for 25 mm: time to rearrange); below
+// kLeastMakingFriction it goes to 0. The steps are small: a bed whose friction is lowered too
+// far packs denser than the lid asks and slumps below it (halving, 0.37 to 0.185, made the
+// interior of a bulk target of 0.47 as dense as one of 0.45's, 0.382, with the surface 5 mm
+// below the lid).
+constexpr double kLidStallSeconds = 0.1;
+constexpr double kMakingFrictionStep = 0.8;
+constexpr double kLeastMakingFriction = 0.01;
+constexpr int kLidFrictionlessStalls = 4;  // at friction 0: this many kLidStallSeconds
 
 // Rain and the settles before the stiffening run at the deposition's stiffness (cheap steps):
 // the bed rearranges after levelling there, not at the test's stiffness.
@@ -166,6 +177,11 @@ struct CompressionTest::Impl {
   double lid_velocity_m_s = 0.0;      // while it moves (trimmed to land on the layer)
   std::int64_t lid_wait_chunks = 0;   // chunks it waited for the bed under it
   double lid_peak_pressure_Pa = 0.0;  // the most it carried, over the container's area
+  // specimen.target_porosity: the making's friction as a share of the deposition's (lowered by
+  // kMakingFrictionStep each time the bed under the lid has not yielded for kLidStallSeconds),
+  // and the chunks the lid has waited at the present share.
+  double making_friction_scale = 1.0;
+  std::int64_t lid_stall_chunks = 0;
   // Validity, measured during the compression.
   int plate_pebbles = -1;        // pebbles on the plate at the validity strain
   double floor_share_max = 0.0;  // largest rise of one pebble's floor force / plate
@@ -273,6 +289,13 @@ struct CompressionTest::Impl {
   void StrikeOffUnderLid();
 
   void RunLidDown();
+
+  bool TargetPorosity() const { return options.target_porosity > 0.0; }
+
+  // The lid has stalled on a bed that does not yield (specimen.target_porosity): the making's
+  // friction, pebbles' and walls', lowered by kMakingFrictionStep (to 0 below
+  // kLeastMakingFriction).
+  void LowerMakingFriction();
 
   void RunStiffen();
 

@@ -115,8 +115,11 @@ CompressionTest::CompressionTest(const CompressionTestOptions& options,
   m.hooks = std::move(hooks);
   fs::create_directories(m.run);
   m.BuildEmptyScene();
-  m.target_volume_m3 =
-      m.options.deposition_overfill * m.BulkVolume() * (1.0 - m.options.deposition_porosity_guess);
+  // The target porosity's volume of pebbles, or the layer's at the guess, overfilled.
+  m.target_volume_m3 = m.options.target_porosity > 0.0
+                           ? m.BulkVolume() * (1.0 - m.options.target_porosity)
+                           : m.options.deposition_overfill * m.BulkVolume() *
+                                 (1.0 - m.options.deposition_porosity_guess);
 }
 
 CompressionTest CompressionTest::Resume(const CompressionTestOptions& options,

@@ -102,6 +102,12 @@ int CompressionTest::Impl::InsertBatch() {
     const double scale = pending_scale;
     const auto& tmpl = library->clumps[static_cast<std::size_t>(t)];
     const double r = scale * tmpl.BoundingRadius();
+    const double volume = tmpl.volume_m3 * scale * scale * scale;
+    // A target porosity's mass: the clump that brings the volume nearest the target is the
+    // last (the rain ends on an empty batch).
+    if (options.target_porosity > 0.0 && rained_volume_m3 + 0.5 * volume > target_volume_m3) {
+      break;
+    }
     if (2.0 * r >= std::min(L, W) || 2.0 * r > height) {
       throw Error(
           fmt::format("clump template '{}' at scale {:.3g} is {:.1f} mm across: too large for the "
@@ -128,7 +134,7 @@ int CompressionTest::Impl::InsertBatch() {
     pending_template = -1;
     scene.AddClump({.template_index = t, .position = p, .orientation = q, .scale = scale});
     placed.push_back({p, r});
-    rained_volume_m3 += tmpl.volume_m3 * scale * scale * scale;
+    rained_volume_m3 += volume;
     ++inserted;
   }
   batch_bottom_m = bottom;

@@ -7,7 +7,8 @@ namespace pebbledem::solver {
 void CompressionTest::Impl::RunLevel() {
   std::vector<int> above;
   const std::vector<double> tops = ClumpTops();
-  for (int c = 0; c < scene.num_clumps(); ++c) {
+  // A target porosity's mass is kept whole: the lid presses it into the layer.
+  for (int c = 0; c < (TargetPorosity() ? 0 : scene.num_clumps()); ++c) {
     const double height = options.levelling == Levelling::kTop ? tops[static_cast<std::size_t>(c)]
                                                                : scene.clump(c).position.z();
     if (height > options.layer_thickness_m) above.push_back(c);
@@ -16,6 +17,19 @@ void CompressionTest::Impl::RunLevel() {
   specimen.clumps_removed_by_levelling = static_cast<int>(above.size());
   const double top = HighestSphereTop();
   if (options.levelling != Levelling::kLid || top <= options.layer_thickness_m) {
+    if (TargetPorosity()) {
+      const double d = MeanDiameter();
+      const SurfaceHeight surface = MeasureSurface(
+          scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
+      warnings.push_back(fmt::format(
+          "specimen.target_porosity = {}: the pebbles of that porosity, rained at "
+          "deposition.friction = {}, settled below the layer (surface {:.1f} mm, layer {:.1f} "
+          "mm): the bed is looser than the target; raise deposition.friction or the target",
+          options.target_porosity,
+          options.deposition_friction,
+          1e3 * surface.mean_m,
+          1e3 * options.layer_thickness_m));
+    }
     EndStage(Stage::kSettleLevelled);
     return;
   }
@@ -33,6 +47,7 @@ void CompressionTest::Impl::RunLevel() {
       static_cast<std::int64_t>(std::ceil(travel / (options.lid_speed_m_s * scene.time_step()))));
   lid_velocity_m_s = -travel / (static_cast<double>(lid_steps_left) * scene.time_step());
   lid_wait_chunks = 0;
+  lid_stall_chunks = 0;
   lid_peak_pressure_Pa = 0.0;
   EndStage(Stage::kLidDown);
 }
@@ -69,13 +84,46 @@ void CompressionTest::Impl::StrikeOffUnderLid() {
   specimen.clumps_removed_by_levelling += static_cast<int>(gone.size());
 }
 
+void CompressionTest::Impl::LowerMakingFriction() {
+  making_friction_scale *= kMakingFrictionStep;
+  if (making_friction_scale *
+          std::max(options.deposition_friction, options.deposition_wall_friction) <
+      kLeastMakingFriction) {
+    making_friction_scale = 0.0;
+  }
+  scene.SetFriction(making_friction_scale * options.deposition_friction,
+                    making_friction_scale * options.deposition_wall_friction);
+}
+
 void CompressionTest::Impl::RunLidDown() {
   const std::int64_t total = lid_steps_left;
   // The lid waits at most as long as a settle may last, then goes on regardless.
   const auto max_wait = static_cast<std::int64_t>(
       std::ceil(options.settle_max_time_s / (kChunkSteps * scene.time_step())));
+  const auto stall_chunks =
+      static_cast<std::int64_t>(std::ceil(kLidStallSeconds / (kChunkSteps * scene.time_step())));
   while (lid_steps_left > 0) {
-    const bool wait = LidPressure() > LidMaxPressure() && lid_wait_chunks < max_wait;
+    const bool over = LidPressure() > LidMaxPressure();
+    // A target porosity's bed is made to yield by a lower friction before anything is struck
+    // off, and at friction 0 given four times as long to compact (in all) before it is; those
+    // waits are not counted against settle.max_time_s.
+    const bool frictionless = making_friction_scale == 0.0;
+    if (over && TargetPorosity() &&
+        (!frictionless || lid_stall_chunks < kLidFrictionlessStalls * stall_chunks)) {
+      if (++lid_stall_chunks >= stall_chunks && !frictionless) {
+        LowerMakingFriction();
+        lid_stall_chunks = 0;
+      }
+      scene.SetWallVelocity(lid, Vector3d::Zero());
+      StepChunk(kChunkSteps);
+      lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());
+      Notify(1.0 - static_cast<double>(lid_steps_left) / static_cast<double>(total));
+      MaybeCheckpoint();
+      continue;
+    }
+    // At friction 0 the patience is spent once: then the lid strikes off as it goes.
+    if (!over && !frictionless) lid_stall_chunks = 0;
+    const bool wait = over && lid_wait_chunks < max_wait;
     if (wait) {
       StrikeOffUnderLid();
       ++lid_wait_chunks;

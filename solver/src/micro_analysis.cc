@@ -221,6 +221,7 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   }
   r.mean_overlap_fraction = overlap_count > 0 ? overlap_sum / overlap_count : 0.0;
   for (int c = 0; c < r.clumps; ++c) r.mass_kg += scene.clump(c).mass_kg;
+  r.porosity_bulk = 1.0 - r.mass_kg / (options.density_kg_m3 * L * W * options.layer_thickness_m);
   const double weight = r.mass_kg * std::abs(scene.options().gravity_m_s2.z());
   r.floor_force_over_weight = -scene.wall_load(0).force.z() / weight;
   double walls = 0.0;
@@ -446,6 +447,9 @@ nlohmann::json ToJson(const SpecimenReport& s) {
           {"porosity", s.porosity},
           {"porosity_layer", s.porosity_layer},
           {"porosity_interior", s.porosity_interior},
+          {"porosity_bulk", s.porosity_bulk},
+          {"making_friction", s.making_friction},
+          {"making_wall_friction", s.making_wall_friction},
           {"surface_mean_under_plate_m", s.surface_mean_under_plate_m},
           {"surface_std_under_plate_m", s.surface_std_under_plate_m},
           {"lid_peak_pressure_kPa", s.lid_peak_pressure_kPa},
@@ -470,6 +474,9 @@ SpecimenReport SpecimenFromJson(const nlohmann::json& j) {
   s.porosity = j.at("porosity");
   s.porosity_layer = j.at("porosity_layer");
   s.porosity_interior = j.value("porosity_interior", true);  // restart files before it had one
+  s.porosity_bulk = j.value("porosity_bulk", 0.0);           // ... before these
+  s.making_friction = j.value("making_friction", 0.0);
+  s.making_wall_friction = j.value("making_wall_friction", 0.0);
   s.surface_mean_under_plate_m = j.at("surface_mean_under_plate_m");
   s.surface_std_under_plate_m = j.at("surface_std_under_plate_m");
   s.lid_peak_pressure_kPa = j.at("lid_peak_pressure_kPa");

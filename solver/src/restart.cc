@@ -96,6 +96,8 @@ json CompressionTest::Impl::DriverState() const {
   j["lid_velocity_m_s"] = lid_velocity_m_s;
   j["lid_wait_chunks"] = lid_wait_chunks;
   j["lid_peak_pressure_Pa"] = lid_peak_pressure_Pa;
+  j["making_friction_scale"] = making_friction_scale;
+  j["lid_stall_chunks"] = lid_stall_chunks;
   j["plate_pebbles"] = plate_pebbles;
   j["floor_share_max"] = floor_share_max;
   j["floor_share_strain_percent"] = floor_share_strain_percent;
@@ -193,6 +195,13 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
   lid_velocity_m_s = NumberField(j, file, "lid_velocity_m_s", -kFar, kFar);
   lid_wait_chunks = IntegerField<std::int64_t>(j, file, "lid_wait_chunks", 0, kMost);
   lid_peak_pressure_Pa = NumberField(j, file, "lid_peak_pressure_Pa", 0.0, kFar);
+  // Absent in restart files from before specimen.target_porosity (which lowered nothing).
+  making_friction_scale = j.contains("making_friction_scale")
+                              ? NumberField(j, file, "making_friction_scale", 0.0, 1.0)
+                              : 1.0;
+  lid_stall_chunks = j.contains("lid_stall_chunks")
+                         ? IntegerField<std::int64_t>(j, file, "lid_stall_chunks", 0, kMost)
+                         : 0;
   plate_pebbles = IntegerField<int>(j, file, "plate_pebbles", -1, 1 << 30);
   floor_share_max = NumberField(j, file, "floor_share_max", 0.0, kFar);
   floor_share_strain_percent = NumberField(j, file, "floor_share_strain_percent", -kFar, kFar);

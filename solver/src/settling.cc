@@ -53,8 +53,9 @@ void CompressionTest::Impl::RunSettle(Stage next) {
     }
     MaybeCheckpoint();
   }
-  if (stage == Stage::kSettleSoft) {
-    // Rain again while the settled surface is below the layer (the guess of porosity was low).
+  if (stage == Stage::kSettleSoft && !TargetPorosity()) {
+    // Rain again while the settled surface is below the layer (the guess of porosity was low);
+    // a target porosity's mass is rained once, whole.
     const SurfaceHeight s = MeasureSurface(scene.SpherePositions(),
                                            options.container_length_m,
                                            options.container_width_m,
@@ -98,7 +99,8 @@ void CompressionTest::Impl::RunSettle(Stage next) {
     scene.RemoveClumps(above);
     specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
   }
-  if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
+  if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid &&
+      !TargetPorosity()) {
     // Refilled where low: a surface more than a quarter pebble below the layer is rained on
     // again and levelled again (within deposition.max_rounds), unless the last round raised it
     // by less than a tenth of a pebble: then the surface stands this low under the lid by the

@@ -118,6 +118,15 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
         1e3 * d,
         o.validity_min_plate_diameters));
   }
+  if (TargetPorosity() && std::abs(specimen.porosity_bulk - o.target_porosity) > 0.01) {
+    s.warnings.push_back(fmt::format(
+        "specimen.target_porosity = {} was not reached: the bed's bulk porosity is {:.3f} ({} "
+        "pebbles struck off by the lid{})",
+        o.target_porosity,
+        specimen.porosity_bulk,
+        specimen.clumps_removed_by_levelling,
+        making_friction_scale == 0.0 ? ", which pressed the bed at friction 0" : ""));
+  }
   // The verdict.
   if (plate_pebbles < o.validity_min_plate_pebbles) {
     s.invalid_reasons.push_back(fmt::format(
@@ -179,7 +188,31 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   o.settle_test_max_unbalanced_ratio,
                   o.settle_max_kinetic_energy_J_per_kg,
                   kChunkSteps),
-      o.levelling == Levelling::kLid
+      TargetPorosity()
+          ? fmt::format("density: the pebbles of a bulk porosity of {} over the layer ({:.4g} "
+                        "m3 of {:.4g} m3) were rained once and kept whole; a rigid lid came "
+                        "down from the highest sphere to the layer height at {} m/s; wherever "
+                        "the bed under it carried more than {:.3g} kPa for {} s the making's "
+                        "friction was multiplied by {} (to 0 below {}): it was {:.3g} between "
+                        "pebbles "
+                        "and {:.3g} at the walls when the lid reached the layer (deposition: "
+                        "{}, {}); the lid was held while the bed settled under it (its peak "
+                        "pressure {:.3g} kPa) and taken away; bulk porosity reached {:.4f}",
+                        o.target_porosity,
+                        target_volume_m3,
+                        BulkVolume(),
+                        o.lid_speed_m_s,
+                        1e-3 * LidMaxPressure(),
+                        kLidStallSeconds,
+                        kMakingFrictionStep,
+                        kLeastMakingFriction,
+                        making_friction_scale * o.deposition_friction,
+                        making_friction_scale * o.deposition_wall_friction,
+                        o.deposition_friction,
+                        o.deposition_wall_friction,
+                        1e-3 * lid_peak_pressure_Pa,
+                        specimen.porosity_bulk)
+      : o.levelling == Levelling::kLid
           ? fmt::format("levelling: the rain was repeated until the settled surface stood {} "
                         "mean diameters above the layer; the clumps whose centroid lay above "
                         "{} m were removed; a rigid lid came down from the highest sphere to "
@@ -204,10 +237,10 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
       fmt::format("pebble-wall and pebble-plate friction {} (fixed: not moved by "
                   "material.friction), stiffness as between pebbles",
                   o.wall_friction),
-      fmt::format("the specimen was made with friction {} between pebbles and {} at the walls; "
-                  "the test's ({}, {}) was set before the last settle",
-                  o.deposition_friction,
-                  o.deposition_wall_friction,
+      fmt::format("the specimen was made with friction {:.3g} between pebbles and {:.3g} at "
+                  "the walls; the test's ({}, {}) was set before the last settle",
+                  making_friction_scale * o.deposition_friction,
+                  making_friction_scale * o.deposition_wall_friction,
                   o.friction,
                   o.wall_friction),
       fmt::format("the plate starts with its bottom face on the highest sphere under its "
@@ -269,7 +302,10 @@ RunEstimate EstimateRun(const CompressionTestOptions& o, const clump::Library& l
     mean_volume *= std::pow(o.size_ratio, 3) / static_cast<double>(library.clumps.size());
   }
   const double bulk = o.container_length_m * o.container_width_m * o.layer_thickness_m;
-  e.pebbles = o.deposition_overfill * bulk * (1.0 - o.deposition_porosity_guess) / mean_volume;
+  e.pebbles = (o.target_porosity > 0.0
+                   ? bulk * (1.0 - o.target_porosity)
+                   : o.deposition_overfill * bulk * (1.0 - o.deposition_porosity_guess)) /
+              mean_volume;
   e.spheres = e.pebbles * mean_spheres;
   e.mean_diameter_m = std::cbrt(6.0 * mean_volume / std::numbers::pi);
   const double k = std::max(o.kn_N_per_m, o.ks_N_per_m);

@@ -187,6 +187,30 @@ TEST(CompressionConfig, LevellingIsTheLidUnlessAnotherIsNamed) {
   EXPECT_NE(message.find("lid"), std::string::npos) << message;
 }
 
+TEST(CompressionConfig, ATargetPorosityIsOffUnlessGivenAndNeedsTheLid) {
+  auto a = ConfigReader::FromString("library = \"lib\"\n", "run.toml");
+  EXPECT_EQ(LoadCompressionTestOptions(a).target_porosity, 0.0);
+  auto b = ConfigReader::FromString("library = \"lib\"\n[specimen]\ntarget_porosity = 0.45\n",
+                                    "run.toml");
+  EXPECT_DOUBLE_EQ(LoadCompressionTestOptions(b).target_porosity, 0.45);
+  // A porosity written as a percentage, or beyond any random packing of grains.
+  auto c = ConfigReader::FromString("library = \"lib\"\n[specimen]\ntarget_porosity = 0.1\n",
+                                    "run.toml");
+  EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
+            "run.toml: specimen.target_porosity = 0.1: expected 0 (off) or a porosity in [0.2, "
+            "0.8]");
+  auto d =
+      ConfigReader::FromString("library = \"lib\"\n[specimen]\ntarget_porosity = 40\n", "run.toml");
+  EXPECT_NE(ErrorOf([&] { LoadCompressionTestOptions(d); }).find("specimen.target_porosity = 40"),
+            std::string::npos);
+  // The lid presses the rained mass into the layer: a strike-off would change the mass.
+  auto e = ConfigReader::FromString(
+      "library = \"lib\"\n[specimen]\ntarget_porosity = 0.45\nlevelling = \"top\"\n", "run.toml");
+  const std::string message = ErrorOf([&] { LoadCompressionTestOptions(e); });
+  EXPECT_NE(message.find("run.toml: specimen.levelling = top: expected \"lid\""), std::string::npos)
+      << message;
+}
+
 TEST(CompressionConfig, UnknownKeyIsRejected) {
   auto c = ConfigReader::FromString("library = \"lib\"\n[material]\nfirction = 0.3\n", "run.toml");
   EXPECT_EQ(ErrorOf([&] { LoadCompressionTestOptions(c); }),
@@ -235,6 +259,13 @@ TEST(RunEstimate, TheTimeStepIsTheScenesAndTheStepsThePlatesTravel) {
                   o.layer_thickness_m * (1.0 - o.deposition_porosity_guess) / mean_volume,
               1e-9 * e.pebbles);
   EXPECT_NEAR(e.spheres, 1.5 * e.pebbles, 1e-9 * e.spheres);  // 1 and 2 spheres
+  // A target porosity rains exactly the pebbles of that porosity over the layer.
+  CompressionTestOptions target = o;
+  target.target_porosity = 0.45;
+  EXPECT_NEAR(
+      EstimateRun(target, lib).pebbles,
+      o.container_length_m * o.container_width_m * o.layer_thickness_m * (1.0 - 0.45) / mean_volume,
+      1e-9 * e.pebbles);
   EXPECT_EQ(EstimateBeyondLimits(e), "");
   o.kn_N_per_m = 1e15;
   EXPECT_NE(EstimateBeyondLimits(EstimateRun(o, lib)).find("material.kn_N_per_m"),

@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "../test_support.h"
+#include "pebbledem/solver/micro_analysis.h"
 #include "scene_fixtures.h"
 
 namespace pebbledem::solver {
@@ -324,6 +325,114 @@ TEST(CompressionTest, FrictionlessEqualSpheresRainToRandomClosePacking) {
   EXPECT_NEAR(profile.front()[0], 0.0, 1e-9);
   EXPECT_NEAR(profile[1][0], 1e3 * 0.5 * d, 1e-6);
   EXPECT_GT(profile.front()[2], s.specimen.porosity + 0.05);
+}
+
+// Equal spheres of radius 3 mm: a library of one.
+clump::Library BallLibrary() {
+  clump::Library lib;
+  lib.folder = "in-memory";
+  lib.clumps.push_back(clump::MakeSingleSphere("ball", 0.003));
+  return lib;
+}
+
+// A bed of about 300 balls for the specimen alone: a box of 8 diameters, a layer of 4 (an
+// interior two diameters deep), the plate pressed to 1 %, the settles short.
+CompressionTestOptions BallBed() {
+  CompressionTestOptions o = SmallBed();
+  o.container_length_m = o.container_width_m = o.container_height_m = 0.05;
+  o.layer_thickness_m = 0.025;
+  o.plate_length_m = o.plate_width_m = 0.03;
+  o.final_strain_percent = 1.0;
+  o.checkpoints_percent = {0.0, 1.0};
+  o.validity_plate_pebbles_strain_percent = 0.5;
+  o.settle_max_time_s = 0.5;
+  o.settle_test_max_unbalanced_ratio = 1e-2;
+  return o;
+}
+
+// The porosity of the whole layer [0, L] x [0, W] x [0, layer] by voxels, from the bed as the
+// plate found it (specimen_clumps.csv: each ball's centre and scale): a second measure of the
+// bulk porosity, which the run takes from the pebbles' mass.
+double LayerPorosityByVoxels(const fs::path& run, const CompressionTestOptions& o) {
+  std::vector<Eigen::Vector4d> spheres;
+  for (const auto& r : ReadCsv(run / "specimen_clumps.csv")) {
+    spheres.emplace_back(r[3], r[4], r[5], 0.003 * r[2]);
+  }
+  const BedVoxels voxels(spheres, o.container_length_m, o.container_width_m, o.layer_thickness_m);
+  return voxels.Porosity({0.0, 0.0, 0.0},
+                         {o.container_length_m, o.container_width_m, o.layer_thickness_m});
+}
+
+TEST(CompressionTest, ATargetPorosityIsReachedByLoweringTheMakingsFriction) {
+  // Equal spheres rained at friction 0.5 pack loose, the more so in this box of 8 diameters and
+  // a layer of 4 (walls, floor and lid loosen the packing next to them); a bulk porosity of
+  // 0.48 over the layer needs a denser bed. The rain brings that volume of balls, the lid
+  // presses it into the layer, and where the bed does not yield the making's friction is
+  // lowered (to 0.054 at seed 11). Checked: the bulk porosity by the balls' mass and by a voxel
+  // count of the layer (a second method: 0.0012 apart at seed 11, within 0.01), nothing struck
+  // off, the friction found below the deposition's, the surface near the layer (0.28 d below
+  // at seed 11: the lid's surface is as rough as the grains), and the interior no denser than
+  // random close packing of frictionless spheres (solid fraction 0.64, porosity 0.36: Silbert
+  // et al. 2002; the RCP test's tolerance of 0.02), which no friction can pass.
+  const clump::Library lib = BallLibrary();
+  CompressionTestOptions o = BallBed();
+  o.deposition_friction = o.deposition_wall_friction = 0.5;
+  o.target_porosity = 0.48;
+  o.checkpoint_every_steps = 400;  // for the kill below
+  TempDir dir;
+  const CompressionTestSummary s = CompressionTest(o, lib, dir.path()).Run();
+  const double d = s.specimen.mean_diameter_m;
+  EXPECT_NEAR(s.specimen.porosity_bulk, o.target_porosity, 0.005);
+  EXPECT_NEAR(LayerPorosityByVoxels(dir.path(), o), s.specimen.porosity_bulk, 0.01);
+  EXPECT_EQ(s.specimen.clumps_removed_by_levelling, 0);
+  EXPECT_LT(s.specimen.making_friction, o.deposition_friction);
+  EXPECT_GE(s.specimen.making_friction, 0.0);
+  EXPECT_DOUBLE_EQ(s.specimen.making_wall_friction,
+                   s.specimen.making_friction / o.deposition_friction * o.deposition_wall_friction);
+  EXPECT_NEAR(s.specimen.surface_mean_m, o.layer_thickness_m, 0.5 * d);
+  EXPECT_GT(s.specimen.porosity, 0.36 - 0.02);
+  for (const std::string& w : s.warnings) {
+    EXPECT_EQ(w.find("target_porosity"), std::string::npos) << w;
+  }
+  // Killed while the lid waits for the bed at a lowered friction (restart files every 400
+  // steps: one falls inside the lid's stage) and resumed, the run gives the same bits: the
+  // friction found and the lid's wait are part of the restart files. The lid's steps are the
+  // stages' before it, in the order they ran (one round of rain: rain, settle, level).
+  std::int64_t before_lid = 0, lid_steps = 0;
+  for (const auto& [stage, line] : s.solver_profile) {
+    const std::int64_t steps = std::stoll(line);  // "N steps, ..."
+    if (stage == "lid down") {
+      lid_steps = steps;
+      break;
+    }
+    before_lid += steps;
+  }
+  ASSERT_GT(lid_steps, 800);
+  const auto rows = ReadCsv(dir / "pressure_strain.csv");
+  const auto compression_steps = static_cast<std::int64_t>(rows.back()[11]);
+  ExpectKilledTwiceGivesTheSameBits(
+      o, lib, dir.path(), s.steps, before_lid + lid_steps / 2, s.steps - compression_steps / 2);
+}
+
+TEST(CompressionTest, ATargetPorosityDenserThanRandomClosePackingIsStruckOffAndSaidSo) {
+  // Spheres cannot pack randomly denser than a porosity of 0.36 (random close packing, as
+  // above), and the layer's walls loosen them further: a bulk target of 0.34 is out of reach.
+  // The lid lowers the friction to 0, waits, and then strikes off what it cannot press in; the
+  // run says the target was not reached, with the porosity it reached, no denser than random
+  // close packing (0.461 at seed 11, 67 balls struck off, the interior 0.370).
+  const clump::Library lib = BallLibrary();
+  CompressionTestOptions o = BallBed();
+  o.target_porosity = 0.34;
+  TempDir dir;
+  const CompressionTestSummary s = CompressionTest(o, lib, dir.path()).Run();
+  EXPECT_EQ(s.specimen.making_friction, 0.0);
+  EXPECT_GT(s.specimen.clumps_removed_by_levelling, 0);
+  EXPECT_GT(s.specimen.porosity_bulk, 0.36 - 0.02);
+  bool said = false;
+  for (const std::string& w : s.warnings) {
+    said = said || w.find("specimen.target_porosity = 0.34 was not reached") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
 }
 
 // A layer thinner than every pebble: the levelling strikes all of them off. The run stops with a

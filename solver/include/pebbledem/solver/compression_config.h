@@ -7,6 +7,7 @@
 //   [container]  length_m = 0.343  width_m = 0.236  height_m = 0.164
 //   [specimen]   layer_thickness_m = 0.0885  size_ratio = 1.0  draw = "uniform" | "table"
 //                size_diameters_mm = [..]  size_mass_fractions = [..]   (draw = "table")
+//                target_porosity = 0 (off) | the bulk porosity to make (e.g. 0.40)
 //   [plate]      length_m = 0.1  width_m = 0.1  thickness_m = 0.01
 //                speed_mm_per_min = 200  final_strain_percent = 5.65
 //                control = "constant" | "quasi_static"  max_speed_mm_per_min = 2000
@@ -80,6 +81,16 @@ struct CompressionTestOptions {
   // x 0.6 x g x the layer thickness (it presses the top no harder than the bed presses its
   // bottom).
   double lid_max_pressure_kPa = 0.0;
+  // The bulk porosity to make: 1 - (volume of pebbles) / (container area x layer thickness), as
+  // a laboratory sets it by weighing the gravel into the box. The rain brings exactly that
+  // volume of pebbles, nothing is struck off by the levelling, and the lid presses it into the
+  // layer: where the bed under the lid carries more than level.lid_max_pressure_kPa, the
+  // making's friction (pebbles' and walls') is lowered in steps of x 0.8, down to 0, until it
+  // yields (the friction found is reported; the test's friction is set before the last settle
+  // as always). Needs levelling = "lid". 0: off, the rain fills the layer at the deposition's
+  // friction and the lid strikes off what stands above it (the porosity is what the rain
+  // makes).
+  double target_porosity = 0.0;
   std::vector<double> size_diameters_mm;    // draw = table: volume-equivalent diameters
   std::vector<double> size_mass_fractions;  // draw = table: mass fraction of each (sum 1)
 
@@ -213,6 +224,7 @@ void VisitFields(Options& o, Visit&& visit) {
   visit("settle_max_time_s", o.settle_max_time_s, R::kSpecimen);
   visit("time_step_fraction", o.time_step_fraction, R::kSpecimen);
   visit("skin_fraction", o.skin_fraction, R::kSpecimen);
+  visit("target_porosity", o.target_porosity, R::kSpecimen);
 
   visit("friction", o.friction, R::kTest);
   visit("wall_friction", o.wall_friction, R::kTest);

@@ -49,6 +49,13 @@ struct SpecimenReport {
   // true when `porosity` is the interior's; false when the bed has none (a layer or box under
   // two mean diameters) and `porosity` is the whole layer's.
   bool porosity_interior = true;
+  // 1 - (volume of the pebbles) / (container area x layer thickness): what a laboratory weighs
+  // into the box, the figure specimen.target_porosity sets.
+  double porosity_bulk = 0.0;
+  // The friction the bed was made at, pebbles' and walls' (the deposition's, or lower where
+  // specimen.target_porosity needed the bed to yield under the lid).
+  double making_friction = 0.0;
+  double making_wall_friction = 0.0;
   double coordination_number = 0.0;  // clump-clump contacts (distinct pairs) per clump
   double mass_kg = 0.0;
   double floor_force_over_weight = 0.0;  // at rest: what the floor carries of the bed's weight
