@@ -2,10 +2,12 @@
 #include "pebbledem/report/report.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -409,6 +411,39 @@ std::string SimulateConfigText(const fs::path& config_path) {
          text;
 }
 
+namespace {
+
+// Ctrl-C or a kill stops a run at once (its restart files are whole at every moment); the
+// handler only says how to go on, then dies of the signal as before. The line is made before
+// the run starts: a handler may only write().
+char g_stop_hint[2048];
+std::size_t g_stop_hint_size = 0;
+
+void SayHowToResume(int signal_number) {
+  if (write(STDERR_FILENO, g_stop_hint, g_stop_hint_size) < 0) {
+    // nothing to do: the process is going anyway
+  }
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+void ArmStopHint(const fs::path& run) {
+  const std::string hint = fmt::format(
+      "\nstopped: `pebbledem simulate --resume {}` goes on from its last restart files\n",
+      run.string());
+  g_stop_hint_size = std::min(hint.size(), sizeof(g_stop_hint));
+  std::copy_n(hint.data(), g_stop_hint_size, g_stop_hint);
+  std::signal(SIGINT, SayHowToResume);
+  std::signal(SIGTERM, SayHowToResume);
+}
+
+void DisarmStopHint() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+}  // namespace
+
 int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   const fs::path specimen =
       sim.specimen.empty() ? fs::path() : solver::CompressionTest::SpecimenFolder(sim.specimen);
@@ -494,7 +529,9 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
       : specimen.empty()
           ? solver::CompressionTest(options, lib, run, hooks)
           : solver::CompressionTest::FromSpecimen(options, lib, specimen, run, hooks);
+  ArmStopHint(run);
   const solver::CompressionTestSummary summary = test.Run();
+  DisarmStopHint();
   progress.Finish();
   for (const auto& w : summary.warnings) spdlog::warn("{}", w);
 

@@ -205,6 +205,13 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
                           "\"uniform\": the LIGGGHTS export draws the templates uniformly (a "
                           "size table is not exported yet)");
   }
+  if (o.target_porosity > 0.0) {
+    throw Error::BadValue("config",
+                          "specimen.target_porosity",
+                          fmt::format("{}", o.target_porosity),
+                          "0 (off): the LIGGGHTS export rains to fill the layer and levels by the "
+                          "top (the lid that presses a target's mass in is not exported yet)");
+  }
   if (o.levelling != solver::Levelling::kTop) {
     throw Error::BadValue("config",
                           "specimen.levelling",

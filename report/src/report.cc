@@ -512,7 +512,86 @@ void AddRoses(Page& page,
 
 // --- a run folder -------------------------------------------------------------------------------
 
+// A note's value as the page shows it: numbers to four figures, text escaped.
+std::string NoteText(const nlohmann::json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number()) return fmt::format("{:.4g}", v.get<double>());
+  if (v.is_string()) return Escape(v.get<std::string>());
+  return Escape(v.dump());
+}
+
+// The run's verdict and its specimen, from metadata.json, first on the page (the protocol: a
+// run is valid or says why not): the reasons, the warnings, and the figures that decide them.
+// A run with no metadata.json has not finished, and says so; one that is not JSON, or whose
+// verdict is not the form simulate writes, is an error naming the file.
+std::string VerdictSection(const fs::path& dir) {
+  const fs::path file = dir / "metadata.json";
+  if (!fs::is_regular_file(file)) {
+    return "<section id=\"verdict\"><h2>Verdict: none yet</h2><p>No metadata.json: the run "
+           "has not finished (<code>pebbledem simulate --resume</code> goes on with it); the "
+           "figures below are of what it has written.</p></section>\n";
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadText(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error::BadFile(file.string(), fmt::format("is not JSON: {}", e.what()));
+  }
+  if (!j.is_object()) throw Error::BadFile(file.string(), "is not a JSON object");
+  // No verdict: a run of the LIGGGHTS engine, which does not judge its runs.
+  const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& validity = j.contains("validity") ? j["validity"] : none;
+  if (j.contains("validity") &&
+      (!validity.is_object() || !validity.contains("valid") || !validity["valid"].is_boolean())) {
+    throw Error::BadField(file.string(), "validity", "an object with \"valid\": true or false");
+  }
+  std::string html =
+      fmt::format("<section id=\"verdict\"><h2>Verdict: {}</h2>\n",
+                  !j.contains("validity") ? "not judged (this run's engine gives no verdict)"
+                  : validity["valid"].get<bool>() ? "valid"
+                                                  : "NOT VALID");
+  const auto list = [&html](const nlohmann::json& items, std::string_view heading) {
+    if (!items.is_array() || items.empty()) return;
+    html += fmt::format("<p>{}</p><ul>\n", heading);
+    for (const auto& item : items) html += fmt::format("<li>{}</li>\n", NoteText(item));
+    html += "</ul>\n";
+  };
+  if (validity.contains("reasons")) list(validity["reasons"], "Why not:");
+  if (j.contains("warnings")) list(j["warnings"], "Warnings:");
+  // The figures the verdict and the specimen's making turn on, those the run wrote.
+  static const std::array<std::pair<const char*, const char*>, 14> kShown{{
+      {"plate_pebbles", "pebbles on the plate at the validity strain"},
+      {"floor_pebble_share_max", "largest rise of one pebble's floor force / plate force"},
+      {"max_overlap_fraction", "largest overlap / smaller radius, in the test"},
+      {"inertial_number", "inertial number, second half"},
+      {"peak_pressure_kPa", "peak pressure (kPa)"},
+      {"clumps", "clumps"},
+      {"spheres", "spheres"},
+      {"porosity", "porosity (interior)"},
+      {"porosity_layer", "porosity (whole layer, to the surface)"},
+      {"porosity_bulk", "bulk porosity (pebbles' volume / container area x layer)"},
+      {"target_porosity", "target bulk porosity (0: none)"},
+      {"making_friction", "friction the bed was made at"},
+      {"surface_mean_under_plate_mm", "surface under the plate (mm)"},
+      {"first_contact_penetration_mm", "plate's first contact below its zero (mm)"},
+  }};
+  const nlohmann::json& notes = j.contains("notes") ? j["notes"] : nlohmann::json::object();
+  std::string rows;
+  for (const auto& [key, label] : kShown) {
+    if (!notes.is_object() || !notes.contains(key)) continue;
+    rows += fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", label, NoteText(notes[key]));
+  }
+  if (!rows.empty()) {
+    html +=
+        "<div class=\"table\"><table><caption>The specimen and the test (metadata.json)"
+        "</caption>\n" +
+        rows + "</table></div>\n";
+  }
+  return html + "</section>\n";
+}
+
 void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
+  page.sections.push_back(VerdictSection(dir));
   const study::Curve curve = study::ReadPressureStrain(dir);
   const study::ReferenceCurve lab = study::PaperLaboratoryReference();
   Figure ps = CurvesFigure("pressure_strain", "Pressure-strain curve");

@@ -160,7 +160,7 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.levelling = LevellingFromString(
       config.String("specimen.levelling", ToString(o.levelling), {"lid", "top", "centroid"}));
   o.target_porosity =
-      config.Number("specimen.target_porosity", o.target_porosity, Range::HalfOpen(0.0, 1.0));
+      config.Number("specimen.target_porosity", o.target_porosity, Range::Closed(0.0, 0.8));
   o.lid_speed_m_s = config.Number("level.lid_speed_m_s", o.lid_speed_m_s, positive);
   o.lid_max_pressure_kPa =
       config.Number("level.lid_max_pressure_kPa", o.lid_max_pressure_kPa, Range::NonNegative());

@@ -17,19 +17,6 @@ void CompressionTest::Impl::RunLevel() {
   specimen.clumps_removed_by_levelling = static_cast<int>(above.size());
   const double top = HighestSphereTop();
   if (options.levelling != Levelling::kLid || top <= options.layer_thickness_m) {
-    if (TargetPorosity()) {
-      const double d = MeanDiameter();
-      const SurfaceHeight surface = MeasureSurface(
-          scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
-      warnings.push_back(fmt::format(
-          "specimen.target_porosity = {}: the pebbles of that porosity, rained at "
-          "deposition.friction = {}, settled below the layer (surface {:.1f} mm, layer {:.1f} "
-          "mm): the bed is looser than the target; raise deposition.friction or the target",
-          options.target_porosity,
-          options.deposition_friction,
-          1e3 * surface.mean_m,
-          1e3 * options.layer_thickness_m));
-    }
     EndStage(Stage::kSettleLevelled);
     return;
   }

@@ -68,6 +68,39 @@ std::string FileCrc32(const fs::path& file) {
   return Crc32(bytes.data(), bytes.size());
 }
 
+// The values of the fields of one role, in VisitFields' order (enums as their numbers).
+json FieldValues(const CompressionTestOptions& o, FieldRole role) {
+  json values = json::array();
+  VisitFields(o, [&](std::string_view, const auto& v, FieldRole r) {
+    using T = std::decay_t<decltype(v)>;
+    if (r != role) return;
+    if constexpr (std::is_enum_v<T>) {
+      values.push_back(static_cast<int>(v));
+    } else if constexpr (std::is_same_v<T, fs::path>) {
+      values.push_back(v.string());
+    } else {
+      values.push_back(v);
+    }
+  });
+  return values;
+}
+
+// The fields of one role whose values differ between two of FieldValues' arrays, by name
+// (those past the shorter array's end too: a checkpoint of a version with fewer fields).
+std::string DifferingFields(const json& a, const json& b, FieldRole role) {
+  std::vector<std::string> names;
+  const CompressionTestOptions defaults;
+  VisitFields(defaults, [&](std::string_view name, const auto&, FieldRole r) {
+    if (r == role) names.emplace_back(name);
+  });
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const bool same = a.is_array() && b.is_array() && i < a.size() && i < b.size() && a[i] == b[i];
+    if (!same) out += (out.empty() ? "" : ", ") + names[i];
+  }
+  return out;
+}
+
 }  // namespace
 
 json CompressionTest::Impl::DriverState() const {
@@ -142,21 +175,37 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
                           "differ); resume with the library the run started with");
   }
   if (whole && j.at("options") != OptionsFingerprint()) {
-    throw Error::BadField(file.string(),
-                          "options",
-                          "the checkpoint was written with another configuration than the "
-                          "run folder's config.toml (edited since, or driver.json damaged); "
-                          "put the run's configuration back, or start the run again (--force)");
+    // [the specimen's fields, then the test's]: which differ, by name.
+    const json& saved = j.at("options");
+    const json now = OptionsFingerprint();
+    const json saved_test = saved.is_array() && !saved.empty()
+                                ? json(std::vector<json>(saved.begin() + 1, saved.end()))
+                                : json::array();
+    const json now_test = json(std::vector<json>(now.begin() + 1, now.end()));
+    std::string fields = DifferingFields(
+        saved.is_array() && !saved.empty() ? saved[0] : json(), now[0], FieldRole::kSpecimen);
+    const std::string test = DifferingFields(saved_test, now_test, FieldRole::kTest);
+    if (!test.empty()) fields += (fields.empty() ? "" : ", ") + test;
+    throw Error::BadField(
+        file.string(),
+        "options",
+        fmt::format("the checkpoint was written with another configuration than the run "
+                    "folder's config.toml (edited since, written by another version, or "
+                    "driver.json damaged; fields that differ: {}); put the run's configuration "
+                    "back, or start the run again (--force)",
+                    fields));
   }
   if (!whole && j.at("specimen_options") != SpecimenFingerprint(options)) {
-    throw Error::BadField(file.string(),
-                          "specimen_options",
-                          "the specimen was made by another configuration (its container, "
-                          "gravel, rain, levelling, stiffness, damping or seed differ, or the "
-                          "deposition's friction, which follows material.friction unless "
-                          "deposition.friction is given); press it with a configuration that "
-                          "differs only in the plate, the friction, the compression's records "
-                          "or the verdict");
+    throw Error::BadField(
+        file.string(),
+        "specimen_options",
+        fmt::format(
+            "the specimen was made by another configuration (fields that differ: {}; "
+            "the deposition's friction follows material.friction unless "
+            "deposition.friction is given); press it with a configuration that differs "
+            "only in the plate, the friction, the compression's records or the verdict",
+            DifferingFields(
+                j.at("specimen_options"), SpecimenFingerprint(options), FieldRole::kSpecimen)));
   }
   const int stage_number =
       IntegerField<int>(j, file, "stage", 0, static_cast<int>(Stage::kDone));  // a stage number
@@ -248,27 +297,6 @@ json CompressionTest::Impl::LibraryFingerprint() const {
   }
   return ids;
 }
-
-namespace {
-
-// The values of the fields of one role, in VisitFields' order (enums as their numbers).
-json FieldValues(const CompressionTestOptions& o, FieldRole role) {
-  json values = json::array();
-  VisitFields(o, [&](std::string_view, const auto& v, FieldRole r) {
-    using T = std::decay_t<decltype(v)>;
-    if (r != role) return;
-    if constexpr (std::is_enum_v<T>) {
-      values.push_back(static_cast<int>(v));
-    } else if constexpr (std::is_same_v<T, fs::path>) {
-      values.push_back(v.string());
-    } else {
-      values.push_back(v);
-    }
-  });
-  return values;
-}
-
-}  // namespace
 
 json CompressionTest::Impl::SpecimenFingerprint(const CompressionTestOptions& o) {
   return FieldValues(o, FieldRole::kSpecimen);

@@ -99,6 +99,26 @@ void CompressionTest::Impl::RunSettle(Stage next) {
     scene.RemoveClumps(above);
     specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
   }
+  if (stage == Stage::kSettleLevelled && TargetPorosity()) {
+    // A target's mass is not rained again: a surface more than half a pebble below the layer
+    // (the lid's own roughness leaves it 0.15 to 0.3 d below on the test beds) is a bed that
+    // packs denser than the target at the friction it was made at, filling the layer only so
+    // high, and the run says so.
+    const double d = MeanDiameter();
+    const SurfaceHeight s = MeasureSurface(
+        scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
+    if (s.mean_m < options.layer_thickness_m - 0.5 * d) {
+      warnings.push_back(fmt::format(
+          "specimen.target_porosity = {}: after levelling the surface is at {:.1f} mm, more than "
+          "half a pebble below the layer of {:.1f} mm: at friction {:.3g} the bed packs "
+          "denser than the target and its pebbles fill the layer only so high; lower "
+          "specimen.target_porosity (more pebbles) or raise deposition.friction (a looser rain)",
+          options.target_porosity,
+          1e3 * s.mean_m,
+          1e3 * options.layer_thickness_m,
+          making_friction_scale * options.deposition_friction));
+    }
+  }
   if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid &&
       !TargetPorosity()) {
     // Refilled where low: a surface more than a quarter pebble below the layer is rained on

@@ -190,14 +190,16 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   kChunkSteps),
       TargetPorosity()
           ? fmt::format("density: the pebbles of a bulk porosity of {} over the layer ({:.4g} "
-                        "m3 of {:.4g} m3) were rained once and kept whole; a rigid lid came "
+                        "m3 of {:.4g} m3) were rained once, none struck off before the lid nor "
+                        "rained after it; a rigid lid came "
                         "down from the highest sphere to the layer height at {} m/s; wherever "
                         "the bed under it carried more than {:.3g} kPa for {} s the making's "
                         "friction was multiplied by {} (to 0 below {}): it was {:.3g} between "
                         "pebbles "
                         "and {:.3g} at the walls when the lid reached the layer (deposition: "
                         "{}, {}); the lid was held while the bed settled under it (its peak "
-                        "pressure {:.3g} kPa) and taken away; bulk porosity reached {:.4f}",
+                        "pressure {:.3g} kPa) and taken away; {} pebbles struck off by the lid "
+                        "at friction 0 (or squeezed above it); bulk porosity reached {:.4f}",
                         o.target_porosity,
                         target_volume_m3,
                         BulkVolume(),
@@ -211,6 +213,7 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                         o.deposition_friction,
                         o.deposition_wall_friction,
                         1e-3 * lid_peak_pressure_Pa,
+                        specimen.clumps_removed_by_levelling,
                         specimen.porosity_bulk)
       : o.levelling == Levelling::kLid
           ? fmt::format("levelling: the rain was repeated until the settled surface stood {} "

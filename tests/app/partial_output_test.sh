@@ -257,4 +257,21 @@ check "demo, no demo.toml: exit 1" test "$rc" -eq 1
 check "demo, no demo.toml: names the file" grep -q "samples/demo.toml: cannot be read" <<<"$err"
 check "demo, no demo.toml: no demo folder" test ! -e "$work/demo"
 
+
+# --- simulate stopped by Ctrl-C: it says how to go on, dies of the signal, and resumes. ---
+small_bed "$work/int.toml"
+"$bin" --quiet --threads 1 simulate "$work/int.toml" -o "$work/int-run" 2>"$work/stderr" &
+pid=$!
+# Once its first restart files are there the run is under way (a run of about 9 s).
+for _ in $(seq 1 1200); do
+  test -e "$work/int-run/checkpoint/driver.json" && break
+  sleep 0.05
+done
+kill -INT "$pid"
+wait "$pid" && rc=0 || rc=$?
+check "simulate, Ctrl-C: exit 130 (the signal's)" test "$rc" -eq 130
+check "simulate, Ctrl-C: says how to resume" \
+  grep -qF "stopped: \`pebbledem simulate --resume $work/int-run\` goes on" "$work/stderr"
+check "simulate, Ctrl-C: its restart files" test -s "$work/int-run/checkpoint/driver.json"
+
 finish

@@ -153,6 +153,18 @@ TEST(LiggghtsDeck, ScalesBySizeRatioAndRefusesASizeTable) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("specimen.levelling"), std::string::npos) << e.what();
   }
+  // A target porosity needs the lid, which is not exported: named before the levelling (a
+  // user who then set levelling = "top" was refused by the target's own check).
+  o.levelling = solver::Levelling::kLid;
+  o.target_porosity = 0.45;
+  try {
+    WriteDeck(o, lib, dir / "deck4");
+    ADD_FAILURE() << "a target porosity was exported";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("specimen.target_porosity = 0.45: expected 0 (off)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // A deck.json that is not the plan simulate wrote (a hand edit, a damaged file) is refused

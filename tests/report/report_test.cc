@@ -279,6 +279,43 @@ TEST(Report, ARunGetsItsCurveAgainstTheLaboratoryPdfRosesAndTable2) {
   EXPECT_EQ(html.find("http"), html.find("http://www.w3.org"));  // nothing fetched but XML names
 }
 
+// The verdict first on a run's page, from metadata.json: valid or why not, the warnings, the
+// figures it turns on; text from the file escaped; a run without metadata.json (not finished)
+// says so, and a damaged one is an error naming it.
+TEST(Report, ARunsPageOpensWithItsVerdict) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  FakeRun(run);
+  std::string html = ReadFile(WriteReport(run).html);
+  EXPECT_NE(html.find("Verdict: none yet"), std::string::npos);
+  WriteFile(run / "metadata.json",
+            R"({"validity": {"valid": false, "reasons": ["8 pebbles <b>touched</b> the plate"]},
+               "warnings": ["the layer is thin & the plate narrow"],
+               "notes": {"plate_pebbles": 8, "porosity_bulk": 0.48003, "target_porosity": 0.48,
+                         "making_friction": 0.2368, "quasi_static": true}})");
+  html = ReadFile(WriteReport(run).html);
+  const std::size_t verdict = html.find("<h2>Verdict: NOT VALID</h2>");
+  ASSERT_NE(verdict, std::string::npos);
+  EXPECT_LT(verdict, html.find("<figure"));  // before the curve
+  EXPECT_NE(html.find("<li>8 pebbles &lt;b&gt;touched&lt;/b&gt; the plate</li>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<li>the layer is thin &amp; the plate narrow</li>"), std::string::npos);
+  EXPECT_NE(html.find("<th>bulk porosity (pebbles' volume / container area x layer)</th><td>0.48"
+                      "</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>0.2368</td>"), std::string::npos);
+  EXPECT_EQ(html.find("<b>"), std::string::npos);
+  WriteFile(run / "metadata.json", R"({"notes": {"clumps": 12}})");  // the LIGGGHTS engine's
+  EXPECT_NE(ReadFile(WriteReport(run).html).find("<h2>Verdict: not judged"), std::string::npos);
+  WriteFile(run / "metadata.json", R"({"validity": {"valid": true}})");
+  EXPECT_NE(ReadFile(WriteReport(run).html).find("<h2>Verdict: valid</h2>"), std::string::npos);
+  for (const char* damaged : {"{\"validity\": ", "{\"validity\": {\"valid\": \"yes\"}}"}) {
+    WriteFile(run / "metadata.json", damaged);
+    const std::string message = pebbledem::testing::ErrorOf([&] { WriteReport(run); });
+    EXPECT_NE(message.find("metadata.json"), std::string::npos) << message;
+  }
+}
+
 // A run pressed with other compression.checkpoints_percent (0.5, 1 and 2 %) gets its figures:
 // the report takes the checkpoints from the run's files (it held the paper's six strains as
 // text, and such a run's PDFs, roses and force chains were silently left out).

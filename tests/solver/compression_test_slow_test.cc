@@ -292,6 +292,7 @@ TEST(CompressionTest, APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheS
     const std::string message = pebbledem::testing::ErrorOf(
         [&] { CompressionTest::FromSpecimen(other, lib, specimen, refused.path()); });
     EXPECT_NE(message.find("driver.json: specimen_options"), std::string::npos) << message;
+    EXPECT_NE(message.find("fields that differ: layer_thickness_m;"), std::string::npos) << message;
   }
 }
 
@@ -435,6 +436,29 @@ TEST(CompressionTest, ATargetPorosityDenserThanRandomClosePackingIsStruckOffAndS
   EXPECT_TRUE(said);
 }
 
+TEST(CompressionTest, ATargetLooserThanTheRainFillsTheLayerOnlySoHighAndSaysSo) {
+  // Balls rained at friction 0.37 pack far denser than a bulk porosity of 0.62 over this layer:
+  // the target's balls fill it only about two thirds high. Nothing presses them (the lid meets
+  // no ball, or a few), the friction stays the deposition's, the mass is the target's, and the
+  // run says the surface stands low and which way to turn the keys.
+  const clump::Library lib = BallLibrary();
+  CompressionTestOptions o = BallBed();
+  o.target_porosity = 0.62;
+  TempDir dir;
+  const CompressionTestSummary s = CompressionTest(o, lib, dir.path()).Run();
+  const double d = s.specimen.mean_diameter_m;
+  EXPECT_NEAR(s.specimen.porosity_bulk, o.target_porosity, 0.005);
+  EXPECT_DOUBLE_EQ(s.specimen.making_friction, o.deposition_friction);
+  EXPECT_LT(s.specimen.surface_mean_m, o.layer_thickness_m - 0.5 * d);
+  bool said = false;
+  for (const std::string& w : s.warnings) {
+    said = said || (w.find("specimen.target_porosity = 0.62: after levelling the surface") !=
+                        std::string::npos &&
+                    w.find("lower specimen.target_porosity") != std::string::npos);
+  }
+  EXPECT_TRUE(said);
+}
+
 // A layer thinner than every pebble: the levelling strikes all of them off. The run stops with a
 // message naming the key to change (it used to wait forever for the empty bed to settle).
 TEST(CompressionTest, ALayerThinnerThanThePebblesIsAClearErrorNotAHang) {
@@ -471,6 +495,7 @@ TEST(CompressionTest, ResumingWithAnotherConfigurationIsRefused) {
   const std::string message =
       pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, dir.path()); });
   EXPECT_NE(message.find("driver.json: options"), std::string::npos) << message;
+  EXPECT_NE(message.find("fields that differ: friction)"), std::string::npos) << message;
   TempDir empty;
   const std::string none =
       pebbledem::testing::ErrorOf([&] { CompressionTest::Resume(o, lib, empty.path()); });
