@@ -512,9 +512,11 @@ void AddRoses(Page& page,
 
 // --- a run folder -------------------------------------------------------------------------------
 
-// A note's value as the page shows it: numbers to four figures, text escaped.
+// A note's value as the page shows it: counts whole, other numbers to four figures, text
+// escaped.
 std::string NoteText(const nlohmann::json& v) {
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_integer()) return fmt::format("{}", v.get<std::int64_t>());
   if (v.is_number()) return fmt::format("{:.4g}", v.get<double>());
   if (v.is_string()) return Escape(v.get<std::string>());
   return Escape(v.dump());

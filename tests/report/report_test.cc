@@ -291,7 +291,8 @@ TEST(Report, ARunsPageOpensWithItsVerdict) {
   WriteFile(run / "metadata.json",
             R"({"validity": {"valid": false, "reasons": ["8 pebbles <b>touched</b> the plate"]},
                "warnings": ["the layer is thin & the plate narrow"],
-               "notes": {"plate_pebbles": 8, "porosity_bulk": 0.48003, "target_porosity": 0.48,
+               "notes": {"plate_pebbles": 8, "spheres": 22081, "porosity_bulk": 0.48003,
+                         "target_porosity": 0.48,
                          "making_friction": 0.2368, "quasi_static": true}})");
   html = ReadFile(WriteReport(run).html);
   const std::size_t verdict = html.find("<h2>Verdict: NOT VALID</h2>");
@@ -304,6 +305,9 @@ TEST(Report, ARunsPageOpensWithItsVerdict) {
                       "</td>"),
             std::string::npos);
   EXPECT_NE(html.find("<td>0.2368</td>"), std::string::npos);
+  EXPECT_NE(html.find("<th>pebbles on the plate at the validity strain</th><td>8</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<th>spheres</th><td>22081</td>"), std::string::npos);  // not 2.208e+04
   EXPECT_EQ(html.find("<b>"), std::string::npos);
   WriteFile(run / "metadata.json", R"({"notes": {"clumps": 12}})");  // the LIGGGHTS engine's
   EXPECT_NE(ReadFile(WriteReport(run).html).find("<h2>Verdict: not judged"), std::string::npos);
