@@ -373,12 +373,14 @@ namespace {
 std::string CommentDerivedKeys(const ConfigReader& config, std::string text) {
   const std::size_t table = text.find("\n[deposition]\n");
   if (table == std::string::npos) return text;
-  const std::size_t end = std::min(text.find("\n[", table + 1), text.size());
   const char* wall_follows =
       config.Has("deposition.friction") ? "deposition.friction" : "material.wall_friction";
   for (const auto& [key, follows] :
        {std::pair{"friction", "material.friction"}, {"wall_friction", wall_follows}}) {
     if (config.Has(fmt::format("deposition.{}", key))) continue;
+    // The table's end after the last insertion (the first comment lengthened it, and the wall
+    // friction, the table's last key, fell beyond an end taken before: it was printed fixed).
+    const std::size_t end = std::min(text.find("\n[", table + 1), text.size());
     const std::string line = fmt::format("\n{} = ", key);
     const std::size_t at = text.find(line, table);
     if (at == std::string::npos || at > end) continue;

@@ -46,6 +46,8 @@ check "--print-config of the defaults reads back to the same keys" \
 # so a file started from it and given another material.friction still follows (it froze 0.37).
 check "--print-config: the deposition's friction follows the material's" \
   grep -q "^# friction = 0.37  (follows material.friction unless set)$" <<<"$out"
+check "--print-config: the deposition's wall friction follows the walls'" \
+  grep -q "^# wall_friction = 0.37  (follows material.wall_friction unless set)$" <<<"$out"
 sed "s|^friction = 0.37$|friction = 0.6|" "$work/defaults.toml" >"$work/friction.toml"
 run simulate "$work/friction.toml" --print-config
 check "a file from the print, another friction: the deposition's follows it" \
