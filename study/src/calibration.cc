@@ -339,10 +339,33 @@ void WriteCalibration(const Study& study,
                     Mean(at),
                     "kPa"});
   }
+  // The specimens' density: it decides the curve as much as the friction does (README,
+  // "Density, controlled"), and the paper states none.
+  std::vector<double> bulk, interior, making;
+  for (const auto& point : result.points) {
+    for (const RunOutcome& r : point.runs) {
+      if (!r.finished) continue;
+      if (std::isfinite(r.porosity_bulk)) bulk.push_back(r.porosity_bulk);
+      if (std::isfinite(r.porosity_interior)) interior.push_back(r.porosity_interior);
+      if (std::isfinite(r.making_friction)) making.push_back(r.making_friction);
+    }
+  }
+  const auto range = [](std::vector<double> v) {
+    if (v.empty()) return std::string("not recorded");
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return fmt::format("{:.3f} to {:.3f}", *lo, *hi);
+  };
+  const std::string density = fmt::format(
+      "specimens (every finished run): bulk porosity {}, interior {}, made at friction {}; the "
+      "paper states no porosity.",
+      range(bulk),
+      range(interior),
+      range(making));
   WriteComparison(dir,
                   "Friction calibration against Liu, Liu & Bai (2024), section 3.1",
                   rows,
-                  {"paper: the figures as printed (reference/paper.md); the two recomputed RMSEs "
+                  {density,
+                   "paper: the figures as printed (reference/paper.md); the two recomputed RMSEs "
                    "and the laboratory pressures are this program's evaluation of the paper's "
                    "Table 1 polynomials, set beside the printed values.",
                    fmt::format("RMSE on a uniform grid of {} % strain over the common range of "

@@ -46,6 +46,22 @@ std::pair<bool, std::vector<std::string>> ReadValidity(const fs::path& metadata)
   return {v->at("valid").get<bool>(), reasons};
 }
 
+// The specimen's figures from metadata.json's notes, where they are numbers.
+void ReadSpecimenFigures(const fs::path& metadata, RunOutcome& out) {
+  std::ifstream in(metadata);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("notes") || !j["notes"].is_object()) {
+    return;
+  }
+  const nlohmann::json& notes = j["notes"];
+  const auto number = [&notes](const char* key, double& to) {
+    if (notes.contains(key) && notes[key].is_number()) to = notes[key].get<double>();
+  };
+  number("porosity_bulk", out.porosity_bulk);
+  number("porosity", out.porosity_interior);
+  number("making_friction", out.making_friction);
+}
+
 std::string JoinReasons(const std::vector<std::string>& reasons) {
   std::string out;
   for (const auto& r : reasons) out += (out.empty() ? "" : "; ") + r;
@@ -299,6 +315,7 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
           out.error = "no metadata.json: the run did not finish";
         } else {
           std::tie(out.valid, out.invalid_reasons) = ReadValidity(out.folder / "metadata.json");
+          ReadSpecimenFigures(out.folder / "metadata.json", out);
         }
       } catch (const Error& e) {
         out.error = e.what();

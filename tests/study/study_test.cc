@@ -175,9 +175,15 @@ struct FakeRuns {
                             ratio));
       bool invalid = false;
       for (double f : invalid_at) invalid = invalid || std::abs(f - mu) < 1e-12;
+      // The specimen's figures as simulate writes them (the bulk porosity made to follow the
+      // friction here, so that the calibration's range of them is seen).
+      const std::string notes = fmt::format(
+          "\"notes\": {{\"porosity_bulk\": {}, \"porosity\": 0.4, \"making_friction\": 0.237}}",
+          0.4 + 0.1 * mu);
       WriteFile(r.folder / "metadata.json",
-                invalid ? "{\"validity\": {\"valid\": false, \"reasons\": [\"a column\"]}}\n"
-                        : "{\"validity\": {\"valid\": true, \"reasons\": []}}\n");
+                invalid ? "{\"validity\": {\"valid\": false, \"reasons\": [\"a column\"]}, " +
+                              notes + "}\n"
+                        : "{\"validity\": {\"valid\": true, \"reasons\": []}, " + notes + "}\n");
       return 0;
     };
   }
@@ -229,6 +235,12 @@ TEST(Calibrate, SweepFindsTheNearestValueAndRefinementNarrowsIt) {
   EXPECT_NE(table.find("0.5,3,"), std::string::npos);  // the configuration's seed
   const std::string comparison = ReadFile(dir / "cal" / "comparison.csv");
   EXPECT_NE(comparison.find("calibrated friction,least RMSE,,0.37,"), std::string::npos);
+  // The specimens' density beside it, over every finished run (frictions 0.1 to 0.9 here).
+  EXPECT_NE(ReadFile(dir / "cal" / "comparison.md")
+                .find("specimens (every finished run): bulk porosity 0.410 to 0.490, interior "
+                      "0.400 to 0.400, made at friction 0.237 to 0.237; the paper states no "
+                      "porosity."),
+            std::string::npos);
   const std::string coefficients = ReadFile(dir / "cal" / "coefficients.csv");
   // The eq. (5) fit of run friction=0.5: a4 = 10 x 0.5 = 5, the rest 0.
   EXPECT_NE(coefficients.find("friction=0.5_seed3,0.5,3,"), std::string::npos);

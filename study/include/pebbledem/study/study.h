@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -71,6 +72,11 @@ struct RunOutcome {
   std::vector<std::string> invalid_reasons;
   // The run folder whose specimen it pressed; empty: it made its own.
   std::filesystem::path specimen_from;
+  // The specimen's density and the friction it was made at (metadata.json's notes; NaN where
+  // the run wrote none): a calibration's curves are of specimens of this density.
+  double porosity_bulk = std::numeric_limits<double>::quiet_NaN();
+  double porosity_interior = std::numeric_limits<double>::quiet_NaN();
+  double making_friction = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Called as runs end: (outcome, runs ended so far, runs of this call).
