@@ -8,8 +8,8 @@ namespace pebbledem::solver {
 void CompressionTest::Impl::StartCompression() {
   specimen = MeasureSpecimen(scene, options, MeanDiameter(), specimen.clumps_removed_by_levelling);
   specimen.lid_peak_pressure_kPa = 1e-3 * lid_peak_pressure_Pa;
-  specimen.making_friction = making_friction_scale * options.deposition_friction;
-  specimen.making_wall_friction = making_friction_scale * options.deposition_wall_friction;
+  specimen.making_friction = MakingFriction();
+  specimen.making_wall_friction = MakingWallFriction();
   WritePorosityProfileCsv(run / "porosity_profile.csv",
                           PorosityProfile(scene,
                                           options.container_length_m,

@@ -292,6 +292,12 @@ struct CompressionTest::Impl {
 
   bool TargetPorosity() const { return options.target_porosity > 0.0; }
 
+  // The friction the bed is being made at, between pebbles and at the walls.
+  double MakingFriction() const { return making_friction_scale * options.deposition_friction; }
+  double MakingWallFriction() const {
+    return making_friction_scale * options.deposition_wall_friction;
+  }
+
   // The lid has stalled on a bed that does not yield (specimen.target_porosity): the making's
   // friction, pebbles' and walls', lowered by kMakingFrictionStep (to 0 below
   // kLeastMakingFriction).

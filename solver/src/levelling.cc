@@ -78,8 +78,7 @@ void CompressionTest::Impl::LowerMakingFriction() {
       kLeastMakingFriction) {
     making_friction_scale = 0.0;
   }
-  scene.SetFriction(making_friction_scale * options.deposition_friction,
-                    making_friction_scale * options.deposition_wall_friction);
+  scene.SetFriction(MakingFriction(), MakingWallFriction());
 }
 
 void CompressionTest::Impl::RunLidDown() {
@@ -91,29 +90,25 @@ void CompressionTest::Impl::RunLidDown() {
       static_cast<std::int64_t>(std::ceil(kLidStallSeconds / (kChunkSteps * scene.time_step())));
   while (lid_steps_left > 0) {
     const bool over = LidPressure() > LidMaxPressure();
+    const bool frictionless = making_friction_scale == 0.0;
+    // At friction 0 the patience is spent once: then the lid strikes off as it goes.
+    if (!over && !frictionless) lid_stall_chunks = 0;
     // A target porosity's bed is made to yield by a lower friction before anything is struck
     // off, and at friction 0 given four times as long to compact (in all) before it is; those
     // waits are not counted against settle.max_time_s.
-    const bool frictionless = making_friction_scale == 0.0;
-    if (over && TargetPorosity() &&
-        (!frictionless || lid_stall_chunks < kLidFrictionlessStalls * stall_chunks)) {
+    const bool yield = over && TargetPorosity() &&
+                       (!frictionless || lid_stall_chunks < kLidFrictionlessStalls * stall_chunks);
+    const bool wait = yield || (over && lid_wait_chunks < max_wait);
+    if (yield) {
       if (++lid_stall_chunks >= stall_chunks && !frictionless) {
         LowerMakingFriction();
         lid_stall_chunks = 0;
       }
-      scene.SetWallVelocity(lid, Vector3d::Zero());
-      StepChunk(kChunkSteps);
-      lid_peak_pressure_Pa = std::max(lid_peak_pressure_Pa, LidPressure());
-      Notify(1.0 - static_cast<double>(lid_steps_left) / static_cast<double>(total));
-      MaybeCheckpoint();
-      continue;
-    }
-    // At friction 0 the patience is spent once: then the lid strikes off as it goes.
-    if (!over && !frictionless) lid_stall_chunks = 0;
-    const bool wait = over && lid_wait_chunks < max_wait;
-    if (wait) {
+    } else if (wait) {
       StrikeOffUnderLid();
       ++lid_wait_chunks;
+    }
+    if (wait) {
       scene.SetWallVelocity(lid, Vector3d::Zero());
       StepChunk(kChunkSteps);
     } else {

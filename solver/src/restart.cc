@@ -101,6 +101,18 @@ std::string DifferingFields(const json& a, const json& b, FieldRole role) {
   return out;
 }
 
+// The same for two options fingerprints, [the specimen's fields, then the test's].
+std::string DifferingOptions(const json& saved, const json& now) {
+  const bool whole = saved.is_array() && !saved.empty();
+  const json saved_test =
+      whole ? json(std::vector<json>(saved.begin() + 1, saved.end())) : json::array();
+  const json now_test = json(std::vector<json>(now.begin() + 1, now.end()));
+  std::string fields = DifferingFields(whole ? saved[0] : json(), now[0], FieldRole::kSpecimen);
+  const std::string test = DifferingFields(saved_test, now_test, FieldRole::kTest);
+  if (!test.empty()) fields += (fields.empty() ? "" : ", ") + test;
+  return fields;
+}
+
 }  // namespace
 
 json CompressionTest::Impl::DriverState() const {
@@ -175,17 +187,7 @@ void CompressionTest::Impl::LoadDriverState(const json& j, const fs::path& file,
                           "differ); resume with the library the run started with");
   }
   if (whole && j.at("options") != OptionsFingerprint()) {
-    // [the specimen's fields, then the test's]: which differ, by name.
-    const json& saved = j.at("options");
-    const json now = OptionsFingerprint();
-    const json saved_test = saved.is_array() && !saved.empty()
-                                ? json(std::vector<json>(saved.begin() + 1, saved.end()))
-                                : json::array();
-    const json now_test = json(std::vector<json>(now.begin() + 1, now.end()));
-    std::string fields = DifferingFields(
-        saved.is_array() && !saved.empty() ? saved[0] : json(), now[0], FieldRole::kSpecimen);
-    const std::string test = DifferingFields(saved_test, now_test, FieldRole::kTest);
-    if (!test.empty()) fields += (fields.empty() ? "" : ", ") + test;
+    const std::string fields = DifferingOptions(j.at("options"), OptionsFingerprint());
     throw Error::BadField(
         file.string(),
         "options",

@@ -99,65 +99,64 @@ void CompressionTest::Impl::RunSettle(Stage next) {
     scene.RemoveClumps(above);
     specimen.clumps_removed_by_levelling += static_cast<int>(above.size());
   }
-  if (stage == Stage::kSettleLevelled && TargetPorosity()) {
-    // A target's mass is not rained again: a surface more than half a pebble below the layer
-    // (the lid's own roughness leaves it 0.15 to 0.3 d below on the test beds) is a bed that
-    // packs denser than the target at the friction it was made at, filling the layer only so
-    // high, and the run says so.
+  if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid) {
     const double d = MeanDiameter();
     const SurfaceHeight s = MeasureSurface(
         scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
-    if (s.mean_m < options.layer_thickness_m - 0.5 * d) {
-      warnings.push_back(fmt::format(
-          "specimen.target_porosity = {}: after levelling the surface is at {:.1f} mm, more than "
-          "half a pebble below the layer of {:.1f} mm: at friction {:.3g} the bed packs "
-          "denser than the target and its pebbles fill the layer only so high; lower "
-          "specimen.target_porosity (more pebbles) or raise deposition.friction (a looser rain)",
-          options.target_porosity,
-          1e3 * s.mean_m,
-          1e3 * options.layer_thickness_m,
-          making_friction_scale * options.deposition_friction));
-    }
-  }
-  if (stage == Stage::kSettleLevelled && options.levelling == Levelling::kLid &&
-      !TargetPorosity()) {
-    // Refilled where low: a surface more than a quarter pebble below the layer is rained on
-    // again and levelled again (within deposition.max_rounds), unless the last round raised it
-    // by less than a tenth of a pebble: then the surface stands this low under the lid by the
-    // pebbles' own roughness (the mean over cells of a diameter of the highest top; 0.3 to 0.5
-    // d below the lid on the test beds), and another round would only spend the time again.
-    const double d = MeanDiameter();
-    const SurfaceHeight s = MeasureSurface(
-        scene.SpherePositions(), options.container_length_m, options.container_width_m, d);
-    const double gain = levelled_surface_m < 0.0 ? d : s.mean_m - levelled_surface_m;
-    levelled_surface_m = s.mean_m;
-    if (s.mean_m < options.layer_thickness_m - 0.25 * d) {
-      if (gain >= 0.1 * d && round + 1 < options.deposition_max_rounds) {
-        ++round;
-        const double wanted =
-            options.layer_thickness_m + options.deposition_surface_margin_diameters * d;
-        target_volume_m3 = rained_volume_m3 + options.deposition_overfill * (wanted - s.mean_m) /
-                                                  options.layer_thickness_m * BulkVolume() *
-                                                  (1.0 - options.deposition_porosity_guess);
-        EndStage(Stage::kRain);
-        return;
+    if (TargetPorosity()) {
+      // A target's mass is not rained again: a surface more than half a pebble below the layer
+      // (the lid's own roughness leaves it 0.15 to 0.3 d below on the test beds) is a bed that
+      // packs denser than the target at the friction it was made at, filling the layer only so
+      // high, and the run says so.
+      if (s.mean_m < options.layer_thickness_m - 0.5 * d) {
+        warnings.push_back(fmt::format(
+            "specimen.target_porosity = {}: after levelling the surface is at {:.1f} mm, more "
+            "than half a pebble below the layer of {:.1f} mm: at friction {:.3g} the bed packs "
+            "denser than the target and its pebbles fill the layer only so high; lower "
+            "specimen.target_porosity (more pebbles) or raise deposition.friction (a looser "
+            "rain)",
+            options.target_porosity,
+            1e3 * s.mean_m,
+            1e3 * options.layer_thickness_m,
+            MakingFriction()));
       }
-      warnings.push_back(
-          gain < 0.1 * d
-              ? fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
-                            "pebble below the layer of {:.1f} mm; the last round of rain and "
-                            "levelling raised it by {:.2f} mm (under a tenth of a pebble, {:.1f} "
-                            "mm), so no more are rained: the lid's surface is this rough",
-                            1e3 * s.mean_m,
-                            1e3 * options.layer_thickness_m,
-                            1e3 * gain,
-                            1e2 * d)
-              : fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
-                            "pebble below the layer of {:.1f} mm, and deposition.max_rounds = {} "
-                            "rounds of rain are spent",
-                            1e3 * s.mean_m,
-                            1e3 * options.layer_thickness_m,
-                            options.deposition_max_rounds));
+    } else {
+      // Refilled where low: a surface more than a quarter pebble below the layer is rained on
+      // again and levelled again (within deposition.max_rounds), unless the last round raised
+      // it by less than a tenth of a pebble: then the surface stands this low under the lid by
+      // the pebbles' own roughness (the mean over cells of a diameter of the highest top; 0.3
+      // to 0.5 d below the lid on the test beds), and another round would only spend the time
+      // again.
+      const double gain = levelled_surface_m < 0.0 ? d : s.mean_m - levelled_surface_m;
+      levelled_surface_m = s.mean_m;
+      if (s.mean_m < options.layer_thickness_m - 0.25 * d) {
+        if (gain >= 0.1 * d && round + 1 < options.deposition_max_rounds) {
+          ++round;
+          const double wanted =
+              options.layer_thickness_m + options.deposition_surface_margin_diameters * d;
+          target_volume_m3 = rained_volume_m3 + options.deposition_overfill * (wanted - s.mean_m) /
+                                                    options.layer_thickness_m * BulkVolume() *
+                                                    (1.0 - options.deposition_porosity_guess);
+          EndStage(Stage::kRain);
+          return;
+        }
+        warnings.push_back(
+            gain < 0.1 * d
+                ? fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
+                              "pebble below the layer of {:.1f} mm; the last round of rain and "
+                              "levelling raised it by {:.2f} mm (under a tenth of a pebble, {:.1f} "
+                              "mm), so no more are rained: the lid's surface is this rough",
+                              1e3 * s.mean_m,
+                              1e3 * options.layer_thickness_m,
+                              1e3 * gain,
+                              1e2 * d)
+                : fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
+                              "pebble below the layer of {:.1f} mm, and deposition.max_rounds = {} "
+                              "rounds of rain are spent",
+                              1e3 * s.mean_m,
+                              1e3 * options.layer_thickness_m,
+                              options.deposition_max_rounds));
+      }
     }
   }
   if (next == Stage::kCompress) {

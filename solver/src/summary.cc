@@ -189,32 +189,32 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   o.settle_max_kinetic_energy_J_per_kg,
                   kChunkSteps),
       TargetPorosity()
-          ? fmt::format("density: the pebbles of a bulk porosity of {} over the layer ({:.4g} "
-                        "m3 of {:.4g} m3) were rained once, none struck off before the lid nor "
-                        "rained after it; a rigid lid came "
-                        "down from the highest sphere to the layer height at {} m/s; wherever "
-                        "the bed under it carried more than {:.3g} kPa for {} s the making's "
-                        "friction was multiplied by {} (to 0 below {}): it was {:.3g} between "
-                        "pebbles "
-                        "and {:.3g} at the walls when the lid reached the layer (deposition: "
-                        "{}, {}); the lid was held while the bed settled under it (its peak "
-                        "pressure {:.3g} kPa) and taken away; {} pebbles struck off by the lid "
-                        "at friction 0 (or squeezed above it); bulk porosity reached {:.4f}",
-                        o.target_porosity,
-                        target_volume_m3,
-                        BulkVolume(),
-                        o.lid_speed_m_s,
-                        1e-3 * LidMaxPressure(),
-                        kLidStallSeconds,
-                        kMakingFrictionStep,
-                        kLeastMakingFriction,
-                        making_friction_scale * o.deposition_friction,
-                        making_friction_scale * o.deposition_wall_friction,
-                        o.deposition_friction,
-                        o.deposition_wall_friction,
-                        1e-3 * lid_peak_pressure_Pa,
-                        specimen.clumps_removed_by_levelling,
-                        specimen.porosity_bulk)
+          ? fmt::format(
+                "density: the pebbles of a bulk porosity of {} over the layer ({:.4g} "
+                "m3 of {:.4g} m3) were rained once, none struck off before the lid nor "
+                "rained after it; a rigid lid came down from the highest sphere to the layer "
+                "height at {} m/s; wherever "
+                "the bed under it carried more than {:.3g} kPa for {} s the making's "
+                "friction was multiplied by {} (to 0 below {}): it was {:.3g} between "
+                "pebbles and {:.3g} at the walls when the lid reached the layer (deposition: "
+                "{}, {}); the lid was held while the bed settled under it (its peak "
+                "pressure {:.3g} kPa) and taken away; {} pebbles struck off by the lid "
+                "at friction 0 (or squeezed above it); bulk porosity reached {:.4f}",
+                o.target_porosity,
+                target_volume_m3,
+                BulkVolume(),
+                o.lid_speed_m_s,
+                1e-3 * LidMaxPressure(),
+                kLidStallSeconds,
+                kMakingFrictionStep,
+                kLeastMakingFriction,
+                MakingFriction(),
+                MakingWallFriction(),
+                o.deposition_friction,
+                o.deposition_wall_friction,
+                1e-3 * lid_peak_pressure_Pa,
+                specimen.clumps_removed_by_levelling,
+                specimen.porosity_bulk)
       : o.levelling == Levelling::kLid
           ? fmt::format("levelling: the rain was repeated until the settled surface stood {} "
                         "mean diameters above the layer; the clumps whose centroid lay above "
@@ -242,8 +242,8 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                   o.wall_friction),
       fmt::format("the specimen was made with friction {:.3g} between pebbles and {:.3g} at "
                   "the walls; the test's ({}, {}) was set before the last settle",
-                  making_friction_scale * o.deposition_friction,
-                  making_friction_scale * o.deposition_wall_friction,
+                  MakingFriction(),
+                  MakingWallFriction(),
                   o.friction,
                   o.wall_friction),
       fmt::format("the plate starts with its bottom face on the highest sphere under its "

@@ -10,11 +10,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
 #include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -328,6 +330,16 @@ TEST(CompressionTest, FrictionlessEqualSpheresRainToRandomClosePacking) {
   EXPECT_GT(profile.front()[2], s.specimen.porosity + 0.05);
 }
 
+// Whether one of the run's warnings holds every one of `parts`.
+bool AWarningSays(const std::vector<std::string>& warnings,
+                  std::initializer_list<std::string_view> parts) {
+  return std::any_of(warnings.begin(), warnings.end(), [&parts](const std::string& w) {
+    return std::all_of(parts.begin(), parts.end(), [&w](std::string_view p) {
+      return w.find(p) != std::string::npos;
+    });
+  });
+}
+
 // Equal spheres of radius 3 mm: a library of one.
 clump::Library BallLibrary() {
   clump::Library lib;
@@ -429,11 +441,7 @@ TEST(CompressionTest, ATargetPorosityDenserThanRandomClosePackingIsStruckOffAndS
   EXPECT_EQ(s.specimen.making_friction, 0.0);
   EXPECT_GT(s.specimen.clumps_removed_by_levelling, 0);
   EXPECT_GT(s.specimen.porosity_bulk, 0.36 - 0.02);
-  bool said = false;
-  for (const std::string& w : s.warnings) {
-    said = said || w.find("specimen.target_porosity = 0.34 was not reached") != std::string::npos;
-  }
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(AWarningSays(s.warnings, {"specimen.target_porosity = 0.34 was not reached"}));
 }
 
 TEST(CompressionTest, ATargetLooserThanTheRainFillsTheLayerOnlySoHighAndSaysSo) {
@@ -450,13 +458,9 @@ TEST(CompressionTest, ATargetLooserThanTheRainFillsTheLayerOnlySoHighAndSaysSo) 
   EXPECT_NEAR(s.specimen.porosity_bulk, o.target_porosity, 0.005);
   EXPECT_DOUBLE_EQ(s.specimen.making_friction, o.deposition_friction);
   EXPECT_LT(s.specimen.surface_mean_m, o.layer_thickness_m - 0.5 * d);
-  bool said = false;
-  for (const std::string& w : s.warnings) {
-    said = said || (w.find("specimen.target_porosity = 0.62: after levelling the surface") !=
-                        std::string::npos &&
-                    w.find("lower specimen.target_porosity") != std::string::npos);
-  }
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(AWarningSays(s.warnings,
+                           {"specimen.target_porosity = 0.62: after levelling the surface",
+                            "lower specimen.target_porosity"}));
 }
 
 // A layer thinner than every pebble: the levelling strikes all of them off. The run stops with a
