@@ -13,6 +13,12 @@ add_library(pebbledem_solver STATIC
   src/micro_analysis.cc
   src/neighbor_grid.cc
   src/scene.cc
+  src/scene_checkpoint.cc
+  src/scene_contacts.cc
+  src/scene_motion.cc
+  src/scene_neighbors.cc
+  src/scene_safety.cc
+  src/scene_walls.cc
   src/vtk.cc)
 add_library(pebbledem::solver ALIAS pebbledem_solver)
 target_include_directories(pebbledem_solver

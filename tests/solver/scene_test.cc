@@ -5,12 +5,14 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <random>
 #include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -707,6 +709,38 @@ TEST(Checkpoint, ADamagedFileIsRefusedNamingIt) {
   const std::string density =
       pebbledem::testing::ErrorOf([&] { Scene::ReadCheckpoint(dir / "scene.bin", denser); });
   EXPECT_NE(density.find("density"), std::string::npos) << density;
+}
+
+// The checkpoint stores each wall's kind as its number (0 a plane, 1 a box), and refuses any
+// other: a damaged byte there once read as a box.
+TEST(Checkpoint, AWallsKindIsStoredAsWhatItIsAndAnUnknownOneIsRefused) {
+  pebbledem::testing::TempDir dir;
+  const auto bytes_of = [&](bool box, const std::string& name) {
+    Scene scene{SceneOptions{}};
+    if (box) {
+      scene.AddBox(Vector3d(0, 0, 1), Vector3d(0.1, 0.1, 0.1));
+    } else {
+      scene.AddPlane(Vector3d(0, 0, 1), Vector3d::UnitZ());
+    }
+    scene.WriteCheckpoint(dir / name);
+    return pebbledem::testing::ReadFile(dir / name);
+  };
+  const std::string plane = bytes_of(false, "plane.bin");
+  std::string box = bytes_of(true, "box.bin");
+  ASSERT_EQ(plane.size(), box.size());
+  // The first byte that differs is the kind's: the walls' points are the same.
+  const auto kind = static_cast<std::size_t>(
+      std::mismatch(plane.begin(), plane.end(), box.begin()).first - plane.begin());
+  ASSERT_LT(kind, plane.size());
+  EXPECT_EQ(plane[kind], 0);
+  EXPECT_EQ(box[kind], 1);
+  box[kind] = 2;
+  pebbledem::testing::WriteFile(dir / "box.bin", box);
+  const std::string message =
+      pebbledem::testing::ErrorOf([&] { Scene::ReadCheckpoint(dir / "box.bin", SceneOptions{}); });
+  EXPECT_NE(message.find("box.bin: wall kind = 2: expected 0 (a plane) or 1 (a box)"),
+            std::string::npos)
+      << message;
 }
 
 TEST(MovingWall, PlateForceIsTheSumOfItsContactForces) {

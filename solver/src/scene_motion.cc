@@ -1,0 +1,165 @@
+// Motion: each clump's force and moment summed in a fixed order, PFC local damping, leapfrog
+// translation and free-body rotation; the critical time step.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "pebbledem/solver/contact_law.h"
+#include "rigid_rotation.h"
+#include "scene_impl.h"
+
+namespace pebbledem::solver {
+
+using Eigen::Vector3d;
+using internal::ForEachChunk;
+using internal::kClumpChunk;
+using internal::kParallelMin;
+using internal::Sign;
+
+// Clump c over one step: sums its contacts, applies gravity and local damping, advances
+// velocity and position (leapfrog) and orientation (free-body splitting), places its spheres.
+void Scene::Impl::MoveClump(
+    int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums) {
+  Vector3d force, torque;
+  // Each contact's magnitude once, by the clump of its sphere a: summed in clump order, so
+  // the mean contact force does not depend on the neighbour list's history.
+  double contact_force = 0.0;
+  if (scatter) {
+    force = c_force[c];
+    torque = c_torque[c];
+    contact_force = c_force_norm_sum[c];
+  } else {
+    force = c_mass[c] * g;
+    torque = Vector3d::Zero();
+    for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
+         e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
+         ++e) {
+      const int entry = clump_contacts[static_cast<std::size_t>(e)];
+      const std::size_t k = static_cast<std::size_t>(entry >> 1);
+      // Most listed pairs are not in contact (85 % on a settled bed): their force is zero and
+      // adds nothing, so the one load of its magnitude skips them (a well-predicted branch).
+      const double magnitude = p_force_norm[k];
+      if (magnitude == 0.0) continue;
+      // +1 for the pair's sphere a, -1 for its sphere b (no branch: that pattern is random).
+      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
+      contact_force += static_cast<double>(1 - (entry & 1)) * magnitude;
+      force += f;
+      torque += (p_point[k] - c_pos[c]).cross(f);
+    }
+  }
+  sums.contact_force += contact_force;
+  sums.unbalanced += force.norm();
+  // PFC local damping, component by component, against the half-step velocity.
+  const Vector3d& v_old = c_vel[c];
+  const Vector3d& omega_old = c_omega[c];
+  Vector3d damp_f = Vector3d::Zero(), damp_t = Vector3d::Zero();
+  if (alpha > 0.0) {
+    for (int i = 0; i < 3; ++i) {
+      damp_f[i] = -alpha * std::abs(force[i]) * Sign(v_old[i]);
+      damp_t[i] = -alpha * std::abs(torque[i]) * Sign(omega_old[i]);
+    }
+  }
+  const Vector3d v_new = v_old + dt * c_inv_mass[c] * (force + damp_f);
+  const Vector3d l_old = c_ang_mom[c];
+  const Vector3d l_new = l_old + dt * (torque + damp_t);
+  const Vector3d v_mid = 0.5 * (v_old + v_new);
+  const Vector3d l_mid = 0.5 * (l_old + l_new);
+  const Vector3d omega_mid = Omega(c, l_mid);
+  sums.damping -= (damp_f.dot(v_mid) + damp_t.dot(omega_mid)) * dt;
+  sums.kin_t += 0.5 * c_mass[c] * v_mid.squaredNorm();
+  sums.kin_r += 0.5 * l_mid.dot(omega_mid);
+  sums.potential -= c_mass[c] * g.dot(c_pos[c]);
+
+  c_vel[c] = v_new;
+  c_ang_mom[c] = l_new;
+  c_pos[c] += dt * v_new;
+  if (c_isotropic[c]) {
+    c_omega[c] = l_new * c_inv_inertia0[c];
+    if (!c_point[c] || track_sphere_orientation) internal::RotateIsotropic(c_q[c], c_omega[c], dt);
+  } else {
+    internal::RotateFreeBody(c_q[c], l_new, c_inertia[c], dt);
+    c_omega[c] = Omega(c, l_new);
+  }
+  PlaceSpheres(c, true);
+  sums.max_disp = std::max(sums.max_disp, DisplacementBound(c));
+  sums.max_speed = std::max(sums.max_speed, v_new.squaredNorm());
+  if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
+}
+
+// Every clump over one step, in fixed chunks summed in order (as ComputeContacts), then the
+// walls.
+void Scene::Impl::Integrate() {
+  const int nc = static_cast<int>(c_pos.size());
+  const bool track_sphere_orientation = options.track_sphere_orientation;
+  const double alpha = options.local_damping;
+  const Vector3d g = options.gravity_m_s2;
+  // A step's work on the clumps: their listed spheres and their contact entries (shared
+  // among threads only from two chunks of clumps on).
+  const int work = static_cast<int>(listed_spheres.size() + clump_contacts.size()) + nc;
+  ForEachChunk(nc, kClumpChunk, work > kParallelMin, motion_sums, [&](int c, MotionSums& sums) {
+    MoveClump(c, alpha, g, track_sphere_orientation, sums);
+  });
+  MotionSums total;
+  for (const MotionSums& part : motion_sums) {
+    total.kin_t += part.kin_t;
+    total.kin_r += part.kin_r;
+    total.potential += part.potential;
+    total.damping += part.damping;
+    total.max_disp = std::max(total.max_disp, part.max_disp);
+    total.max_speed = std::max(total.max_speed, part.max_speed);
+    total.bad += part.bad;
+    total.unbalanced += part.unbalanced;
+    total.contact_force += part.contact_force;
+  }
+  stats.mean_unbalanced_force_N = nc > 0 ? total.unbalanced / nc : 0.0;
+  stats.mean_contact_force_N =
+      stats.active_contacts > 0 ? total.contact_force / stats.active_contacts : 0.0;
+  energy.kinetic_translational = total.kin_t;
+  energy.kinetic_rotational = total.kin_r;
+  energy.gravitational = total.potential;
+  energy.dissipated_local_damping += total.damping;
+  max_displacement = total.max_disp;
+  max_speed_sq = total.max_speed;
+  non_finite = total.bad > 0;
+  for (Wall& w : walls) {
+    energy.work_by_walls -= w.load.force.dot(w.velocity) * dt;
+    const Vector3d move = dt * w.velocity;
+    w.point += move;
+    w.moved_since_build += move;
+  }
+}
+
+double Scene::CriticalTimeStep() const {
+  const Impl& m = *impl_;
+  if (m.c_pos.empty()) throw Error("CriticalTimeStep: the scene holds no clump");
+  const double k = m.MaxStiffness();
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < m.c_pos.size(); ++c) {
+    const Vector3d reach =
+        m.c_scale[c] * m.templates[static_cast<std::size_t>(m.c_template[c])].axis_reach;
+    dt = std::min(dt, RigidBodyStepBound(m.c_mass[c], m.c_inertia[c], reach, k));
+  }
+  return dt;
+}
+
+double Scene::time_step() const {
+  return impl_->dt;
+}
+
+void Scene::SetTimeStep(double dt_s) {
+  const double critical = CriticalTimeStep();
+  if (!(dt_s > 0.0) || dt_s > critical) {
+    throw Error::BadValue("solver",
+                          "time_step_s",
+                          fmt::format("{:.6g}", dt_s),
+                          fmt::format("a step in (0, {:.6g}] s, the critical step of this scene "
+                                      "(smallest clump, stiffest contact)",
+                                      critical));
+  }
+  impl_->dt = dt_s;
+}
+
+}  // namespace pebbledem::solver
