@@ -25,10 +25,10 @@ struct ContactKinematics {
   double radius_b = 0.0;   // m; 0 for a wall
 };
 
-inline ContactForce EvaluateContact(const ContactLaw& law,
-                                    const ContactKinematics& contact,
-                                    double dt,
-                                    const Eigen::Vector3d& shear_old) {
+[[gnu::always_inline]] inline ContactForce EvaluateContact(const ContactLaw& law,
+                                                           const ContactKinematics& contact,
+                                                           double dt,
+                                                           const Eigen::Vector3d& shear_old) {
   return LinearContactForce(
       law, contact.normal, contact.overlap, contact.v_rel, contact.m_eff, dt, shear_old);
 }

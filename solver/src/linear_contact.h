@@ -28,14 +28,16 @@ struct ContactForce {
 // `normal` is the unit vector from a to b, `overlap` > 0, `v_rel` the velocity of a's material
 // point at the contact relative to b's, `m_eff` the effective mass (for the dashpots), `dt` the
 // step, `shear_old` the shear spring force on a from the previous step (any orientation: it is
-// rotated onto the current contact plane, keeping its magnitude).
-inline ContactForce LinearContactForce(const LinearLaw& law,
-                                       const Eigen::Vector3d& normal,
-                                       double overlap,
-                                       const Eigen::Vector3d& v_rel,
-                                       double m_eff,
-                                       double dt,
-                                       const Eigen::Vector3d& shear_old) {
+// rotated onto the current contact plane, keeping its magnitude). Always inlined into the contact
+// loop: GCC kept it a call, and its 80-byte result through memory, at 19 % of a clump bed's
+// step (perf); inlined, the bearing bed's press took 3 to 5 % less time, the same bits.
+[[gnu::always_inline]] inline ContactForce LinearContactForce(const LinearLaw& law,
+                                                              const Eigen::Vector3d& normal,
+                                                              double overlap,
+                                                              const Eigen::Vector3d& v_rel,
+                                                              double m_eff,
+                                                              double dt,
+                                                              const Eigen::Vector3d& shear_old) {
   ContactForce out;
   const double vn = v_rel.dot(normal);  // > 0 while approaching
   const Eigen::Vector3d vt = v_rel - vn * normal;
