@@ -11,7 +11,10 @@ target_link_libraries(pebbledem_clump
 
 # pebbledem::geometry: contour fits (Ceres), clump building, validation (CGAL), meshes (assimp).
 add_library(pebbledem_geometry STATIC
-  src/contour_polynomial.cc src/contour_fit.cc src/clump_builder.cc src/mass_properties.cc
+  src/contour_polynomial.cc src/contour_fit.cc src/mass_properties.cc
+  src/clump_builder.cc src/clump_rasters.cc src/clump_views.cc src/clump_voxels.cc
+  src/clump_measures.cc src/clump_spheres.cc src/clump_finish.cc src/clump_from_mesh.cc
+  src/clump_figure.cc
   src/mesh_cgal.cc src/mesh_io.cc src/validation.cc)
 add_library(pebbledem::geometry ALIAS pebbledem_geometry)
 target_include_directories(pebbledem_geometry PUBLIC include)

@@ -6,7 +6,6 @@
 
 namespace pebbledem::solver {
 
-
 void Scene::Impl::TakeSnapshot() {
   snapshot.pos = c_pos;
   snapshot.vel = c_vel;
