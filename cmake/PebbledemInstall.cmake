@@ -19,6 +19,9 @@ install(DIRECTORY core/include/pebbledem solver/include/pebbledem
 install(DIRECTORY geometry/include/pebbledem/clump
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pebbledem)
 install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES docs/architecture.md docs/building.md docs/clumps.md docs/compression-test.md
+  docs/liggghts.md docs/report.md docs/solver.md docs/studies.md docs/vision.md
+  DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 set(_pebbledem_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/pebbledem)
 install(EXPORT pebbledemTargets NAMESPACE pebbledem:: DESTINATION ${_pebbledem_cmake_dir})

@@ -339,8 +339,8 @@ void WriteCalibration(const Study& study,
                     Mean(at),
                     "kPa"});
   }
-  // The specimens' density: it decides the curve as much as the friction does (README,
-  // "Density, controlled"), and the paper states none.
+  // The specimens' density: it decides the curve as much as the friction does
+  // (docs/compression-test.md, "Density, controlled"), and the paper states none.
   std::vector<double> bulk, interior, making;
   for (const auto& point : result.points) {
     for (const RunOutcome& r : point.runs) {
