@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   process
       ->add_option(
           "--builder", builder_name, "Clump builder: three-view (the paper's) or visual-hull")
-      ->check(CLI::IsMember({"three-view", "visual-hull"}))
+      ->check(CLI::IsMember(pebbledem::geometry::kBuilderNames.Names()))
       ->capture_default_str();
   auto& builder = process_options.builder;
   process->add_option("--spheres", builder.target_spheres, "Target sphere count per clump")

@@ -37,21 +37,11 @@ using internal::ThreeViewSpheres;
 using vision::View;
 
 std::string_view ToString(Builder builder) {
-  switch (builder) {
-    case Builder::kThreeView:
-      return "three-view";
-    case Builder::kVisualHull:
-      return "visual-hull";
-  }
-  return "?";
+  return kBuilderNames.Name(builder);
 }
 
 Builder BuilderFromString(std::string_view name) {
-  for (Builder b : {Builder::kThreeView, Builder::kVisualHull}) {
-    if (ToString(b) == name) return b;
-  }
-  throw Error(fmt::format(
-      "unknown clump builder \"{}\": expected \"three-view\" or \"visual-hull\"", name));
+  return kBuilderNames.Parse(name);
 }
 
 void ClumpBuilderOptions::Validate() const {

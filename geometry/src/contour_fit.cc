@@ -12,23 +12,11 @@
 namespace pebbledem::geometry {
 
 std::string_view ToString(FitLoss loss) {
-  switch (loss) {
-    case FitLoss::kNone:
-      return "none";
-    case FitLoss::kHuber:
-      return "huber";
-    case FitLoss::kCauchy:
-      return "cauchy";
-  }
-  return "?";
+  return kFitLossNames.Name(loss);
 }
 
 FitLoss FitLossFromString(std::string_view name) {
-  for (FitLoss l : {FitLoss::kNone, FitLoss::kHuber, FitLoss::kCauchy}) {
-    if (ToString(l) == name) return l;
-  }
-  throw Error(
-      fmt::format("unknown fit loss \"{}\": expected \"none\", \"huber\" or \"cauchy\"", name));
+  return kFitLossNames.Parse(name);
 }
 
 void ContourFitOptions::Validate() const {

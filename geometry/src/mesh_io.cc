@@ -31,9 +31,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<MeshFormat, 4> kFormats = {
-    MeshFormat::kStl, MeshFormat::kObj, MeshFormat::kPly, MeshFormat::kGlb};
-
 // assimp's exporter ids.
 const char* AssimpId(MeshFormat format) {
   switch (format) {
@@ -158,24 +155,11 @@ std::unique_ptr<aiScene> MakeScene(MeshFormat format, const std::vector<SceneSha
 }  // namespace
 
 std::string_view ToString(MeshFormat format) {
-  switch (format) {
-    case MeshFormat::kStl:
-      return "stl";
-    case MeshFormat::kObj:
-      return "obj";
-    case MeshFormat::kPly:
-      return "ply";
-    case MeshFormat::kGlb:
-      return "glb";
-  }
-  return "?";
+  return kMeshFormatNames.Name(format);
 }
 
 MeshFormat MeshFormatFromString(std::string_view name) {
-  for (MeshFormat f : kFormats) {
-    if (name == ToString(f)) return f;
-  }
-  throw Error(fmt::format("mesh format '{}': expected stl, obj, ply or glb", name));
+  return kMeshFormatNames.Parse(name);
 }
 
 std::string_view Extension(MeshFormat format) {

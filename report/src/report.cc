@@ -1051,15 +1051,7 @@ div.table {{ overflow-x: auto; max-width: 100%; }}
 }  // namespace
 
 std::string_view ToString(FolderKind kind) {
-  switch (kind) {
-    case FolderKind::kLibrary:
-      return "library";
-    case FolderKind::kRun:
-      return "run";
-    case FolderKind::kStudy:
-      return "study";
-  }
-  return "?";
+  return kFolderKindNames.Name(kind);
 }
 
 FolderKind DetectFolder(const fs::path& dir) {

@@ -11,57 +11,22 @@
 namespace pebbledem::solver {
 
 std::string_view ToString(DrawMode mode) {
-  switch (mode) {
-    case DrawMode::kUniform:
-      return "uniform";
-    case DrawMode::kTable:
-      return "table";
-  }
-  return "?";
+  return kDrawModeNames.Name(mode);
 }
-
 DrawMode DrawModeFromString(std::string_view name) {
-  if (name == "uniform") return DrawMode::kUniform;
-  if (name == "table") return DrawMode::kTable;
-  throw Error(fmt::format("unknown draw mode \"{}\": expected \"uniform\" or \"table\"", name));
+  return kDrawModeNames.Parse(name);
 }
-
 std::string_view ToString(Levelling mode) {
-  switch (mode) {
-    case Levelling::kLid:
-      return "lid";
-    case Levelling::kTop:
-      return "top";
-    case Levelling::kCentroid:
-      return "centroid";
-  }
-  return "?";
+  return kLevellingNames.Name(mode);
 }
-
 Levelling LevellingFromString(std::string_view name) {
-  for (Levelling m : {Levelling::kLid, Levelling::kTop, Levelling::kCentroid}) {
-    if (name == ToString(m)) return m;
-  }
-  throw Error(
-      fmt::format("unknown levelling \"{}\": expected \"lid\", \"top\" or \"centroid\"", name));
+  return kLevellingNames.Parse(name);
 }
-
 std::string_view ToString(PlateControl mode) {
-  switch (mode) {
-    case PlateControl::kConstant:
-      return "constant";
-    case PlateControl::kQuasiStatic:
-      return "quasi_static";
-  }
-  return "?";
+  return kPlateControlNames.Name(mode);
 }
-
 PlateControl PlateControlFromString(std::string_view name) {
-  for (PlateControl m : {PlateControl::kConstant, PlateControl::kQuasiStatic}) {
-    if (name == ToString(m)) return m;
-  }
-  throw Error(
-      fmt::format("unknown plate control \"{}\": expected \"constant\" or \"quasi_static\"", name));
+  return kPlateControlNames.Parse(name);
 }
 
 void CompressionTestOptions::Validate(std::string_view source) const {
@@ -156,9 +121,9 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.layer_thickness_m = config.Number("specimen.layer_thickness_m", o.layer_thickness_m, positive);
   o.size_ratio = config.Number("specimen.size_ratio", o.size_ratio, positive);
   o.draw =
-      DrawModeFromString(config.String("specimen.draw", ToString(o.draw), {"uniform", "table"}));
+      DrawModeFromString(config.String("specimen.draw", ToString(o.draw), kDrawModeNames.Names()));
   o.levelling = LevellingFromString(
-      config.String("specimen.levelling", ToString(o.levelling), {"lid", "top", "centroid"}));
+      config.String("specimen.levelling", ToString(o.levelling), kLevellingNames.Names()));
   o.target_porosity =
       config.Number("specimen.target_porosity", o.target_porosity, Range::Closed(0.0, 0.8));
   o.lid_speed_m_s = config.Number("level.lid_speed_m_s", o.lid_speed_m_s, positive);
@@ -178,7 +143,7 @@ CompressionTestOptions LoadCompressionTestOptions(ConfigReader& config) {
   o.final_strain_percent =
       config.Number("plate.final_strain_percent", o.final_strain_percent, positive);
   o.plate_control = PlateControlFromString(
-      config.String("plate.control", ToString(o.plate_control), {"constant", "quasi_static"}));
+      config.String("plate.control", ToString(o.plate_control), kPlateControlNames.Names()));
   o.plate_max_speed_mm_per_min =
       config.Number("plate.max_speed_mm_per_min", o.plate_max_speed_mm_per_min, positive);
   o.quasi_static_inertial_number =

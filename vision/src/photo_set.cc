@@ -12,23 +12,11 @@ namespace pebbledem::vision {
 namespace fs = std::filesystem;
 
 std::string_view ToString(View view) {
-  switch (view) {
-    case View::kFront:
-      return "front";
-    case View::kLeft:
-      return "left";
-    case View::kTop:
-      return "top";
-  }
-  return "?";
+  return kViewNames.Name(view);
 }
 
 View ViewFromString(std::string_view name) {
-  for (View v : kAllViews) {
-    if (ToString(v) == name) return v;
-  }
-  throw Error(
-      fmt::format("unknown view \"{}\": expected one of \"front\", \"left\", \"top\"", name));
+  return kViewNames.Parse(name);
 }
 
 namespace {

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "pebbledem/clump/clump.h"
+#include "pebbledem/core/enum_names.h"
 #include "pebbledem/geometry/contour_fit.h"
 #include "pebbledem/geometry/mesh.h"
 #include "pebbledem/vision/contour_types.h"
@@ -44,6 +45,9 @@
 namespace pebbledem::geometry {
 
 enum class Builder { kThreeView, kVisualHull };
+inline constexpr EnumNames<Builder, 2> kBuilderNames{
+    "clump builder",
+    {{{Builder::kThreeView, "three-view"}, {Builder::kVisualHull, "visual-hull"}}}};
 std::string_view ToString(Builder builder);        // "three-view", "visual-hull"
 Builder BuilderFromString(std::string_view name);  // throws pebbledem::Error
 

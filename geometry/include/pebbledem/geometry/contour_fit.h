@@ -8,11 +8,15 @@
 #include <string_view>
 #include <vector>
 
+#include "pebbledem/core/enum_names.h"
 #include "pebbledem/geometry/contour_polynomial.h"
 
 namespace pebbledem::geometry {
 
 enum class FitLoss { kNone, kHuber, kCauchy };
+inline constexpr EnumNames<FitLoss, 3> kFitLossNames{
+    "fit loss",
+    {{{FitLoss::kNone, "none"}, {FitLoss::kHuber, "huber"}, {FitLoss::kCauchy, "cauchy"}}}};
 std::string_view ToString(FitLoss loss);           // "none", "huber", "cauchy"
 FitLoss FitLossFromString(std::string_view name);  // throws pebbledem::Error
 

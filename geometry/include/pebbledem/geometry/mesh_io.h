@@ -9,11 +9,17 @@
 
 #include <Eigen/Geometry>
 
+#include "pebbledem/core/enum_names.h"
 #include "pebbledem/geometry/mesh.h"
 
 namespace pebbledem::geometry {
 
 enum class MeshFormat { kStl, kObj, kPly, kGlb };
+inline constexpr EnumNames<MeshFormat, 4> kMeshFormatNames{"mesh format",
+                                                           {{{MeshFormat::kStl, "stl"},
+                                                             {MeshFormat::kObj, "obj"},
+                                                             {MeshFormat::kPly, "ply"},
+                                                             {MeshFormat::kGlb, "glb"}}}};
 std::string_view ToString(MeshFormat format);            // "stl", "obj", "ply", "glb"
 MeshFormat MeshFormatFromString(std::string_view name);  // throws pebbledem::Error
 std::string_view Extension(MeshFormat format);           // ".stl", ...

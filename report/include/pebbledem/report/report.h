@@ -7,9 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "pebbledem/core/enum_names.h"
+
 namespace pebbledem::report {
 
 enum class FolderKind { kLibrary, kRun, kStudy };
+inline constexpr EnumNames<FolderKind, 3> kFolderKindNames{"folder kind",
+                                                           {{{FolderKind::kLibrary, "library"},
+                                                             {FolderKind::kRun, "run"},
+                                                             {FolderKind::kStudy, "study"}}}};
 std::string_view ToString(FolderKind kind);  // "library", "run", "study"
 
 // What DIR holds: library.json (a library), pressure_strain.csv (a run), study.csv or

@@ -23,6 +23,7 @@
 #include <string>
 #include <string_view>
 #include <vector>
+#include "pebbledem/core/enum_names.h"
 
 namespace pebbledem {
 class ConfigReader;
@@ -34,6 +35,8 @@ namespace pebbledem::solver {
 // mass (volume-equivalent diameters and the mass fraction of each), each clump a template drawn
 // uniformly and scaled to its class's diameter times size_ratio.
 enum class DrawMode { kUniform, kTable };
+inline constexpr EnumNames<DrawMode, 2> kDrawModeNames{
+    "draw mode", {{{DrawMode::kUniform, "uniform"}, {DrawMode::kTable, "table"}}}};
 std::string_view ToString(DrawMode mode);
 DrawMode DrawModeFromString(std::string_view name);  // throws pebbledem::Error
 
@@ -47,6 +50,9 @@ DrawMode DrawModeFromString(std::string_view name);  // throws pebbledem::Error
 //   centroid: the clumps whose centroid lies above the layer are removed, no lid (a rough
 //        surface, up to half a pebble above the layer).
 enum class Levelling { kLid, kTop, kCentroid };
+inline constexpr EnumNames<Levelling, 3> kLevellingNames{
+    "levelling",
+    {{{Levelling::kLid, "lid"}, {Levelling::kTop, "top"}, {Levelling::kCentroid, "centroid"}}}};
 std::string_view ToString(Levelling mode);
 Levelling LevellingFromString(std::string_view name);  // throws pebbledem::Error
 
@@ -59,6 +65,9 @@ Levelling LevellingFromString(std::string_view name);  // throws pebbledem::Erro
 //        when the unbalanced-force ratio passed plate.quasi_static_max_unbalanced_ratio. A curve
 //        costs what its physics needs: slow where the bed is loose, fast where it is loaded.
 enum class PlateControl { kConstant, kQuasiStatic };
+inline constexpr EnumNames<PlateControl, 2> kPlateControlNames{
+    "plate control",
+    {{{PlateControl::kConstant, "constant"}, {PlateControl::kQuasiStatic, "quasi_static"}}}};
 std::string_view ToString(PlateControl mode);
 PlateControl PlateControlFromString(std::string_view name);  // throws pebbledem::Error
 

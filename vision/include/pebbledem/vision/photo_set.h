@@ -16,10 +16,14 @@
 #include <string_view>
 #include <vector>
 
+#include "pebbledem/core/enum_names.h"
+
 namespace pebbledem::vision {
 
 enum class View { kFront, kLeft, kTop };
 inline constexpr std::array<View, 3> kAllViews = {View::kFront, View::kLeft, View::kTop};
+inline constexpr EnumNames<View, 3> kViewNames{
+    "view", {{{View::kFront, "front"}, {View::kLeft, "left"}, {View::kTop, "top"}}}};
 
 std::string_view ToString(View view);  // "front", "left", "top"
 // Throws pebbledem::Error for any other name.
