@@ -33,6 +33,7 @@
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/check.h"
+#include "pebbledem/core/enum_names.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/solver/micro_analysis.h"
 #include "pebbledem/solver/scene.h"
@@ -78,30 +79,21 @@ enum class Stage {
   kDone
 };
 
+inline constexpr EnumNames<Stage, 10> kStageNames{
+    "stage",
+    {{{Stage::kRain, "rain"},
+      {Stage::kSettleSoft, "settle"},
+      {Stage::kLevel, "level"},
+      {Stage::kLidDown, "lid down"},
+      {Stage::kSettleLid, "settle under the lid"},
+      {Stage::kSettleLevelled, "settle after levelling"},
+      {Stage::kStiffen, "stiffen"},
+      {Stage::kSettleStiff, "settle at test stiffness"},
+      {Stage::kCompress, "compression"},
+      {Stage::kDone, "done"}}}};
+
 inline std::string_view StageName(Stage s) {
-  switch (s) {
-    case Stage::kRain:
-      return "rain";
-    case Stage::kSettleSoft:
-      return "settle";
-    case Stage::kLevel:
-      return "level";
-    case Stage::kLidDown:
-      return "lid down";
-    case Stage::kSettleLid:
-      return "settle under the lid";
-    case Stage::kSettleLevelled:
-      return "settle after levelling";
-    case Stage::kStiffen:
-      return "stiffen";
-    case Stage::kSettleStiff:
-      return "settle at test stiffness";
-    case Stage::kCompress:
-      return "compression";
-    case Stage::kDone:
-      return "done";
-  }
-  return "?";
+  return kStageNames.Name(s);
 }
 
 inline double SecondsSince(std::chrono::steady_clock::time_point t) {
