@@ -8,15 +8,7 @@ using Eigen::Vector2d;
 constexpr double kPi = std::numbers::pi;
 
 const char* ToString(Segmentation s) {
-  switch (s) {
-    case Segmentation::kLog:
-      return "log";
-    case Segmentation::kLogAndColour:
-      return "log+colour";
-    case Segmentation::kRegion:
-      return "region";
-  }
-  return "log";
+  return kSegmentationNames.Name(s).data();
 }
 
 double ViewContour::chord_px() const {

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "pebbledem/core/enum_names.h"
 #include "pebbledem/vision/photo_set.h"
 
 namespace pebbledem::vision {
@@ -26,6 +27,12 @@ struct Mask {
 // the region step's agrees (the colour check, contour.cc, TrimByColour); or, where the LoG
 // outline did not close, the region step (chromaticity seed and GrabCut; RegionSilhouette).
 enum class Segmentation { kLog, kLogAndColour, kRegion };
+inline constexpr EnumNames<Segmentation, 3> kSegmentationNames{
+    "segmentation",
+    {{{Segmentation::kLog, "log"},
+      {Segmentation::kLogAndColour, "log+colour"},
+      {Segmentation::kRegion, "region"}}}};
+// The table's name, NUL-terminated (its entries are literals).
 const char* ToString(Segmentation s);
 
 struct ViewContour {
