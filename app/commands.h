@@ -36,10 +36,6 @@ struct ProcessOptions {
 
 int RunProcess(const Context& ctx, const ProcessOptions& options);
 
-// A library's clumps.csv (one row a clump: dimensions, volume, the validation's IoU) and
-// count_table.csv (each clump's figures of merit at the builder's table of sphere counts).
-std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps);
-std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds);
 // Where `process` and `import` write a library: a new or empty folder, or, with `replace`
 // (--force), one that holds an earlier library, replaced whole (no stale clump, mesh or figure
 // of it left), or, with `add` (`process --add`), one that holds a library to add to. Throws

@@ -76,9 +76,13 @@ int main(int argc, char** argv) {
   // process
   pebbledem::app::ProcessOptions process_options;
   auto& edge = process_options.contour.edge;
-  auto* process =
-      app.add_subcommand("process", "Photo sets (front/left/top + pebble.toml) to a clump library");
-  process->add_option("PHOTOS", process_options.photos, "A photo-set folder, or a folder of them")
+  auto* process = app.add_subcommand(
+      "process",
+      "Photo sets (front/left/top + pebble.toml), or their contours, to a clump library");
+  process
+      ->add_option("PHOTOS",
+                   process_options.photos,
+                   "A photo-set folder, a folder of them, or a library's contours/ folder")
       ->required();
   process->add_option("-o,--output", process_options.output, "Library folder to write (a new one)")
       ->required();

@@ -26,6 +26,7 @@
 #include "pebbledem/core/names.h"
 #include "pebbledem/core/parallel.h"
 #include "pebbledem/core/progress.h"
+#include "pebbledem/geometry/library_build.h"
 #include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/solver/compression_config.h"
 #include "pebbledem/solver/micro_analysis.h"
@@ -33,129 +34,6 @@
 
 namespace pebbledem::app {
 namespace fs = std::filesystem;
-
-std::vector<geometry::TriangleMesh> ValidateAll(
-    std::vector<geometry::ClumpBuild>& builds,
-    const geometry::ValidationOptions& options,
-    const std::vector<std::optional<double>>& truth_volumes_mm3,
-    int threads) {
-  std::vector<geometry::TriangleMesh> meshes(builds.size());
-  ParallelForEach(builds.size(), threads, [&](std::size_t i) {
-    const std::optional<double> truth =
-        i < truth_volumes_mm3.size() ? truth_volumes_mm3[i] : std::nullopt;
-    meshes[i] = geometry::ValidateClump(builds[i], options, truth);
-  });
-  return meshes;
-}
-
-namespace {
-
-std::string Flag(bool pass) {
-  return pass ? "pass" : "warn";
-}
-
-std::string Optional(const std::optional<double>& v, const char* format) {
-  return v ? fmt::format(fmt::runtime(format), *v) : "";
-}
-
-std::string Quoted(const std::vector<std::string>& lines) {
-  std::string joined;
-  for (const std::string& l : lines) joined += (joined.empty() ? "" : "; ") + l;
-  std::string out = "\"";
-  for (char ch : joined) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-}  // namespace
-
-void WriteValidationTables(const fs::path& folder,
-                           const std::vector<clump::ClumpTemplate>& clumps,
-                           const geometry::ValidationOptions& o) {
-  std::ostringstream out;
-  out << "id,builder,status,iou_front,iou_left,iou_top,iou_flag,volume_error_vs_visual_hull,"
-         "visual_hull_flag,volume_error_vs_truth,truth_flag,hausdorff_to_visual_hull_mm,"
-         "hausdorff_to_truth_mm,hausdorff_flag,mesh_closed,mesh_self_intersecting,"
-         "mesh_volume_error,mesh_flag,mesh_triangles,elongation,flatness,sphericity,convexity,"
-         "warnings\n";
-  for (const clump::ClumpTemplate& c : clumps) {
-    if (!c.validation) continue;
-    const clump::Validation& v = *c.validation;
-    const double min_iou =
-        std::min({v.silhouette_iou_front, v.silhouette_iou_left, v.silhouette_iou_top});
-    const double e = v.volume_error_vs_visual_hull;
-    const bool hull_ok =
-        e <= o.max_volume_excess_vs_visual_hull && e >= -o.max_volume_deficit_vs_visual_hull;
-    const bool truth_ok = !v.volume_error_vs_truth ||
-                          std::abs(*v.volume_error_vs_truth) <= o.max_volume_error_vs_truth;
-    const double length = c.dimensions_mm.length;
-    const bool hausdorff_ok =
-        (!v.hausdorff_to_visual_hull_mm ||
-         *v.hausdorff_to_visual_hull_mm <= o.max_hausdorff_to_visual_hull_over_length * length) &&
-        (!v.hausdorff_to_truth_mm ||
-         *v.hausdorff_to_truth_mm <= o.max_hausdorff_to_truth_over_length * length);
-    const clump::MeshCheck mesh = v.mesh.value_or(clump::MeshCheck{});
-    const double mesh_error = mesh.volume_m3 / c.volume_m3 - 1.0;
-    const bool mesh_ok =
-        mesh.closed && !mesh.self_intersecting && std::abs(mesh_error) <= o.max_mesh_volume_error;
-    const clump::ShapeDescriptors shape = v.shape.value_or(clump::ShapeDescriptors{});
-    out << fmt::format(
-        "{},{},{},{:.4f},{:.4f},{:.4f},{},{:.4f},{},{},{},{},{},{},{},{},{:.4f},{},{},{:.4f},{:.4f}"
-        ","
-        "{:.4f},{:.4f},{}\n",
-        c.id,
-        c.builder,
-        v.status.empty() ? "unjudged" : v.status,
-        v.silhouette_iou_front,
-        v.silhouette_iou_left,
-        v.silhouette_iou_top,
-        Flag(min_iou >= o.min_silhouette_iou),
-        e,
-        Flag(hull_ok),
-        Optional(v.volume_error_vs_truth, "{:.4f}"),
-        v.volume_error_vs_truth ? Flag(truth_ok) : "",
-        Optional(v.hausdorff_to_visual_hull_mm, "{:.3f}"),
-        Optional(v.hausdorff_to_truth_mm, "{:.3f}"),
-        Flag(hausdorff_ok),
-        mesh.closed ? "yes" : "no",
-        mesh.self_intersecting ? "yes" : "no",
-        mesh_error,
-        Flag(mesh_ok),
-        mesh.triangles,
-        shape.elongation,
-        shape.flatness,
-        shape.sphericity,
-        shape.convexity,
-        Quoted(v.warnings));
-  }
-  WriteTextAtomically(folder / "validation.csv", out.str());
-  const std::string thresholds = fmt::format(
-      "check,limit,meaning\n"
-      "iou_flag,{},every view's silhouette IoU at least this\n"
-      "visual_hull_flag,{:+},volume error against the visual hull at least this\n"
-      "visual_hull_flag,{:+},volume error against the visual hull at most this\n"
-      "truth_flag,{},|volume error| against the true solid at most this\n"
-      "hausdorff_flag,{},Hausdorff distance to the visual hull at most this x length\n"
-      "hausdorff_flag,{},Hausdorff distance to an imported mesh at most this x length\n"
-      "mesh_flag,{},closed; no self-intersection; |mesh volume / union volume - 1| at most this\n",
-      o.min_silhouette_iou,
-      -o.max_volume_deficit_vs_visual_hull,
-      o.max_volume_excess_vs_visual_hull,
-      o.max_volume_error_vs_truth,
-      o.max_hausdorff_to_visual_hull_over_length,
-      o.max_hausdorff_to_truth_over_length,
-      o.max_mesh_volume_error);
-  WriteTextAtomically(folder / "validation_thresholds.csv", thresholds);
-}
-
-namespace {
-
-double UnitScale(const std::string& unit) {
-  if (unit == "m") return 1.0;
-  if (unit == "mm") return 1000.0;
-  throw Error(fmt::format("--unit {}: expected m or mm", unit));
-}
-
-}  // namespace
 
 void CheckPebbleSize(const fs::path& file, double length_mm, const std::string& unit) {
   if (length_mm >= kMinPebbleLengthMm && length_mm <= kMaxPebbleLengthMm) return;
@@ -192,56 +70,6 @@ std::string MeshUnitsAssumption(const std::vector<fs::path>& meshes,
 }
 
 }  // namespace
-
-void WriteLibraryMeshes(const fs::path& folder,
-                        geometry::MeshFormat format,
-                        const std::vector<std::string>& ids,
-                        const std::vector<geometry::TriangleMesh>& meshes_m,
-                        const std::string& unit,
-                        std::size_t first_each) {
-  const double scale = UnitScale(unit);
-  std::vector<geometry::SceneShape> shapes;
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    geometry::SceneShape shape;
-    shape.name = ids[i];
-    shape.mesh = geometry::Transformed(
-        meshes_m[i], Eigen::Matrix3d::Identity() * scale, Eigen::Vector3d::Zero());
-    if (i >= first_each) {
-      geometry::WriteScene(
-          folder / (ids[i] + std::string(geometry::Extension(format))), format, {shape}, unit);
-    }
-    shapes.push_back(std::move(shape));
-  }
-  // A tenth of the largest clump between neighbours.
-  double largest = 0.0;
-  for (const auto& s : shapes) {
-    for (const auto& v : s.mesh.vertices) largest = std::max(largest, v.norm());
-  }
-  geometry::LayOutOnGrid(shapes, 0.4 * largest);
-  geometry::WriteScene(
-      folder / ("library" + std::string(geometry::Extension(format))), format, shapes, unit);
-}
-
-void WritePreviewMeshes(const fs::path& folder,
-                        const std::vector<std::string>& ids,
-                        const std::vector<geometry::TriangleMesh>& meshes_m,
-                        int threads) {
-  std::vector<geometry::TriangleMesh> previews(ids.size());
-  ParallelForEach(ids.size(), threads, [&](std::size_t i) {
-    try {
-      previews[i] = geometry::DecimateMesh(meshes_m[i], kPreviewTriangles);
-    } catch (const std::exception& e) {  // pebbledem's refusal, or a CGAL precondition
-      spdlog::warn("{}: the page's mesh is the full one ({})", ids[i], e.what());
-      previews[i] = meshes_m[i];
-    }
-  });
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    geometry::SceneShape shape;
-    shape.name = ids[i];
-    shape.mesh = std::move(previews[i]);
-    geometry::WriteScene(folder / (ids[i] + ".glb"), geometry::MeshFormat::kGlb, {shape}, "m");
-  }
-}
 
 namespace {
 
@@ -430,7 +258,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
         options.unit));
   }
   const std::string unit = !options.unit.empty() ? options.unit : gltf ? "m" : "mm";
-  const double scale = UnitScale(unit);
+  const double scale = geometry::UnitScale(unit);
   const fs::path out = options.output.empty() ? options.library / "meshes" : options.output;
   std::vector<std::string> ids;
   for (const auto& c : library.clumps) ids.push_back(c.id);
@@ -499,7 +327,8 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
   CheckLibraryOutput(options.output, options.force);
   options.builder.Validate();
   options.validation.Validate();
-  if (!options.unit.empty()) UnitScale(options.unit);  // refuses another unit before any work
+  if (!options.unit.empty())
+    geometry::UnitScale(options.unit);  // refuses another unit before any work
   std::vector<std::optional<geometry::ClumpBuild>> builds(options.meshes.size());
   std::vector<std::string> units(options.meshes.size());  // each mesh's, as read
   std::vector<std::string> errors(options.meshes.size());
@@ -547,7 +376,7 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
         }
         units[i] = !options.unit.empty() ? options.unit : !stated.empty() ? stated : "mm";
         geometry::TriangleMesh mesh = geometry::ReadMesh(file, options.max_triangles);
-        const double to_mm = 1000.0 / UnitScale(units[i]);
+        const double to_mm = 1000.0 / geometry::UnitScale(units[i]);
         for (Eigen::Vector3d& v : mesh.vertices) v *= to_mm;
         CheckPebbleSize(file, geometry::BoundingBox(mesh).sizes().maxCoeff(), units[i]);
         builds[i] = geometry::BuildClumpFromMesh(
@@ -572,27 +401,13 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     // Written in a staging folder and moved into place whole (see RunProcess).
     StagedFolder staged(options.output);
     const fs::path out = staged.path();
-    const auto meshes = ValidateAll(built, options.validation, {}, ctx.threads);
-    std::vector<clump::ClumpTemplate> clumps;
-    std::vector<std::string> ids;
-    for (const auto& b : built) {
-      for (const std::string& flag : b.summary.flags) spdlog::warn("{}: {}", b.clump.id, flag);
-      for (const std::string& w : b.clump.validation->warnings) {
-        spdlog::warn("{}: {}", b.clump.id, w);
-      }
-      clumps.push_back(b.clump);
-      ids.push_back(b.clump.id);
-    }
-    clump::WriteLibrary(out, "meshes", clumps);
-    WriteTextAtomically(out / "clumps.csv", ClumpsCsv(clumps));
-    WriteValidationTables(out, clumps, options.validation);
-    WriteLibraryMeshes(out / "meshes", geometry::MeshFormat::kGlb, ids, meshes, "m");
-    WritePreviewMeshes(out / "meshes" / "preview", ids, meshes, ctx.threads);
-    WriteTextAtomically(out / "count_table.csv", CountTableCsv(built));
-    for (const auto& b : built) {
-      WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),
-                          geometry::ClumpFigureSvg(b));
-    }
+    geometry::LibraryBuildOptions write;
+    write.validation = options.validation;
+    write.threads = ctx.threads;
+    write.source = "meshes";
+    geometry::LibraryBuildSummary written;
+    geometry::ValidateAndWriteLibrary(built, {}, out, write, written);
+    for (const std::string& w : written.warnings) spdlog::warn("{}", w);
     RunMetadata meta;
     meta.command = "import";
     meta.arguments = ctx.arguments;
@@ -607,11 +422,11 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
                     "greedily.",
                     options.builder.voxels_along_length,
                     options.builder.target_spheres)};
-    meta.notes = {{"clumps", clumps.size()}, {"failures", failures}};
+    meta.notes = {{"clumps", built.size()}, {"failures", failures}};
     WriteRunMetadata(out / "metadata.json", meta);
     staged.Commit(StagedFolder::Mode::kReplace);
     fmt::print(
-        "{} clumps from meshes: {}\n", clumps.size(), (options.output / "library.json").string());
+        "{} clumps from meshes: {}\n", built.size(), (options.output / "library.json").string());
   }
   if (failures > 0) {
     spdlog::error("{} of {} meshes failed:", failures, options.meshes.size());

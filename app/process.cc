@@ -1,9 +1,10 @@
 // `pebbledem process`: photo sets to scaled contours (the vision stage), with progress, in
-// parallel over pebbles; a bad photo set is listed at the end and the others go on.
+// parallel over pebbles, or a `contours/` folder written earlier read back; then the library
+// (geometry::BuildLibrary). A bad photo set is listed at the end and the others go on.
 #include <chrono>
 #include <fstream>
-#include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -11,16 +12,15 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "meshes.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
-#include "pebbledem/core/parallel.h"
+#include "pebbledem/core/names.h"
 #include "pebbledem/core/progress.h"
-#include "pebbledem/geometry/clump_builder.h"
-#include "pebbledem/geometry/mesh_io.h"
+#include "pebbledem/geometry/library_build.h"
 #include "pebbledem/vision/batch.h"
+#include "pebbledem/vision/contour_read.h"
 
 namespace pebbledem::app {
 namespace fs = std::filesystem;
@@ -86,35 +86,6 @@ std::optional<double> TruthVolume(const fs::path& photo_set) {
   return std::nullopt;
 }
 
-// The clump builder over the pebbles the vision stage finished, in parallel; a pebble that
-// fails is listed and the others go on.
-std::vector<std::optional<geometry::ClumpBuild>> BuildAll(
-    const std::vector<vision::PebbleResult>& pebbles,
-    const geometry::ClumpBuilderOptions& options,
-    int threads,
-    const ProgressOptions& progress_options,
-    std::vector<vision::BatchFailure>& failures) {
-  std::vector<std::optional<geometry::ClumpBuild>> builds(pebbles.size());
-  std::vector<std::optional<std::string>> errors(pebbles.size());
-  if (pebbles.empty()) return builds;
-  Progress progress("clumps", "clumps", pebbles.size(), progress_options);
-  std::mutex mutex;
-  ParallelForEach(pebbles.size(), threads, [&](std::size_t i) {
-    try {
-      builds[i] = geometry::BuildClump(pebbles[i].contours, options);
-    } catch (const Error& e) {
-      errors[i] = fmt::format("{}: {}", pebbles[i].photo_set.string(), e.what());
-    }
-    std::lock_guard lock(mutex);
-    progress.Advance();
-  });
-  progress.Finish();
-  for (std::size_t i = 0; i < pebbles.size(); ++i) {
-    if (errors[i]) failures.push_back({pebbles[i].photo_set, *errors[i]});
-  }
-  return builds;
-}
-
 // `message` with the staging folder's path put back to the output's (the vision stage names the
 // QA images it wrote where they will be).
 std::string Unstaged(std::string message, const StagedFolder& staged) {
@@ -127,49 +98,6 @@ std::string Unstaged(std::string message, const StagedFolder& staged) {
 }
 
 }  // namespace
-
-std::string ClumpsCsv(const std::vector<clump::ClumpTemplate>& clumps) {
-  std::ostringstream out;
-  out << "id,builder,spheres,length_mm,width_mm,height_mm,volume_mm3,iou_front,iou_left,iou_top,"
-         "volume_error_vs_visual_hull\n";
-  for (const auto& c : clumps) {
-    const clump::Validation v = c.validation.value_or(clump::Validation{});
-    out << fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                       c.id,
-                       c.builder,
-                       c.spheres.size(),
-                       c.dimensions_mm.length,
-                       c.dimensions_mm.width,
-                       c.dimensions_mm.height,
-                       c.volume_m3 * 1e9,
-                       v.silhouette_iou_front,
-                       v.silhouette_iou_left,
-                       v.silhouette_iou_top,
-                       v.volume_error_vs_visual_hull);
-  }
-  return out.str();
-}
-
-std::string CountTableCsv(const std::vector<geometry::ClumpBuild>& builds) {
-  std::ostringstream out;
-  out << "id,builder,spheres,volume_mm3,volume_error_vs_visual_hull,"
-         "volume_error_vs_scaled_sections,iou_front,iou_left,iou_top\n";
-  for (const auto& b : builds) {
-    for (const auto& r : b.summary.table) {
-      out << fmt::format("{},{},{},{:.1f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                         b.clump.id,
-                         ToString(b.summary.builder),
-                         r.spheres,
-                         r.volume_mm3,
-                         r.volume_error_vs_hull,
-                         r.volume_error_vs_section,
-                         r.iou[0],
-                         r.iou[1],
-                         r.iou[2]);
-    }
-  }
-  return out.str();
-}
 
 void CheckLibraryOutput(const fs::path& output, bool replace, bool add) {
   std::error_code ec;
@@ -205,53 +133,29 @@ void CheckLibraryOutput(const fs::path& output, bool replace, bool add) {
   }
 }
 
-int RunProcess(const Context& ctx, const ProcessOptions& options) {
-  CheckLibraryOutput(options.output, options.force, options.add);
-  // --add: the library's clumps, every one of them read (a library with a clump that cannot be
-  // read is refused: rewriting its index would drop that clump).
-  std::optional<clump::Library> earlier;
-  if (options.add) {
-    earlier = clump::ReadLibrary(options.output);
-    if (!earlier->failures.empty()) {
-      std::string files;
-      for (const auto& f : earlier->failures) files += "; " + f.message;
-      throw Error::BadFile((options.output / "library.json").string(),
-                           fmt::format("lists {} clump(s) that cannot be read, which --add would "
-                                       "drop: expected every clump readable{}",
-                                       earlier->failures.size(),
-                                       files));
-    }
-  }
-  // Everything is written in a staging folder beside the output and moved into place at the
-  // end: an error on the way leaves the output as it was, and a replaced library leaves no file
-  // of its own behind.
-  StagedFolder staged(options.output);
-  const fs::path out = staged.path();
-  if (earlier) {
-    // The library as it is, then the new pebbles written over the copy; its report page is
-    // left out (it would show the library without them: `pebbledem report` draws the new one).
-    for (const auto& entry : fs::directory_iterator(options.output)) {
-      const std::string name = entry.path().filename().string();
-      if (name == "report.html") continue;
-      fs::copy(entry.path(), out / name, fs::copy_options::recursive);
-    }
-    std::error_code ec;
-    fs::remove_all(out / "figures" / "report", ec);
-  }
+namespace {
+
+// The vision stage over the photo sets into `contours_dir`, with its progress, summary.csv (after
+// the earlier library's rows, with --add) and metadata.json; the pebbles it finished, to build.
+std::vector<geometry::PebbleToBuild> RunVisionStage(const Context& ctx,
+                                                    const ProcessOptions& options,
+                                                    bool adding,
+                                                    const std::vector<std::string>& taken_ids,
+                                                    const fs::path& contours_dir,
+                                                    RunMetadata& meta,
+                                                    std::vector<vision::BatchFailure>& failures) {
   vision::BatchOptions batch;
   batch.contour = options.contour;
   batch.threads = ctx.threads;
   // contours/summary.csv and metadata.json; the library's library.json (and
   // meshes/library.glb) and metadata.json, which a clump's <id>.json would overwrite.
   batch.reserved_ids = {"summary.csv", "metadata.json", "library", "metadata"};
-  if (earlier) {
-    for (const auto& c : earlier->clumps) batch.taken_ids.push_back(c.id);
+  if (adding) {
+    batch.taken_ids = taken_ids;
     batch.taken_by = options.output.string();
   }
-  const fs::path contours_dir = out / "contours";
   std::unique_ptr<Progress> progress;
   ProgressOptions progress_options;
-  options.builder.Validate();
   progress_options.quiet = ctx.quiet;
   batch.progress = [&](std::size_t done, std::size_t total) {
     if (!progress)
@@ -269,15 +173,11 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   }
   // With --add, the library's earlier rows first (its summary.csv, copied), then the new.
   std::string summary_csv = SummaryCsv(summary);
-  if (earlier && fs::is_regular_file(contours_dir / "summary.csv")) {
+  if (adding && fs::is_regular_file(contours_dir / "summary.csv")) {
     const std::string before = ReadText(contours_dir / "summary.csv");
     summary_csv = AppendRows(before, summary_csv);
   }
   WriteTextAtomically(contours_dir / "summary.csv", summary_csv);
-  RunMetadata meta;
-  meta.command = "process";
-  meta.arguments = ctx.arguments;
-  meta.threads = batch.threads;
   meta.timings_s = {{"vision", summary.seconds}};
   meta.assumptions = {
       "Views are orthographic (a telecentric lens or a distant camera): one scale per view.",
@@ -305,77 +205,127 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
              summary.seconds,
              batch.threads,
              (options.output / "contours").string());
+  failures = summary.failures;
+  std::vector<geometry::PebbleToBuild> pebbles;
+  for (const auto& p : summary.pebbles) {
+    pebbles.push_back({p.contours, p.photo_set, TruthVolume(p.photo_set)});
+  }
+  return pebbles;
+}
 
-  std::vector<vision::BatchFailure> failures = summary.failures;
-  const auto build_start = std::chrono::steady_clock::now();
-  const auto builds =
-      BuildAll(summary.pebbles, options.builder, batch.threads, progress_options, failures);
-  const double build_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
-  std::vector<clump::ClumpTemplate> clumps;
-  std::vector<geometry::ClumpBuild> built;
-  std::vector<std::optional<double>> truth_volumes;
-  for (std::size_t i = 0; i < builds.size(); ++i) {
-    if (!builds[i]) continue;
-    built.push_back(*builds[i]);
-    truth_volumes.push_back(TruthVolume(summary.pebbles[i].photo_set));
-  }
-  const auto validate_start = std::chrono::steady_clock::now();
-  const std::vector<geometry::TriangleMesh> meshes =
-      ValidateAll(built, options.validation, truth_volumes, batch.threads);
-  const double validate_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - validate_start).count();
-  std::vector<std::string> ids;
-  for (const auto& b : built) {
-    for (const std::string& flag : b.summary.flags) spdlog::warn("{}: {}", b.clump.id, flag);
-    for (const std::string& w : b.clump.validation->warnings) spdlog::warn("{}: {}", b.clump.id, w);
-    clumps.push_back(b.clump);
-    ids.push_back(b.clump.id);
-  }
-  if (!clumps.empty()) {
-    // With --add, the library's clumps first, as they were (their meshes read back from the
-    // library's own files, metres), then the new ones.
-    std::vector<clump::ClumpTemplate> all = clumps;
-    std::vector<std::string> all_ids = ids;
-    std::vector<geometry::TriangleMesh> all_meshes = meshes;
-    std::string source = fmt::format("photos: {}", options.photos.string());
-    std::string count_table = CountTableCsv(built);
-    if (earlier) {
-      all = earlier->clumps;
-      all.insert(all.end(), clumps.begin(), clumps.end());
-      all_ids.clear();
-      all_meshes.clear();
-      for (const auto& c : earlier->clumps) {
-        all_ids.push_back(c.id);
-        all_meshes.push_back(geometry::ReadMesh(options.output / "meshes" / (c.id + ".glb")));
+// `process CONTOURS`: a vision stage's `contours/` folder, written earlier, read back instead of
+// the photographs, and copied whole into the new library's `contours/` (its QA images, masks and
+// summary.csv as they were). An id twice, or one of the library's own file names, is a failure.
+std::vector<geometry::PebbleToBuild> ReadContoursStage(
+    const ProcessOptions& options,
+    const fs::path& contours_dir,
+    RunMetadata& meta,
+    std::vector<vision::BatchFailure>& failures) {
+  const auto start = std::chrono::steady_clock::now();
+  const vision::ContoursFolder read = vision::ReadContoursFolder(options.photos);
+  for (const auto& f : read.failures) failures.push_back({f.folder, f.message});
+  std::vector<geometry::PebbleToBuild> pebbles;
+  std::set<std::string> ids;
+  for (const auto& p : read.pebbles) {
+    const std::string& id = p.contours.id;
+    const std::string file = (p.folder / "contours.json").string();
+    try {
+      CheckIdNotReserved(file, "id", id, {"library", "metadata", "summary.csv", "metadata.json"});
+      if (!ids.insert(id).second) {
+        throw Error::BadValue(
+            file, "id", fmt::format("\"{}\"", id), "an id no other pebble of the folder has");
       }
-      all_ids.insert(all_ids.end(), ids.begin(), ids.end());
-      all_meshes.insert(all_meshes.end(), meshes.begin(), meshes.end());
-      source = fmt::format("{}; added: photos: {}", earlier->source, options.photos.string());
-      if (fs::is_regular_file(out / "count_table.csv")) {
-        count_table = AppendRows(ReadText(out / "count_table.csv"), count_table);
-      }
+    } catch (const Error& e) {
+      failures.push_back({p.folder, e.what()});
+      continue;
     }
-    // Clump files, then library.json last (WriteLibrary), then the tables and meshes.
-    clump::WriteLibrary(out, source, all);
-    WriteTextAtomically(out / "clumps.csv", ClumpsCsv(all));
-    WriteValidationTables(out, all, options.validation);
-    WriteLibraryMeshes(out / "meshes",
-                       geometry::MeshFormat::kGlb,
-                       all_ids,
-                       all_meshes,
-                       "m",
-                       earlier ? earlier->clumps.size() : 0);
-    WritePreviewMeshes(out / "meshes" / "preview", ids, meshes, batch.threads);
-    WriteTextAtomically(out / "count_table.csv", count_table);
-    for (const auto& b : built) {
-      WriteTextAtomically(out / "figures" / fmt::format("{}.svg", b.clump.id),
-                          geometry::ClumpFigureSvg(b));
+    // The photo set the contours were measured in, where it is still there, for its truth.json.
+    const fs::path photo_set = p.contours.view(vision::View::kFront).image.parent_path();
+    pebbles.push_back({p.contours, p.folder, TruthVolume(photo_set)});
+  }
+  fs::copy(options.photos, contours_dir, fs::copy_options::recursive);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  meta.timings_s = {{"contours read", seconds}};
+  meta.assumptions = {fmt::format(
+      "Contours read from {} (written earlier by the vision stage, whose own metadata.json is "
+      "copied with them into contours/): the photographs were not processed again, and the "
+      "vision stage's options do not apply.",
+      options.photos.string())};
+  meta.notes = {{"pebbles", pebbles.size()}, {"failures", failures.size()}};
+  fmt::print("{} pebbles' contours read in {:.2f} s from {}\n",
+             pebbles.size(),
+             seconds,
+             options.photos.string());
+  return pebbles;
+}
+
+}  // namespace
+
+int RunProcess(const Context& ctx, const ProcessOptions& options) {
+  CheckLibraryOutput(options.output, options.force, options.add);
+  options.builder.Validate();
+  options.validation.Validate();
+  const bool from_contours = vision::IsContoursFolder(options.photos);
+  if (from_contours && options.add) {
+    throw Error::BadField(options.photos.string(),
+                          "PHOTOS",
+                          "is a contours folder written earlier: --add takes photo sets; "
+                          "expected photo sets (or drop --add to build a new library from "
+                          "these contours)");
+  }
+  // --add: the library's clumps, every one of them read, with their meshes.
+  std::optional<geometry::EarlierLibrary> earlier;
+  if (options.add) earlier = geometry::ReadLibraryToAddTo(options.output);
+  // Everything is written in a staging folder beside the output and moved into place at the
+  // end: an error on the way leaves the output as it was, and a replaced library leaves no file
+  // of its own behind.
+  StagedFolder staged(options.output);
+  const fs::path out = staged.path();
+  if (earlier) {
+    // The library as it is, then the new pebbles written over the copy; its report page is
+    // left out (it would show the library without them: `pebbledem report` draws the new one).
+    for (const auto& entry : fs::directory_iterator(options.output)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "report.html") continue;
+      fs::copy(entry.path(), out / name, fs::copy_options::recursive);
     }
-    meta.timings_s.emplace_back("clump builder", build_s);
-    meta.timings_s.emplace_back("validation", validate_s);
-    meta.notes.emplace_back("clumps", all.size());
-    if (earlier) meta.notes.emplace_back("clumps_added", clumps.size());
+    std::error_code ec;
+    fs::remove_all(out / "figures" / "report", ec);
+  }
+  RunMetadata meta;
+  meta.command = "process";
+  meta.arguments = ctx.arguments;
+  meta.threads = ctx.threads;
+  std::vector<vision::BatchFailure> failures;
+  std::vector<std::string> taken_ids;
+  if (earlier) {
+    for (const auto& c : earlier->clumps) taken_ids.push_back(c.id);
+  }
+  const fs::path contours_dir = out / "contours";
+  const std::vector<geometry::PebbleToBuild> pebbles =
+      from_contours
+          ? ReadContoursStage(options, contours_dir, meta, failures)
+          : RunVisionStage(
+                ctx, options, earlier.has_value(), taken_ids, contours_dir, meta, failures);
+  const std::size_t sets = pebbles.size() + failures.size();
+
+  geometry::LibraryBuildOptions build;
+  build.builder = options.builder;
+  build.validation = options.validation;
+  build.threads = ctx.threads;
+  build.progress.quiet = ctx.quiet;
+  build.source =
+      fmt::format("{}: {}", from_contours ? "contours" : "photos", options.photos.string());
+  build.earlier = earlier;
+  const geometry::LibraryBuildSummary built = geometry::BuildLibrary(pebbles, out, build);
+  for (const auto& f : built.failures) failures.push_back({f.source, f.message});
+  for (const std::string& w : built.warnings) spdlog::warn("{}", w);
+  if (!built.built.empty()) {
+    meta.timings_s.emplace_back("clump builder", built.build_s);
+    meta.timings_s.emplace_back("validation", built.validate_s);
+    meta.notes.emplace_back("clumps", built.clumps_in_library);
+    if (earlier) meta.notes.emplace_back("clumps_added", built.built.size());
     meta.assumptions.push_back(fmt::format(
         "Clump builder {}: {} x {} circles, {} spheres at most, streamlining stops before the "
         "union loses {:.0f} % of its volume; IoU and volume figures on a voxel grid of "
@@ -394,26 +344,26 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
         options.validation.mesh_subdivisions));
     WriteRunMetadata(out / "metadata.json", meta);
     double mean_spheres = 0.0;
-    for (const auto& c : clumps) mean_spheres += static_cast<double>(c.spheres.size());
+    for (const auto& b : built.built) mean_spheres += static_cast<double>(b.clump.spheres.size());
     fmt::print("{} clumps ({}, {:.1f} spheres on average) in {:.2f} s: {}\n",
-               clumps.size(),
+               built.built.size(),
                ToString(options.builder.builder),
-               mean_spheres / static_cast<double>(clumps.size()),
-               build_s,
+               mean_spheres / static_cast<double>(built.built.size()),
+               built.build_s,
                (options.output / "library.json").string());
   }
   // Every photo set failed: an earlier library replaced (--force) or added to (--add) is kept
   // as it was rather than lost.
-  if (!clumps.empty() || !fs::exists(options.output / "library.json")) {
+  if (!built.built.empty() || !fs::exists(options.output / "library.json")) {
     const bool replacing = fs::exists(options.output / "library.json");
     staged.Commit(StagedFolder::Mode::kReplace);
     if (earlier) {
       fmt::print(
           "added {} clumps to the library in {} ({} in all; `pebbledem report {}` draws its page "
           "again)\n",
-          clumps.size(),
+          built.built.size(),
           options.output.string(),
-          earlier->clumps.size() + clumps.size(),
+          built.clumps_in_library,
           options.output.string());
     } else if (replacing) {
       fmt::print(
@@ -427,9 +377,10 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                   options.output.string());
   }
   if (!failures.empty()) {
-    spdlog::error("{} of {} photo sets failed:",
+    spdlog::error("{} of {} {} failed:",
                   failures.size(),
-                  summary.failures.size() + summary.pebbles.size());
+                  sets,
+                  from_contours ? "pebbles' contours" : "photo sets");
     for (const auto& f : failures) spdlog::error("  {}", Unstaged(f.message, staged));
     return 1;
   }

@@ -4,7 +4,7 @@ add_library(pebbledem_geometry STATIC
   src/clump_builder.cc src/clump_rasters.cc src/clump_views.cc src/clump_voxels.cc
   src/clump_measures.cc src/clump_spheres.cc src/clump_finish.cc src/clump_from_mesh.cc
   src/clump_figure.cc
-  src/mesh_cgal.cc src/mesh_io.cc src/validation.cc)
+  src/mesh_cgal.cc src/mesh_io.cc src/validation.cc src/library_build.cc src/library_files.cc)
 pebbledem_own_warnings(pebbledem_geometry)
 add_library(pebbledem::geometry ALIAS pebbledem_geometry)
 target_include_directories(pebbledem_geometry PUBLIC include)

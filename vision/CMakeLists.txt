@@ -2,13 +2,13 @@
 # or the solver (design.md, module table).
 # The photo-set description and the contour types: plain data, no OpenCV, so the clump builder
 # (which must not link OpenCV) can read the vision stage's results.
-add_library(pebbledem_vision_data STATIC src/photo_set.cc src/contour_types.cc)
+add_library(pebbledem_vision_data STATIC src/photo_set.cc src/contour_types.cc src/contour_read.cc)
 pebbledem_own_warnings(pebbledem_vision_data)
 add_library(pebbledem::vision_data ALIAS pebbledem_vision_data)
 target_include_directories(pebbledem_vision_data PUBLIC include)
 target_link_libraries(pebbledem_vision_data
   PUBLIC pebbledem::core Eigen3::Eigen
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
 add_library(pebbledem_vision STATIC
   src/contour.cc src/contour_io.cc src/image_io.cc src/batch.cc)

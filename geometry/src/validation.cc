@@ -2,12 +2,58 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "pebbledem/core/error.h"
 
 namespace pebbledem::geometry {
+
+namespace {
+
+// The checks, each in one place: JudgeValidation's flags and ValidateClump's warnings.
+bool IouPasses(double iou, const ValidationOptions& o) {
+  return iou >= o.min_silhouette_iou;
+}
+bool HullPasses(double error, const ValidationOptions& o) {
+  return error <= o.max_volume_excess_vs_visual_hull &&
+         error >= -o.max_volume_deficit_vs_visual_hull;
+}
+bool TruthPasses(double error, const ValidationOptions& o) {
+  return std::abs(error) <= o.max_volume_error_vs_truth;
+}
+bool HausdorffPasses(const std::optional<double>& distance_mm, double over_length, double length) {
+  return !distance_mm || *distance_mm <= over_length * length;
+}
+bool MeshVolumePasses(double error, const ValidationOptions& o) {
+  return std::abs(error) <= o.max_mesh_volume_error;
+}
+double MeshVolumeError(const clump::ClumpTemplate& c, const clump::MeshCheck& mesh) {
+  return mesh.volume_m3 / c.volume_m3 - 1.0;
+}
+
+}  // namespace
+
+ValidationVerdict JudgeValidation(const clump::ClumpTemplate& c, const ValidationOptions& o) {
+  ValidationVerdict verdict;
+  if (!c.validation) return verdict;
+  const clump::Validation& v = *c.validation;
+  verdict.silhouette_iou = IouPasses(v.silhouette_iou_front, o) &&
+                           IouPasses(v.silhouette_iou_left, o) &&
+                           IouPasses(v.silhouette_iou_top, o);
+  verdict.visual_hull = HullPasses(v.volume_error_vs_visual_hull, o);
+  verdict.truth = !v.volume_error_vs_truth || TruthPasses(*v.volume_error_vs_truth, o);
+  const double length = c.dimensions_mm.length;
+  verdict.hausdorff =
+      HausdorffPasses(
+          v.hausdorff_to_visual_hull_mm, o.max_hausdorff_to_visual_hull_over_length, length) &&
+      HausdorffPasses(v.hausdorff_to_truth_mm, o.max_hausdorff_to_truth_over_length, length);
+  const clump::MeshCheck mesh = v.mesh.value_or(clump::MeshCheck{});
+  verdict.mesh =
+      mesh.closed && !mesh.self_intersecting && MeshVolumePasses(MeshVolumeError(c, mesh), o);
+  return verdict;
+}
 
 void ValidationOptions::Validate() const {
   auto check = [](bool ok, const char* field, double value, const char* expected) {
@@ -63,8 +109,8 @@ TriangleMesh ValidateClump(ClumpBuild& build,
   if (!p.closed) warn("the union-of-spheres mesh is not closed");
   if (p.self_intersecting) warn("the union-of-spheres mesh intersects itself");
   const double volume_mm3 = c.volume_m3 * 1e9;
-  const double mesh_error = p.volume / volume_mm3 - 1.0;
-  if (std::abs(mesh_error) > o.max_mesh_volume_error) {
+  const double mesh_error = MeshVolumeError(c, check);
+  if (!MeshVolumePasses(mesh_error, o)) {
     warn(fmt::format("mesh volume {:+.2f} % against the union's exact volume (limit {:.0f} %)",
                      100.0 * mesh_error,
                      100.0 * o.max_mesh_volume_error));
@@ -85,12 +131,12 @@ TriangleMesh ValidateClump(ClumpBuild& build,
   for (const auto& [name, iou] : {std::pair{"front", v.silhouette_iou_front},
                                   std::pair{"left", v.silhouette_iou_left},
                                   std::pair{"top", v.silhouette_iou_top}}) {
-    if (iou < o.min_silhouette_iou) {
+    if (!IouPasses(iou, o)) {
       warn(fmt::format("silhouette IoU {:.3f} ({}) < {:.2f}", iou, name, o.min_silhouette_iou));
     }
   }
   const double e = v.volume_error_vs_visual_hull;
-  if (e > o.max_volume_excess_vs_visual_hull || e < -o.max_volume_deficit_vs_visual_hull) {
+  if (!HullPasses(e, o)) {
     warn(fmt::format("volume {:+.1f} % against the visual hull (expected {:+.0f} % to {:+.0f} %)",
                      100.0 * e,
                      -100.0 * o.max_volume_deficit_vs_visual_hull,
@@ -99,7 +145,7 @@ TriangleMesh ValidateClump(ClumpBuild& build,
   if (!truth_volume_mm3) truth_volume_mm3 = build.summary.truth_volume_mm3;
   if (truth_volume_mm3) {
     v.volume_error_vs_truth = volume_mm3 / *truth_volume_mm3 - 1.0;
-    if (std::abs(*v.volume_error_vs_truth) > o.max_volume_error_vs_truth) {
+    if (!TruthPasses(*v.volume_error_vs_truth, o)) {
       warn(fmt::format("volume {:+.1f} % against the true solid (limit {:.0f} %)",
                        100.0 * *v.volume_error_vs_truth,
                        100.0 * o.max_volume_error_vs_truth));
@@ -113,7 +159,8 @@ TriangleMesh ValidateClump(ClumpBuild& build,
     v.hausdorff_to_visual_hull_mm =
         ApproximateHausdorffDistance(mesh_mm, build.summary.visual_hull_surface_mm);
     const double limit = o.max_hausdorff_to_visual_hull_over_length * d.length;
-    if (*v.hausdorff_to_visual_hull_mm > limit) {
+    if (!HausdorffPasses(
+            v.hausdorff_to_visual_hull_mm, o.max_hausdorff_to_visual_hull_over_length, d.length)) {
       warn(fmt::format("Hausdorff distance {:.2f} mm to the visual hull > {:.2f} mm",
                        *v.hausdorff_to_visual_hull_mm,
                        limit));
@@ -122,7 +169,7 @@ TriangleMesh ValidateClump(ClumpBuild& build,
   if (!build.summary.truth_surface_mm.triangles.empty()) {
     v.hausdorff_to_truth_mm = ApproximateHausdorffDistance(mesh_mm, build.summary.truth_surface_mm);
     const double limit = o.max_hausdorff_to_truth_over_length * d.length;
-    if (*v.hausdorff_to_truth_mm > limit) {
+    if (!HausdorffPasses(v.hausdorff_to_truth_mm, o.max_hausdorff_to_truth_over_length, d.length)) {
       warn(fmt::format("Hausdorff distance {:.2f} mm to the imported mesh > {:.2f} mm",
                        *v.hausdorff_to_truth_mm,
                        limit));

@@ -253,6 +253,32 @@ check "process --add into a folder that holds no library: named" \
 run process "$work/photos2" -o "$work/lib" --add --force
 check "process --add --force: refused" test "$rc" -ne 0
 
+# --- process CONTOURS: a library built again from its contours/ folder, without the photographs:
+# the same clumps (volumes within 0.2 %: the curves are written to 1e-6 of the chord, the
+# outline to 1e-4 px; the builder's own grid is 1/100 of the length); a pebble whose
+# contours.json is bad is named with its field and the others are built; --add refused. ---
+run process "$work/lib/contours" -o "$work/rebuilt" --threads 2
+check "process CONTOURS: exit 0" test "$rc" -eq 0
+check "process CONTOURS: says it read contours" grep -q "2 pebbles' contours read" <<<"$out"
+check "process CONTOURS: the contours copied" test -s "$work/rebuilt/contours/ellipsoid-01/front_qa.png"
+same_volumes() {  # same_volumes A.csv B.csv: the same ids, each volume (column 7) within 0.2 %
+  join -t, <(tail -n +2 "$1" | cut -d, -f1,7 | sort) <(tail -n +2 "$2" | cut -d, -f1,7 | sort) |
+    awk -F, -v n="$(($(wc -l <"$1") - 1))" '{ d = $2 / $3 - 1; if (d < 0) d = -d; if (d <= 0.002) ok++ }
+      END { exit !(NR == n && ok == n) }'
+}
+check "process CONTOURS: the same clumps, volumes within 0.2 %"   same_volumes "$work/lib/clumps.csv" "$work/rebuilt/clumps.csv"
+cp -r "$work/lib/contours" "$work/badcontours"
+sed -i 's/"id": "ellipsoid-01"/"id": "..\/evil"/' "$work/badcontours/ellipsoid-01/contours.json"
+run process "$work/badcontours" -o "$work/rebuilt2"
+check "process CONTOURS, a bad id: exit 1" test "$rc" -eq 1
+check "process CONTOURS, a bad id: names file and field" \
+  grep -q "badcontours/ellipsoid-01/contours.json: id = \"../evil\": expected" <<<"$err"
+check "process CONTOURS, a bad id: the other pebble built" test -s "$work/rebuilt2/ellipsoid-02.json"
+check "process CONTOURS, a bad id: nothing of it written" test ! -e "$work/evil.json" -a ! -e "$work/rebuilt2/evil.json"
+run process "$work/lib/contours" -o "$work/lib" --add
+check "process CONTOURS --add: refused, saying why" \
+  grep -q "is a contours folder written earlier: --add takes photo sets" <<<"$err"
+
 # --- import: a mesh whose name is not a clump id, or is the library's own, or another mesh's, is
 # refused naming the file; the others make the library. ---
 run export "$samples/library" --subdivisions 0 --unit mm -o "$work/scans"

@@ -2,6 +2,7 @@
 // vision stage would hand them over, against the ellipsoid's dimensions and volume.
 #include "pebbledem/geometry/clump_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -12,6 +13,8 @@
 
 #include "../test_support.h"
 #include "pebbledem/clump/clump.h"
+#include "pebbledem/core/csv.h"
+#include "pebbledem/geometry/library_build.h"
 
 namespace pebbledem::geometry {
 namespace {
@@ -177,6 +180,75 @@ TEST(ClumpBuilder, FigureDrawsEachViewsSilhouetteAndEverySphere) {
   EXPECT_EQ(count("<path"), 3u);
   EXPECT_NE(svg.find(fmt::format("IoU {:.3f}", r.summary.iou[0])), std::string::npos);
   EXPECT_EQ(r.summary.spheres_mm.size(), r.clump.spheres.size());
+}
+
+// The library build (issue 23: in geometry, the command only wiring): two ellipsoids and a pebble
+// whose view has no height. The bad one is listed and the others go on; the folder reads back
+// as a library of the two, with their true volumes, and validation.csv's flags are the
+// JudgeValidation verdicts, which say "warn" exactly where a clump's status does.
+TEST(LibraryBuild, BuildsValidatesAndWritesTheLibraryAndListsAFailure) {
+  testing::TempDir dir;
+  const double l = 42, w = 30, h = 21;
+  const double volume = 4.0 / 3.0 * kPi * (l / 2) * (w / 2) * (h / 2);
+  std::vector<PebbleToBuild> pebbles(3);
+  pebbles[0] = {Ellipsoid(l, w, h), "set-a", volume};
+  pebbles[0].contours.id = "a";
+  pebbles[1] = {Ellipsoid(l, w, h), "set-flat", std::nullopt};
+  pebbles[1].contours.id = "flat";
+  for (double& z : pebbles[1].contours.views[0].z_upper) z = 0.0;
+  for (double& z : pebbles[1].contours.views[0].z_lower) z = 0.0;
+  // The true volume 10 % off: its truth check must warn.
+  pebbles[2] = {Ellipsoid(36, 24, 18), "set-b", 1.1 * (4.0 / 3.0 * kPi * 18 * 12 * 9)};
+  pebbles[2].contours.id = "b";
+  LibraryBuildOptions o;
+  o.threads = 2;
+  o.progress.quiet = true;
+  o.validation.mesh_subdivisions = 1;
+  o.source = "analytic";
+  const LibraryBuildSummary s = BuildLibrary(pebbles, dir.path(), o);
+  ASSERT_EQ(s.failures.size(), 1u);
+  EXPECT_EQ(s.failures[0].source, "set-flat");
+  EXPECT_NE(s.failures[0].message.find("set-flat: front view: the fitted outline has no height"),
+            std::string::npos)
+      << s.failures[0].message;
+  ASSERT_EQ(s.built.size(), 2u);
+  EXPECT_EQ(s.clumps_in_library, 2u);
+  const clump::Library lib = clump::ReadLibrary(dir.path());
+  ASSERT_EQ(lib.clumps.size(), 2u);
+  EXPECT_EQ(lib.source, "analytic");
+  EXPECT_EQ(lib.clumps[0].id, "a");
+  ASSERT_TRUE(lib.clumps[0].validation && lib.clumps[0].validation->volume_error_vs_truth);
+  // The union against the ellipsoid's exact volume: the builder's 3 % (the test above).
+  EXPECT_NEAR(*lib.clumps[0].validation->volume_error_vs_truth, 0.0, 0.03);
+  EXPECT_NEAR(*lib.clumps[1].validation->volume_error_vs_truth, 1.0 / 1.1 - 1.0, 0.03);
+  for (const char* f : {"clumps.csv",
+                        "count_table.csv",
+                        "validation_thresholds.csv",
+                        "meshes/a.glb",
+                        "meshes/b.glb",
+                        "meshes/library.glb",
+                        "meshes/preview/a.glb",
+                        "figures/a.svg",
+                        "figures/b.svg"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / f)) << f;
+  }
+  const auto rows = ReadCsvCells(dir / "validation.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  const auto& header = rows[0];
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const clump::ClumpTemplate& c = lib.clumps[r - 1];
+    const ValidationVerdict v = JudgeValidation(c, o.validation);
+    EXPECT_EQ(rows[r][col("truth_flag")], v.truth ? "pass" : "warn") << c.id;
+    EXPECT_EQ(rows[r][col("iou_flag")], v.silhouette_iou ? "pass" : "warn") << c.id;
+    EXPECT_EQ(rows[r][col("mesh_flag")], v.mesh ? "pass" : "warn") << c.id;
+    const bool all = v.silhouette_iou && v.visual_hull && v.truth && v.hausdorff && v.mesh;
+    EXPECT_EQ(c.validation->status, all ? "pass" : "warn") << c.id;
+  }
+  EXPECT_EQ(rows[2][col("truth_flag")], "warn");
+  EXPECT_EQ(rows[1][col("truth_flag")], "pass");
 }
 
 TEST(ClumpBuilder, BadOptionsAreNamed) {

@@ -14,6 +14,7 @@
 #include "pebbledem/core/error.h"
 #include "pebbledem/vision/batch.h"
 #include "pebbledem/vision/contour.h"
+#include "pebbledem/vision/contour_read.h"
 #include "pebbledem/vision/synthetic_photo.h"
 #include "truth_mask.h"
 
@@ -365,6 +366,87 @@ TEST(Batch, WritesCurvesMasksAndQaImagesPerView) {
     EXPECT_NEAR(
         cv::countNonZero(mask), s.pebbles[0].contours.view(ViewFromString(view)).area_px, 0.5);
   }
+}
+
+// What the vision stage wrote reads back as it was measured (issue 23: `process` from a
+// contours/ folder): the JSON's numbers exactly, the curves to the 1e-6 units they are written
+// to, the outline to 1e-4 px.
+TEST(ContoursRead, AWrittenPebbleReadsBackAsItWasMeasured) {
+  TempDir dir;
+  const BatchSummary s = RunBatch(dir, MakeSet(dir, "p"));
+  ASSERT_EQ(s.pebbles.size(), 1u);
+  const PebbleContours& written = s.pebbles[0].contours;
+  const PebbleContours read = ReadContours(dir / "out" / "p");
+  EXPECT_EQ(read.id, written.id);
+  EXPECT_EQ(read.length_mm, written.length_mm);
+  EXPECT_EQ(read.width_mm, written.width_mm);
+  EXPECT_EQ(read.height_mm, written.height_mm);
+  EXPECT_EQ(read.warnings, written.warnings);
+  for (const View view : kViewNames.Values()) {
+    const ViewContour& a = written.view(view);
+    const ViewContour& b = read.view(view);
+    EXPECT_EQ(b.view, view);
+    EXPECT_EQ(b.segmentation, a.segmentation);
+    EXPECT_EQ(b.mm_per_pixel, a.mm_per_pixel);
+    EXPECT_NEAR(b.mm_per_unit(), a.mm_per_unit(), 1e-12 * a.mm_per_unit());
+    EXPECT_EQ(b.area_px, a.area_px);
+    ASSERT_EQ(b.x.size(), a.x.size());
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+      EXPECT_NEAR(b.x[i], a.x[i], 1e-6);
+      EXPECT_NEAR(b.z_upper[i], a.z_upper[i], 1e-6);
+      EXPECT_NEAR(b.z_lower[i], a.z_lower[i], 1e-6);
+    }
+    ASSERT_EQ(b.outline_px.size(), a.outline_px.size());
+    for (std::size_t i = 0; i < a.outline_px.size(); ++i) {
+      EXPECT_LE((b.outline_px[i] - a.outline_px[i]).norm(), 1e-4);
+    }
+  }
+}
+
+// A contours folder is untrusted input: each bad value is named with its file and field, and a
+// folder with one bad pebble still gives the good one.
+TEST(ContoursRead, EachBadValueIsNamedAndTheFolderGoesOn) {
+  TempDir dir;
+  MakeSet(dir, "a");
+  MakeSet(dir, "b");
+  const BatchSummary s = RunBatch(dir, dir.path());
+  ASSERT_EQ(s.pebbles.size(), 2u);
+  const fs::path a = dir / "out" / "a", json = a / "contours.json";
+  const std::string good = ReadFile(json);
+  auto expect_refused =
+      [&](const std::string& from, const std::string& to, const std::string& said) {
+        std::string edited = good;
+        const std::size_t at = edited.find(from);
+        ASSERT_NE(at, std::string::npos) << from;
+        WriteFile(json, edited.replace(at, from.size(), to));
+        const std::string message = ErrorOf([&] { ReadContours(a); });
+        EXPECT_NE(message.find(said), std::string::npos) << message;
+        WriteFile(json, good);
+      };
+  expect_refused("\"id\": \"a\"", "\"id\": \"../a\"", "contours.json: id = \"../a\": expected");
+  expect_refused("\"mm_per_pixel\": ", "\"mm_per_pixel\": -", "views.front.mm_per_pixel = -");
+  expect_refused("\"format_version\": 1", "\"format_version\": 2", "format_version: expected 1");
+  expect_refused("\"segmentation\": \"", "\"segmentation\": \"x", "views.front.segmentation");
+  // The curves must rise in x; the outline file must be there.
+  const std::string curves = ReadFile(a / "top_curves.csv");
+  const std::size_t second = curves.find('\n', curves.find('\n') + 1) + 1;
+  WriteFile(a / "top_curves.csv",
+            curves.substr(0, second) + "0,0,0,0,0,0\n" + curves.substr(second));
+  std::string message = ErrorOf([&] { ReadContours(a); });
+  EXPECT_NE(message.find("top_curves.csv: x_units (line 3) = 0: expected more than"),
+            std::string::npos)
+      << message;
+  WriteFile(a / "top_curves.csv", curves);
+  fs::remove(a / "left_outline.csv");
+  message = ErrorOf([&] { ReadContours(a); });
+  EXPECT_NE(message.find("left_outline.csv: is missing"), std::string::npos) << message;
+  const ContoursFolder folder = ReadContoursFolder(dir / "out");
+  ASSERT_EQ(folder.pebbles.size(), 1u);
+  EXPECT_EQ(folder.pebbles[0].contours.id, "b");
+  ASSERT_EQ(folder.failures.size(), 1u);
+  EXPECT_EQ(folder.failures[0].folder, a);
+  EXPECT_TRUE(IsContoursFolder(dir / "out"));
+  EXPECT_FALSE(IsContoursFolder(dir / "a"));
 }
 
 TEST(Batch, DuplicateIdsAreRefusedForTheLaterFolder) {

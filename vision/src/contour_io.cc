@@ -1,4 +1,5 @@
-// Writing a pebble's contours: the JSON summary, the sampled curves, the masks and the QA images.
+// Writing a pebble's contours: the JSON summary, the sampled curves, the outline, the masks and the
+// QA images.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -32,6 +33,14 @@ std::string CurvesCsv(const ViewContour& v) {
                        v.z_upper[i] * mm,
                        v.z_lower[i] * mm);
   }
+  return out.str();
+}
+
+// The detected outer outline in image pixels, as the clump builder reads it (its silhouette).
+std::string OutlineCsv(const ViewContour& v) {
+  std::ostringstream out;
+  out << "x_px,y_px\n";
+  for (const Vector2d& p : v.outline_px) out << fmt::format("{:.4f},{:.4f}\n", p.x(), p.y());
   return out.str();
 }
 
@@ -184,6 +193,7 @@ void WriteContours(const PebbleContours& contours, const fs::path& folder) {
         v.mask.height, v.mask.width, CV_8U, const_cast<std::uint8_t*>(v.mask.pixels.data()));
     WriteImage(folder / (name + "_mask.png"), mask * 255, {cv::IMWRITE_PNG_BILEVEL, 1});
     WriteTextAtomically(folder / (name + "_curves.csv"), CurvesCsv(v));
+    WriteTextAtomically(folder / (name + "_outline.csv"), OutlineCsv(v));
     const cv::Mat qa = QaImage(v);
     WriteImage(folder / (name + "_qa.png"), qa);
     // A small copy for pages that show many pebbles (the report): 480 px wide, JPEG.
@@ -211,6 +221,7 @@ void WriteContours(const PebbleContours& contours, const fs::path& folder) {
         {"sigma_px", v.sigma_px},
         {"log_noise_spread", v.noise_spread},
         {"curves", name + "_curves.csv"},
+        {"outline", name + "_outline.csv"},
         {"mask", name + "_mask.png"},
         {"qa_image", name + "_qa.png"},
         {"qa_thumbnail", name + "_qa_small.jpg"}};

@@ -32,6 +32,18 @@ struct ValidationOptions {
   void Validate() const;  // throws pebbledem::Error naming the field and bound
 };
 
+// Each check's verdict on a validated clump (ValidateClump's figures) against `options`: the one
+// judgement that ValidateClump's warnings and the library's validation.csv flags both state.
+struct ValidationVerdict {
+  bool silhouette_iou = true;  // every view's IoU at least min_silhouette_iou
+  bool visual_hull = true;     // the volume within the excess and deficit against the hull
+  bool truth = true;           // |volume error| against the truth within its limit (or no truth)
+  bool hausdorff = true;       // to the visual hull and to an imported mesh, where measured
+  bool mesh = true;            // closed, not self-intersecting, its volume within its limit
+};
+ValidationVerdict JudgeValidation(const clump::ClumpTemplate& clump,
+                                  const ValidationOptions& options);
+
 // Meshes the clump's union of spheres in its body frame (metres), measures and checks it, and
 // fills build.clump.validation: mesh, shape, Hausdorff distances, volume against the truth
 // (`truth_volume_mm3`, or the summary's for a mesh import), status and warnings. Returns the
