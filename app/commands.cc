@@ -1,7 +1,6 @@
 #include "commands.h"
 #include "pebbledem/report/report.h"
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,13 +31,6 @@ namespace pebbledem::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The process's peak resident memory so far (getrusage reports kilobytes on Linux).
-double PeakResidentMegabytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -463,7 +455,6 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
                           "another run's folder than -o (the run writes its own specimen/)");
   }
   if (sim.engine == "liggghts") return RunSimulateLiggghts(ctx, sim);
-  const auto start = std::chrono::steady_clock::now();
   const fs::path run = sim.run;
   const fs::path config_path = sim.resume ? run / "config.toml" : sim.config;
   if (sim.resume && fs::exists(run / "metadata.json")) {
@@ -531,6 +522,8 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
       : specimen.empty()
           ? solver::CompressionTest(options, lib, run, hooks)
           : solver::CompressionTest::FromSpecimen(options, lib, specimen, run, hooks);
+  test.SetInvocation(
+      {.arguments = ctx.arguments, .threads = ctx.threads, .config_toml = config.EffectiveToml()});
   ArmStopHint(run);
   const solver::CompressionTestSummary summary = test.Run();
   DisarmStopHint();
@@ -538,52 +531,6 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
   for (const auto& w : summary.warnings) spdlog::warn("{}", w);
 
   const solver::SpecimenReport& sp = summary.specimen;
-  RunMetadata meta = SimulateMetadata(ctx, options, config);
-  meta.timings_s = summary.timings_s;
-  meta.timings_s.emplace_back("total", SecondsSince(start));
-  meta.assumptions = summary.assumptions;
-  // Numbers as numbers, in the units their keys name (metadata format 2).
-  meta.notes = {{"resumed", sim.resume},  // timings are this session's when true
-                {"specimen_from",
-                 specimen.empty() ? std::string("this run")
-                                  : fs::absolute(sim.specimen).lexically_normal().string()},
-                {"clumps", sp.clumps},
-                {"spheres", sp.spheres},
-                {"clumps_removed_by_levelling", sp.clumps_removed_by_levelling},
-                {"surface_mean_mm", 1e3 * sp.surface_mean_m},
-                {"surface_max_mm", 1e3 * sp.surface_max_m},
-                {"porosity", sp.porosity},
-                {"porosity_layer", sp.porosity_layer},
-                {"porosity_interior", sp.porosity_interior},
-                {"porosity_bulk", sp.porosity_bulk},
-                {"target_porosity", options.target_porosity},
-                {"making_friction", sp.making_friction},
-                {"making_wall_friction", sp.making_wall_friction},
-                {"surface_mean_under_plate_mm", 1e3 * sp.surface_mean_under_plate_m},
-                {"surface_std_under_plate_mm", 1e3 * sp.surface_std_under_plate_m},
-                {"lid_peak_pressure_kPa", sp.lid_peak_pressure_kPa},
-                {"plate_zero_mm", 1e3 * sp.plate_zero_m},
-                {"plate_gap_mm", 1e3 * sp.plate_gap_m},
-                {"first_contact_penetration_mm", summary.first_contact_penetration_mm},
-                {"plate_pebbles", summary.plate_pebbles},
-                {"floor_pebble_share_max", summary.floor_pebble_share_max},
-                {"max_overlap_fraction", summary.max_overlap_fraction},
-                {"coordination_number", sp.coordination_number},
-                {"floor_force_over_weight", sp.floor_force_over_weight},
-                {"peak_pressure_kPa", summary.peak_pressure_kPa},
-                {"inertial_number", summary.inertial_number},
-                {"quasi_static", summary.quasi_static},
-                {"time_step_deposition_s", summary.time_step_deposition_s},
-                {"time_step_test_s", summary.time_step_test_s},
-                {"steps", summary.steps},
-                {"peak_resident_MB", PeakResidentMegabytes()},
-                {"mean_diameter_mm", 1e3 * sp.mean_diameter_m}};
-  for (const auto& [stage, line] : summary.solver_profile) {
-    meta.notes.emplace_back("solver_profile " + stage, line);
-  }
-  meta.warnings = summary.warnings;
-  meta.validity = RunMetadata::Validity{summary.valid, summary.invalid_reasons};
-  WriteRunMetadata(run / "metadata.json", meta);
   if (guard) guard->Keep();
 
   fmt::print(

@@ -74,7 +74,7 @@ pebbledem_add_test(solver_slow_test MODULE solver SLOW
   LIBS pebbledem::solver)
 pebbledem_add_test(compression_slow_test MODULE solver SLOW
   SOURCES solver/compression_test_slow_test.cc
-  LIBS pebbledem::solver)
+  LIBS pebbledem::solver nlohmann_json::nlohmann_json)
 
 pebbledem_add_test(study_test MODULE study
   SOURCES study/study_test.cc

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <ctime>
 
+#include <sys/resource.h>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +35,12 @@ std::string UtcNow() {
                      tm.tm_sec);
 }
 }  // namespace
+
+double PeakResidentMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
 
 void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& metadata) {
   nlohmann::ordered_json j;

@@ -35,6 +35,7 @@
 #include "pebbledem/core/check.h"
 #include "pebbledem/core/enum_names.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
 #include "pebbledem/solver/micro_analysis.h"
 #include "pebbledem/solver/scene.h"
 #include "pebbledem/solver/vtk.h"
@@ -144,6 +145,9 @@ struct CompressionTest::Impl {
   const clump::Library* library = nullptr;
   fs::path run;
   CompressionTestHooks hooks;
+  RunInvocation invocation;
+  bool resumed = false;  // Resume: the metadata's timings are this session's
+  std::chrono::steady_clock::time_point created = std::chrono::steady_clock::now();
 
   Scene scene{SceneOptions{}};
   std::mt19937_64 rng;
@@ -389,6 +393,8 @@ struct CompressionTest::Impl {
   void ReadCheckpoint();
 
   CompressionTestSummary Summary() const;
+  // The run folder's metadata.json (run_metadata.cc).
+  RunMetadata Metadata(const CompressionTestSummary& summary) const;
 };
 
 }  // namespace pebbledem::solver

@@ -132,6 +132,7 @@ CompressionTest CompressionTest::Resume(const CompressionTestOptions& options,
   impl->run = std::move(run_folder);
   impl->hooks = std::move(hooks);
   impl->ReadCheckpoint();
+  impl->resumed = true;
   return CompressionTest(std::move(impl));
 }
 
@@ -177,6 +178,10 @@ bool CompressionTest::SameSpecimen(const CompressionTestOptions& a,
 bool CompressionTest::HasCheckpoint(const fs::path& run_folder) {
   return fs::exists(run_folder / "checkpoint" / "driver.json") ||
          fs::exists(run_folder / "checkpoint.old" / "driver.json");
+}
+
+void CompressionTest::SetInvocation(RunInvocation invocation) {
+  impl_->invocation = std::move(invocation);
 }
 
 CompressionTestSummary CompressionTest::Run() {
@@ -232,6 +237,7 @@ CompressionTestSummary CompressionTest::Run() {
   }
   const CompressionTestSummary summary = m.Summary();
   WriteTextAtomically(m.run / "specimen.json", ToJson(summary.specimen).dump(2) + "\n");
+  WriteRunMetadata(m.run / "metadata.json", m.Metadata(summary));
   return summary;
 }
 

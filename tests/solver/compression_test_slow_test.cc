@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../test_support.h"
 #include "pebbledem/solver/micro_analysis.h"
@@ -29,6 +30,7 @@ namespace pebbledem::solver {
 namespace {
 
 namespace fs = std::filesystem;
+using pebbledem::testing::ReadFile;
 using pebbledem::testing::TempDir;
 
 std::vector<std::vector<double>> ReadCsv(const fs::path& file) {
@@ -66,6 +68,19 @@ TEST(CompressionTest, AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain) 
   CompressionTest test(o, lib, dir.path());
   const CompressionTestSummary s = test.Run();
   EXPECT_GT(s.specimen.clumps, 100);
+  // The run folder is whole without the command (issue 23): metadata.json written by the test,
+  // its figures the summary's, no command line (a program that gave none).
+  {
+    const nlohmann::json meta = nlohmann::json::parse(ReadFile(dir / "metadata.json"));
+    EXPECT_EQ(meta["command"], "simulate");
+    EXPECT_TRUE(meta["arguments"].empty());
+    EXPECT_EQ(meta["seed"], o.seed);
+    EXPECT_EQ(meta["notes"]["clumps"], s.specimen.clumps);
+    EXPECT_EQ(meta["notes"]["plate_pebbles"], s.plate_pebbles);
+    EXPECT_EQ(meta["notes"]["resumed"], false);
+    EXPECT_EQ(meta["validity"]["valid"], s.valid);
+    EXPECT_EQ(meta["validity"]["reasons"].size(), s.invalid_reasons.size());
+  }
   // Statics (the issue's 1 %): the bed at rest presses the floor with its weight.
   EXPECT_NEAR(s.specimen.floor_force_over_weight, 1.0, 0.01);
   // Rained, levelled: the surface within a pebble of the layer, a random loose packing.

@@ -62,6 +62,9 @@ struct RunMetadata {
 // The readers (a run's verdict, whether a folder holds a finished run) read either.
 constexpr int kRunMetadataFormatVersion = 2;
 
+// The process's peak resident memory so far, MB (getrusage; Linux reports kilobytes).
+double PeakResidentMegabytes();
+
 // Writes `metadata` as JSON (with format_version, version, git revision and UTC start time),
 // atomically.
 void WriteRunMetadata(const std::filesystem::path& path, const RunMetadata& metadata);

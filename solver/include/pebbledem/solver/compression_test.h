@@ -114,6 +114,15 @@ struct CompressionTestHooks {
   std::function<void(std::string_view stage, double stage_fraction, std::int64_t step)> on_chunk;
 };
 
+// Who runs a test, for its run folder's metadata.json: the command line, the threads and the
+// configuration's text. A program that gives none gets a metadata.json with its own thread
+// count, no command line and no configuration text (its config.toml is its own to write).
+struct RunInvocation {
+  std::vector<std::string> arguments;
+  int threads = 0;  // 0: OpenMP's
+  std::string config_toml;
+};
+
 class CompressionTest {
  public:
   // A new run in `run_folder` (created if needed). Throws pebbledem::Error for an empty library.
@@ -144,8 +153,13 @@ class CompressionTest {
   CompressionTest(CompressionTest&&) noexcept;
   CompressionTest& operator=(CompressionTest&&) noexcept;
 
-  // Runs the remaining stages and writes the run folder's results. Throws InstabilityError or
-  // pebbledem::Error; what was written before stays.
+  // Who runs it (the metadata's command line, threads and configuration).
+  void SetInvocation(RunInvocation invocation);
+
+  // Runs the remaining stages and writes the run folder's results, metadata.json last (the
+  // specimen, the curve's summary, the verdict, the timings and assumptions; a folder with it
+  // holds a finished run). Throws InstabilityError or pebbledem::Error; what was written before
+  // stays.
   CompressionTestSummary Run();
 
   // True if `run_folder` holds the restart files of a run.
