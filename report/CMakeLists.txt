@@ -8,7 +8,8 @@
 option(PEBBLEDEM_VIEWER "Bundle the report page's 3D viewer (needs npm and the npm registry)" ON)
 find_program(PEBBLEDEM_NPM npm)
 
-add_library(pebbledem_report STATIC src/figure.cc src/report.cc)
+add_library(pebbledem_report STATIC src/figure.cc src/report.cc src/page.cc src/run_files.cc
+  src/series.cc src/run_page.cc src/library_page.cc src/study_page.cc)
 pebbledem_own_warnings(pebbledem_report)
 add_library(pebbledem::report ALIAS pebbledem_report)
 target_include_directories(pebbledem_report PUBLIC include PRIVATE src)
