@@ -1,4 +1,5 @@
-add_executable(pebbledem main.cc commands.cc meshes.cc process.cc study_commands.cc)
+add_executable(pebbledem main.cc cli.cc commands.cc meshes.cc process.cc study_commands.cc
+  report_command.cc)
 pebbledem_own_warnings(pebbledem)
 target_compile_definitions(pebbledem PRIVATE
   PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "cli.h"
 #include "pebbledem/report/report.h"
 
 #include <unistd.h>
@@ -659,6 +660,74 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
       "the README)\n",
       options.output.string());
   return 0;
+}
+
+Subcommand AddSimulateCommand(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto resume = std::make_shared<std::filesystem::path>();
+  auto print_config = std::make_shared<bool>(false);
+  auto* cmd = app.add_subcommand(
+      "simulate", "Open-top box compression test on a clump library (paper, section 2.2)");
+  auto* sim_config = cmd->add_option("CONFIG", o->config, "Run configuration (TOML)");
+  auto* sim_output = cmd->add_option("-o,--output", o->run, "Run folder to write");
+  auto* sim_resume_opt = cmd->add_option(
+      "--resume", *resume, "Continue the run in this folder from its restart files");
+  sim_resume_opt->excludes(sim_config)->excludes(sim_output);
+  cmd->add_option("--specimen",
+                  o->specimen,
+                  "Press the specimen this run folder made (its specimen/) instead of making "
+                  "one; CONFIG may differ from that run's in the plate, the friction, the "
+                  "compression's records and the verdict")
+      ->excludes(sim_resume_opt);
+  cmd->add_flag("--print-config",
+                *print_config,
+                "Print the configuration with every key and its default filled in (of CONFIG, "
+                "or the defaults alone without it) and stop")
+      ->excludes(sim_resume_opt)
+      ->excludes(sim_output);
+  cmd->add_flag("--force", o->force, "Overwrite a run folder that already holds a run");
+  cmd->add_flag("--no-limits",
+                o->no_limits,
+                "Run even when the estimate passes 5e6 spheres or 1e8 compression steps");
+  cmd->add_option("--engine",
+                  o->engine,
+                  "embedded (pebbledem's solver) or liggghts (LIGGGHTS-PUBLIC under MPI: the "
+                  "deck in RUN/liggghts/, its output converted into RUN's files)")
+      ->check(CLI::IsMember({"embedded", "liggghts"}))
+      ->capture_default_str();
+  cmd->add_option("--np", o->processes, "MPI processes for --engine liggghts")
+      ->check(NumberFrom(0.0, false))
+      ->capture_default_str();
+  cmd->add_flag(
+      "--deck-only", o->deck_only, "With --engine liggghts: write the deck, do not run it");
+  cmd->add_flag("--convert-only",
+                o->convert_only,
+                "With --engine liggghts: convert the LIGGGHTS output already in "
+                "RUN/liggghts (a deck run elsewhere, e.g. on a cluster) into RUN's files");
+  return {cmd, [o, resume, print_config](const Context& ctx) {
+            if (*print_config) {
+              std::fputs(SimulateConfigText(o->config).c_str(), stdout);
+              return 0;
+            }
+            SimulateOptions sim = *o;
+            if (!resume->empty()) {
+              sim.run = *resume;
+              sim.resume = true;
+            } else if ((sim.config.empty() && !sim.convert_only) || sim.run.empty()) {
+              spdlog::error("simulate: give CONFIG and -o RUN, or --resume RUN");
+              return 1;
+            }
+            return RunSimulate(ctx, sim);
+          }};
+}
+
+Subcommand AddDemoCommand(CLI::App& app) {
+  auto o = std::make_shared<DemoOptions>();
+  auto* cmd = app.add_subcommand(
+      "demo", "Run the whole chain on the shipped samples and write the results to a folder");
+  cmd->add_option("-o,--output", o->output, "Output folder")->capture_default_str();
+  cmd->add_option("--samples", o->samples, "The samples folder")->capture_default_str();
+  return {cmd, [o](const Context& ctx) { return RunDemo(ctx, *o); }};
 }
 
 }  // namespace pebbledem::app

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "commands.h"
 #include "pebbledem/clump/peer_templates.h"
 #include "pebbledem/core/atomic_file.h"
@@ -436,6 +438,68 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     return 1;
   }
   return 0;
+}
+
+Subcommand AddExportCommand(CLI::App& app) {
+  auto o = std::make_shared<ExportOptions>();
+  auto* cmd = app.add_subcommand(
+      "export",
+      "Clump library to meshes (STL, OBJ, PLY, glTF: each clump, all on a grid, a bed) or to "
+      "clump templates for other DEM codes (CSV, LIGGGHTS, Yade)");
+  cmd->add_option("LIBRARY", o->library, "Clump library folder")->required();
+  cmd->add_option("--format",
+                  o->format,
+                  "Mesh format (stl, obj, ply, glb), or clump templates for other DEM codes "
+                  "(csv, liggghts, yade)")
+      ->check(CLI::IsMember({"stl", "obj", "ply", "glb", "csv", "liggghts", "yade"}))
+      ->capture_default_str();
+  cmd->add_option("--only", o->only, "These clump ids alone (comma-separated)")->delimiter(',');
+  cmd->add_option("--density",
+                  o->density_kg_m3,
+                  "Clump templates: the density of their masses and inertia, kg/m3")
+      ->check(NumberFrom(0.0, false))
+      ->capture_default_str();
+  cmd->add_option("-o,--output",
+                  o->output,
+                  "Folder to write (default: LIBRARY/meshes; templates: LIBRARY/templates/FORMAT)");
+  cmd->add_option("--unit", o->unit, "Length unit of the meshes")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  cmd->add_option("--subdivisions",
+                  o->subdivisions,
+                  "Refinements of the union-of-spheres mesh (each about x4 triangles)")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
+  cmd->add_option(
+      "--bed",
+      o->bed,
+      "Also the placed bed: a run folder (its specimen_clumps.csv) or such a CSV, as one scene");
+  return {cmd, [o](const Context& ctx) { return RunExport(ctx, *o); }};
+}
+
+Subcommand AddImportCommand(CLI::App& app) {
+  auto o = std::make_shared<ImportOptions>();
+  auto* cmd = app.add_subcommand(
+      "import", "Closed meshes (STL, OBJ, PLY, glTF: 3D scans of pebbles) to a clump library");
+  cmd->add_option("MESHES", o->meshes, "Mesh files, one pebble each")->required();
+  cmd->add_option("-o,--output", o->output, "Library folder to write (a new one)")->required();
+  cmd->add_flag("--force", o->force, "Replace the library already in the output folder, whole");
+  cmd->add_option("--unit", o->unit, "Length unit of the meshes")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  cmd->add_option("--max-triangles",
+                  o->max_triangles,
+                  "Refuse a mesh file that declares more triangles (a PLY header, a binary "
+                  "STL's count), before reading it")
+      ->check(NumberFrom(0.0, false))
+      ->capture_default_str();
+  cmd->add_option("--spheres", o->builder.target_spheres, "Spheres per clump")
+      ->capture_default_str();
+  cmd->add_option("--voxels",
+                  o->builder.voxels_along_length,
+                  "Voxels along the length for the sphere placement")
+      ->capture_default_str();
+  return {cmd, [o](const Context& ctx) { return RunImport(ctx, *o); }};
 }
 
 }  // namespace pebbledem::app

@@ -3,6 +3,7 @@
 // (geometry::BuildLibrary). A bad photo set is listed at the end and the others go on.
 #include <chrono>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "commands.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
@@ -385,6 +387,88 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
     return 1;
   }
   return 0;
+}
+
+Subcommand AddProcessCommand(CLI::App& app) {
+  auto o = std::make_shared<ProcessOptions>();
+  auto& edge = o->contour.edge;
+  auto* cmd = app.add_subcommand(
+      "process",
+      "Photo sets (front/left/top + pebble.toml), or their contours, to a clump library");
+  cmd->add_option("PHOTOS",
+                  o->photos,
+                  "A photo-set folder, a folder of them, or a library's contours/ folder")
+      ->required();
+  cmd->add_option("-o,--output", o->output, "Library folder to write (a new one)")->required();
+  auto* cmd_force =
+      cmd->add_flag("--force", o->force, "Replace the library already in the output folder, whole");
+  cmd->add_flag("--add",
+                o->add,
+                "Add the photo sets' clumps to the library already in the output folder (its "
+                "clumps kept; an id it holds is refused)")
+      ->excludes(cmd_force);
+  cmd->add_option("--sigma",
+                  edge.sigma_px,
+                  "LoG sigma in pixels (0: min(width, height) / 450, at least 1.2)")
+      ->capture_default_str();
+  cmd->add_option("--high-threshold",
+                  edge.high_threshold,
+                  "Edge hysteresis, start (x the gradient's robust spread)")
+      ->capture_default_str();
+  cmd->add_option("--low-threshold",
+                  edge.low_threshold,
+                  "Edge hysteresis, continue (x the gradient's robust spread)")
+      ->capture_default_str();
+  cmd->add_option("--max-megapixels",
+                  o->contour.max_megapixels,
+                  "Refuse photographs above this many million pixels, before decoding them")
+      ->capture_default_str();
+  cmd->add_flag(
+      "!--no-region-step",
+      edge.region_fallback,
+      "Where the LoG outline does not close, fail the view (default: find the pebble by its "
+      "colour, a chromaticity seed refined by GrabCut)");
+  cmd->add_flag("!--no-colour-check",
+                edge.colour_check,
+                "Keep a closed LoG outline as it is (default: on a colour photograph, keep it "
+                "where the region step agrees; a grey stone's outline on grey card takes in "
+                "the halo where it meets the sheet)");
+  cmd->add_option("--max-edge-blur",
+                  edge.max_edge_blur_px,
+                  "Edges softer than this (px) are shadow, not pebble (0: max(3, 1.5 sigma))")
+      ->capture_default_str();
+  cmd->add_option("--samples", o->contour.samples, "Points per sampled curve, x = 0..100")
+      ->capture_default_str();
+  auto builder_name = std::make_shared<std::string>("three-view");
+  cmd->add_option(
+         "--builder", *builder_name, "Clump builder: three-view (the paper's) or visual-hull")
+      ->check(CLI::IsMember(geometry::kBuilderNames.Names()))
+      ->capture_default_str();
+  auto& builder = o->builder;
+  cmd->add_option("--spheres", builder.target_spheres, "Target sphere count per clump")
+      ->capture_default_str();
+  cmd->add_option("--circles-front",
+                  builder.circles_front,
+                  "Circles of eq. (2) in the front view (slices along X)")
+      ->capture_default_str();
+  cmd->add_option("--circles-left",
+                  builder.circles_left,
+                  "Circles of eq. (2) in the left view (spheres per slice)")
+      ->capture_default_str();
+  cmd->add_option("--volume-tolerance",
+                  builder.volume_tolerance,
+                  "Streamlining keeps at least 1 - this of the union's volume")
+      ->capture_default_str();
+
+  cmd->add_option("--mesh-subdivisions",
+                  o->validation.mesh_subdivisions,
+                  "Refinements of the CGAL union-of-spheres mesh used for validation")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
+  return {cmd, [o, builder_name](const Context& ctx) {
+            o->builder.builder = geometry::BuilderFromString(*builder_name);
+            return RunProcess(ctx, *o);
+          }};
 }
 
 }  // namespace pebbledem::app

@@ -9,12 +9,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "cli.h"
 #include "commands.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
@@ -222,6 +224,67 @@ int RunStudy(const Context& ctx, const StudyCommandOptions& options) {
       SecondsSince(start),
       {{"key", sweep.key}, {"runs", outcomes.size()}, {"failed_runs", failures.size()}});
   return ReportFailures(failures, outcomes.size());
+}
+
+Subcommand AddCalibrateCommand(CLI::App& app) {
+  auto o = std::make_shared<StudyCommandOptions>();
+  o->values = "0.1:0.7:0.15";
+  auto* cmd = app.add_subcommand(
+      "calibrate", "Sweep the friction coefficient against a laboratory pressure-strain curve");
+  cmd->add_option("CONFIG", o->config, "Run configuration (TOML)")->required();
+  cmd->add_option("-o,--output", o->output, "Study folder to write")->required();
+  cmd->add_option("--reference",
+                  o->reference,
+                  "Reference curve: paper (Table 1, laboratory), a CSV of strain_percent and "
+                  "pressure_kPa, or a TOML with eq. (5) coefficients")
+      ->capture_default_str();
+  cmd->add_option("--friction", o->values, "Friction values: a list a,b,c or FROM:TO:STEP")
+      ->capture_default_str();
+  cmd->add_option("--seeds", o->seeds, "Seeds, each value run with each (default: CONFIG's)");
+  cmd->add_option("--refine",
+                  o->refine_steps,
+                  "Golden-section evaluations on the mean RMSE after the sweep (0: none)")
+      ->check(NumberFrom(0.0, true))
+      ->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "Runs at once (0: one per core)")
+      ->check(NumberFrom(0.0, true))
+      ->capture_default_str();
+  cmd->add_flag("--force", o->force, "Run again runs whose configuration changed");
+  cmd->add_option(
+      "--set", o->sets, "KEY=VALUE in CONFIG for every run (e.g. deposition.friction=0.37)");
+  return {cmd, [o](const Context& ctx) { return RunCalibrate(ctx, *o); }};
+}
+
+Subcommand AddStudyCommand(CLI::App& app) {
+  auto o = std::make_shared<StudyCommandOptions>();
+  auto ratios = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand(
+      "study", "Runs of the compression test over one varied key (size: the paper's size study)");
+  cmd->add_option("KEY",
+                  o->key,
+                  "The varied config key, e.g. material.friction, or size (specimen.size_ratio)")
+      ->required();
+  cmd->add_option("CONFIG", o->config, "Run configuration (TOML)")->required();
+  cmd->add_option("-o,--output", o->output, "Study folder to write")->required();
+  auto* study_values =
+      cmd->add_option("--values", o->values, "The key's values: a list a,b,c or FROM:TO:STEP");
+  cmd->add_option("--ratios", *ratios, "study size: the size ratios (as --values)")
+      ->excludes(study_values);
+  cmd->add_option("--seeds", o->seeds, "Seeds, each value run with each (default: CONFIG's)");
+  cmd->add_option("--jobs", o->jobs, "Runs at once (0: one per core)")
+      ->check(NumberFrom(0.0, true))
+      ->capture_default_str();
+  cmd->add_flag("--force", o->force, "Run again runs whose configuration changed");
+  cmd->add_option("--set", o->sets, "KEY=VALUE in CONFIG for every run");
+  return {cmd, [o, ratios](const Context& ctx) {
+            StudyCommandOptions options = *o;
+            if (!ratios->empty()) options.values = *ratios;
+            if (options.values.empty()) {
+              spdlog::error("study: give the values with --values (or --ratios for study size)");
+              return 1;
+            }
+            return RunStudy(ctx, options);
+          }};
 }
 
 }  // namespace pebbledem::app
