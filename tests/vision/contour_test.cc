@@ -16,6 +16,7 @@
 #include "pebbledem/vision/contour.h"
 #include "pebbledem/vision/contour_read.h"
 #include "pebbledem/vision/synthetic_photo.h"
+#include "photo_fixtures.h"
 #include "truth_mask.h"
 
 namespace pebbledem::vision {
@@ -97,27 +98,9 @@ TEST(EdgeStage, SplitsAnEllipseIntoItsUpperAndLowerHalves) {
 
 // --- bad input -----------------------------------------------------------------------------
 
-PhotoConditions SmallPhoto() {
-  PhotoConditions p;
-  p.width_px = 480;
-  p.height_px = 360;
-  p.mm_per_pixel = 0.16;
-  p.jpeg = false;
-  p.color = false;
-  return p;
-}
-
-SyntheticSolid Solid() {
-  SyntheticSolid s;
-  s.length_mm = 38;
-  s.width_mm = 27;
-  s.height_mm = 17;
-  return s;
-}
-
-fs::path MakeSet(const TempDir& dir, const std::string& id, PhotoConditions p = SmallPhoto()) {
+fs::path MakeSet(const TempDir& dir, const std::string& id, PhotoConditions p = SmallGreyPhoto()) {
   const fs::path folder = dir / id;
-  WriteSyntheticPhotoSet(id, Solid(), p, folder);
+  WriteSyntheticPhotoSet(id, SmallSolid(), p, folder);
   return folder;
 }
 
@@ -159,7 +142,7 @@ TEST(BadInput, TruncatedImageIsRefused) {
 
 TEST(BadInput, TruncatedJpegIsRefused) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.jpeg = true;
   const fs::path top = MakeSet(dir, "bad", p) / "top.jpg";
   const std::string bytes = ReadFile(top);
@@ -186,7 +169,7 @@ TEST(BadInput, AnImageAboveThePixelLimitIsRefusedBeforeDecoding) {
                    "front.png: 16000 x 12000 pixels (192.0 megapixels) is above the limit of 50 "
                    "megapixels (--max-megapixels)");
   TempDir jpeg_dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.jpeg = true;
   const fs::path top = MakeSet(jpeg_dir, "bad", p) / "top.jpg";
   std::string jpeg = ReadFile(top);
@@ -212,7 +195,7 @@ TEST(BadInput, UnreadableImageIsRefused) {
 
 TEST(BadInput, ImageWithNoObject) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.empty_front = true;
   MakeSet(dir, "bad", p);
   ExpectOneFailure(dir, "bad", "front.png: no object found");
@@ -220,7 +203,7 @@ TEST(BadInput, ImageWithNoObject) {
 
 TEST(BadInput, PebbleCutByTheImageBorder) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.rotation_deg[0] = 0.0;
   p.center_px[0] = std::array<double, 2>{60.0, 180.0};  // 38 mm = 237 px: the left end is out
   MakeSet(dir, "bad", p);
@@ -229,7 +212,7 @@ TEST(BadInput, PebbleCutByTheImageBorder) {
 
 TEST(BadInput, TwoSeparateObjectsOfSimilarSize) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.mm_per_pixel = 0.25;  // small enough for two in the frame
   p.second_object_in_front = true;
   MakeSet(dir, "bad", p);
@@ -268,7 +251,7 @@ TEST(BadInput, NonPositiveOrMissingScale) {
 // and the message names that image; a later success removes it.
 TEST(Batch, AFailedViewWritesItsQaImageAndTheMessageNamesIt) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.empty_front = true;
   const fs::path set = MakeSet(dir, "bad", p);
   const BatchSummary s = RunBatch(dir, set);
@@ -285,7 +268,7 @@ TEST(Batch, AFailedViewWritesItsQaImageAndTheMessageNamesIt) {
   EXPECT_GT(cv::norm(image(cv::Rect(0, 0, image.cols, 20)), photo(cv::Rect(0, 0, image.cols, 20))),
             1000.0);
   // The same set with its pebble back: processed, and the stale failure's images gone.
-  WriteSyntheticPhotoSet("bad", Solid(), SmallPhoto(), set);
+  WriteSyntheticPhotoSet("bad", SmallSolid(), SmallGreyPhoto(), set);
   ASSERT_EQ(RunBatch(dir, set).pebbles.size(), 1u);
   EXPECT_FALSE(fs::exists(dir / "out" / "failed" / "bad"));
 }
@@ -297,7 +280,7 @@ TEST(Batch, AFailedViewWritesItsQaImageAndTheMessageNamesIt) {
 // for each view in turn).
 TEST(Batch, EveryFailedViewIsNamedAndDrawnInOneRun) {
   TempDir dir;
-  PhotoConditions p = SmallPhoto();
+  PhotoConditions p = SmallGreyPhoto();
   p.rotation_deg[0] = 0.0;
   p.center_px[0] = std::array<double, 2>{60.0, 180.0};  // the left end out of the frame
   p.rotation_deg[2] = 0.0;

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../test_support.h"
+#include "photo_fixtures.h"
 
 namespace pebbledem::vision {
 namespace {
@@ -21,21 +22,13 @@ using testing::ReadFile;
 using testing::TempDir;
 constexpr double kPi = std::numbers::pi;
 
-PhotoConditions Small() {
-  PhotoConditions p;
-  p.width_px = 480;
-  p.height_px = 360;
-  p.mm_per_pixel = 0.16;
-  return p;
-}
-
 TEST(SyntheticPhoto, EllipsoidTruthMatchesClosedForms) {
   TempDir dir;
   SyntheticSolid s;
   s.length_mm = 40;
   s.width_mm = 26;
   s.height_mm = 16;
-  const SyntheticTruth t = WriteSyntheticPhotoSet("e", s, Small(), dir / "e");
+  const SyntheticTruth t = WriteSyntheticPhotoSet("e", s, SmallPhoto(), dir / "e");
   EXPECT_NEAR(t.length_mm, 40.0, 1e-9);
   EXPECT_NEAR(t.width_mm, 26.0, 1e-9);
   EXPECT_NEAR(t.height_mm, 16.0, 1e-9);
@@ -64,7 +57,7 @@ TEST(SyntheticPhoto, TheSameDescriptionGivesTheSameFiles) {
   s.height_mm = 16;
   s.roughness = 0.06;
   s.exponent = 2.4;
-  PhotoConditions p = Small();
+  PhotoConditions p = SmallPhoto();
   p.mm_per_pixel = 0.2;
   p.seed = 9;
   WriteSyntheticPhotoSet("a", s, p, dir / "a");
@@ -80,7 +73,7 @@ TEST(SyntheticPhoto, TheSameDescriptionGivesTheSameFiles) {
 
 TEST(SyntheticPhoto, RefusesAPebbleThatCannotFitTheFrame) {
   TempDir dir;
-  PhotoConditions p = Small();
+  PhotoConditions p = SmallPhoto();
   p.mm_per_pixel = 0.05;  // 40 mm = 800 px in a 480 px frame
   const std::string message =
       testing::ErrorOf([&] { WriteSyntheticPhotoSet("big", SyntheticSolid{}, p, dir / "big"); });
@@ -121,7 +114,7 @@ double DarkRingShare(const std::filesystem::path& set, double fraction) {
 // light's shadow (displaced 12 px, umbra 0.65) leaves the ring lit.
 TEST(SyntheticPhoto, ADeskLampsShadowStartsAtTheOutline) {
   TempDir dir;
-  PhotoConditions lamp = Small();
+  PhotoConditions lamp = SmallPhoto();
   lamp.jpeg = false;
   lamp.color = false;
   lamp.mm_per_pixel = 0.2;
