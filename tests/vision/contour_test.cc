@@ -348,6 +348,8 @@ TEST(Batch, WritesCurvesMasksAndQaImagesPerView) {
         cv::imread((out / fmt::format("{}_mask.png", view)).string(), cv::IMREAD_GRAYSCALE);
     EXPECT_NEAR(
         cv::countNonZero(mask), s.pebbles[0].contours.view(ViewFromString(view)).area_px, 0.5);
+    // Written, and not kept in the summary (a batch would hold three full-size images a pebble).
+    EXPECT_TRUE(s.pebbles[0].contours.view(ViewFromString(view)).mask.pixels.empty());
   }
 }
 

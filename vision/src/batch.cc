@@ -137,6 +137,9 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
         WriteWhole(c, folder);
         std::error_code ec;  // an earlier failure's QA images are stale now
         fs::remove_all(FailureFolder(output, set.id), ec);
+        // The masks are in <id>/<view>_mask.png now, and nothing after the vision stage reads
+        // them: a batch of 24-megapixel photographs kept 72 MB a pebble for nothing.
+        for (ViewContour& v : c.views) v.mask = Mask{};
         outcomes[i].result = PebbleResult{sets[i], folder, std::move(c)};
       } catch (const ViewsFailed& e) {
         std::string qa_list;

@@ -20,6 +20,8 @@ struct BatchFailure {
 struct PebbleResult {
   std::filesystem::path photo_set;
   std::filesystem::path output;  // <output>/<id>
+  // The contours without their masks (each view's is written to <output>/<id>/<view>_mask.png
+  // and released: three full-size images a pebble that nothing after the stage reads).
   PebbleContours contours;
 };
 
