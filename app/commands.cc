@@ -323,22 +323,14 @@ int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
   const double engine_s = SecondsSince(engine_start);
   const liggghts::LiggghtsRun r = liggghts::ConvertOutput(deck_folder, options, run);
 
-  RunMetadata meta = SimulateMetadata(ctx, options, config);
-  meta.threads = sim.processes;
-  meta.timings_s = {{"liggghts", engine_s}, {"total", SecondsSince(start)}};
-  meta.assumptions = deck.differences;
-  meta.notes = {{"engine", "liggghts"},
-                {"mpi_processes", sim.processes},
-                {"clumps", r.clumps},
-                {"spheres", r.spheres},
-                {"mass_kg", r.mass_kg},
-                {"planned_mass_kg", deck.planned_mass_kg},
-                {"surface_mean_mm", 1e3 * r.surface_mean_m},
-                {"surface_max_mm", 1e3 * r.surface_max_m},
-                {"peak_pressure_kPa", r.peak_pressure_kPa},
-                {"time_step_deposition_s", deck.time_step_deposition_s},
-                {"time_step_test_s", deck.time_step_test_s}};
-  WriteRunMetadata(run / "metadata.json", meta);
+  liggghts::WriteRunMetadata(
+      run,
+      options,
+      deck,
+      r,
+      {.arguments = ctx.arguments, .threads = sim.processes, .config_toml = config.EffectiveToml()},
+      engine_s,
+      SecondsSince(start));
   fmt::print(
       "specimen (LIGGGHTS): {} clumps ({} spheres, {:.3f} kg), surface {:.1f} mm (layer "
       "{:.1f} mm)\n",

@@ -12,6 +12,7 @@
 
 #include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/metadata.h"
 #include "pebbledem/liggghts/liggghts.h"
 #include "pebbledem/solver/micro_analysis.h"
 #include "pebbledem/solver/pressure_strain.h"
@@ -218,6 +219,35 @@ LiggghtsRun ConvertOutput(const fs::path& folder,
   s["mean_diameter_m"] = mean_diameter;
   WriteTextAtomically(run / "specimen.json", s.dump(2) + "\n");
   return r;
+}
+
+void WriteRunMetadata(const fs::path& run,
+                      const solver::CompressionTestOptions& options,
+                      const DeckSummary& deck,
+                      const LiggghtsRun& r,
+                      const solver::RunInvocation& invocation,
+                      double engine_s,
+                      double total_s) {
+  RunMetadata meta;
+  meta.command = "simulate";
+  meta.arguments = invocation.arguments;
+  meta.seed = options.seed;
+  meta.threads = invocation.threads;
+  meta.config_toml = invocation.config_toml;
+  meta.timings_s = {{"liggghts", engine_s}, {"total", total_s}};
+  meta.assumptions = deck.differences;
+  meta.notes = {{"engine", "liggghts"},
+                {"mpi_processes", invocation.threads},
+                {"clumps", r.clumps},
+                {"spheres", r.spheres},
+                {"mass_kg", r.mass_kg},
+                {"planned_mass_kg", deck.planned_mass_kg},
+                {"surface_mean_mm", 1e3 * r.surface_mean_m},
+                {"surface_max_mm", 1e3 * r.surface_max_m},
+                {"peak_pressure_kPa", r.peak_pressure_kPa},
+                {"time_step_deposition_s", deck.time_step_deposition_s},
+                {"time_step_test_s", deck.time_step_test_s}};
+  pebbledem::WriteRunMetadata(run / "metadata.json", meta);
 }
 
 }  // namespace pebbledem::liggghts

@@ -26,6 +26,7 @@
 
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/solver/compression_config.h"
+#include "pebbledem/solver/compression_test.h"
 
 namespace pebbledem::liggghts {
 
@@ -90,6 +91,17 @@ struct LiggghtsRun {
 LiggghtsRun ConvertOutput(const std::filesystem::path& folder,
                           const solver::CompressionTestOptions& options,
                           const std::filesystem::path& run);
+
+// The run folder's metadata.json for a test LIGGGHTS ran (after ConvertOutput): who ran it
+// (`invocation`, its threads the MPI processes), the deck's differences from the embedded solver
+// as assumptions, the specimen and the peak in numbers, LIGGGHTS's and the whole run's seconds.
+void WriteRunMetadata(const std::filesystem::path& run,
+                      const solver::CompressionTestOptions& options,
+                      const DeckSummary& deck,
+                      const LiggghtsRun& result,
+                      const solver::RunInvocation& invocation,
+                      double engine_s,
+                      double total_s);
 
 // The smallest prime above `n` (LIGGGHTS wants its seeds prime and above 10000).
 std::uint64_t NextPrime(std::uint64_t n);
