@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 #include <set>
 #include <string>
@@ -23,6 +24,7 @@
 #include "pebbledem/solver/compression_test.h"
 #include "pebbledem/study/curve.h"
 #include "pebbledem/vision/contour.h"
+#include "pebbledem/vision/contour_read.h"
 #include "pebbledem/vision/photo_set.h"
 
 namespace pebbledem::fuzz {
@@ -87,6 +89,95 @@ inline bool ReadPhotograph(const std::uint8_t* data, std::size_t size) {
   options.max_megapixels = 0.5;
   return RefusedWithError(
       [&] { vision::ExtractViewContour(file, vision::View::kFront, 0.1, options); });
+}
+
+// --- a pebble's contours, read back (`process CONTOURS`) ---
+
+// A good pebble folder's files, as WriteContours writes them (a 40 x 20 mm ellipse seen three
+// times, curves of 11 samples, an outline of 8 points): the fixture the input replaces one
+// file of.
+inline std::string ContoursJsonFixture() {
+  std::string views;
+  for (const char* view : {"front", "left", "top"}) {
+    views += fmt::format(
+        R"({}"{}": {{"image": "/nowhere/{}.png", "mm_per_pixel": 0.1, "mm_per_unit": 0.4,
+        "length_mm": 40, "height_mm": 20, "silhouette_area_mm2": 628, "length_px": 400,
+        "height_px": 200, "silhouette_area_px": 62800, "rotation_deg": 0,
+        "chord_px": [[100, 300], [500, 300]], "segmentation": "log", "colour_agreement": null,
+        "bridged_gap_px": 0, "sigma_px": 1.6, "log_noise_spread": 2.0,
+        "curves": "{}_curves.csv", "outline": "{}_outline.csv", "mask": "{}_mask.png"}})",
+        views.empty() ? "" : ", ",
+        view,
+        view,
+        view,
+        view,
+        view);
+  }
+  return R"({"format_version": 1, "id": "fixture", "dimensions_mm": {"length": 40, "width": 40,
+      "height": 20}, "warnings": [], "views": {)" +
+         views + "}}\n";
+}
+
+inline std::string CurvesCsvFixture() {
+  std::string csv = "x_units,z_upper_units,z_lower_units,x_mm,z_upper_mm,z_lower_mm\n";
+  for (int k = 0; k <= 10; ++k) {
+    const double x = 10.0 * k,
+                 z = 25.0 * std::sqrt(std::max(0.0, 1.0 - (x / 50 - 1) * (x / 50 - 1)));
+    csv += fmt::format("{},{},{},{},{},{}\n", x, z, -z, 0.4 * x, 0.4 * z, -0.4 * z);
+  }
+  return csv;
+}
+
+inline std::string OutlineCsvFixture() {
+  std::string csv = "x_px,y_px\n";
+  for (int k = 0; k < 8; ++k) {
+    const double t = 2 * 3.141592653589793 * k / 8;
+    csv += fmt::format("{},{}\n", 300 + 200 * std::cos(t), 300 - 100 * std::sin(t));
+  }
+  return csv;
+}
+
+// A pebble folder through ReadContours: the first byte picks the file the rest replaces
+// (contours.json, then each view's curves and outline), the others are the fixture's.
+inline bool ReadContoursFiles(const std::uint8_t* data, std::size_t size) {
+  static const char* const kFiles[] = {"contours.json",
+                                       "front_curves.csv",
+                                       "front_outline.csv",
+                                       "left_curves.csv",
+                                       "top_outline.csv"};
+  const std::filesystem::path folder = ScratchFolder() / "contours" / "p";
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  auto write = [&](const std::string& name, const std::string& text) {
+    WriteInput(
+        reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), "contours/p/" + name);
+  };
+  write("contours.json", ContoursJsonFixture());
+  for (const char* view : {"front", "left", "top"}) {
+    write(std::string(view) + "_curves.csv", CurvesCsvFixture());
+    write(std::string(view) + "_outline.csv", OutlineCsvFixture());
+  }
+  if (size >= 1) {
+    WriteInput(data + 1, size - 1, std::string("contours/p/") + kFiles[data[0] % 5]);
+  }
+  return RefusedWithError([&] { vision::ReadContours(folder); });
+}
+
+// The corpus's first inputs: each file of the fixture behind the byte that picks it, into
+// `folder` (fuzz/run.sh asks for them with PEBBLEDEM_FUZZ_WRITE_SEEDS=FOLDER). Returns how many.
+inline int WriteContoursSeeds(const std::filesystem::path& folder) {
+  std::filesystem::create_directories(folder);
+  const std::string files[] = {ContoursJsonFixture(),
+                               CurvesCsvFixture(),
+                               OutlineCsvFixture(),
+                               CurvesCsvFixture(),
+                               OutlineCsvFixture()};
+  for (int k = 0; k < 5; ++k) {
+    std::ofstream out(folder / fmt::format("{}-fixture", k), std::ios::binary);
+    out.put(static_cast<char>(k));
+    out << files[k];
+  }
+  return 5;
 }
 
 // --- the compression test's restart files ---

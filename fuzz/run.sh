@@ -13,7 +13,7 @@ seconds=${1:-600}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh
-  fuzz_run_csv fuzz_photograph fuzz_checkpoint)
+  fuzz_run_csv fuzz_photograph fuzz_checkpoint fuzz_contours)
 
 cmake --preset fuzz >/dev/null || exit 1
 cmake --build --preset fuzz --target "${targets[@]}" || exit 1
@@ -86,6 +86,8 @@ png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 
 open(sys.argv[1], "wb").write(b"\0" + png)
 PY
       ;;
+    fuzz_contours)  # a pebble's contours folder: each file of the fixture, behind its byte
+      PEBBLEDEM_FUZZ_WRITE_SEEDS="$dir" "$root/fuzz/$1" >/dev/null ;;
     fuzz_checkpoint)  # the restart files of a small run, the first of each stage, as it wrote them
       PEBBLEDEM_FUZZ_WRITE_SEEDS="$dir" "$root/fuzz/$1" >/dev/null ;;
   esac

@@ -50,6 +50,23 @@ void ReadEveryKeptInput(const std::string& target,
   fs::remove_all(ScratchFolder(), ec);
 }
 
+// The contours target's fixture is a good pebble folder (its seeds are inputs that read), and
+// each of its files replaced by nothing, or by another's, is refused.
+TEST(FuzzRegressions, TheContoursFixtureReadsAndEachFileBrokenIsRefused) {
+  EXPECT_FALSE(ReadContoursFiles(nullptr, 0));
+  const fs::path seeds = ScratchFolder() / "seeds";
+  ASSERT_EQ(WriteContoursSeeds(seeds), 5);
+  for (int k = 0; k < 5; ++k) {
+    SCOPED_TRACE(k);
+    const std::vector<std::uint8_t> seed = ReadBytes(seeds / fmt::format("{}-fixture", k));
+    EXPECT_FALSE(ReadContoursFiles(seed.data(), seed.size()));
+    const std::uint8_t empty[] = {static_cast<std::uint8_t>(k)};
+    EXPECT_TRUE(ReadContoursFiles(empty, 1));
+  }
+  std::error_code ec;
+  fs::remove_all(ScratchFolder(), ec);
+}
+
 TEST(FuzzRegressions, EveryKeptClumpJsonIsReadOrAClearError) {
   ReadEveryKeptInput("fuzz_clump_json", ReadClumpJson, {"number-overflow.json"});
 }

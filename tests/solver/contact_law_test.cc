@@ -86,8 +86,8 @@ TEST(ContactLaw, EffectiveMassOfAWallContactIsTheBodyMass) {
   EXPECT_DOUBLE_EQ(EffectiveMass(2.0, 2.0), 1.0);
 }
 
-TEST(ContactLaw, CriticalStepIsTwoOverTheAngularFrequency) {
-  EXPECT_DOUBLE_EQ(CriticalTimeStep(1.0, 4.0), 1.0);
+TEST(ContactLaw, CentralDifferenceStabilityLimitIsTwoOverTheAngularFrequency) {
+  EXPECT_DOUBLE_EQ(CentralDifferenceStabilityLimit(1.0, 4.0), 1.0);
 }
 
 // Two touching spheres of radius r along x, each of mass ms (inertia by hand: about x 2 x 0.4

@@ -53,9 +53,10 @@ inline double RestitutionFromLocalDamping(double alpha) {
   return std::sqrt((1.0 - alpha) / (1.0 + alpha));
 }
 
-// Critical time step of the explicit central-difference scheme for one spring: 2 / omega with
-// omega = sqrt(k / m). DEM practice uses a fraction of sqrt(m / k); see the solver options.
-inline double CriticalTimeStep(double mass, double stiffness) {
+// The stability limit of the explicit central-difference scheme for one spring: 2 / omega with
+// omega = sqrt(k / m). Not the step bound the solver uses: Scene::CriticalTimeStep is DEM
+// practice's sqrt(m / k) (RigidBodyStepBound), of which the step is a fraction.
+inline double CentralDifferenceStabilityLimit(double mass, double stiffness) {
   return 2.0 * std::sqrt(mass / stiffness);
 }
 
