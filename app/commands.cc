@@ -575,24 +575,18 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   // The shipped demo configuration, pointed at the library the chain builds, is read before the
   // chain starts: a samples folder without a good one writes nothing.
   const fs::path shipped = options.samples / "demo.toml";
-  std::ifstream in(shipped);
-  if (!in) throw Error::BadFile(shipped.string(), "cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string library_line =
-      fmt::format("library = \"{}\"", fs::absolute(options.output).lexically_normal().string());
-  std::string config_text;
-  bool replaced = false;
-  for (std::string line; std::getline(text, line);) {
-    if (!replaced && line.rfind("library", 0) == 0 && line.find('=') != std::string::npos) {
-      line = library_line;
-      replaced = true;
-    }
-    config_text += line + "\n";
+  ConfigReader early = ConfigReader::FromFile(shipped);
+  if (!early.Has("library")) {
+    throw Error::BadField(shipped.string(), "library", "missing: expected a path");
   }
-  if (!replaced) throw Error::BadField(shipped.string(), "library", "missing: expected a path");
-  ConfigReader early = ConfigReader::FromString(config_text, shipped.string());
+  const std::string library = fs::absolute(options.output).lexically_normal().string();
+  std::string quoted = "\"";  // a TOML basic string
+  for (char c : library)
+    quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  early.Override("library", quoted + "\"");
   solver::LoadCompressionTestOptions(early);
+  // As used, every default filled in (the README's demo.toml), pointed at the library built.
+  const std::string config_text = early.EffectiveToml();
 
   // The vision stage and the clump builder on the shipped photo sets, as `pebbledem process`.
   ProcessOptions vision_options;

@@ -1,11 +1,12 @@
 // `pebbledem process`: photo sets to scaled contours (the vision stage), with progress, in
 // parallel over pebbles, or a `contours/` folder written earlier read back; then the library
 // (geometry::BuildLibrary). A bad photo set is listed at the end and the others go on.
+#include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -16,6 +17,7 @@
 #include "commands.h"
 #include "pebbledem/clump/clump.h"
 #include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/csv.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/metadata.h"
 #include "pebbledem/core/names.h"
@@ -51,21 +53,6 @@ std::string SummaryCsv(const vision::BatchSummary& summary) {
         p.photo_set.string());
   }
   return out.str();
-}
-
-// A file of the library being added to, whole. Throws Error naming it.
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw Error::BadFile(file.string(), "cannot be read");
-  return text.str();
-}
-
-// `earlier`'s rows, then `added`'s without its header line (the same table's columns): a
-// library's table with the rows of the pebbles `--add` brings.
-std::string AppendRows(const std::string& earlier, const std::string& added) {
-  return earlier + added.substr(added.find('\n') + 1);
 }
 
 // A photo set's true volume, where it ships one (truth.json's volume_mm3, as the rendered
@@ -176,8 +163,8 @@ std::vector<geometry::PebbleToBuild> RunVisionStage(const Context& ctx,
   // With --add, the library's earlier rows first (its summary.csv, copied), then the new.
   std::string summary_csv = SummaryCsv(summary);
   if (adding && fs::is_regular_file(contours_dir / "summary.csv")) {
-    const std::string before = ReadText(contours_dir / "summary.csv");
-    summary_csv = AppendRows(before, summary_csv);
+    const std::string before = ReadTextFile(contours_dir / "summary.csv");
+    summary_csv = AppendCsvRows(before, summary_csv);
   }
   WriteTextAtomically(contours_dir / "summary.csv", summary_csv);
   meta.timings_s = {{"vision", summary.seconds}};
@@ -215,6 +202,17 @@ std::vector<geometry::PebbleToBuild> RunVisionStage(const Context& ctx,
   return pebbles;
 }
 
+// True where a vision stage option differs from its default (given on the command line).
+bool VisionOptionsGiven(const vision::ContourOptions& o) {
+  const vision::ContourOptions d;
+  return o.edge.sigma_px != d.edge.sigma_px || o.edge.high_threshold != d.edge.high_threshold ||
+         o.edge.low_threshold != d.edge.low_threshold ||
+         o.edge.max_edge_blur_px != d.edge.max_edge_blur_px ||
+         o.edge.region_fallback != d.edge.region_fallback ||
+         o.edge.colour_check != d.edge.colour_check || o.samples != d.samples ||
+         o.max_megapixels != d.max_megapixels;
+}
+
 // `process CONTOURS`: a vision stage's `contours/` folder, written earlier, read back instead of
 // the photographs, and copied whole into the new library's `contours/` (its QA images, masks and
 // summary.csv as they were). An id twice, or one of the library's own file names, is a failure.
@@ -227,15 +225,20 @@ std::vector<geometry::PebbleToBuild> ReadContoursStage(
   const vision::ContoursFolder read = vision::ReadContoursFolder(options.photos);
   for (const auto& f : read.failures) failures.push_back({f.folder, f.message});
   std::vector<geometry::PebbleToBuild> pebbles;
-  std::set<std::string> ids;
+  std::map<std::string, fs::path> ids;  // each id's first folder
   for (const auto& p : read.pebbles) {
     const std::string& id = p.contours.id;
     const std::string file = (p.folder / "contours.json").string();
     try {
-      CheckIdNotReserved(file, "id", id, {"library", "metadata", "summary.csv", "metadata.json"});
-      if (!ids.insert(id).second) {
-        throw Error::BadValue(
-            file, "id", fmt::format("\"{}\"", id), "an id no other pebble of the folder has");
+      CheckIdNotReserved(
+          file, "id", id, {"library", "metadata", "summary.csv", "metadata.json", "failed"});
+      const auto [first, fresh] = ids.emplace(id, p.folder);
+      if (!fresh) {
+        throw Error::BadValue(file,
+                              "id",
+                              fmt::format("\"{}\"", id),
+                              fmt::format("an id no other pebble of the folder has ({} has it)",
+                                          first->second.string()));
       }
     } catch (const Error& e) {
       failures.push_back({p.folder, e.what()});
@@ -245,7 +248,25 @@ std::vector<geometry::PebbleToBuild> ReadContoursStage(
     const fs::path photo_set = p.contours.view(vision::View::kFront).image.parent_path();
     pebbles.push_back({p.contours, p.folder, TruthVolume(photo_set)});
   }
+  // The folder copied whole (its QA images, masks and the stage's metadata.json), its
+  // summary.csv keeping the rows of the pebbles read.
   fs::copy(options.photos, contours_dir, fs::copy_options::recursive);
+  if (fs::is_regular_file(contours_dir / "summary.csv")) {
+    std::string kept;
+    std::istringstream rows(ReadTextFile(contours_dir / "summary.csv"));
+    bool header = true;
+    for (std::string line; std::getline(rows, line);) {
+      const std::vector<std::string> cells = SplitCsvLine(line);
+      if (header || (!cells.empty() && ids.contains(cells[0]) &&
+                     std::any_of(pebbles.begin(), pebbles.end(), [&](const auto& b) {
+                       return b.contours.id == cells[0];
+                     }))) {
+        kept += line + "\n";
+      }
+      header = false;
+    }
+    WriteTextAtomically(contours_dir / "summary.csv", kept);
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   meta.timings_s = {{"contours read", seconds}};
@@ -255,6 +276,13 @@ std::vector<geometry::PebbleToBuild> ReadContoursStage(
       "vision stage's options do not apply.",
       options.photos.string())};
   meta.notes = {{"pebbles", pebbles.size()}, {"failures", failures.size()}};
+  if (VisionOptionsGiven(options.contour)) {
+    spdlog::warn(
+        "{}: contours written earlier are read as they are: the vision stage's options given "
+        "(--sigma, thresholds, --max-edge-blur, --samples, --no-region-step, --no-colour-check, "
+        "--max-megapixels) do not apply; process the photo sets to use them",
+        options.photos.string());
+  }
   fmt::print("{} pebbles' contours read in {:.2f} s from {}\n",
              pebbles.size(),
              seconds,
@@ -269,6 +297,21 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   options.builder.Validate();
   options.validation.Validate();
   const bool from_contours = vision::IsContoursFolder(options.photos);
+  if (!from_contours && fs::is_regular_file(options.photos / "contours.json")) {
+    throw Error::BadField(options.photos.string(),
+                          "PHOTOS",
+                          fmt::format("is one pebble's contours: expected photo sets, or the "
+                                      "contours folder that holds it ({})",
+                                      options.photos.parent_path().string()));
+  }
+  if (!from_contours && fs::is_regular_file(options.photos / "library.json") &&
+      fs::is_directory(options.photos / "contours")) {
+    throw Error::BadField(options.photos.string(),
+                          "PHOTOS",
+                          fmt::format("is a clump library: expected photo sets, or its contours "
+                                      "folder ({}) to build it again from its contours",
+                                      (options.photos / "contours").string()));
+  }
   if (from_contours && options.add) {
     throw Error::BadField(options.photos.string(),
                           "PHOTOS",
@@ -355,8 +398,9 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
                (options.output / "library.json").string());
   }
   // Every photo set failed: an earlier library replaced (--force) or added to (--add) is kept
-  // as it was rather than lost.
-  if (!built.built.empty() || !fs::exists(options.output / "library.json")) {
+  // as it was rather than lost; a new folder keeps the failed sets' QA images to look at (from
+  // contours read back there is nothing new to look at, and nothing is written).
+  if (!built.built.empty() || (!from_contours && !fs::exists(options.output / "library.json"))) {
     const bool replacing = fs::exists(options.output / "library.json");
     staged.Commit(StagedFolder::Mode::kReplace);
     if (earlier) {
@@ -374,9 +418,11 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
           options.output.string(),
           options.output.string());
     }
-  } else {
+  } else if (fs::exists(options.output / "library.json")) {
     spdlog::error("no clump was built: the library in {} is kept as it was",
                   options.output.string());
+  } else {
+    spdlog::error("no clump was built: nothing written to {}", options.output.string());
   }
   if (!failures.empty()) {
     spdlog::error("{} of {} {} failed:",

@@ -93,46 +93,67 @@ inline bool ReadPhotograph(const std::uint8_t* data, std::size_t size) {
 
 // --- a pebble's contours, read back (`process CONTOURS`) ---
 
-// A good pebble folder's files, as WriteContours writes them (a 40 x 20 mm ellipse seen three
-// times, curves of 11 samples, an outline of 8 points): the fixture the input replaces one
-// file of.
+// A good pebble folder's files, as WriteContours writes them: a 40 x 30 x 20 mm ellipsoid at
+// 0.1 mm per pixel (front 40 x 20, left 30 x 20, top 40 x 30), curves of 11 samples, outlines of
+// 16 points: the fixture the input replaces one file of. View k: 0 front, 1 left, 2 top.
+struct FixtureView {
+  const char* name;
+  double length_px, height_px;
+};
+inline constexpr FixtureView kFixtureViews[] = {
+    {"front", 400, 200}, {"left", 300, 200}, {"top", 400, 300}};
+
 inline std::string ContoursJsonFixture() {
   std::string views;
-  for (const char* view : {"front", "left", "top"}) {
+  for (const FixtureView& v : kFixtureViews) {
     views += fmt::format(
-        R"({}"{}": {{"image": "/nowhere/{}.png", "mm_per_pixel": 0.1, "mm_per_unit": 0.4,
-        "length_mm": 40, "height_mm": 20, "silhouette_area_mm2": 628, "length_px": 400,
-        "height_px": 200, "silhouette_area_px": 62800, "rotation_deg": 0,
-        "chord_px": [[100, 300], [500, 300]], "segmentation": "log", "colour_agreement": null,
+        R"({}"{}": {{"image": "/nowhere/{}.png", "mm_per_pixel": 0.1, "mm_per_unit": {},
+        "length_mm": {}, "height_mm": {}, "silhouette_area_mm2": 600, "length_px": {},
+        "height_px": {}, "silhouette_area_px": 60000, "rotation_deg": 0,
+        "chord_px": [[100, 300], [{}, 300]], "segmentation": "log", "colour_agreement": null,
         "bridged_gap_px": 0, "sigma_px": 1.6, "log_noise_spread": 2.0,
         "curves": "{}_curves.csv", "outline": "{}_outline.csv", "mask": "{}_mask.png"}})",
         views.empty() ? "" : ", ",
-        view,
-        view,
-        view,
-        view,
-        view);
+        v.name,
+        v.name,
+        v.length_px * 0.1 / 100,
+        v.length_px * 0.1,
+        v.height_px * 0.1,
+        v.length_px,
+        v.height_px,
+        100 + v.length_px,
+        v.name,
+        v.name,
+        v.name);
   }
-  return R"({"format_version": 1, "id": "fixture", "dimensions_mm": {"length": 40, "width": 40,
+  return R"({"format_version": 1, "id": "p", "dimensions_mm": {"length": 40, "width": 30,
       "height": 20}, "warnings": [], "views": {)" +
          views + "}}\n";
 }
 
-inline std::string CurvesCsvFixture() {
+inline std::string CurvesCsvFixture(const FixtureView& v) {
+  const double mm_per_unit = v.length_px * 0.1 / 100, half = 50.0 * v.height_px / v.length_px;
   std::string csv = "x_units,z_upper_units,z_lower_units,x_mm,z_upper_mm,z_lower_mm\n";
   for (int k = 0; k <= 10; ++k) {
-    const double x = 10.0 * k,
-                 z = 25.0 * std::sqrt(std::max(0.0, 1.0 - (x / 50 - 1) * (x / 50 - 1)));
-    csv += fmt::format("{},{},{},{},{},{}\n", x, z, -z, 0.4 * x, 0.4 * z, -0.4 * z);
+    const double x = 10.0 * k, u = x / 50 - 1, z = half * std::sqrt(std::max(0.0, 1.0 - u * u));
+    csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+                       x,
+                       z,
+                       -z,
+                       x * mm_per_unit,
+                       z * mm_per_unit,
+                       -z * mm_per_unit);
   }
   return csv;
 }
 
-inline std::string OutlineCsvFixture() {
+inline std::string OutlineCsvFixture(const FixtureView& v) {
   std::string csv = "x_px,y_px\n";
-  for (int k = 0; k < 8; ++k) {
-    const double t = 2 * 3.141592653589793 * k / 8;
-    csv += fmt::format("{},{}\n", 300 + 200 * std::cos(t), 300 - 100 * std::sin(t));
+  for (int k = 0; k < 16; ++k) {
+    const double t = 2 * 3.141592653589793 * k / 16;
+    csv += fmt::format("{:.4f},{:.4f}\n",
+                       100 + 0.5 * v.length_px * (1 + std::cos(t)),
+                       300 - 0.5 * v.height_px * std::sin(t));
   }
   return csv;
 }
@@ -153,9 +174,9 @@ inline bool ReadContoursFiles(const std::uint8_t* data, std::size_t size) {
         reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), "contours/p/" + name);
   };
   write("contours.json", ContoursJsonFixture());
-  for (const char* view : {"front", "left", "top"}) {
-    write(std::string(view) + "_curves.csv", CurvesCsvFixture());
-    write(std::string(view) + "_outline.csv", OutlineCsvFixture());
+  for (const FixtureView& v : kFixtureViews) {
+    write(std::string(v.name) + "_curves.csv", CurvesCsvFixture(v));
+    write(std::string(v.name) + "_outline.csv", OutlineCsvFixture(v));
   }
   if (size >= 1) {
     WriteInput(data + 1, size - 1, std::string("contours/p/") + kFiles[data[0] % 5]);
@@ -168,10 +189,10 @@ inline bool ReadContoursFiles(const std::uint8_t* data, std::size_t size) {
 inline int WriteContoursSeeds(const std::filesystem::path& folder) {
   std::filesystem::create_directories(folder);
   const std::string files[] = {ContoursJsonFixture(),
-                               CurvesCsvFixture(),
-                               OutlineCsvFixture(),
-                               CurvesCsvFixture(),
-                               OutlineCsvFixture()};
+                               CurvesCsvFixture(kFixtureViews[0]),
+                               OutlineCsvFixture(kFixtureViews[0]),
+                               CurvesCsvFixture(kFixtureViews[1]),
+                               OutlineCsvFixture(kFixtureViews[2])};
   for (int k = 0; k < 5; ++k) {
     std::ofstream out(folder / fmt::format("{}-fixture", k), std::ios::binary);
     out.put(static_cast<char>(k));

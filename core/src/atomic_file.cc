@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 #include <vector>
 
@@ -185,6 +186,15 @@ void StagedFolder::Commit(Mode mode) {
     fs::remove_all(temp_path_, ec);
   }
   committed_ = true;
+}
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error::BadFile(path.string(), "cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error::BadFile(path.string(), "cannot be read");
+  return text.str();
 }
 
 }  // namespace pebbledem

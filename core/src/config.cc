@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 #include <toml++/toml.h>
 
+#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/error.h"
 
 namespace pebbledem {
@@ -200,11 +201,7 @@ ConfigReader ConfigReader::FromFile(const fs::path& file) {
   if (!fs::is_regular_file(file, ec)) {
     throw Error::BadFile(file.string(), "no such file (expected a TOML file)");
   }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error::BadFile(file.string(), "cannot be read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  ConfigReader reader = FromString(text.str(), file.string());
+  ConfigReader reader = FromString(ReadTextFile(file), file.string());
   reader.impl_->base_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
   return reader;
 }

@@ -62,4 +62,9 @@ std::vector<std::vector<std::string>> ReadCsvCells(const std::filesystem::path& 
   return rows;
 }
 
+std::string AppendCsvRows(const std::string& earlier, const std::string& added) {
+  const std::size_t header_end = added.find('\n');
+  return earlier + (header_end == std::string::npos ? std::string() : added.substr(header_end + 1));
+}
+
 }  // namespace pebbledem

@@ -3,6 +3,7 @@
 #include "pebbledem/geometry/library_build.h"
 
 #include <chrono>
+#include <exception>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "pebbledem/core/atomic_file.h"
+#include "pebbledem/core/csv.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/parallel.h"
 
@@ -20,11 +22,6 @@ namespace {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// `earlier`'s rows, then `added`'s without its header line (the same table's columns).
-std::string AppendRows(const std::string& earlier, const std::string& added) {
-  return earlier + added.substr(added.find('\n') + 1);
 }
 
 }  // namespace
@@ -48,11 +45,7 @@ EarlierLibrary ReadLibraryToAddTo(const fs::path& folder) {
   }
   const fs::path count_table = folder / "count_table.csv";
   if (fs::is_regular_file(count_table)) {
-    std::ifstream in(count_table, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (!in && !in.eof()) throw Error::BadFile(count_table.string(), "cannot be read");
-    earlier.count_table_csv = text.str();
+    earlier.count_table_csv = ReadTextFile(count_table);
   }
   return earlier;
 }
@@ -94,7 +87,7 @@ void ValidateAndWriteLibrary(std::vector<ClumpBuild>& built,
     all = e.clumps;
     for (const auto& c : e.clumps) all_ids.push_back(c.id);
     all_meshes = e.meshes_m;
-    if (!e.count_table_csv.empty()) count_table = AppendRows(e.count_table_csv, count_table);
+    if (!e.count_table_csv.empty()) count_table = AppendCsvRows(e.count_table_csv, count_table);
     source = fmt::format("{}; added: {}", e.source, options.source);
   }
   const std::size_t first_new = all.size();
@@ -140,6 +133,11 @@ LibraryBuildSummary BuildLibrary(const std::vector<PebbleToBuild>& pebbles,
         builds[i] = BuildClump(pebbles[i].contours, options.builder);
       } catch (const Error& e) {
         errors[i] = fmt::format("{}: {}", pebbles[i].source.string(), e.what());
+      } catch (const std::exception& e) {  // out of memory on absurd contours: still one item
+        errors[i] =
+            fmt::format("{}: the clump could not be built ({}): check its contours' scale and size",
+                        pebbles[i].source.string(),
+                        e.what());
       }
       std::lock_guard lock(mutex);
       progress.Advance();

@@ -48,7 +48,7 @@ void ViewerSection(const fs::path& dir, Page& page) {
     html += fmt::format("{}\"{}\": \"{}\"",
                         i ? ",\n" : "",
                         Escape(files[i].stem().string()),
-                        Base64(ReadText(files[i])));
+                        Base64(ReadTextFile(files[i])));
   }
   html += "}</script>\n<script>";
   // A script's text ends at the first "</script"; the bundle holds none, but be sure.
@@ -113,7 +113,7 @@ void LibraryFigures(const fs::path& dir, const fs::path& out, Page& page) {
             "src=\"data:image/jpeg;base64,{}\">",
             Escape(id),
             view,
-            Base64(ReadText(jpg)));
+            Base64(ReadTextFile(jpg)));
       }
       page.sections.push_back(fmt::format(
           "<figure class=\"clump\" id=\"clump-{}\">{}<div class=\"photos\">{}</div>"

@@ -10,18 +10,11 @@
 #include <fmt/format.h>
 
 #include "page.h"
+#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/core/csv.h"
 #include "pebbledem/core/error.h"
 
 namespace pebbledem::report {
-
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error::BadFile(file.string(), "cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string Escape(const std::string& text) {
   std::string out;
@@ -103,7 +96,7 @@ std::string Base64(const std::string& bytes) {
 }
 
 std::string InlineSvg(const fs::path& svg) {
-  std::string text = ReadText(svg);
+  std::string text = ReadTextFile(svg);
   const std::size_t start = text.find("<svg");
   return start == std::string::npos ? "" : text.substr(start);
 }

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pebbledem/core/atomic_file.h"
 #include "pebbledem/report/figure.h"
 #include "pebbledem/study/curve.h"
 
@@ -39,8 +40,6 @@ struct Page {
 };
 
 // --- the page (page.cc) -------------------------------------------------------------------------
-
-std::string ReadText(const fs::path& file);
 
 std::string Escape(const std::string& text);
 

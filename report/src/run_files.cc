@@ -58,7 +58,7 @@ std::vector<Checkpoint> RunCheckpoints(const fs::path& dir) {
 }
 
 std::map<std::string, std::vector<double>> ReadVtkArrays(const fs::path& file) {
-  const std::string text = ReadText(file);
+  const std::string text = ReadTextFile(file);
   std::map<std::string, std::vector<double>> arrays;
   const std::string open = "<DataArray", close = "</DataArray>";
   for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {

@@ -168,7 +168,7 @@ std::string VerdictSection(const fs::path& dir) {
   }
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadText(file));
+    j = nlohmann::json::parse(ReadTextFile(file));
   } catch (const nlohmann::json::exception& e) {
     throw Error::BadFile(file.string(), fmt::format("is not JSON: {}", e.what()));
   }

@@ -22,7 +22,7 @@ namespace {
 std::optional<study::ReferenceCurve> CalibrationReference(const fs::path& dir) {
   const fs::path file = dir / "calibration.json";
   if (!fs::is_regular_file(file)) return std::nullopt;
-  const nlohmann::json j = nlohmann::json::parse(ReadText(file), nullptr, false);
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(file), nullptr, false);
   if (j.is_discarded() || !j.contains("reference") || !j["reference"].contains("name")) {
     return std::nullopt;
   }

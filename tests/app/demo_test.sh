@@ -14,7 +14,8 @@ cat "$work/err" >&2
 check "demo wrote metadata" grep -q '"command": "demo"' "$d/metadata.json"
 check "demo ran the vision stage on every sample" test "$(wc -l <"$d/contours/summary.csv")" -eq 13
 check "demo built and read twelve clumps" test "$(wc -l <"$d/library_summary.csv")" -eq 13
-check "demo config points at the built library" grep -q "^library = \"$d\"" "$d/demo.toml"
+check "demo config points at the built library" grep -qE "^library = [\"']$d[\"']" "$d/demo.toml"
+check "demo config as used, every default filled in" grep -q "^kn_N_per_m = 4.8e+06" "$d/demo.toml"
 check "run config as used" grep -q "kn_N_per_m = 4.8e+06" "$d/run/config.toml"
 check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$d/run/pressure_strain.csv"
 check "Table 2 at six checkpoints" test "$(wc -l <"$d/run/contact_forces.csv")" -eq 7

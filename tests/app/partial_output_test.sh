@@ -278,6 +278,26 @@ check "process CONTOURS, a bad id: nothing of it written" test ! -e "$work/evil.
 run process "$work/lib/contours" -o "$work/lib" --add
 check "process CONTOURS --add: refused, saying why" \
   grep -q "is a contours folder written earlier: --add takes photo sets" <<<"$err"
+# A photo set put among the contours, a pebble summary.csv lists whose folder is gone: each said.
+cp -r "$work/lib/contours" "$work/mixed"
+rm -r "$work/mixed/ellipsoid-01"
+cp -r "$samples/photosets/ellipsoid-03" "$work/mixed/"
+run process "$work/mixed" -o "$work/rebuilt3"
+check "process CONTOURS, a photo set among them: named" \
+  grep -q "mixed/ellipsoid-03: is a photo set, not a pebble's contours" <<<"$err"
+check "process CONTOURS, a listed pebble missing: named" \
+  grep -q "mixed/summary.csv: id (line [0-9]*) = \"ellipsoid-01\": expected a pebble whose folder is here" <<<"$err"
+check "process CONTOURS, the copied summary.csv lists the pebble built" \
+  test "$(cut -d, -f1 "$work/rebuilt3/contours/summary.csv" | tail -n +2)" = "ellipsoid-02"
+# Every pebble failing into a new folder: nothing written (there is nothing new to look at).
+mkdir -p "$work/allbad/x"
+echo '{}' >"$work/allbad/x/contours.json"
+run process "$work/allbad" -o "$work/rebuilt4"
+check "process CONTOURS, every pebble failing: exit 1, nothing written" \
+  test "$rc" -eq 1 -a ! -e "$work/rebuilt4"
+run process "$work/lib" -o "$work/rebuilt5"
+check "process LIBRARY: the way to its contours said" \
+  grep -q "is a clump library: expected photo sets, or its contours folder" <<<"$err"
 
 # --- import: a mesh whose name is not a clump id, or is the library's own, or another mesh's, is
 # refused naming the file; the others make the library. ---
@@ -323,7 +343,7 @@ mkdir -p "$work/samples/photosets"
 cp -r "$samples/photosets/ellipsoid-01" "$work/samples/photosets/"
 run demo -o "$work/demo" --samples "$work/samples"
 check "demo, no demo.toml: exit 1" test "$rc" -eq 1
-check "demo, no demo.toml: names the file" grep -q "samples/demo.toml: cannot be read" <<<"$err"
+check "demo, no demo.toml: names the file" grep -q "samples/demo.toml: no such file" <<<"$err"
 check "demo, no demo.toml: no demo folder" test ! -e "$work/demo"
 
 

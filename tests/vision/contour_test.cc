@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -412,6 +413,33 @@ TEST(ContoursRead, EachBadValueIsNamedAndTheFolderGoesOn) {
   expect_refused("\"mm_per_pixel\": ", "\"mm_per_pixel\": -", "views.front.mm_per_pixel = -");
   expect_refused("\"format_version\": 1", "\"format_version\": 2", "format_version: expected 1");
   expect_refused("\"segmentation\": \"", "\"segmentation\": \"x", "views.front.segmentation");
+  // A new user's edits (issue 23's trial): a scale that made the builder ask for more memory
+  // than there is (std::bad_alloc ended the whole batch), an id not the folder's, a scale that
+  // makes the views contradict each other (the vision stage refuses them), dimensions that are
+  // not the views'.
+  expect_refused("\"id\": \"a\"", "\"id\": \"b\"", "id = \"b\": expected the folder's name, \"a\"");
+  {
+    // The top view 20 % larger: its length against the front's.
+    nlohmann::json j = nlohmann::json::parse(good);
+    j["views"]["top"]["mm_per_pixel"] = 1.2 * j["views"]["top"]["mm_per_pixel"].get<double>();
+    j["views"]["top"].erase("mm_per_unit");
+    WriteFile(json, j.dump());
+    const std::string message = ErrorOf([&] { ReadContours(a); });
+    EXPECT_NE(message.find("views.front, views.top = length"), std::string::npos) << message;
+    EXPECT_NE(message.find("expected views within 10 % of each other"), std::string::npos)
+        << message;
+    j = nlohmann::json::parse(good);
+    j["views"]["front"]["mm_per_pixel"] = 1e300;
+    j["views"]["front"].erase("mm_per_unit");
+    WriteFile(json, j.dump());
+    EXPECT_NE(ErrorOf([&] { ReadContours(a); }).find("views.front.mm_per_pixel = a length of"),
+              std::string::npos);
+    j = nlohmann::json::parse(good);
+    j["dimensions_mm"]["width"] = 2.0 * j["dimensions_mm"]["width"].get<double>();
+    WriteFile(json, j.dump());
+    EXPECT_NE(ErrorOf([&] { ReadContours(a); }).find("dimensions_mm.width = "), std::string::npos);
+    WriteFile(json, good);
+  }
   // The curves must rise in x; the outline file must be there.
   const std::string curves = ReadFile(a / "top_curves.csv");
   const std::size_t second = curves.find('\n', curves.find('\n') + 1) + 1;
@@ -421,6 +449,13 @@ TEST(ContoursRead, EachBadValueIsNamedAndTheFolderGoesOn) {
   EXPECT_NE(message.find("top_curves.csv: x_units (line 3) = 0: expected more than"),
             std::string::npos)
       << message;
+  // The mm columns are the units times the scale.
+  const std::size_t line3 = curves.find('\n', second) + 1;
+  const std::size_t last_comma = curves.rfind(',', curves.find('\n', line3));
+  WriteFile(a / "top_curves.csv",
+            curves.substr(0, last_comma + 1) + "9" + curves.substr(last_comma + 2));
+  message = ErrorOf([&] { ReadContours(a); });
+  EXPECT_NE(message.find("top_curves.csv: z_lower_mm (line 4) = "), std::string::npos) << message;
   WriteFile(a / "top_curves.csv", curves);
   fs::remove(a / "left_outline.csv");
   message = ErrorOf([&] { ReadContours(a); });

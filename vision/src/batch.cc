@@ -85,7 +85,8 @@ BatchSummary ProcessPhotoSets(const fs::path& photos,
   if (sets.empty()) {
     throw Error::BadFile(photos.string(),
                          "no photo set here: expected a folder with pebble.toml and front, left, "
-                         "top images, or a folder of such folders");
+                         "top images, or a folder of such folders (or, for `process`, a "
+                         "library's contours/ folder)");
   }
   fs::create_directories(output);
 

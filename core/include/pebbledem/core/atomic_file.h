@@ -44,6 +44,9 @@ void WriteFileAtomically(const std::filesystem::path& path,
 // Shorthand for text content already in memory.
 void WriteTextAtomically(const std::filesystem::path& path, std::string_view text);
 
+// A file's bytes, whole. Throws pebbledem::Error naming the file when it cannot be read.
+std::string ReadTextFile(const std::filesystem::path& path);
+
 // A hidden folder beside `final_folder` (.NAME.partial, in the same parent so that the renames
 // stay on one file system) for a command that writes many files: they are written there, with
 // the layout they will have under `final_folder`, and moved into place by Commit() once all are

@@ -20,4 +20,8 @@ std::vector<std::string> SplitCsvLine(std::string_view line);
 // it cannot be read.
 std::vector<std::vector<std::string>> ReadCsvCells(const std::filesystem::path& file);
 
+// `earlier`'s lines, then `added`'s without its header line (the same table's columns): a
+// library's table with the rows of the pebbles `process --add` brings.
+std::string AppendCsvRows(const std::string& earlier, const std::string& added);
+
 }  // namespace pebbledem

@@ -13,9 +13,12 @@
 
 namespace pebbledem::vision {
 
-// `folder`/contours.json and its curves. Every value is checked: a missing or malformed field,
-// an id that is not a safe name, a scale or chord that is not a positive number, curves that are
-// not increasing in x: pebbledem::Error naming the file, the field and what was expected.
+// `folder`/contours.json and its curves and outlines. Every value is checked: a missing or
+// malformed field, an id that is not a safe name or not the folder's, a scale or chord that is
+// not a positive number, a pebble outside 1 to 1000 mm, views more than 10 % apart (as the
+// vision stage refuses them), dimensions that are not the views', curves that do not rise in x
+// or leave the chord's frame, mm columns that are not the units times the scale: pebbledem::Error
+// naming the file, the field and what was expected.
 PebbleContours ReadContours(const std::filesystem::path& folder);
 
 struct ContoursRead {
@@ -37,7 +40,9 @@ bool IsContoursFolder(const std::filesystem::path& folder);
 
 // Every pebble folder of a `contours/` folder (a sub-folder with contours.json; `failed/` is the
 // failed sets' QA and is skipped), each read with ReadContours; one that cannot be read is a
-// failure and the others go on. Throws pebbledem::Error when `folder` holds none.
+// failure and the others go on. So is any other sub-folder (a photo set put among them), and
+// each pebble summary.csv lists whose folder is missing. Throws pebbledem::Error when `folder`
+// holds none.
 ContoursFolder ReadContoursFolder(const std::filesystem::path& folder);
 
 }  // namespace pebbledem::vision
