@@ -7,21 +7,16 @@
 
 #include <fmt/format.h>
 
+#include "pebbledem/core/csv.h"
+
 namespace pebbledem::app {
 
 CLI::Validator NumberFrom(double low, bool inclusive) {
   return CLI::Validator(
       [=](std::string& text) -> std::string {
-        double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !std::isfinite(v)) {
-          return fmt::format("{} is not a number", text);
-        }
+        const std::optional<double> parsed = ParseFiniteNumber(text);
+        if (!parsed) return fmt::format("{} is not a number", text);
+        const double v = *parsed;
         if (inclusive ? v < low : v <= low) {
           return fmt::format(
               "{} is not a number {} {}", text, inclusive ? "of at least" : "above", low);

@@ -248,19 +248,6 @@ class StageProgress {
 
 }  // namespace
 
-// The metadata every compression test writes (`simulate`, either engine, and `demo`).
-RunMetadata SimulateMetadata(const Context& ctx,
-                             const solver::CompressionTestOptions& options,
-                             const ConfigReader& config) {
-  RunMetadata meta;
-  meta.command = "simulate";
-  meta.arguments = ctx.arguments;
-  meta.seed = options.seed;
-  meta.threads = ctx.threads;
-  meta.config_toml = config.EffectiveToml();
-  return meta;
-}
-
 // `pebbledem simulate CONFIG --engine liggghts -o RUN`: the deck in RUN/liggghts/, LIGGGHTS run
 // on it under mpirun, its output converted into RUN's files.
 int RunSimulateLiggghts(const Context& ctx, const SimulateOptions& sim) {
@@ -621,7 +608,9 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   const report::ReportSummary run_report = report::WriteReport(sim.run);
   const double report_s = SecondsSince(report_start);
 
-  RunMetadata meta = SimulateMetadata(ctx, test, config);
+  RunMetadata meta = solver::SimulateMetadata(
+      test,
+      {.arguments = ctx.arguments, .threads = ctx.threads, .config_toml = config.EffectiveToml()});
   meta.command = "demo";
   meta.timings_s = {{"process", process_s}, {"simulate", simulate_s}, {"report", report_s}};
   meta.notes = {{"clumps", lib.clumps.size()}, {"run", sim.run.string()}};

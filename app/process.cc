@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -202,6 +201,25 @@ std::vector<geometry::PebbleToBuild> RunVisionStage(const Context& ctx,
   return pebbles;
 }
 
+// `contours_dir`/summary.csv (copied from the folder read) with the rows of the clumps built
+// alone, so that it lists what the library holds.
+void KeepSummaryRows(const fs::path& contours_dir, const std::vector<geometry::ClumpBuild>& built) {
+  const fs::path file = contours_dir / "summary.csv";
+  if (!fs::is_regular_file(file)) return;
+  std::string kept;
+  std::istringstream rows(ReadTextFile(file));
+  bool header = true;
+  for (std::string line; std::getline(rows, line); header = false) {
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    const bool built_here =
+        !cells.empty() && std::any_of(built.begin(), built.end(), [&](const auto& b) {
+          return b.clump.id == cells[0];
+        });
+    if (header || built_here) kept += line + "\n";
+  }
+  WriteTextAtomically(file, kept);
+}
+
 // True where a vision stage option differs from its default (given on the command line).
 bool VisionOptionsGiven(const vision::ContourOptions& o) {
   const vision::ContourOptions d;
@@ -215,7 +233,7 @@ bool VisionOptionsGiven(const vision::ContourOptions& o) {
 
 // `process CONTOURS`: a vision stage's `contours/` folder, written earlier, read back instead of
 // the photographs, and copied whole into the new library's `contours/` (its QA images, masks and
-// summary.csv as they were). An id twice, or one of the library's own file names, is a failure.
+// summary.csv). An id that is one of the library's own file names is a failure.
 std::vector<geometry::PebbleToBuild> ReadContoursStage(
     const ProcessOptions& options,
     const fs::path& contours_dir,
@@ -225,21 +243,14 @@ std::vector<geometry::PebbleToBuild> ReadContoursStage(
   const vision::ContoursFolder read = vision::ReadContoursFolder(options.photos);
   for (const auto& f : read.failures) failures.push_back({f.folder, f.message});
   std::vector<geometry::PebbleToBuild> pebbles;
-  std::map<std::string, fs::path> ids;  // each id's first folder
   for (const auto& p : read.pebbles) {
-    const std::string& id = p.contours.id;
-    const std::string file = (p.folder / "contours.json").string();
+    // The id is its folder's name (ReadContours), so no two are alike; the library's own file
+    // names are refused.
     try {
-      CheckIdNotReserved(
-          file, "id", id, {"library", "metadata", "summary.csv", "metadata.json", "failed"});
-      const auto [first, fresh] = ids.emplace(id, p.folder);
-      if (!fresh) {
-        throw Error::BadValue(file,
-                              "id",
-                              fmt::format("\"{}\"", id),
-                              fmt::format("an id no other pebble of the folder has ({} has it)",
-                                          first->second.string()));
-      }
+      CheckIdNotReserved((p.folder / "contours.json").string(),
+                         "id",
+                         p.contours.id,
+                         {"library", "metadata", "summary.csv", "metadata.json"});
     } catch (const Error& e) {
       failures.push_back({p.folder, e.what()});
       continue;
@@ -248,25 +259,9 @@ std::vector<geometry::PebbleToBuild> ReadContoursStage(
     const fs::path photo_set = p.contours.view(vision::View::kFront).image.parent_path();
     pebbles.push_back({p.contours, p.folder, TruthVolume(photo_set)});
   }
-  // The folder copied whole (its QA images, masks and the stage's metadata.json), its
-  // summary.csv keeping the rows of the pebbles read.
+  // The folder copied whole (its QA images, masks and the stage's metadata.json); its
+  // summary.csv is cut to the pebbles built once they are (KeepSummaryRows).
   fs::copy(options.photos, contours_dir, fs::copy_options::recursive);
-  if (fs::is_regular_file(contours_dir / "summary.csv")) {
-    std::string kept;
-    std::istringstream rows(ReadTextFile(contours_dir / "summary.csv"));
-    bool header = true;
-    for (std::string line; std::getline(rows, line);) {
-      const std::vector<std::string> cells = SplitCsvLine(line);
-      if (header || (!cells.empty() && ids.contains(cells[0]) &&
-                     std::any_of(pebbles.begin(), pebbles.end(), [&](const auto& b) {
-                       return b.contours.id == cells[0];
-                     }))) {
-        kept += line + "\n";
-      }
-      header = false;
-    }
-    WriteTextAtomically(contours_dir / "summary.csv", kept);
-  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   meta.timings_s = {{"contours read", seconds}};
@@ -365,6 +360,7 @@ int RunProcess(const Context& ctx, const ProcessOptions& options) {
   build.earlier = earlier;
   const geometry::LibraryBuildSummary built = geometry::BuildLibrary(pebbles, out, build);
   for (const auto& f : built.failures) failures.push_back({f.source, f.message});
+  if (from_contours) KeepSummaryRows(contours_dir, built.built);
   for (const std::string& w : built.warnings) spdlog::warn("{}", w);
   if (!built.built.empty()) {
     meta.timings_s.emplace_back("clump builder", built.build_s);

@@ -1,6 +1,8 @@
 #include "pebbledem/core/csv.h"
 
 #include <cctype>
+#include <cmath>
+#include <exception>
 #include <fstream>
 
 #include "pebbledem/core/error.h"
@@ -16,6 +18,19 @@ std::string Trimmed(const std::string& s) {
 }
 
 }  // namespace
+
+std::optional<double> ParseFiniteNumber(std::string_view text) {
+  const std::string s(text);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
 
 std::vector<std::string> SplitCsvLine(std::string_view line) {
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);

@@ -228,12 +228,7 @@ void WriteRunMetadata(const fs::path& run,
                       const solver::RunInvocation& invocation,
                       double engine_s,
                       double total_s) {
-  RunMetadata meta;
-  meta.command = "simulate";
-  meta.arguments = invocation.arguments;
-  meta.seed = options.seed;
-  meta.threads = invocation.threads;
-  meta.config_toml = invocation.config_toml;
+  RunMetadata meta = solver::SimulateMetadata(options, invocation);
   meta.timings_s = {{"liggghts", engine_s}, {"total", total_s}};
   meta.assumptions = deck.differences;
   meta.notes = {{"engine", "liggghts"},

@@ -7,14 +7,20 @@
 
 namespace pebbledem::solver {
 
-RunMetadata CompressionTest::Impl::Metadata(const CompressionTestSummary& summary) const {
-  const SpecimenReport& sp = summary.specimen;
+RunMetadata SimulateMetadata(const CompressionTestOptions& options,
+                             const RunInvocation& invocation) {
   RunMetadata meta;
   meta.command = "simulate";
   meta.arguments = invocation.arguments;
   meta.seed = options.seed;
   meta.threads = invocation.threads > 0 ? invocation.threads : omp_get_max_threads();
   meta.config_toml = invocation.config_toml;
+  return meta;
+}
+
+RunMetadata CompressionTest::Impl::Metadata(const CompressionTestSummary& summary) const {
+  const SpecimenReport& sp = summary.specimen;
+  RunMetadata meta = SimulateMetadata(options, invocation);
   meta.timings_s = summary.timings_s;
   meta.timings_s.emplace_back(
       "total", std::chrono::duration<double>(std::chrono::steady_clock::now() - created).count());

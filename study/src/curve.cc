@@ -238,20 +238,14 @@ NumericTable ReadNumericCsv(const fs::path& file, const std::vector<std::string>
         row.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
-      std::size_t used = 0;
-      double v = 0.0;
-      try {
-        v = std::stod(cells[i], &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != cells[i].size() || !std::isfinite(v)) {
+      const std::optional<double> v = ParseFiniteNumber(cells[i]);
+      if (!v) {
         throw Error::BadValue(file.string(),
                               fmt::format("line {} {}", line_number, table.columns[i]),
                               cells[i],
                               "a finite number");
       }
-      row.push_back(v);
+      row.push_back(*v);
     }
     table.rows.push_back(std::move(row));
   }

@@ -68,13 +68,6 @@ std::string JoinReasons(const std::vector<std::string>& reasons) {
   return out;
 }
 
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string SafeForFileName(std::string_view text) {
   std::string out;
   for (char c : text) {
@@ -268,7 +261,7 @@ std::vector<RunOutcome> Study::Execute(const std::vector<RunSpec>& specs) {
     req.log = folder_ / "logs" / (spec.name + ".log");
     const bool finished = fs::exists(req.folder / "metadata.json");
     const bool started = solver::CompressionTest::HasCheckpoint(req.folder);
-    if (fs::exists(req.config) && ReadText(req.config) != text && (finished || started)) {
+    if (fs::exists(req.config) && ReadTextFile(req.config) != text && (finished || started)) {
       if (!queue_.force) {
         throw Error::BadFile(req.config.string(),
                              "holds another configuration than this study gives the run " +

@@ -69,12 +69,7 @@ double CellNumber(const std::vector<std::string>& row,
                   const std::string& file,
                   const std::string& field) {
   if (c >= row.size()) throw Error::BadField(file, field, "missing: expected a number");
-  try {
-    std::size_t used = 0;
-    const double d = std::stod(row[c], &used);
-    if (used == row[c].size() && std::isfinite(d)) return d;
-  } catch (const std::exception&) {
-  }
+  if (const std::optional<double> d = ParseFiniteNumber(row[c])) return *d;
   throw Error::BadValue(file, field, fmt::format("\"{}\"", row[c].substr(0, 40)), "a number");
 }
 

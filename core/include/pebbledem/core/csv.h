@@ -4,11 +4,17 @@
 // the cells of each line as text. Numbers and columns are the caller's (study's NumericTable,
 // the report's columns).
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace pebbledem {
+
+// A cell (or any text) that is wholly a finite number, as std::stod reads one ("1e-3", "-2.5");
+// nothing for anything else ("", "1.2x", "nan", "inf", out of range). The one number parser of
+// the CSV tables' readers and the command line.
+std::optional<double> ParseFiniteNumber(std::string_view text);
 
 // One line split into its cells: a cell in double quotes may hold commas and doubled quotes
 // (RFC 4180, as summary.csv's photo_set paths are written); an unquoted cell is trimmed of the

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "pebbledem/clump/clump.h"
+#include "pebbledem/core/metadata.h"
 #include "pebbledem/solver/compression_config.h"
 
 namespace pebbledem::solver {
@@ -122,6 +123,12 @@ struct RunInvocation {
   int threads = 0;  // 0: OpenMP's
   std::string config_toml;
 };
+
+// The fields every compression test's metadata.json starts with (the embedded solver's, a
+// LIGGGHTS run's, the demo's): the command "simulate", who ran it, the seed, the threads
+// (OpenMP's where the invocation gives none) and the configuration's text.
+RunMetadata SimulateMetadata(const CompressionTestOptions& options,
+                             const RunInvocation& invocation);
 
 class CompressionTest {
  public:
