@@ -277,6 +277,9 @@ TEST(CompressionTest, APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheS
     CompressionTestOptions qs = o;
     qs.plate_control = PlateControl::kQuasiStatic;
     qs.plate_max_speed_mm_per_min = 20.0 * o.plate_speed_mm_per_min;
+    // Above the constant plate's 3.6e-4 (the default, 2.5e-4, is below it: the plate would keep
+    // the constant speed); on this small soft bed 5e-4 stays within the seeds' scatter.
+    qs.quasi_static_inertial_number = 5e-4;
     TempDir fast;
     const CompressionTestSummary s =
         CompressionTest::FromSpecimen(qs, lib, specimen, fast.path()).Run();

@@ -11,7 +11,7 @@
 //   [plate]      length_m = 0.1  width_m = 0.1  thickness_m = 0.01
 //                speed_mm_per_min = 200  final_strain_percent = 5.65
 //                control = "constant" | "quasi_static"  max_speed_mm_per_min = 2000
-//                quasi_static_inertial_number = 5e-4  quasi_static_max_unbalanced_ratio = 0.05
+//                quasi_static_inertial_number = 2.5e-4  quasi_static_max_unbalanced_ratio = 0.05
 //   [material]   density_kg_m3 = 2777  kn_N_per_m = 4.8e6  ks_N_per_m = 2.4e7
 //                friction = 0.37  wall_friction = 0.37  local_damping = 0.7
 //   [deposition] [level] [settle] [compression] [validity] [solver] [output] [run]: how the
@@ -110,10 +110,12 @@ struct CompressionTestOptions {
   double final_strain_percent = 5.65;     // last checkpoint, paper 3 (5 mm of 88.5 mm)
   PlateControl plate_control = PlateControl::kConstant;  // see PlateControl
   double plate_max_speed_mm_per_min = 2000.0;  // quasi_static: the fastest (10 x the lab's)
-  // quasi_static: the inertial number aimed at, half of compression.max_inertial_number's
-  // default (the quasi-static regime's bound, GDR MiDi 2004), so that a row's noise does not
-  // carry the test past it.
-  double quasi_static_inertial_number = 5e-4;
+  // quasi_static: the inertial number aimed at. Measured on the paper's specimen (seed 2024,
+  // friction 0.45): the constant plate at 100 and 200 mm/min (I = 1.2e-4 and 2.3e-4) gives the
+  // same curve within the scatter between seeds, the quasi-static plate at 5e-4 one 28 % higher
+  // (docs/compression-test.md, "The quasi-static plate, measured"); so a quarter of
+  // compression.max_inertial_number's textbook bound (GDR MiDi 2004), not half.
+  double quasi_static_inertial_number = 2.5e-4;
   // quasi_static: above this mean unbalanced-force ratio in a row the next goes half as fast.
   double quasi_static_max_unbalanced_ratio = 0.05;
 
