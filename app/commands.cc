@@ -631,8 +631,8 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   fmt::print("reports: {} and {}\n", library_report.html.string(), run_report.html.string());
   fmt::print(
       "next: `pebbledem calibrate` and `pebbledem study size` on {0}/demo.toml, or the same "
-      "test on LIGGGHTS with `pebbledem simulate {0}/demo.toml --engine liggghts -o RUN` (see "
-      "the README)\n",
+      "test on LIGGGHTS with `pebbledem simulate CONFIG --engine liggghts -o RUN` on a "
+      "configuration levelled by the strike-off (the README's samples/lig.toml)\n",
       options.output.string());
   return 0;
 }

@@ -4,13 +4,13 @@
 # each stage and of the whole run for both, their ratio, and whether the two curves are the
 # same bits (a change meant to be only faster must keep them).
 # Usage: bench/simulate_compare.sh BASELINE_BIN CANDIDATE_BIN [CONFIG] [THREADS]
-#   CONFIG defaults to samples/demo.toml (on the shipped sample library), THREADS to 2.
+#   CONFIG defaults to samples/small.toml (on the shipped sample library), THREADS to 2.
 #   Build a baseline with: git worktree add /tmp/base REV && cmake --preset release -S /tmp/base
 #   && cmake --build /tmp/base/build/release --target pebbledem
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 [ $# -ge 2 ] || { echo "usage: $0 BASELINE_BIN CANDIDATE_BIN [CONFIG] [THREADS]" >&2; exit 2; }
-base=$1 cand=$2 config=${3:-$here/samples/demo.toml} threads=${4:-2}
+base=$1 cand=$2 config=${3:-$here/samples/small.toml} threads=${4:-2}
 for b in "$base" "$cand"; do [ -x "$b" ] || { echo "$b: not an executable" >&2; exit 2; }; done
 out=$(mktemp -d)
 [ -n "${KEEP_WORK:-}" ] && echo "work folder: $out" || trap 'rm -rf "$out"' EXIT

@@ -2,10 +2,10 @@
 # Which is faster for a study on this machine: one run per core (each single-threaded), or one
 # run at a time with every core? The same two runs of CONFIG (friction 0.3 and 0.4) both ways,
 # in the same session; prints the wall times and their ratio.
-#   bench/study_queue.sh [PEBBLEDEM] [CONFIG]   (default: build/release/app/pebbledem, samples/demo.toml)
+#   bench/study_queue.sh [PEBBLEDEM] [CONFIG]   (default: build/release/app/pebbledem, samples/small.toml)
 set -euo pipefail
 bin=${1:-build/release/app/pebbledem}
-config=${2:-samples/demo.toml}
+config=${2:-samples/small.toml}
 cores=$(nproc)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -182,7 +182,7 @@ set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePa
 set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 149)
 set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 140)
 set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 140)
-set_tests_properties(app.demo PROPERTIES COST 112)
+set_tests_properties(app.demo PROPERTIES COST 300)
 set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 111)
 set_tests_properties(app.simulate PROPERTIES COST 91)
 set_tests_properties(app.meshes PROPERTIES COST 80)

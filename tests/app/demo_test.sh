@@ -24,6 +24,36 @@ for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
   check "force chains at $s %" grep -q "</VTKFile>" "$d/run/vtk/force_chains_$s.vtp"
 done
 check "demo printed the peak" grep -q "peak pressure" "$work/out"
+# The demo's bed is at the apparatus's scale, so its run measures the bed: the verdict valid
+# (10 or more pebbles on the plate at 1 % strain, no column to the floor, overlaps under 5 %,
+# quasi-static), no warning (the layer 5 diameters deep and the plate 6 wide, or more), and the peak within the field's estimate of a plate's
+# bearing capacity on such gravel: Vesic's q = 0.4 gamma B N_gamma for a square plate of width
+# B on the surface of a cohesionless bed of unit weight gamma (the interior porosity's), with
+# N_gamma = 2 (N_q + 1) tan(phi), N_q = e^(pi tan(phi)) tan^2(45 + phi / 2), between the friction
+# angles of loose and dense rounded gravel, 30 and 40 degrees (23 and 110 kPa here). Measured:
+# 36.6 kPa at seed 2024, the demo's; 54.2 and 52.7 at seeds 1 and 2 (docs/compression-test.md).
+check "demo run: valid" grep -q '"valid": true' "$d/run/metadata.json"
+check "demo run: printed valid" grep -q "^validity: valid" "$work/out"
+cat >"$work/bearing_check.py" <<'PY'
+import csv, json, math, sys, tomllib
+run = sys.argv[1]
+c = tomllib.load(open(run + "/config.toml", "rb"))
+meta = json.load(open(run + "/metadata.json"))
+assert meta["warnings"] == [], meta["warnings"]  # among them the layer's and the plate's scale
+notes = meta["notes"]
+assert notes["plate_pebbles"] >= 10, notes["plate_pebbles"]
+gamma = c["material"]["density_kg_m3"] * 9.81 * (1 - notes["porosity"])
+B = min(c["plate"]["length_m"], c["plate"]["width_m"])
+def q(phi_deg):
+    t = math.tan(math.radians(phi_deg))
+    nq = math.exp(math.pi * t) * math.tan(math.radians(45 + phi_deg / 2)) ** 2
+    return 0.4 * gamma * B * 2 * (nq + 1) * t / 1e3  # kPa
+peak = max(float(r["pressure_kPa"]) for r in csv.DictReader(open(run + "/pressure_strain.csv")))
+print(f"peak {peak:.1f} kPa; bearing capacity at 30 and 40 degrees {q(30):.1f} and {q(40):.1f} kPa")
+assert q(30) <= peak <= q(40), (peak, q(30), q(40))
+PY
+check "demo run: no warning, 10 pebbles at 1 %, the peak within a plate's bearing capacity on gravel" \
+  /usr/bin/python3 "$work/bearing_check.py" "$d/run"
 check "demo printed where the reports are" grep -q "reports: .*report.html" "$work/out"
 check "run report: five figures inline" test "$(grep -c "<svg" "$d/run/report.html")" -ge 5
 check "run report: the curve against the laboratory, with its RMSE" \
