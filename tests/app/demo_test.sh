@@ -26,12 +26,15 @@ done
 check "demo printed the peak" grep -q "peak pressure" "$work/out"
 # The demo's bed is at the apparatus's scale, so its run measures the bed: the verdict valid
 # (10 or more pebbles on the plate at 1 % strain, no column to the floor, overlaps under 5 %,
-# quasi-static), no warning (the layer 5 diameters deep and the plate 6 wide, or more), and the peak within the field's estimate of a plate's
-# bearing capacity on such gravel: Vesic's q = 0.4 gamma B N_gamma for a square plate of width
-# B on the surface of a cohesionless bed of unit weight gamma (the interior porosity's), with
+# quasi-static), no warning (the layer 5 diameters deep and the plate 6 wide, or more), and the
+# peak within the field's estimate of a plate's bearing capacity on such gravel, Vesic's for a
+# square footing on the surface of a cohesionless bed: q = 0.5 gamma B N_gamma s_gamma, B the
+# plate's width, gamma the bed's unit weight (the interior porosity's), s_gamma = 0.6 (square),
 # N_gamma = 2 (N_q + 1) tan(phi), N_q = e^(pi tan(phi)) tan^2(45 + phi / 2), between the friction
-# angles of loose and dense rounded gravel, 30 and 40 degrees (23 and 110 kPa here). Measured:
-# 36.6 kPa at seed 2024, the demo's; 54.2 and 52.7 at seeds 1 and 2 (docs/compression-test.md).
+# angles of loose and dense rounded gravel, 30 and 40 degrees (17 and 83 kPa here; the formula
+# of docs/compression-test.md). Measured: 43.3 kPa at seed 2024, the demo's; 58.5 and 35.0 at
+# seeds 1 and 2. The bed made at the rain's density (11 kPa) and the one pressed against near
+# walls (316 kPa) fall outside.
 check "demo run: valid" grep -q '"valid": true' "$d/run/metadata.json"
 check "demo run: printed valid" grep -q "^validity: valid" "$work/out"
 cat >"$work/bearing_check.py" <<'PY'
@@ -47,7 +50,7 @@ B = min(c["plate"]["length_m"], c["plate"]["width_m"])
 def q(phi_deg):
     t = math.tan(math.radians(phi_deg))
     nq = math.exp(math.pi * t) * math.tan(math.radians(45 + phi_deg / 2)) ** 2
-    return 0.4 * gamma * B * 2 * (nq + 1) * t / 1e3  # kPa
+    return 0.5 * gamma * B * 2 * (nq + 1) * t * 0.6 / 1e3  # kPa
 peak = max(float(r["pressure_kPa"]) for r in csv.DictReader(open(run + "/pressure_strain.csv")))
 print(f"peak {peak:.1f} kPa; bearing capacity at 30 and 40 degrees {q(30):.1f} and {q(40):.1f} kPa")
 assert q(30) <= peak <= q(40), (peak, q(30), q(40))
