@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# A bed of multi-sphere clumps under the moving plate, in pebbledem and in LIGGGHTS-PUBLIC
+# (`fix multisphere`), in one run: the plate phase's throughput in sphere-steps per second and
+# the ratio, at 1 thread against 1 MPI process and 2 against 2.
+#
+#   bench/liggghts_clump_compare.sh [BUILD_DIR] [NP_LIST]     (defaults: build/release, "1 2")
+#
+# The bed is the demo's (samples/demo.toml: the twelve sample pebbles, 40-72 spheres each, in
+# the 0.3 x 0.3 m box with a 128 mm layer, the paper's springs kn 4.8e6, ks 2.4e7 N/m,
+# friction 0.37, step 0.3 of the critical step), made the one way both engines make it:
+# rained, struck off at the layer (`levelling = "top"`, the LIGGGHTS deck's only one, and
+# no target porosity), settled. Each engine rains its own bed from the same configuration
+# (`pebbledem simulate --engine liggghts --deck-only` writes LIGGGHTS's), so the two beds
+# differ at random; the sphere counts are printed. The plate then comes down at 1000 mm/min
+# to 1 % strain (a throughput measurement, not a test: about 12,000 steps).
+#
+# - pebbledem: the bed made once (2 threads), then pressed by `simulate --specimen` at each
+#   thread count (the same bits at any count, so the same work); the compression stage's wall
+#   time from metadata.json. Local damping 0.7 on (the configuration's).
+# - LIGGGHTS: the deck as pebbledem writes it, run at each process count, its plate phase
+#   replaced by two timed runs of the same steps: first the raw engine (the deck's emulated
+#   local damping unfixed: LIGGGHTS has none built in), then with the emulation
+#   (`fix addforce` per sphere, forces only) back on, the plate going on down.
+# "raw" is the headline ratio: pebbledem with its damping against LIGGGHTS without any.
+# Installs liggghts and openmpi-bin from Debian if missing. KEEP_WORK=1 keeps the work folder.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+here=$(pwd)
+build=${1:-build/release}
+np_list=${2:-1 2}
+bin="$build/app/pebbledem"
+
+for p in liggghts openmpi-bin; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    sudo=(); [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+    "${sudo[@]}" apt-get install -y -q --no-install-recommends liggghts openmpi-bin
+    break
+  fi
+done
+[ -x "$bin" ] || cmake --build "$build" --target pebbledem
+
+work=$(mktemp -d)
+[ -n "${KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
+
+cat >"$work/bed.toml" <<EOF
+library = "$here/samples/library-photos"
+seed = 2024
+[container]
+length_m = 0.3
+width_m = 0.3
+height_m = 0.22
+[specimen]
+layer_thickness_m = 0.128
+levelling = "top"
+[plate]
+length_m = 0.153
+width_m = 0.153
+speed_mm_per_min = 1000
+final_strain_percent = 1.0
+[compression]
+checkpoints_percent = [0.0, 1.0]
+[solver]
+time_step_fraction = 0.3
+[output]
+vtk = false
+EOF
+
+# pebbledem: sphere-steps per second of a run's compression stage.
+pebbledem_rate() {  # pebbledem_rate RUN -> "rate spheres steps"
+  python3 - "$1" <<'PY'
+import csv, json, sys
+run = sys.argv[1]
+m = json.load(open(f"{run}/metadata.json"))
+spheres = json.load(open(f"{run}/specimen.json"))["spheres"]
+steps = int(list(csv.DictReader(open(f"{run}/pressure_strain.csv")))[-1]["step"])
+print(spheres * steps / m["timings_s"]["compression"], spheres, steps)
+PY
+}
+
+"$bin" --quiet --threads 2 simulate "$work/bed.toml" -o "$work/bed" >/dev/null
+declare -A prate
+for np in $np_list; do
+  "$bin" --quiet --threads "$np" simulate "$work/bed.toml" --specimen "$work/bed" -o "$work/press$np" >/dev/null
+  prate[$np]=$(pebbledem_rate "$work/press$np")
+done
+
+# LIGGGHTS: the deck, its plate phase (`run N upto` after the plate's `reset_timestep 0`)
+# replaced by the two timed runs, each announced in the log.
+"$bin" --quiet simulate "$work/bed.toml" --engine liggghts --deck-only -o "$work/lig" >/dev/null
+awk '
+  /^reset_timestep 0$/ { plate = 1 }
+  plate && /^run [0-9]+ upto$/ && !done {
+    n = $2
+    print "print \"bench: raw\""
+    print "unfix local_damping"
+    print "run " n
+    print "print \"bench: emulated\""
+    print "fix local_damping all addforce v_damp_x v_damp_y v_damp_z"
+    print "run " n
+    done = 1; next
+  }
+  { print }
+  END { if (!done) { print "liggghts_clump_compare: no plate run in the deck" > "/dev/stderr"; exit 1 } }
+' "$work/lig/liggghts/in.pebbledem" >"$work/lig/liggghts/in.bench"
+declare -A lraw lemu
+for np in $np_list; do
+  (cd "$work/lig/liggghts" &&
+    mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log "log.$np" >"out.$np" 2>&1)
+  read -r lraw[$np] lemu[$np] < <(awk '
+    /^bench: raw/ { phase = "raw" } /^bench: emulated/ { phase = "emu" }
+    /^Loop time of/ && phase != "" { r[phase] = $12 * $9 / $4; a[phase] = $12; phase = "" }
+    END { printf "%.6g %.6g\n", r["raw"], r["emu"] }' "$work/lig/liggghts/log.$np")
+  lspheres[$np]=$(awk '/^bench: raw/ { p = 1 } p && /^Loop time of/ { print $12; exit }' "$work/lig/liggghts/log.$np")
+done
+
+for np in $np_list; do
+  read -r p spheres steps <<<"${prate[$np]}"
+  awk -v np="$np" -v p="$p" -v s="$spheres" -v k="$steps" -v ls="${lspheres[$np]}" \
+      -v raw="${lraw[$np]}" -v emu="${lemu[$np]}" 'BEGIN {
+    printf "%s thread(s) / process(es): pebbledem %d spheres, %d plate steps, %.3g sphere-steps/s (damping on); ", np, s, k, p
+    printf "LIGGGHTS %d spheres: raw %.3g, damping emulated %.3g sphere-steps/s; ", ls, raw, emu
+    printf "ratio raw %.2f, damping %.2f\n", p / raw, p / emu }'
+done
