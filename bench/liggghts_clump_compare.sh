@@ -102,15 +102,19 @@ awk '
   { print }
   END { if (!done) { print "liggghts_clump_compare: no plate run in the deck" > "/dev/stderr"; exit 1 } }
 ' "$work/lig/liggghts/in.pebbledem" >"$work/lig/liggghts/in.bench"
-declare -A lraw lemu
+declare -A lraw lemu lspheres
 for np in $np_list; do
-  (cd "$work/lig/liggghts" &&
-    mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log "log.$np" >"out.$np" 2>&1)
-  read -r lraw[$np] lemu[$np] < <(awk '
+  if ! (cd "$work/lig/liggghts" &&
+    mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log "log.$np" >"out.$np" 2>&1); then
+    echo "liggghts_clump_compare: LIGGGHTS failed on $np process(es); the end of its output:" >&2
+    tail -n 20 "$work/lig/liggghts/out.$np" >&2
+    exit 1
+  fi
+  # Each timed run's "Loop time of T on P procs for S steps with A atoms": A S / T.
+  read -r "lraw[$np]" "lemu[$np]" "lspheres[$np]" < <(awk '
     /^bench: raw/ { phase = "raw" } /^bench: emulated/ { phase = "emu" }
     /^Loop time of/ && phase != "" { r[phase] = $12 * $9 / $4; a[phase] = $12; phase = "" }
-    END { printf "%.6g %.6g\n", r["raw"], r["emu"] }' "$work/lig/liggghts/log.$np")
-  lspheres[$np]=$(awk '/^bench: raw/ { p = 1 } p && /^Loop time of/ { print $12; exit }' "$work/lig/liggghts/log.$np")
+    END { printf "%.6g %.6g %d\n", r["raw"], r["emu"], a["raw"] }' "$work/lig/liggghts/log.$np")
 done
 
 for np in $np_list; do
