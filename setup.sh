@@ -23,9 +23,10 @@ packages=(
 # npm bundles the report page's 3D viewer at build time (a machine's own Node.js may bring it).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 # The browser test (the report pages in headless Chromium), the LIGGGHTS comparison, and the
-# peers that read back what pebbledem writes: ParaView (the VTK collections), LIGGGHTS and Yade
+# peers that read back what pebbledem writes: ParaView (the VTK collections; pvpython is in
+# python3-paraview, which paraview only recommends), LIGGGHTS and Yade
 # (the clump templates), pandas (python/pebbledem.py).
-test_packages=(chromium chromium-driver python3-selenium python3-pandas liggghts openmpi-bin paraview yade)
+test_packages=(chromium chromium-driver python3-selenium python3-pandas liggghts openmpi-bin paraview python3-paraview yade)
 # The fuzz targets (fuzz/): clang and its libFuzzer and sanitizer runtimes.
 fuzz_packages=(clang-14 libclang-rt-14-dev)
 
