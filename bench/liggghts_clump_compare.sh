@@ -30,17 +30,12 @@ build=${1:-build/release}
 np_list=${2:-1 2}
 bin="$build/app/pebbledem"
 
-for p in liggghts openmpi-bin; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    sudo=(); [ "$(id -u)" -ne 0 ] && sudo=(sudo)
-    "${sudo[@]}" apt-get install -y -q --no-install-recommends liggghts openmpi-bin
-    break
-  fi
-done
+# shellcheck source=bench/liggghts_lib.sh
+source bench/liggghts_lib.sh
+ensure_liggghts
 [ -x "$bin" ] || cmake --build "$build" --target pebbledem
 
-work=$(mktemp -d)
-[ -n "${KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
+make_work
 
 cat >"$work/bed.toml" <<EOF
 library = "$here/samples/library-photos"

@@ -19,17 +19,12 @@ cd "$(dirname "$0")/.."
 build=${1:-build/release}
 np=${2:-2}
 
-for p in liggghts openmpi-bin; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    sudo=(); [ "$(id -u)" -ne 0 ] && sudo=(sudo)
-    "${sudo[@]}" apt-get install -y -q --no-install-recommends liggghts openmpi-bin
-    break
-  fi
-done
+# shellcheck source=bench/liggghts_lib.sh
+source bench/liggghts_lib.sh
+ensure_liggghts
 [ -x "$build/bench/solver_bench" ] || cmake --build "$build" --target solver_bench
 
-work=$(mktemp -d)
-[ -n "${KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
+make_work
 
 r=0.00245
 awk -v r="$r" 'BEGIN {
