@@ -12,7 +12,7 @@
 # no target porosity), settled. Each engine rains its own bed from the same configuration
 # (`pebbledem simulate --engine liggghts --deck-only` writes LIGGGHTS's), so the two beds
 # differ at random; the sphere counts are printed. The plate then comes down at 1000 mm/min
-# to 1 % strain (a throughput measurement, not a test: about 12,000 steps).
+# to 1 % strain (a throughput measurement, not a test: about 24,000 steps of 3.2e-6 s).
 #
 # - pebbledem: the bed made once (2 threads), then pressed by `simulate --specimen` at each
 #   thread count (the same bits at any count, so the same work); the compression stage's wall
@@ -20,9 +20,14 @@
 # - LIGGGHTS: the deck as pebbledem writes it, run at each process count, its plate phase
 #   replaced by two timed runs of the same steps: first the raw engine (the deck's emulated
 #   local damping unfixed: LIGGGHTS has none built in), then with the emulation
-#   (`fix addforce` per sphere, forces only) back on, the plate going on down.
-# "raw" is the headline ratio: pebbledem with its damping against LIGGGHTS without any.
-# Installs liggghts and openmpi-bin from Debian if missing. KEEP_WORK=1 keeps the work folder.
+#   (`fix addforce` per sphere, forces only) back on for as many steps, the plate going on
+#   down (1 to 2 %).
+# "raw" is the headline ratio: pebbledem with its damping against LIGGGHTS without any (the
+# damping costs pebbledem little, LIGGGHTS's emulation about half its speed). Throughput counts
+# every sphere of the bed in both engines; pebbledem's time is its compression stage's wall
+# time, LIGGGHTS's the timed runs' own "Loop time".
+# Installs liggghts and openmpi-bin from Debian if missing; builds pebbledem (incremental).
+# KEEP_WORK set to anything keeps the work folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 here=$(pwd)
@@ -33,7 +38,7 @@ bin="$build/app/pebbledem"
 # shellcheck source=bench/liggghts_lib.sh
 source bench/liggghts_lib.sh
 ensure_liggghts
-[ -x "$bin" ] || cmake --build "$build" --target pebbledem
+cmake --build "$build" --target pebbledem >/dev/null
 
 make_work
 
@@ -105,11 +110,27 @@ for np in $np_list; do
     tail -n 20 "$work/lig/liggghts/out.$np" >&2
     exit 1
   fi
-  # Each timed run's "Loop time of T on P procs for S steps with A atoms": A S / T.
+  # Each timed run's "Loop time of T on P procs [(...)] for S steps with A atoms": A S / T,
+  # read by the words around the numbers; no timed run, or no rate, is an error.
   read -r "lraw[$np]" "lemu[$np]" "lspheres[$np]" < <(awk '
     /^bench: raw/ { phase = "raw" } /^bench: emulated/ { phase = "emu" }
-    /^Loop time of/ && phase != "" { r[phase] = $12 * $9 / $4; a[phase] = $12; phase = "" }
-    END { printf "%.6g %.6g %d\n", r["raw"], r["emu"], a["raw"] }' "$work/lig/liggghts/log.$np")
+    /^Loop time of/ && phase != "" {
+      t = $4; steps = 0; atoms = 0
+      for (i = 5; i < NF; i++) {
+        if ($i == "for" && $(i + 2) == "steps") steps = $(i + 1)
+        if ($i == "with" && $(i + 2) ~ /^atoms/) atoms = $(i + 1)
+      }
+      if (t > 0 && steps > 0 && atoms > 0) { r[phase] = atoms * steps / t; a[phase] = atoms }
+      phase = ""
+    }
+    END {
+      if (!(r["raw"] > 0 && r["emu"] > 0)) exit 1
+      printf "%.6g %.6g %d\n", r["raw"], r["emu"], a["raw"]
+    }' "$work/lig/liggghts/log.$np" || echo "fail")
+  if [ "${lraw[$np]}" = fail ] || [ -z "${lemu[$np]:-}" ]; then
+    echo "liggghts_clump_compare: no timed plate runs in $work/lig/liggghts/log.$np" >&2
+    exit 1
+  fi
 done
 
 for np in $np_list; do
