@@ -617,10 +617,14 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
   WriteRunMetadata(options.output / "metadata.json", meta);
 
   fmt::print(
-      "pebbledem {} demo: built {} clump templates from the sample photographs and ran the "
-      "compression test on them in {:.0f} s\n",
+      "pebbledem {} demo: built {} clump templates from the sample photographs in {:.0f} s, ran "
+      "the compression test on them in {:.0f} s and wrote the reports in {:.0f} s ({:.0f} s in "
+      "all)\n",
       Version(),
       lib.clumps.size(),
+      process_s,
+      simulate_s,
+      report_s,
       SecondsSince(start));
   fmt::print(
       "wrote {0}/contours/ (curves, masks, QA images), the clump library {0}/library.json with "
