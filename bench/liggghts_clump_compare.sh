@@ -42,28 +42,17 @@ cmake --build "$build" --target pebbledem >/dev/null
 
 make_work
 
-cat >"$work/bed.toml" <<EOF
-library = "$here/samples/library-photos"
-seed = 2024
-[container]
-length_m = 0.3
-width_m = 0.3
-height_m = 0.22
-[specimen]
-layer_thickness_m = 0.128
-levelling = "top"
-[plate]
-length_m = 0.153
-width_m = 0.153
-speed_mm_per_min = 1000
-final_strain_percent = 1.0
-[compression]
-checkpoints_percent = [0.0, 1.0]
-[solver]
-time_step_fraction = 0.3
-[output]
-vtk = false
-EOF
+# samples/demo.toml, made the way the deck can make it and pressed for a throughput figure: no
+# target porosity (so the lid is not needed), the strike-off, the constant plate at 1000 mm/min
+# to 1 %, no VTK.
+awk -v lib="$here/samples/library-photos" '
+  /^library *=/ { print "library = \"" lib "\""; next }
+  /^(target_porosity|control|speed_mm_per_min) *=/ { next }
+  { print }
+  /^\[specimen\]/ { print "levelling = \"top\"" }
+  /^\[plate\]/ { print "speed_mm_per_min = 1000"; print "final_strain_percent = 1.0" }
+  END { print "[compression]\ncheckpoints_percent = [0.0, 1.0]\n[output]\nvtk = false" }
+' samples/demo.toml >"$work/bed.toml"
 
 # pebbledem: sphere-steps per second of a run's compression stage.
 pebbledem_rate() {  # pebbledem_rate RUN -> "rate spheres steps"
