@@ -235,7 +235,7 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
   // RigidBodyStepBound, smallest over the clumps).
   DeckSummary d;
   d.templates = static_cast<int>(library.clumps.size());
-  double mean_volume = 0.0, mean_mass = 0.0, critical = HUGE_VAL, largest_radius = 0.0;
+  double mean_mass = 0.0, critical = HUGE_VAL, largest_radius = 0.0;
   double smallest_sphere = HUGE_VAL, mean_bounding_volume = 0.0;
   std::string templates;
   std::string distribution;
@@ -251,7 +251,6 @@ DeckSummary WriteDeck(const solver::CompressionTestOptions& o,
     const double radius = s * c.BoundingRadius();
     largest_radius = std::max(largest_radius, radius);
     mean_bounding_volume += 4.0 / 3.0 * M_PI * radius * radius * radius / d.templates;
-    mean_volume += volume / d.templates;
     mean_mass += mass / d.templates;
     critical = std::min(
         critical, solver::RigidBodyStepBound(mass, inertia, s * solver::AxisReach(c.spheres), k));

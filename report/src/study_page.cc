@@ -55,7 +55,8 @@ void StudyPdfAndRoses(const fs::path& dir, const fs::path& out, Page& page) {
   pdf.title = fmt::format("Normalised contact forces at strain {} %, by {}", last, short_key);
   pdf.x_label = "contact force / mean contact force (-)";
   pdf.y_label = "probability density (-)";
-  for (const auto& [value, seed] : runs) {
+  for (const auto& run : runs) {
+    const std::string &value = run.first, &seed = run.second;  // named: a lambda captures them
     const auto keep = [&](const Row& row) {
       return row[0] == value && row[1] == seed && row[2] == last;
     };
@@ -77,7 +78,8 @@ void StudyPdfAndRoses(const fs::path& dir, const fs::path& out, Page& page) {
       fmt::format(" at strain {} %, by {}", last, short_key),
       [&](const std::string& plane, double& largest) {
         std::vector<Series> petals;
-        for (const auto& [value, seed] : runs) {
+        for (const auto& run : runs) {
+          const std::string &value = run.first, &seed = run.second;
           const auto keep = [&](const Row& row) {
             return row[0] == value && row[1] == seed && row[2] == last;
           };

@@ -22,7 +22,7 @@ TEST(ContourPolynomial, ScaledBasisEvaluatesEquationOne) {
       -1.2e-2, 3.0e-5, 1.0e-6, -2.0e-8, 1.5e-10, 4.0e-13, -1.0e-15};
   const ContourPolynomial p = ContourPolynomial::FromPaper(a);
   for (double x = 0.0; x <= 100.0; x += 2.5) {
-    const double expected = static_cast<double>(PaperForm(a, x));
+    const double expected = static_cast<double>(PaperForm(a, static_cast<long double>(x)));
     EXPECT_NEAR(p(x), expected, 1e-9 * (1.0 + std::abs(expected))) << "x = " << x;
   }
 }

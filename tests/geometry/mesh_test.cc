@@ -149,8 +149,10 @@ TEST(MeshFiles, AGlbCarriesOutwardUnitNormals) {
   ASSERT_TRUE(m->HasNormals());
   double worst = 1.0;
   for (unsigned v = 0; v < m->mNumVertices; ++v) {
-    const Vector3d n(m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z);
-    const Vector3d p(m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z);
+    const Vector3d n =
+        Eigen::Vector3f(m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z).cast<double>();
+    const Vector3d p =
+        Eigen::Vector3f(m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z).cast<double>();
     EXPECT_NEAR(n.norm(), 1.0, 1e-5);
     worst = std::min(worst, n.dot((p - centre).normalized()));
   }

@@ -164,7 +164,8 @@ cv::Mat1f ZeroCrossingStrength(const cv::Mat1f& grey,
     if ((a > 0.0f) == (b > 0.0f)) return;
     const bool first = std::abs(a) <= std::abs(b);
     const int y = first ? y0 : y1, x = first ? x0 : x1;
-    const double g = gradient(y, x), g_coarse = coarse(y, x);
+    const double g = static_cast<double>(gradient(y, x)),
+                 g_coarse = static_cast<double>(coarse(y, x));
     if (g * g < min_ratio2 * g_coarse * g_coarse) return;  // too soft: a penumbra
     strength(y, x) = static_cast<float>(g);
   };
@@ -514,9 +515,9 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
   std::vector<cv::Mat1f> ch;
   cv::split(smooth, ch);
   cv::Mat1f sum, c1, c2;
-  sum = ch[0] + ch[1] + ch[2] + 1.0f;
+  sum = ch[0] + ch[1] + ch[2] + 1.0;
   c1 = (ch[0] - ch[2]) / sum;
-  c2 = (ch[0] + ch[2] - 2.0f * ch[1]) / sum;
+  c2 = (ch[0] + ch[2] - 2.0 * ch[1]) / sum;
   // The backdrop's chromaticity and its spread, over a frame of kRegionFramePx along the edges.
   std::vector<float> f1, f2;
   const int frame = std::min({kRegionFramePx, bgr.cols / 4, bgr.rows / 4});
@@ -535,12 +536,12 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
   };
   const float b1 = median(f1), b2 = median(f2);
   cv::Mat1f distance;
-  cv::magnitude(c1 - b1, c2 - b2, distance);
+  cv::magnitude(c1 - static_cast<double>(b1), c2 - static_cast<double>(b2), distance);
   std::vector<float> frame_distance(f1.size());
   for (std::size_t i = 0; i < f1.size(); ++i) {
     frame_distance[i] = std::hypot(f1[i] - b1, f2[i] - b2);
   }
-  const double backdrop_spread = median(frame_distance);
+  const double backdrop_spread = static_cast<double>(median(frame_distance));
   double largest = 0.0;
   cv::minMaxLoc(distance, nullptr, &largest);
   if (!(largest > 0.0)) {
@@ -574,7 +575,7 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
       }
     }
   }
-  const double contrast = median(seed_distance);
+  const double contrast = static_cast<double>(median(seed_distance));
   if (contrast < kRegionMinContrast * backdrop_spread) {
     refuse(
         fmt::format("its colour differs from the backdrop's by {:.3g} (median), less than {} "
@@ -586,9 +587,11 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
   }
   const float p1 = median(s1), p2 = median(s2);
   cv::Mat1f along;
-  along = ((c1 - b1) * p1 + (c2 - b2) * p2) / (p1 * p1 + p2 * p2);
+  along = ((c1 - static_cast<double>(b1)) * static_cast<double>(p1) +
+           (c2 - static_cast<double>(b2)) * static_cast<double>(p2)) /
+          static_cast<double>(p1 * p1 + p2 * p2);
   cv::Mat1b nearer_stone;
-  nearer_stone = along > 0.5f;
+  nearer_stone = along > 0.5;
   const std::vector<Region> stone = OuterRegions(nearer_stone);
   if (stone.empty() || stone.front().area < min_area) refuse("no region of the stone's colour");
   seed.setTo(0);
@@ -732,7 +735,7 @@ void TrimOuterEdgePixels(cv::Mat1b& mask, const cv::Mat1f& response) {
   cv::Mat1f interior_sum;
   cv::Mat1f interior_response;
   response.copyTo(interior_response);
-  interior_response.setTo(0.0f, core == 0);
+  interior_response.setTo(0.0, core == 0);
   cv::boxFilter(interior_response, interior_sum, CV_32F, cv::Size(7, 7), cv::Point(-1, -1), false);
   for (int y = 0; y < mask.rows; ++y) {
     for (int x = 0; x < mask.cols; ++x) {

@@ -392,9 +392,9 @@ cv::Mat RenderPhoto(const GBuffer& g,
       cv::Vec3f value;
       if (g.id(y, x) > 0) {
         const cv::Vec3f n = g.normal(y, x);
-        const Vector3d normal(n[0], n[1], n[2]);
+        const Vector3d normal = Eigen::Vector3f(n[0], n[1], n[2]).cast<double>();
         const cv::Vec3f q = g.position(y, x);
-        const Vector3d p(q[0], q[1], q[2]);
+        const Vector3d p = Eigen::Vector3f(q[0], q[1], q[2]).cast<double>();
         const double lambert = std::max(0.0, normal.dot(look.light));
         const Vector3d half = (look.light + Vector3d::UnitZ()).normalized();
         const double specular = 0.06 * std::pow(std::max(0.0, normal.dot(half)), 24.0);
