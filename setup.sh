@@ -4,8 +4,8 @@
 #   ./setup.sh            install the Debian 12 packages that are missing (nothing if all are there)
 #   ./setup.sh build      ... then configure and build the release preset
 #   ./setup.sh demo       ... then run the main job on the shipped samples (pebbledem demo)
-#   ./setup.sh test       ... then run the whole test suite (release), and the fast tests under
-#                         ASan+UBSan (asan preset)
+#   ./setup.sh test       ... then run the whole test suite (release), and the fast tests and a
+#                         short run of each fuzz target under ASan+UBSan (asan preset, clang-14)
 #   ./setup.sh fuzz [S]   ... clang-14 and libFuzzer too, then run each fuzz target S seconds
 #                         (default 600; fuzz/run.sh)
 #
@@ -27,8 +27,9 @@ if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 # python3-paraview, which paraview only recommends), LIGGGHTS and Yade
 # (the clump templates), pandas (python/pebbledem.py).
 test_packages=(chromium chromium-driver python3-selenium python3-pandas liggghts openmpi-bin paraview python3-paraview yade)
-# The fuzz targets (fuzz/): clang and its libFuzzer and sanitizer runtimes.
-fuzz_packages=(clang-14 libclang-rt-14-dev)
+# The fuzz targets (fuzz/) and the asan preset, which builds them beside the tests: clang, its
+# libFuzzer and sanitizer runtimes, and its OpenMP (clang's -fopenmp is libomp's, not GCC's).
+fuzz_packages=(clang-14 libclang-rt-14-dev libomp-14-dev)
 
 install_missing() {
   local missing=()
@@ -49,7 +50,9 @@ install_missing() {
 }
 
 build() {  # build PRESET
-  cmake --preset "$1" >/dev/null
+  # A tree another compiler configured (build/asan was GCC's before the preset took clang-14)
+  # cannot change compiler in place: it is configured afresh, its cache discarded.
+  cmake --preset "$1" >/dev/null 2>&1 || cmake --preset "$1" --fresh >/dev/null
   cmake --build --preset "$1" -j "$(nproc)"
 }
 
@@ -69,7 +72,7 @@ case "$mode" in
     build/release/app/pebbledem demo -o "${PEBBLEDEM_DEMO_OUT:-demo-out}"
     ;;
   test)
-    packages+=("${test_packages[@]}")
+    packages+=("${test_packages[@]}" "${fuzz_packages[@]}")
     install_missing
     build release
     ctest --preset release

@@ -22,9 +22,22 @@ if(PEBBLEDEM_FUZZ)
     message(FATAL_ERROR "PEBBLEDEM_FUZZ needs clang (libFuzzer): use the fuzz preset")
   endif()
   # Every library instrumented for libFuzzer's coverage, and under the sanitizers; the fuzz
-  # targets themselves link libFuzzer's main (fuzz/CMakeLists.txt).
+  # targets themselves link libFuzzer's main (fuzz/CMakeLists.txt). "full" is libFuzzer's own
+  # (-fsanitize=fuzzer-no-link: edge counters and a callback at every comparison, which guides
+  # the mutations through checks of magic numbers and lengths), the fuzz preset's for the long
+  # runs; "edges" is the edge counters alone, the asan preset's, whose tests run in the same
+  # build: the comparison callbacks made the solver's tests 3.5 to 5 times slower.
+  set(PEBBLEDEM_FUZZ_COVERAGE "full" CACHE STRING "libFuzzer coverage: full or edges")
+  set_property(CACHE PEBBLEDEM_FUZZ_COVERAGE PROPERTY STRINGS full edges)
+  if(PEBBLEDEM_FUZZ_COVERAGE STREQUAL "full")
+    set(coverage -fsanitize=fuzzer-no-link)
+  elseif(PEBBLEDEM_FUZZ_COVERAGE STREQUAL "edges")
+    set(coverage -fsanitize-coverage=inline-8bit-counters,pc-table)
+  else()
+    message(FATAL_ERROR "PEBBLEDEM_FUZZ_COVERAGE is ${PEBBLEDEM_FUZZ_COVERAGE}: full or edges")
+  endif()
   target_compile_options(pebbledem_warnings INTERFACE
-    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    ${coverage} -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(pebbledem_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -1,8 +1,9 @@
 # libFuzzer targets, one per reader of untrusted input (PEBBLEDEM_FUZZ, clang only: the `fuzz`
-# preset). Run them with fuzz/run.sh, which seeds their corpora from the shipped samples; the
+# preset, and the `asan` preset's tree beside the tests). Run them with fuzz/run.sh, which seeds their corpora from the shipped samples; the
 # inputs of their findings are kept in fuzz/regressions/ and read by tests/fuzz/.
-foreach(target IN ITEMS fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh fuzz_run_csv
-                       fuzz_photograph fuzz_checkpoint fuzz_contours)
+set(fuzz_targets fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh fuzz_run_csv
+                 fuzz_photograph fuzz_checkpoint fuzz_contours)
+foreach(target IN LISTS fuzz_targets)
   add_executable(${target} ${target}.cc)
   pebbledem_own_warnings(${target})
   target_link_libraries(${target} PRIVATE
@@ -10,3 +11,22 @@ foreach(target IN ITEMS fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_m
     pebbledem::clump pebbledem::core ZLIB::ZLIB nlohmann_json::nlohmann_json)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# A short run of each target as a ctest test (label `fuzz-run`; the module label `fuzz` is the
+# kept findings' tests, tests/fuzz/), where the build has tests: the asan
+# preset's, so CI runs every target for PEBBLEDEM_FUZZ_SHORT_SECONDS on a corpus seeded from the
+# samples (fuzz/run.sh with PEBBLEDEM_FUZZ_BUILD). A finding fails the test; its input is kept
+# in the build tree's findings/TARGET/ (build/asan/findings/TARGET/), its log as TARGET.log.
+if(PEBBLEDEM_BUILD_TESTS)
+  set(PEBBLEDEM_FUZZ_SHORT_SECONDS 15 CACHE STRING "Seconds each fuzz target runs as a ctest test")
+  foreach(target IN LISTS fuzz_targets)
+    add_test(NAME fuzz.short.${target}
+             COMMAND "${PROJECT_SOURCE_DIR}/fuzz/run.sh" ${PEBBLEDEM_FUZZ_SHORT_SECONDS} ${target})
+    # An input may take 30 s before it counts as a hang (10 in fuzz/run.sh's long runs): a
+    # loaded CI machine under ASan and coverage is slow, and a real hang does not end.
+    set_tests_properties(fuzz.short.${target} PROPERTIES
+      LABELS "fuzz-run"
+      ENVIRONMENT "PEBBLEDEM_FUZZ_BUILD=${CMAKE_BINARY_DIR};PEBBLEDEM_FUZZ_INPUT_TIMEOUT=30"
+      TIMEOUT 600)
+  endforeach()
+endif()

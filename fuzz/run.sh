@@ -7,18 +7,30 @@
 #   fuzz/run.sh [SECONDS] [TARGET...]     default 600 s each, every target
 #
 # The corpus grows under build/fuzz/corpus/TARGET and is reused by the next run.
+#
+# PEBBLEDEM_FUZZ_BUILD=DIR runs the targets of a build tree already built instead (the asan
+# preset's, which builds them beside the tests: its ctest tests fuzz.short.TARGET run each here
+# for a short time, in CI), its corpus and findings under DIR. PEBBLEDEM_FUZZ_INPUT_TIMEOUT is
+# the seconds one input may take before it counts as a hang (default 10).
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 1
 seconds=${1:-600}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh
   fuzz_run_csv fuzz_photograph fuzz_checkpoint fuzz_contours)
 
-cmake --preset fuzz >/dev/null || exit 1
-cmake --build --preset fuzz --target "${targets[@]}" || exit 1
-
-root=build/fuzz
+if [ -n "${PEBBLEDEM_FUZZ_BUILD:-}" ]; then
+  root=$PEBBLEDEM_FUZZ_BUILD
+  for t in "${targets[@]}"; do
+    [ -x "$root/fuzz/$t" ] || { echo "$root/fuzz/$t: not built (a build with PEBBLEDEM_FUZZ=ON)" >&2; exit 1; }
+  done
+else
+  cmake --preset fuzz >/dev/null || exit 1
+  cmake --build --preset fuzz --target "${targets[@]}" || exit 1
+  root=build/fuzz
+fi
+input_timeout=${PEBBLEDEM_FUZZ_INPUT_TIMEOUT:-10}
 seed() {  # seed TARGET: the corpus's first inputs, once
   local dir=$root/corpus/$1
   [ -d "$dir" ] && return
@@ -101,7 +113,7 @@ for t in "${targets[@]}"; do
   max_len=65536
   [ "$t" = fuzz_checkpoint ] && max_len=262144  # driver.json and scene.bin of ~30 clumps
   ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp "$root/fuzz/$t" "$root/corpus/$t" -max_total_time="$seconds" \
-    -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
+    -timeout="$input_timeout" -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
     -artifact_prefix="$root/findings/$t/" >"$log" 2>&1
   rc=$?
   runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | tail -1)
