@@ -543,6 +543,7 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
              1e3 * sp.surface_mean_under_plate_m,
              1e3 * sp.surface_std_under_plate_m,
              solver::FirstContactText(summary.first_contact_penetration_mm));
+  fmt::print("{}\n", solver::BearingCapacityText(summary));
   if (summary.valid) {
     fmt::print("validity: valid\n");
   } else {
@@ -572,6 +573,9 @@ int RunDemo(const Context& ctx, const DemoOptions& options) {
     quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
   early.Override("library", quoted + "\"");
   solver::LoadCompressionTestOptions(early);
+  // demo.toml is written into the library's own folder, so it names the library as "."
+  // (relative to the TOML file, as every path in a configuration): the folder can be moved.
+  early.SetEffective("library", ".");
   // As used, every default filled in (the README's demo.toml), pointed at the library built.
   const std::string config_text = early.EffectiveToml();
 

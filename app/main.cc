@@ -18,6 +18,9 @@
 #include "pebbledem/core/metadata.h"
 
 int main(int argc, char** argv) {
+  // Results on stdout a line at a time even when redirected, so that a log of stdout and stderr
+  // together keeps their order (a user's trial saw the results arrive after the progress).
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   CLI::App app{
       "pebbledem: photographs of pebbles to multi-sphere clump libraries and DEM compression "
       "tests (Liu, Liu & Bai 2024, and beyond)",

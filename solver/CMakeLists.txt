@@ -9,7 +9,7 @@ add_library(pebbledem_solver STATIC
   src/levelling.cc
   src/restart.cc
   src/settling.cc
-  src/summary.cc src/run_metadata.cc
+  src/summary.cc src/run_metadata.cc src/bearing_capacity.cc
   src/micro_analysis.cc
   src/pressure_strain.cc
   src/neighbor_grid.cc

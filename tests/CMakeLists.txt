@@ -66,6 +66,7 @@ pebbledem_add_test(vision_slow_test MODULE vision SLOW
 pebbledem_add_test(solver_test MODULE solver
   SOURCES solver/contact_law_test.cc solver/compression_config_test.cc solver/scene_test.cc
           solver/vtk_test.cc solver/micro_analysis_test.cc solver/restart_test.cc
+          solver/bearing_capacity_test.cc
   LIBS pebbledem::solver nlohmann_json::nlohmann_json)
 # The compression test's measurements live in the solver's sources (not its API).
 target_include_directories(solver_test PRIVATE "${PROJECT_SOURCE_DIR}/solver/src")

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -361,6 +362,10 @@ fs::path ConfigReader::RequiredPath(std::string_view key) {
   }
   fs::path value(*text);
   if (value.is_relative()) value = (impl_->base_dir / value).lexically_normal();
+  // "." or "lib/" names the folder itself, not "folder/" with an empty last component.
+  if (value.filename().empty() && value.has_parent_path() && value != value.root_path()) {
+    value = value.parent_path();
+  }
   impl_->Remember(key, fs::absolute(value).lexically_normal().string());
   return value;
 }
@@ -392,6 +397,10 @@ void ConfigReader::RejectUnknownKeys() const {
                  ? std::string(": check the spelling against the README")
                  : fmt::format(": did you mean {}? (the README lists every key)", nearest)));
   }
+}
+
+void ConfigReader::SetEffective(std::string_view key, std::string value) {
+  impl_->Remember(key, std::move(value));
 }
 
 std::string ConfigReader::EffectiveToml() const {

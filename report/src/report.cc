@@ -33,7 +33,14 @@ ReportSummary WriteReport(const fs::path& dir, const ReportOptions& options) {
   StagedFolder staged(dir);
   const fs::path out = staged.path() / "figures" / "report";
   Page page;
-  page.title = fmt::format("pebbledem {}: {}", ToString(summary.kind), dir.filename().string());
+  // Titled by the folder and the one above it (demo-out/run: a run folder is often named "run").
+  fs::path named = fs::absolute(dir).lexically_normal();
+  if (named.filename().empty()) named = named.parent_path();  // DIR given with a trailing slash
+  const std::string above = named.parent_path().filename().string();
+  page.title = fmt::format("pebbledem {}: {}",
+                           ToString(summary.kind),
+                           above.empty() || above == "/" ? named.filename().string()
+                                                         : above + "/" + named.filename().string());
   page.figure_titles = options.figure_titles;
   switch (summary.kind) {
     case FolderKind::kLibrary:

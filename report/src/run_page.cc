@@ -95,8 +95,21 @@ std::optional<Figure> ForceChainFigure(const fs::path& vtp, const std::string& s
   for (Series& s : series) {
     if (!s.x.empty()) f.series.push_back(std::move(s));
   }
+  // A chain joins two pebbles (their sphere contacts summed) or a pebble and a wall, so the
+  // count is not Table 2's, which counts sphere contacts between pebbles; the files that mark
+  // which is which (to_wall) say both.
+  const auto& to_wall = ArrayOrEmpty(arrays, "to_wall");
+  const auto walls = static_cast<std::size_t>(std::count(to_wall.begin(), to_wall.end(), 1.0));
   f.notes = {
-      fmt::format("{} chains, mean {:.3g} N, largest {:.3g} N", force.size(), mean, largest)};
+      to_wall.size() == force.size()
+          ? fmt::format("{} chains ({} between pebbles, {} to walls, floor and plate), "
+                        "mean {:.3g} N, largest {:.3g} N",
+                        force.size(),
+                        force.size() - walls,
+                        walls,
+                        mean,
+                        largest)
+          : fmt::format("{} chains, mean {:.3g} N, largest {:.3g} N", force.size(), mean, largest)};
   FrameBed(f);
   return f;
 }
@@ -159,13 +172,10 @@ std::string NoteText(const nlohmann::json& v) {
 // run is valid or says why not): the reasons, the warnings, and the figures that decide them.
 // A run with no metadata.json has not finished, and says so; one that is not JSON, or whose
 // verdict is not the form simulate writes, is an error naming the file.
-std::string VerdictSection(const fs::path& dir) {
-  const fs::path file = dir / "metadata.json";
-  if (!fs::is_regular_file(file)) {
-    return "<section id=\"verdict\"><h2>Verdict: none yet</h2><p>No metadata.json: the run "
-           "has not finished (<code>pebbledem simulate --resume</code> goes on with it); the "
-           "figures below are of what it has written.</p></section>\n";
-  }
+// The run's metadata.json, or nothing where the run has not written it; a file that is not a
+// JSON object is an error naming it.
+std::optional<nlohmann::json> ReadRunMetadata(const fs::path& file) {
+  if (!fs::is_regular_file(file)) return std::nullopt;
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadTextFile(file));
@@ -173,6 +183,18 @@ std::string VerdictSection(const fs::path& dir) {
     throw Error::BadFile(file.string(), fmt::format("is not JSON: {}", e.what()));
   }
   if (!j.is_object()) throw Error::BadFile(file.string(), "is not a JSON object");
+  return j;
+}
+
+std::string VerdictSection(const fs::path& dir) {
+  const fs::path file = dir / "metadata.json";
+  const std::optional<nlohmann::json> read = ReadRunMetadata(file);
+  if (!read) {
+    return "<section id=\"verdict\"><h2>Verdict: none yet</h2><p>No metadata.json: the run "
+           "has not finished (<code>pebbledem simulate --resume</code> goes on with it); the "
+           "figures below are of what it has written.</p></section>\n";
+  }
+  const nlohmann::json& j = *read;
   // No verdict: a run of the LIGGGHTS engine, which does not judge its runs.
   const nlohmann::json none = nlohmann::json::object();
   const nlohmann::json& validity = j.contains("validity") ? j["validity"] : none;
@@ -194,12 +216,16 @@ std::string VerdictSection(const fs::path& dir) {
   if (validity.contains("reasons")) list(validity["reasons"], "Why not:");
   if (j.contains("warnings")) list(j["warnings"], "Warnings:");
   // The figures the verdict and the specimen's making turn on, those the run wrote.
-  static const std::array<std::pair<const char*, const char*>, 14> kShown{{
+  static const std::array<std::pair<const char*, const char*>, 18> kShown{{
       {"plate_pebbles", "pebbles on the plate at the validity strain"},
       {"floor_pebble_share_max", "largest rise of one pebble's floor force / plate force"},
       {"max_overlap_fraction", "largest overlap / smaller radius, in the test"},
       {"inertial_number", "inertial number, second half"},
       {"peak_pressure_kPa", "peak pressure (kPa)"},
+      {"bearing_capacity_30deg_kPa", "Vesic's bearing capacity at 30 degrees (kPa)"},
+      {"bearing_capacity_40deg_kPa", "Vesic's bearing capacity at 40 degrees (kPa)"},
+      {"peak_friction_angle_deg", "friction angle whose capacity is the peak (degrees)"},
+      {"unit_weight_kN_m3", "the bed's unit weight (kN/m3)"},
       {"clumps", "clumps"},
       {"spheres", "spheres"},
       {"porosity", "porosity (interior)"},
@@ -238,6 +264,22 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   const double rmse = study::Rmse(curve, lab);
   ps.notes.push_back(fmt::format("RMSE against the laboratory curve: {:.2f} kPa", rmse));
   ps.notes.push_back(fmt::format("peak {:.2f} kPa", curve.Peak()));
+  // The yardstick beside the curve: Vesic's bearing capacity of the plate on this bed at 30 and
+  // 40 degrees, where the run measured it (metadata.json).
+  const std::optional<nlohmann::json> meta = ReadRunMetadata(dir / "metadata.json");
+  if (meta && meta->contains("notes") && (*meta)["notes"].is_object() &&
+      !curve.strain_percent.empty()) {
+    const nlohmann::json& notes = (*meta)["notes"];
+    for (const int angle : {30, 40}) {
+      const std::string key = fmt::format("bearing_capacity_{}deg_kPa", angle);
+      if (!notes.contains(key) || !notes[key].is_number()) continue;
+      const double q = notes[key].get<double>();
+      ps.series.push_back({fmt::format("bearing capacity at {} degrees (Vesic)", angle),
+                           {curve.strain_percent.front(), curve.strain_percent.back()},
+                           {q, q},
+                           Style::kDashed});
+    }
+  }
   AddFigure(page,
             ps,
             out,
@@ -303,7 +345,10 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
                 *f,
                 out,
                 fmt::format("Force chains at strain {} %, every chain projected onto XOZ, width "
-                            "by force (Figure 10; vtk/force_chains_{}.vtp in ParaView for 3D).",
+                            "by force: one chain per pair of touching pebbles (their sphere "
+                            "contacts summed) and one per pebble-wall contact, not Table 2's "
+                            "count of sphere contacts between pebbles (Figure 10; "
+                            "vtk/force_chains_{}.vtp in ParaView for 3D).",
                             s,
                             s));
     }

@@ -1,14 +1,34 @@
 // The run's summary: the inertial number, the scale warnings, the verdict, the assumptions.
 
 #include "compression_driver.h"
+#include "pebbledem/solver/bearing_capacity.h"
 #include "pebbledem/solver/contact_law.h"
 
 namespace pebbledem::solver {
 
 std::string FirstContactText(double first_contact_penetration_mm) {
   if (first_contact_penetration_mm < 0.0) return "the plate touched no pebble";
+  // The plate starts on the highest sphere under it, so its first contact is at its zero to
+  // within a step's travel: said so, not printed as "0.00 mm" beside the report's 2.1e-05.
+  if (first_contact_penetration_mm < 0.005) {
+    return fmt::format("the first contact came at the plate's zero ({:.2g} mm below it)",
+                       first_contact_penetration_mm);
+  }
   return fmt::format("the first contact came {:.2f} mm below the plate's zero",
                      first_contact_penetration_mm);
+}
+
+std::string BearingCapacityText(const CompressionTestSummary& s) {
+  return fmt::format(
+      "Vesic's bearing capacity of the plate on this bed (unit weight {:.1f} kN/m3): {:.1f} kPa "
+      "at a friction angle of 30 degrees, {:.1f} kPa at 40 (loose to dense rounded gravel); the "
+      "peak is the capacity at {}",
+      s.unit_weight_kN_m3,
+      s.bearing_capacity_30_kPa,
+      s.bearing_capacity_40_kPa,
+      std::isnan(s.peak_friction_angle_deg)
+          ? std::string("no angle (no load)")
+          : fmt::format("{:.1f} degrees", s.peak_friction_angle_deg));
 }
 
 void AddStageStatistics(StepStatistics& sum,
@@ -97,6 +117,15 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
   s.first_contact_penetration_mm =
       first_contact_penetration_m >= 0.0 ? 1e3 * first_contact_penetration_m : -1.0;
   const auto& o = options;
+  // The yardstick: the plate's bearing capacity on this bed.
+  const double unit_weight = o.density_kg_m3 * 9.81 * (1.0 - specimen.porosity);
+  s.unit_weight_kN_m3 = 1e-3 * unit_weight;
+  s.bearing_capacity_30_kPa =
+      1e-3 * SurfaceBearingCapacityPa(30.0, unit_weight, o.plate_width_m, o.plate_length_m);
+  s.bearing_capacity_40_kPa =
+      1e-3 * SurfaceBearingCapacityPa(40.0, unit_weight, o.plate_width_m, o.plate_length_m);
+  s.peak_friction_angle_deg = FrictionAngleForBearingPressure(
+      1e3 * s.peak_pressure_kPa, unit_weight, o.plate_width_m, o.plate_length_m);
   // The apparatus's scale.
   const double d = MeanDiameter();
   const double plate_side = std::min(o.plate_length_m, o.plate_width_m);
@@ -280,6 +309,11 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                         record_steps),
       "contact statistics count every sphere-sphere contact between different clumps "
       "(walls and plate excluded)",
+      "the yardstick: Vesic's bearing capacity of a surface footing on cohesionless gravel, q = "
+      "0.5 gamma B N_gamma s_gamma, N_gamma = 2 (N_q + 1) tan(phi), N_q = e^(pi tan(phi)) "
+      "tan^2(45 + phi / 2), s_gamma = 1 - 0.4 B / L, B <= L the plate's sides, gamma = density "
+      "x 9.81 x (1 - the reported porosity); for a deep bed: a floor under 2 B raises the "
+      "capacity, so the angle read from the peak is an upper bound",
       fmt::format("inertial number I = (v / layer) d_mean sqrt(density / pressure), d_mean = "
                   "{:.4g} m, volume-equivalent",
                   MeanDiameter()),

@@ -193,7 +193,7 @@ void WriteForceChainsVtp(const std::filesystem::path& file,
   std::stable_sort(links.begin(), links.end(), [](const Link& x, const Link& y) {
     return x.a != y.a ? x.a < y.a : x.b < y.b;
   });
-  std::vector<double> force, normal;
+  std::vector<double> force, normal, to_wall;
   for (std::size_t i = 0; i < links.size();) {
     Link sum = links[i];
     std::size_t j = i + 1;
@@ -205,10 +205,14 @@ void WriteForceChainsVtp(const std::filesystem::path& file,
     pd.lines.emplace_back(sum.a, sum.b >= 0 ? sum.b : -sum.b - 1);
     force.push_back(sum.force.norm());
     normal.push_back(sum.normal);
+    to_wall.push_back(sum.b >= 0 ? 0.0 : 1.0);
     i = j;
   }
   pd.scalars.emplace_back("force_N", std::move(force));
   pd.scalars.emplace_back("normal_force_N", std::move(normal));
+  // 1: a chain from a pebble to a wall, the floor or the plate (its contact point); 0: between
+  // two pebbles, their sphere contacts summed.
+  pd.scalars.emplace_back("to_wall", std::move(to_wall));
   pd.Write(file);
 }
 

@@ -14,7 +14,9 @@ cat "$work/err" >&2
 check "demo wrote metadata" grep -q '"command": "demo"' "$d/metadata.json"
 check "demo ran the vision stage on every sample" test "$(wc -l <"$d/contours/summary.csv")" -eq 13
 check "demo built and read twelve clumps" test "$(wc -l <"$d/library_summary.csv")" -eq 13
-check "demo config points at the built library" grep -qE "^library = [\"']$d[\"']" "$d/demo.toml"
+# The library is the demo's own folder, named relative to the TOML file (it was an absolute
+# path: the folder could not be moved).
+check "demo config points at the built library, relative to itself" grep -qE "^library = [\"']\.[\"']" "$d/demo.toml"
 check "demo config as used, every default filled in" grep -q "^kn_N_per_m = 4.8e+06" "$d/demo.toml"
 check "run config as used" grep -q "kn_N_per_m = 4.8e+06" "$d/run/config.toml"
 check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$d/run/pressure_strain.csv"
@@ -54,9 +56,17 @@ def q(phi_deg):
 peak = max(float(r["pressure_kPa"]) for r in csv.DictReader(open(run + "/pressure_strain.csv")))
 print(f"peak {peak:.1f} kPa; bearing capacity at 30 and 40 degrees {q(30):.1f} and {q(40):.1f} kPa")
 assert q(30) <= peak <= q(40), (peak, q(30), q(40))
+# The run's own figures (metadata.json, the console) against this second computation.
+for angle in (30, 40):
+    ours = notes[f"bearing_capacity_{angle}deg_kPa"]
+    assert abs(ours - q(angle)) <= 1e-3 * q(angle), (angle, ours, q(angle))
+phi = notes["peak_friction_angle_deg"]
+assert abs(q(phi) - peak) <= 1e-3 * peak, (phi, q(phi), peak)
+assert 30 <= phi <= 40, phi
 PY
 check "demo run: no warning, 10 pebbles at 1 %, the peak within a plate's bearing capacity on gravel" \
   /usr/bin/python3 "$work/bearing_check.py" "$d/run"
+check "demo printed the bearing capacity beside the peak" grep -q "^Vesic's bearing capacity of the plate on this bed" "$work/out"
 check "demo printed where the reports are" grep -q "reports: .*report.html" "$work/out"
 check "run report: five figures inline" test "$(grep -c "<svg" "$d/run/report.html")" -ge 5
 check "run report: the curve against the laboratory, with its RMSE" \

@@ -108,6 +108,21 @@ TEST(ConfigReader, EffectiveTomlRoundTripsEveryValueRead) {
   EXPECT_NO_THROW(again.RejectUnknownKeys());
 }
 
+// A read path is written absolute (the run's config.toml names what it used wherever it is
+// read from); one set for the folder the text is saved in is written as set, and that text,
+// saved there, reads back to the same folder.
+TEST(ConfigReader, AnEffectivePathSetRelativeReadsBackFromWhereItIsSaved) {
+  testing::TempDir dir;
+  testing::WriteFile(dir / "cfg" / "run.toml", "library = \"../lib\"\n");
+  auto c = ConfigReader::FromFile(dir / "cfg" / "run.toml");
+  EXPECT_EQ(c.RequiredPath("library"), dir / "lib");
+  EXPECT_NE(c.EffectiveToml().find((dir / "lib").string()), std::string::npos);
+  c.SetEffective("library", ".");
+  testing::WriteFile(dir / "lib" / "demo.toml", c.EffectiveToml());
+  auto saved = ConfigReader::FromFile(dir / "lib" / "demo.toml");
+  EXPECT_EQ(saved.RequiredPath("library"), dir / "lib");
+}
+
 TEST(ConfigReader, RelativePathsResolveAgainstTheFilesFolder) {
   testing::TempDir dir;
   testing::WriteFile(dir / "cfg" / "run.toml", "library = \"../lib\"\n");

@@ -85,6 +85,10 @@ class ConfigReader {
   void RejectUnknownKeys() const;
   // Every key read so far, with defaults filled in, as TOML text.
   std::string EffectiveToml() const;
+  // Writes `value` for `key` (one already read) in EffectiveToml in place of what was read: a
+  // path put relative to the folder the text will be saved in, which a read path is not (it is
+  // written absolute).
+  void SetEffective(std::string_view key, std::string value);
 
  private:
   struct Impl;

@@ -92,6 +92,13 @@ struct CompressionTestSummary {
   double floor_pebble_share_strain_percent = 0.0;
   double max_overlap_fraction = 0.0;         // during the compression
   double first_contact_penetration_mm = -1;  // below the plate's zero; -1: never touched
+  // The yardstick (bearing_capacity.h): Vesic's capacity of the plate on the surface of this
+  // bed, its unit weight from the reported porosity, at the friction angles of loose and dense
+  // rounded gravel, 30 and 40 degrees; and the angle at which it equals the peak pressure.
+  double unit_weight_kN_m3 = 0.0;
+  double bearing_capacity_30_kPa = 0.0;
+  double bearing_capacity_40_kPa = 0.0;
+  double peak_friction_angle_deg = 0.0;  // NaN for a peak of 0
   std::vector<std::string> warnings;
   // (stage, wall-clock seconds, summed over its rounds) in the order they first ran, this
   // session only.
@@ -107,6 +114,10 @@ struct CompressionTestSummary {
 // "the first contact came X mm below the plate's zero", or, for a plate that touched no pebble
 // (first_contact_penetration_mm < 0), that it touched none.
 std::string FirstContactText(double first_contact_penetration_mm);
+
+// "Vesic's bearing capacity of the plate on this bed: A kPa at 30 degrees, B at 40 ...; the
+// peak is a friction angle of C degrees", the console's and the report's line.
+std::string BearingCapacityText(const CompressionTestSummary& summary);
 
 // What a caller may watch. `on_chunk` runs after every few hundred steps with the stage and the
 // scene's step count; an exception thrown from it stops the run there, as a kill would (the
