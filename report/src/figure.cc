@@ -1,5 +1,6 @@
 #include "pebbledem/report/figure.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -127,11 +128,35 @@ std::string Script(const Figure& f) {
   for (const std::string& line : heading) title += (title.empty() ? "" : "\n") + line;
   gp << "set title " << Quote(title) << "\n";
   if (f.polar) {
-    // Angle labels every 30 degrees round the rim and a radial scale along 0 degrees.
+    // Angle labels every 30 degrees round the rim and a radial scale along 0 degrees, in the
+    // terminal's own font as every other figure's tics (a fixed 10-11 pt was a third of the
+    // PNG's 26 pt: a user's trial found them too small to read).
+    // The radial labels two or three (a step of 1, 2 or 5 x 10^k of at least a third of the
+    // largest radius): at the terminal's font gnuplot's own step ran them into each other.
+    double largest = 0.0;
+    for (const Series& s : f.series) {
+      for (double r : s.y) largest = std::max(largest, std::abs(r));
+    }
+    std::string rtics = "set rtics axis scale 0.5 format '%.2g'\nset rrange [0:*]\n";
+    if (largest > 0.0 && std::isfinite(largest)) {
+      const double decade = std::pow(10.0, std::floor(std::log10(largest / 3.0)));
+      double step = 10.0 * decade;
+      for (double m : {1.0, 2.0, 5.0}) {
+        if (m * decade >= largest / 3.0) {
+          step = m * decade;
+          break;
+        }
+      }
+      // The rim just outside the largest petal, where the angle labels stand (autoscaled, the
+      // range would reach the next label and put the rim, and its labels, off the figure).
+      rtics =
+          fmt::format("set rtics axis 0,{:.6g} scale 0.5 format '%.2g'\nset rrange [0:{:.6g}]\n",
+                      step,
+                      1.05 * largest);
+    }
     gp << "set polar\nset angles degrees\nset size square\nset border polar\nunset xtics\n"
-          "unset ytics\nset grid polar 30\nset ttics 0,30,330 format '%g' font ',11'\n"
-          "set rtics axis scale 0.5 format '%.2g' font ',10'\nset rrange [0:*]\n"
-          "set key below\n";
+          "unset ytics\nset grid polar 30\nset ttics 0,30,330 format '%g'\n"
+       << rtics << "set key below\n";
   } else {
     gp << "set xlabel " << Quote(f.x_label) << "\nset ylabel " << Quote(f.y_label) << "\n";
     gp << "set grid\n";
