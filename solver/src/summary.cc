@@ -19,16 +19,24 @@ std::string FirstContactText(double first_contact_penetration_mm) {
 }
 
 std::string BearingCapacityText(const CompressionTestSummary& s) {
+  // The angle is searched between 1 and 60 degrees (bearing_capacity.h): at either end the peak
+  // lies beyond it, which is said so rather than printed as an angle.
+  const double phi = s.peak_friction_angle_deg;
+  const std::string angle = std::isnan(phi) ? std::string("no angle's: the plate carried no load")
+                            : phi >= 60.0
+                                ? std::string(
+                                      "more than 60 degrees' (no gravel: a bed locked against its "
+                                      "walls or its floor)")
+                            : phi <= 1.0 ? std::string("less than 1 degree's")
+                                         : fmt::format("the capacity at {:.1f} degrees", phi);
   return fmt::format(
       "Vesic's bearing capacity of the plate on this bed (unit weight {:.1f} kN/m3): {:.1f} kPa "
       "at a friction angle of 30 degrees, {:.1f} kPa at 40 (loose to dense rounded gravel); the "
-      "peak is the capacity at {}",
+      "peak is {}",
       s.unit_weight_kN_m3,
       s.bearing_capacity_30_kPa,
       s.bearing_capacity_40_kPa,
-      std::isnan(s.peak_friction_angle_deg)
-          ? std::string("no angle (no load)")
-          : fmt::format("{:.1f} degrees", s.peak_friction_angle_deg));
+      angle);
 }
 
 void AddStageStatistics(StepStatistics& sum,

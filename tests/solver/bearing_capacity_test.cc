@@ -1,10 +1,15 @@
 // Vesic's bearing capacity of a surface footing (bearing_capacity.h), against the published
-// table of its factor and the capacities worked by hand.
+// table of its factor and the capacities worked by hand; and the run's lines that print it and
+// the plate's first contact.
 #include "pebbledem/solver/bearing_capacity.h"
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include <gtest/gtest.h>
+
+#include "pebbledem/solver/compression_test.h"
 
 namespace pebbledem::solver {
 namespace {
@@ -37,6 +42,32 @@ TEST(BearingCapacity, TheFrictionAngleOfAPressure) {
   EXPECT_EQ(FrictionAngleForBearingPressure(1e12, 16200.0, 0.1, 0.1), 60.0);
   EXPECT_TRUE(std::isnan(FrictionAngleForBearingPressure(0.0, 16200.0, 0.1, 0.1)));
   EXPECT_TRUE(std::isnan(FrictionAngleForBearingPressure(1e4, 16200.0, 0.0, 0.1)));
+}
+
+// The console's line: the angle where one was found, and what the peak is where the search's
+// ends (1 and 60 degrees) hold it or no load gave none.
+TEST(RunSummary, TheBearingCapacityLineSaysTheAngleOrWhyThereIsNone) {
+  CompressionTestSummary s;
+  s.unit_weight_kN_m3 = 16.8;
+  s.bearing_capacity_30_kPa = 17.2;
+  s.bearing_capacity_40_kPa = 84.2;
+  s.peak_friction_angle_deg = 36.04;
+  EXPECT_EQ(BearingCapacityText(s),
+            "Vesic's bearing capacity of the plate on this bed (unit weight 16.8 kN/m3): 17.2 kPa "
+            "at a friction angle of 30 degrees, 84.2 kPa at 40 (loose to dense rounded gravel); "
+            "the peak is the capacity at 36.0 degrees");
+  s.peak_friction_angle_deg = 60.0;
+  EXPECT_NE(BearingCapacityText(s).find("the peak is more than 60 degrees'"), std::string::npos);
+  s.peak_friction_angle_deg = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(BearingCapacityText(s).find("the plate carried no load"), std::string::npos);
+}
+
+// The plate starts on the highest sphere under it, so a first contact within a step's travel of
+// its zero is said to be at it (the console printed "0.00 mm" beside the report's 2.1e-05).
+TEST(RunSummary, AFirstContactAtThePlatesZeroIsSaidSo) {
+  EXPECT_EQ(FirstContactText(2.1e-5),
+            "the first contact came at the plate's zero (2.1e-05 mm below it)");
+  EXPECT_EQ(FirstContactText(-1.0), "the plate touched no pebble");
 }
 
 }  // namespace
