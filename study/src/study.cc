@@ -60,6 +60,7 @@ void ReadSpecimenFigures(const fs::path& metadata, RunOutcome& out) {
   number("porosity_bulk", out.porosity_bulk);
   number("porosity", out.porosity_interior);
   number("making_friction", out.making_friction);
+  number("peak_friction_angle_deg", out.peak_friction_angle_deg);
 }
 
 std::string JoinReasons(const std::vector<std::string>& reasons) {

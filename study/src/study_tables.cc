@@ -102,15 +102,17 @@ std::string SummaryTable(const std::string& key, const std::vector<RunOutcome>& 
   }
   std::string out = fmt::format(
       "{},runs,valid,peak_mean_kPa,peak_std_kPa,peak_min_kPa,peak_max_kPa,"
-      "final_share_tangential_sq,final_share_normal_sq\n",
+      "final_share_tangential_sq,final_share_normal_sq,peak_friction_angle_mean_deg\n",
       key);
   for (const std::string& value : order) {
     std::vector<double> peaks;
     std::vector<double> share_t;
     std::vector<double> share_n;
+    std::vector<double> angles;
     for (const RunOutcome* o : by_value[value]) {
       if (!o->finished || !o->valid) continue;  // the means are of valid runs only
       peaks.push_back(o->peak_kPa);
+      if (std::isfinite(o->peak_friction_angle_deg)) angles.push_back(o->peak_friction_angle_deg);
       const fs::path table2 = o->folder / "contact_forces.csv";
       if (fs::exists(table2)) {
         const NumericTable t = ReadNumericCsv(table2);
@@ -123,7 +125,7 @@ std::string SummaryTable(const std::string& key, const std::vector<RunOutcome>& 
     const auto [lo, hi] = peaks.empty() ? std::pair{std::nan(""), std::nan("")}
                                         : std::pair{*std::min_element(peaks.begin(), peaks.end()),
                                                     *std::max_element(peaks.begin(), peaks.end())};
-    out += fmt::format("{},{},{},{},{},{},{},{},{}\n",
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{}\n",
                        CsvCell(value),
                        by_value[value].size(),
                        peaks.size(),
@@ -132,7 +134,8 @@ std::string SummaryTable(const std::string& key, const std::vector<RunOutcome>& 
                        FormatNumber(lo),
                        FormatNumber(hi),
                        FormatNumber(Mean(share_t)),
-                       FormatNumber(Mean(share_n)));
+                       FormatNumber(Mean(share_n)),
+                       FormatNumber(Mean(angles)));
   }
   return out;
 }

@@ -178,8 +178,10 @@ struct FakeRuns {
       // The specimen's figures as simulate writes them (the bulk porosity made to follow the
       // friction here, so that the calibration's range of them is seen).
       const std::string notes = fmt::format(
-          "\"notes\": {{\"porosity_bulk\": {}, \"porosity\": 0.4, \"making_friction\": 0.237}}",
-          0.4 + 0.1 * mu);
+          "\"notes\": {{\"porosity_bulk\": {}, \"porosity\": 0.4, \"making_friction\": 0.237, "
+          "\"peak_friction_angle_deg\": {}}}",
+          0.4 + 0.1 * mu,
+          30.0 + 10.0 * ratio);
       WriteFile(r.folder / "metadata.json",
                 invalid ? "{\"validity\": {\"valid\": false, \"reasons\": [\"a column\"]}, " +
                               notes + "}\n"
@@ -341,6 +343,11 @@ TEST(Study, ResumesFinishedRunsAndRefusesAnotherStudysFolder) {
   EXPECT_TRUE(again[2].skipped);
   WriteSweep(study, sweep, again);
   EXPECT_EQ(ReadFile(dir / "s" / "study.csv").rfind("specimen.size_ratio,seed,peak_kPa,", 0), 0u);
+  // The summary's yardstick: the mean over each value's valid runs of the friction angle whose
+  // bearing capacity is the peak (the fake writes 30 + 10 x the ratio).
+  const std::string summary = ReadFile(dir / "s" / "study_summary.csv");
+  EXPECT_NE(summary.find(",peak_friction_angle_mean_deg\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find(",43\n"), std::string::npos) << summary;
   // The size comparison sets each ratio's mean Table 2 force (here the ratio) beside the paper's.
   EXPECT_NE(ReadFile(dir / "s" / "comparison.csv")
                 .find("mean normal force,\"size ratio 1.3, strain 5.65 %\",N,0.4883,1.3,"),

@@ -77,6 +77,8 @@ struct RunOutcome {
   double porosity_bulk = std::numeric_limits<double>::quiet_NaN();
   double porosity_interior = std::numeric_limits<double>::quiet_NaN();
   double making_friction = std::numeric_limits<double>::quiet_NaN();
+  // The friction angle whose Vesic bearing capacity is the peak (the run's yardstick).
+  double peak_friction_angle_deg = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Called as runs end: (outcome, runs ended so far, runs of this call).
