@@ -80,6 +80,15 @@ TEST(FuzzRegressions, EveryKeptMeshIsReadOrAClearErrorNeverAHangOrAnAbort) {
                       "ply-face-index-out-of-range.ply"});
 }
 
+// png-signature-half-dicom-inside.png (behind the target's name byte) began "\x89PNG" and
+// ended with IEND, as the reader checked, but not with the rest of the PNG signature, and held
+// "DICM" at byte 128: OpenCV gave it to its DICOM reader (GDCM), which asked for 3.9 GB (the fuzz
+// run's out-of-memory), past the pixel limit, which reads PNG and JPEG headers only. The whole
+// signature is now checked, and a photograph whose header gives no size is refused.
+TEST(FuzzRegressions, EveryKeptPhotographIsRefusedBeforeItsDecoderAllocates) {
+  ReadEveryKeptInput("fuzz_photograph", ReadPhotograph, {"png-signature-half-dicom-inside.png"});
+}
+
 // Restart files (the input of CheckpointBed()'s run, so they pass its fingerprints):
 // driver-field-missing, a driver.json without target_volume_m3, let nlohmann's out_of_range out
 // of the reader, a message naming neither the file nor the run; driver-integer-overflow's

@@ -188,6 +188,30 @@ TEST(BadInput, AnImageAboveThePixelLimitIsRefusedBeforeDecoding) {
   EXPECT_NE(ErrorOf([&] { options.Validate(); }).find("max_megapixels"), std::string::npos);
 }
 
+// The pixel limit reads the PNG's and the JPEG's own headers, so a file goes to OpenCV only with
+// the whole signature of one of them and a size in its header: OpenCV picks its decoder by
+// content, and a fuzzed file that began "\x89PNG" but not with the rest of the signature, with
+// "DICM" at byte 128, went to the DICOM reader, which asked for 3.9 GB
+// (fuzz/regressions/fuzz_photograph/, its first byte the fuzz target's). A JPEG with no frame
+// header before its data gives no size and is refused too.
+TEST(BadInput, AFileWithoutAPngOrJpegSignatureAndSizeNeverReachesADecoder) {
+  TempDir dir;
+  const std::string kept = ReadFile(fs::path(PEBBLEDEM_SOURCE_DIR) / "fuzz" / "regressions" /
+                                    "fuzz_photograph" / "png-signature-half-dicom-inside.png");
+  WriteFile(MakeSet(dir, "bad") / "front.png", kept.substr(1));
+  ExpectOneFailure(dir, "bad", "front.png: not an image: expected a PNG or JPEG file");
+  TempDir jpeg_dir;
+  PhotoConditions p = SmallGreyPhoto();
+  p.jpeg = true;
+  const fs::path top = MakeSet(jpeg_dir, "bad", p) / "top.jpg";
+  std::string jpeg = ReadFile(top);
+  const std::size_t sof = jpeg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  jpeg[sof + 1] = static_cast<char>(0xE1);  // the frame header made an application segment
+  WriteFile(top, jpeg);
+  ExpectOneFailure(jpeg_dir, "bad", "top.jpg: not a JPEG that can be read: no frame header");
+}
+
 TEST(BadInput, UnreadableImageIsRefused) {
   TempDir dir;
   WriteFile(MakeSet(dir, "bad") / "front.png", "this is not an image at all, just text");
