@@ -10,20 +10,30 @@
 #
 # PEBBLEDEM_FUZZ_BUILD=DIR runs the targets of a build tree already built instead (the asan
 # preset's, which builds them beside the tests: its ctest tests fuzz.short.TARGET run each here
-# for a short time, in CI), its corpus and findings under DIR. PEBBLEDEM_FUZZ_INPUT_TIMEOUT is
+# for a short time, in CI), its corpus (DIR/corpus/TARGET) and findings (DIR/findings/TARGET)
+# under DIR; a relative DIR is taken from the project's folder. PEBBLEDEM_FUZZ_INPUT_TIMEOUT is
 # the seconds one input may take before it counts as a hang (default 10).
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
+all=(fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh fuzz_run_csv fuzz_photograph
+  fuzz_checkpoint fuzz_contours)
+usage="usage: fuzz/run.sh [SECONDS] [TARGET...]; the targets: ${all[*]}"
 seconds=${1:-600}
+[[ $seconds =~ ^[1-9][0-9]*$ ]] || { echo "fuzz/run.sh: SECONDS is '$seconds': expected a whole number of seconds, at least 1; $usage" >&2; exit 1; }
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config_toml fuzz_pebble_toml fuzz_clump_json fuzz_mesh
-  fuzz_run_csv fuzz_photograph fuzz_checkpoint fuzz_contours)
+[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+for t in "${targets[@]}"; do
+  [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz/run.sh: no target '$t'; $usage" >&2; exit 1; }
+done
 
 if [ -n "${PEBBLEDEM_FUZZ_BUILD:-}" ]; then
   root=$PEBBLEDEM_FUZZ_BUILD
   for t in "${targets[@]}"; do
-    [ -x "$root/fuzz/$t" ] || { echo "$root/fuzz/$t: not built (a build with PEBBLEDEM_FUZZ=ON)" >&2; exit 1; }
+    [ -x "$root/fuzz/$t" ] || {
+      echo "$root/fuzz/$t: not built: PEBBLEDEM_FUZZ_BUILD names a build folder with the fuzz targets (PEBBLEDEM_FUZZ=ON: the asan preset's build/asan, after cmake --build --preset asan)" >&2
+      exit 1
+    }
   done
 else
   cmake --preset fuzz >/dev/null || exit 1
@@ -116,7 +126,7 @@ for t in "${targets[@]}"; do
     -timeout="$input_timeout" -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 \
     -artifact_prefix="$root/findings/$t/" >"$log" 2>&1
   rc=$?
-  runs=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | tail -1)
+  runs=$(grep -o 'Done [0-9]* runs in [0-9]* second(s)' "$log" | tail -1)
   cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)
   if [ $rc -eq 0 ]; then
     echo "$t: no finding; ${runs:-no runs}; ${cov:-no coverage line}"
