@@ -105,6 +105,23 @@ fs::path MakeSet(const TempDir& dir, const std::string& id, PhotoConditions p = 
   return folder;
 }
 
+// A bad set's top view as a small JPEG: the file, its bytes and where its frame header (start
+// of frame, FF C0) begins, for a test to patch.
+struct JpegTop {
+  fs::path file;
+  std::string bytes;
+  std::size_t sof = std::string::npos;
+};
+JpegTop BadSetJpegTop(const TempDir& dir) {
+  PhotoConditions p = SmallGreyPhoto();
+  p.jpeg = true;
+  JpegTop top;
+  top.file = MakeSet(dir, "bad", p) / "top.jpg";
+  top.bytes = ReadFile(top.file);
+  top.sof = top.bytes.find("\xFF\xC0");
+  return top;
+}
+
 BatchSummary RunBatch(const TempDir& dir, const fs::path& photos) {
   BatchOptions options;
   options.threads = 2;
@@ -170,17 +187,13 @@ TEST(BadInput, AnImageAboveThePixelLimitIsRefusedBeforeDecoding) {
                    "front.png: 16000 x 12000 pixels (192.0 megapixels) is above the limit of 50 "
                    "megapixels (--max-megapixels)");
   TempDir jpeg_dir;
-  PhotoConditions p = SmallGreyPhoto();
-  p.jpeg = true;
-  const fs::path top = MakeSet(jpeg_dir, "bad", p) / "top.jpg";
-  std::string jpeg = ReadFile(top);
-  const std::size_t sof = jpeg.find("\xFF\xC0");
-  ASSERT_NE(sof, std::string::npos);
-  jpeg[sof + 5] = static_cast<char>(0x2E);  // height 12000 = 0x2EE0
-  jpeg[sof + 6] = static_cast<char>(0xE0);
-  jpeg[sof + 7] = static_cast<char>(0x3E);  // width 16000 = 0x3E80
-  jpeg[sof + 8] = static_cast<char>(0x80);
-  WriteFile(top, jpeg);
+  JpegTop top = BadSetJpegTop(jpeg_dir);
+  ASSERT_NE(top.sof, std::string::npos);
+  top.bytes[top.sof + 5] = static_cast<char>(0x2E);  // height 12000 = 0x2EE0
+  top.bytes[top.sof + 6] = static_cast<char>(0xE0);
+  top.bytes[top.sof + 7] = static_cast<char>(0x3E);  // width 16000 = 0x3E80
+  top.bytes[top.sof + 8] = static_cast<char>(0x80);
+  WriteFile(top.file, top.bytes);
   ExpectOneFailure(jpeg_dir, "bad", "top.jpg: 16000 x 12000 pixels (192.0 megapixels)");
   // The limit is the user's to raise (checked: 0.01 to 1000).
   ContourOptions options;
@@ -201,14 +214,10 @@ TEST(BadInput, AFileWithoutAPngOrJpegSignatureAndSizeNeverReachesADecoder) {
   WriteFile(MakeSet(dir, "bad") / "front.png", kept.substr(1));
   ExpectOneFailure(dir, "bad", "front.png: not an image: expected a PNG or JPEG file");
   TempDir jpeg_dir;
-  PhotoConditions p = SmallGreyPhoto();
-  p.jpeg = true;
-  const fs::path top = MakeSet(jpeg_dir, "bad", p) / "top.jpg";
-  std::string jpeg = ReadFile(top);
-  const std::size_t sof = jpeg.find("\xFF\xC0");
-  ASSERT_NE(sof, std::string::npos);
-  jpeg[sof + 1] = static_cast<char>(0xE1);  // the frame header made an application segment
-  WriteFile(top, jpeg);
+  JpegTop top = BadSetJpegTop(jpeg_dir);
+  ASSERT_NE(top.sof, std::string::npos);
+  top.bytes[top.sof + 1] = static_cast<char>(0xE1);  // the frame header made an application segment
+  WriteFile(top.file, top.bytes);
   ExpectOneFailure(jpeg_dir, "bad", "top.jpg: not a JPEG that can be read: no frame header");
 }
 
