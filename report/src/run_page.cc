@@ -100,16 +100,13 @@ std::optional<Figure> ForceChainFigure(const fs::path& vtp, const std::string& s
   // which is which (to_wall) say both.
   const auto& to_wall = ArrayOrEmpty(arrays, "to_wall");
   const auto walls = static_cast<std::size_t>(std::count(to_wall.begin(), to_wall.end(), 1.0));
-  f.notes = {
+  const std::string kinds =
       to_wall.size() == force.size()
-          ? fmt::format("{} chains ({} between pebbles, {} to walls, floor and plate), "
-                        "mean {:.3g} N, largest {:.3g} N",
-                        force.size(),
-                        force.size() - walls,
-                        walls,
-                        mean,
-                        largest)
-          : fmt::format("{} chains, mean {:.3g} N, largest {:.3g} N", force.size(), mean, largest)};
+          ? fmt::format(
+                " ({} between pebbles, {} to walls, floor and plate)", force.size() - walls, walls)
+          : std::string();
+  f.notes = {fmt::format(
+      "{} chains{}, mean {:.3g} N, largest {:.3g} N", force.size(), kinds, mean, largest)};
   FrameBed(f);
   return f;
 }
@@ -186,9 +183,8 @@ std::optional<nlohmann::json> ReadRunMetadata(const fs::path& file) {
   return j;
 }
 
-std::string VerdictSection(const fs::path& dir) {
-  const fs::path file = dir / "metadata.json";
-  const std::optional<nlohmann::json> read = ReadRunMetadata(file);
+// `read` is the run's metadata.json as ReadRunMetadata gave it (`file`, for the messages).
+std::string VerdictSection(const fs::path& file, const std::optional<nlohmann::json>& read) {
   if (!read) {
     return "<section id=\"verdict\"><h2>Verdict: none yet</h2><p>No metadata.json: the run "
            "has not finished (<code>pebbledem simulate --resume</code> goes on with it); the "
@@ -254,7 +250,9 @@ std::string VerdictSection(const fs::path& dir) {
 }  // namespace
 
 void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
-  page.sections.push_back(VerdictSection(dir));
+  const fs::path metadata_file = dir / "metadata.json";
+  const std::optional<nlohmann::json> meta = ReadRunMetadata(metadata_file);
+  page.sections.push_back(VerdictSection(metadata_file, meta));
   const study::Curve curve = study::ReadPressureStrain(dir);
   const study::ReferenceCurve lab = study::PaperLaboratoryReference();
   Figure ps = CurvesFigure("pressure_strain", "Pressure-strain curve");
@@ -266,7 +264,6 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
   ps.notes.push_back(fmt::format("peak {:.2f} kPa", curve.Peak()));
   // The yardstick beside the curve: Vesic's bearing capacity of the plate on this bed at 30 and
   // 40 degrees, where the run measured it (metadata.json).
-  const std::optional<nlohmann::json> meta = ReadRunMetadata(dir / "metadata.json");
   if (meta && meta->contains("notes") && (*meta)["notes"].is_object() &&
       !curve.strain_percent.empty()) {
     const nlohmann::json& notes = (*meta)["notes"];

@@ -126,7 +126,8 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
       first_contact_penetration_m >= 0.0 ? 1e3 * first_contact_penetration_m : -1.0;
   const auto& o = options;
   // The yardstick: the plate's bearing capacity on this bed.
-  const double unit_weight = o.density_kg_m3 * 9.81 * (1.0 - specimen.porosity);
+  const double unit_weight =
+      o.density_kg_m3 * std::abs(scene.options().gravity_m_s2.z()) * (1.0 - specimen.porosity);
   s.unit_weight_kN_m3 = 1e-3 * unit_weight;
   s.bearing_capacity_30_kPa =
       1e-3 * SurfaceBearingCapacityPa(30.0, unit_weight, o.plate_width_m, o.plate_length_m);
@@ -320,7 +321,7 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
       "the yardstick: Vesic's bearing capacity of a surface footing on cohesionless gravel, q = "
       "0.5 gamma B N_gamma s_gamma, N_gamma = 2 (N_q + 1) tan(phi), N_q = e^(pi tan(phi)) "
       "tan^2(45 + phi / 2), s_gamma = 1 - 0.4 B / L, B <= L the plate's sides, gamma = density "
-      "x 9.81 x (1 - the reported porosity); for a deep bed: a floor under 2 B raises the "
+      "x g x (1 - the reported porosity); for a deep bed: a floor under 2 B raises the "
       "capacity, so the angle read from the peak is an upper bound",
       fmt::format("inertial number I = (v / layer) d_mean sqrt(density / pressure), d_mean = "
                   "{:.4g} m, volume-equivalent",
