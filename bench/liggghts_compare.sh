@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# The sphere bed of bench/solver_bench.cc (70,560 spheres of 4.9 mm in a simple cubic lattice,
-# touching, in the paper's 0.343 x 0.236 m container, a 0.1 x 0.1 x 0.01 m plate coming down at
-# 0.1 m/s) run in LIGGGHTS-PUBLIC and in pebbledem, in one run, and the ratio of throughputs.
+# A sphere bed of bench/solver_bench.cc in the paper's 0.343 x 0.236 m container, a 0.1 x 0.1 x
+# 0.01 m plate coming down at 0.1 m/s, run in LIGGGHTS-PUBLIC and in pebbledem, in one run, and
+# the ratio of throughputs. Two beds:
+#   lattice: 70,560 spheres of 4.9 mm in a simple cubic lattice, touching (the default);
+#   random:  70,000 spheres of 4-7 mm rained and settled by solver_bench (about a minute on
+#            two threads), written as a LIGGGHTS data file that both engines then read.
 #
-#   bench/liggghts_compare.sh [BUILD_DIR] [NP]        (defaults: build/release, 2)
+#   bench/liggghts_compare.sh [BUILD_DIR] [NP] [BED]  (defaults: build/release, 2, lattice)
 #
 # Both sides: linear (Hooke) springs kn = 4.8e6, kt = 2.4e7 N/m, friction 0.37, no viscous
-# damping, dt = 5e-7 s, skin 0.98 mm (0.4 r), gravity; 2000 warm-up steps, then timing.
+# damping, dt = 5e-7 s, skin 0.4 of the smallest radius (0.98 mm lattice, 0.8 mm random),
+# gravity; 2000 warm-up steps, then timing.
 # (dt = 1.5e-6 s blows up on both engines here: with kt = 2.4e7 N/m and six contacts a
 # sphere the rotational critical step is 2 / sqrt(15 kt / m) = 1.4e-6 s.)
 # Two comparisons, each said by name in the output:
@@ -18,6 +22,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 np=${2:-2}
+bed=${3:-lattice}
+case "$bed" in
+  lattice) skin=0.00098 bench_prefix=BM_SphereBed ;;
+  random) skin=0.0008 bench_prefix=BM_RandomSphereBed ;;
+  *) echo "liggghts_compare.sh: BED = '$bed': expected lattice or random" >&2; exit 2 ;;
+esac
+case "$np" in
+  '' | *[!0-9]* | 0) echo "liggghts_compare.sh: NP = '$np': expected a whole number >= 1" >&2; exit 2 ;;
+esac
 
 # shellcheck source=bench/liggghts_lib.sh
 source bench/liggghts_lib.sh
@@ -26,6 +39,29 @@ ensure_liggghts
 
 make_work
 
+if [ "$bed" = random ]; then
+  # solver_bench rains the bed and writes it (about six minutes on two cores), or a bed it wrote
+  # before is reused: PEBBLEDEM_BENCH_BED=FILE keeps it for the next run. Then the plate's
+  # height: 0.2 mm above the highest sphere, as solver_bench places it.
+  if [ -n "${PEBBLEDEM_BENCH_BED:-}" ]; then
+    if [ -s "$PEBBLEDEM_BENCH_BED" ]; then
+      echo "the random bed from $PEBBLEDEM_BENCH_BED"
+    else
+      echo "raining the random bed into $PEBBLEDEM_BENCH_BED"
+    fi
+    [ -s "$PEBBLEDEM_BENCH_BED" ] || PEBBLEDEM_BENCH_BED="$PEBBLEDEM_BENCH_BED" \
+      "$build/bench/solver_bench" --benchmark_filter="^BM_RandomSphereBed/1/" \
+      --benchmark_min_time=0.01 > /dev/null
+    cp "$PEBBLEDEM_BENCH_BED" "$work/bed.data"
+  else
+    echo "raining the random bed (solver_bench)"
+    PEBBLEDEM_BENCH_BED="$work/bed.data" "$build/bench/solver_bench" \
+      --benchmark_filter="^BM_RandomSphereBed/1/" --benchmark_min_time=0.01 > /dev/null
+  fi
+  [ -s "$work/bed.data" ] || { echo "liggghts_compare.sh: solver_bench wrote no random bed" >&2; exit 1; }
+  awk '/^Atoms/ { on = 1; next } on && NF == 7 { t = $7 + $3 / 2; if (t > top) top = t }
+       END { printf "%.9g\n", top + 0.0002 }' "$work/bed.data" > "$work/top.txt"
+else
 r=0.00245
 awk -v r="$r" 'BEGIN {
   pitch = 2 * r * (1 - 1e-5); L = 0.343; W = 0.236; layers = 21;
@@ -39,6 +75,7 @@ awk -v r="$r" 'BEGIN {
   top = pitch * layers + 0.0002;
   print top > "'"$work"'/top.txt";
 }' > "$work/bed.data"
+fi
 top=$(cat "$work/top.txt")
 
 # The plate as a closed box of 12 triangles (ASCII STL).
@@ -46,8 +83,10 @@ awk -v z0="$top" 'function tri(a, b, c) {
   printf "facet normal 0 0 0\n outer loop\n  vertex %s\n  vertex %s\n  vertex %s\n endloop\nendfacet\n", a, b, c }
 BEGIN {
   z1 = z0 + 0.01; h = 0.05;
-  p[0] = -h " " -h " " z0; p[1] = h " " -h " " z0; p[2] = h " " h " " z0; p[3] = -h " " h " " z0;
-  p[4] = -h " " -h " " z1; p[5] = h " " -h " " z1; p[6] = h " " h " " z1; p[7] = -h " " h " " z1;
+  # (-h) in parentheses: awk reads " " -h as a subtraction, which wrote "-0.05-0.05 z" and
+  # left LIGGGHTS a plate of misplaced triangles.
+  p[0] = (-h) " " (-h) " " z0; p[1] = h " " (-h) " " z0; p[2] = h " " h " " z0; p[3] = (-h) " " h " " z0;
+  p[4] = (-h) " " (-h) " " z1; p[5] = h " " (-h) " " z1; p[6] = h " " h " " z1; p[7] = (-h) " " h " " z1;
   print "solid plate";
   tri(p[0], p[2], p[1]); tri(p[0], p[3], p[2]); tri(p[4], p[5], p[6]); tri(p[4], p[6], p[7]);
   tri(p[0], p[1], p[5]); tri(p[0], p[5], p[4]); tri(p[1], p[2], p[6]); tri(p[1], p[6], p[5]);
@@ -63,7 +102,7 @@ newton off
 communicate single vel yes
 units si
 read_data bed.data
-neighbor 0.00098 bin
+neighbor $skin bin
 neigh_modify delay 0
 fix m1 all property/global youngsModulus peratomtype 5e7
 fix m2 all property/global poissonsRatio peratomtype 0.3
@@ -103,21 +142,28 @@ EOF
 
 liggghts_rate() {  # liggghts_rate DAMPING -> sphere-steps per second of the timed run
   deck "$1" > "$work/in.bench"
-  (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log log.$1 > out.$1 2>&1)
-  awk '/^Loop time of/ { t = $4; steps = $9; atoms = $12 } END { printf "%.6g\n", atoms * steps / t }' "$work/log.$1"
+  if ! (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.bench -log "log.$1" > "out.$1" 2>&1); then
+    echo "liggghts_compare.sh: LIGGGHTS failed; the end of its output:" >&2
+    tail -n 20 "$work/out.$1" >&2
+    return 1
+  fi
+  liggghts_last_rate "$work/log.$1" ||
+    { echo "liggghts_compare.sh: no timed run in $work/log.$1" >&2; return 1; }
 }
 
 pebbledem_rate() {  # pebbledem_rate BENCHMARK -> sphere-steps per second at NP threads
-  "$build/bench/solver_bench" --benchmark_filter="^$1/$np/" --benchmark_format=json 2>/dev/null |
+  PEBBLEDEM_BENCH_BED="$work/bed.data" "$build/bench/solver_bench" --benchmark_filter="^$1/$np/" \
+    --benchmark_format=json 2>/dev/null |
     awk -F: '/"sphere_steps_per_s"/ { gsub(/[ ,]/, "", $2); print $2; exit }'
 }
 
-echo "bed: $(grep -c '^[0-9]* 1 ' "$work/bed.data") spheres; $np MPI processes (LIGGGHTS) and $np threads (pebbledem)"
+echo "bed: $bed, $(grep -c '^[0-9]* 1 ' "$work/bed.data") spheres; $np MPI processes (LIGGGHTS) and $np threads (pebbledem)"
 for damping in 0 1; do
   name=$([ "$damping" = 1 ] && echo "damping on (pebbledem local damping; LIGGGHTS fix addforce emulation)" || echo "damping off")
-  bench=$([ "$damping" = 1 ] && echo BM_SphereBedLocalDamping || echo BM_SphereBed)
-  l=$(liggghts_rate "$damping")
+  bench=$([ "$damping" = 1 ] && echo "${bench_prefix}LocalDamping" || echo "$bench_prefix")
+  l=$(liggghts_rate "$damping") || exit 1
   p=$(pebbledem_rate "$bench")
+  [ -n "$p" ] || { echo "liggghts_compare.sh: solver_bench gave no rate for $bench/$np" >&2; exit 1; }
   awk -v n="$name" -v l="$l" -v p="$p" 'BEGIN {
     printf "%s: LIGGGHTS %.3g sphere-steps/s, pebbledem %.3g sphere-steps/s, ratio %.2f\n", n, l, p, p / l }'
 done

@@ -23,3 +23,18 @@ make_work() {
     trap 'rm -rf "$work"' EXIT
   fi
 }
+
+# The sphere-steps per second of the last timed run in a LIGGGHTS log: its last "Loop time of T
+# on P procs [(...)] for S steps with A atoms" line, A S / T, read by the words around the
+# numbers (an OpenMP build words the line differently). No such line, or no rate: exit 1.
+liggghts_last_rate() {
+  awk '/^Loop time of/ {
+      t = $4; steps = 0; atoms = 0
+      for (i = 5; i < NF; i++) {
+        if ($i == "for" && $(i + 2) == "steps") steps = $(i + 1)
+        if ($i == "with" && $(i + 2) ~ /^atoms/) atoms = $(i + 1)
+      }
+      rate = (t > 0 && steps > 0 && atoms > 0) ? atoms * steps / t : 0
+    }
+    END { if (!(rate > 0)) exit 1; printf "%.6g\n", rate }' "$1"
+}

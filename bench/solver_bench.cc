@@ -1,17 +1,30 @@
 // Throughput of the DEM engine on a bed of about 70,000 spheres (the paper's 70,695) in the
-// paper's container, under a pressing plate moving down: plain spheres and two-sphere clumps,
-// local damping off and on, at 1 and 2 threads. Reports sphere-steps per second and memory per
-// sphere. bench/liggghts_compare.sh runs the same sphere bed in LIGGGHTS-PUBLIC for the ratio.
+// paper's container, under a pressing plate moving down: plain spheres and two-sphere clumps in
+// a lattice, and a rained and settled random bed of spheres of 4-7 mm, local damping off and
+// on, at 1 and 2 threads. Reports sphere-steps per second and memory per sphere.
+// bench/liggghts_compare.sh runs the same sphere beds in LIGGGHTS-PUBLIC for the ratio.
 //
 //   build/release/bench/solver_bench --benchmark_filter=SphereBed --benchmark_repetitions=3
+//
+// The random bed takes about a minute to rain and settle; it is made once per process, or read
+// from (and, the first time, written to) the LIGGGHTS data file PEBBLEDEM_BENCH_BED names.
 
 #include <omp.h>
 #include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "pebbledem/solver/scene.h"
 
@@ -75,10 +88,192 @@ Scene MakeBed(bool clumps, double local_damping) {
   return scene;
 }
 
-void RunBed(benchmark::State& state, bool clumps, double local_damping) {
+// The random bed: kRandomSpheres spheres of diameter uniform in 4-7 mm (seed 1), on a jittered
+// grid of 7.14 mm pitch in 45 layers over the container floor, rained and settled with springs
+// a hundredth of the paper's (overlaps under 1 % of a radius, a step ten times longer): 0.16 s
+// under five times gravity and local damping 0.3 (the fall), then under gravity and damping 0.7
+// until the mean unbalanced-force ratio is under 0.02 (at most 0.15 s), then the springs
+// stiffened to the paper's in eight stages. Each sphere is x, y, z, r (m).
+constexpr int kRandomSpheres = 70000;
+constexpr double kRandomMinRadius = 0.002, kRandomMaxRadius = 0.0035;
+
+Scene RandomBedScene(double gravity, double local_damping, double stiffness_factor) {
+  SceneOptions o;
+  o.gravity_m_s2 = Vector3d(0, 0, -gravity);
+  o.local_damping = local_damping;
+  o.contact.kn_N_per_m *= stiffness_factor;
+  o.contact.ks_N_per_m *= stiffness_factor;
+  Scene scene(o);
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  scene.AddPlane(Vector3d(-kLength / 2, 0, 0), Vector3d::UnitX());
+  scene.AddPlane(Vector3d(kLength / 2, 0, 0), -Vector3d::UnitX());
+  scene.AddPlane(Vector3d(0, -kWidth / 2, 0), Vector3d::UnitY());
+  scene.AddPlane(Vector3d(0, kWidth / 2, 0), -Vector3d::UnitY());
+  scene.AddTemplate(pebbledem::clump::MakeSingleSphere("s", 1.0));
+  return scene;
+}
+
+void AddSpheres(Scene& scene, const std::vector<Eigen::Vector4d>& spheres) {
+  for (const Eigen::Vector4d& s : spheres) {
+    scene.AddClump({.template_index = 0, .position = s.head<3>(), .scale = s[3]});
+  }
+}
+
+// The mean unbalanced-force ratio of the rained bed at its last step (NaN for a bed read from a
+// file).
+double& RandomBedRatio() {
+  static double ratio = std::nan("");
+  return ratio;
+}
+
+double& RandomBedContacts() {
+  static double contacts = std::nan("");
+  return contacts;
+}
+
+std::vector<Eigen::Vector4d> RainRandomBed() {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> radius(kRandomMinRadius, kRandomMaxRadius);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double pitch = 1.02 * 2.0 * kRandomMaxRadius;
+  const int nx = static_cast<int>(kLength / pitch);
+  const int ny = static_cast<int>(kWidth / pitch);
+  std::vector<Eigen::Vector4d> spheres;
+  for (int n = 0; n < kRandomSpheres; ++n) {
+    const int i = n % nx, j = (n / nx) % ny, k = n / (nx * ny);
+    const double r = radius(rng);
+    const double play = 0.5 * pitch - r;
+    spheres.emplace_back(-kLength / 2 + pitch * (i + 0.5) + play * unit(rng),
+                         -kWidth / 2 + pitch * (j + 0.5) + play * unit(rng),
+                         pitch * (k + 0.5) + play * unit(rng),
+                         r);
+  }
+  constexpr double kSoft = 0.01;
+  Scene fall = RandomBedScene(5.0 * 9.81, 0.3, kSoft);
+  AddSpheres(fall, spheres);
+  fall.SetTimeStep(0.5 * fall.CriticalTimeStep());
+  fall.Step(static_cast<int>(0.16 / fall.time_step()));
+  Scene settle = RandomBedScene(9.81, 0.7, kSoft);
+  for (int i = 0; i < fall.num_clumps(); ++i) {
+    const pebbledem::solver::ClumpState c = fall.clump(i);
+    settle.AddClump({.template_index = 0,
+                     .position = c.position,
+                     .scale = c.scale,
+                     .velocity = c.velocity,
+                     .angular_velocity = c.angular_velocity});
+  }
+  settle.SetTimeStep(0.5 * settle.CriticalTimeStep());
+  const int chunk = 1000;
+  const int most = static_cast<int>(0.15 / settle.time_step()) / chunk + 1;
+  for (int c = 0; c < most; ++c) {
+    settle.Step(chunk);
+    if (settle.time_s() > 0.02 && settle.statistics().UnbalancedForceRatio() < 0.02) break;
+  }
+  // The springs stiffened to the paper's in eight equal factors, 2,000 steps each, so that
+  // each stage's overlaps shrink before the next: at once, the hundredfold stiffer springs
+  // threw the bed up (0.14 contacts a sphere, unbalanced-force ratio 0.4).
+  const int stages = 8;
+  for (int i = 0; i < stages; ++i) {
+    settle.ScaleStiffness(std::pow(1.0 / kSoft, 1.0 / stages));
+    settle.SetTimeStep(std::min(0.5 * settle.CriticalTimeStep(), settle.time_step()));
+    settle.Step(2000);
+  }
+  RandomBedRatio() = settle.statistics().UnbalancedForceRatio();
+  RandomBedContacts() = settle.statistics().active_contacts / static_cast<double>(kRandomSpheres);
+  return settle.SpherePositions();
+}
+
+// The random bed from PEBBLEDEM_BENCH_BED (a LIGGGHTS data file: the Atoms lines "id type
+// diameter density x y z"), or rained here and written there if that file does not exist.
+std::vector<Eigen::Vector4d> ReadBed(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<Eigen::Vector4d> spheres;
+  bool atoms = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("Atoms", 0) == 0) {
+      atoms = true;
+      continue;
+    }
+    if (!atoms || line.empty()) continue;
+    std::istringstream fields(line);
+    long id = 0;
+    int type = 0;
+    double d = 0, rho = 0, x = 0, y = 0, z = 0;
+    if (!(fields >> id >> type >> d >> rho >> x >> y >> z)) {
+      throw std::runtime_error(path +
+                               ": an Atoms line is not 'id type diameter density x y z': " + line);
+    }
+    spheres.emplace_back(x, y, z, 0.5 * d);
+  }
+  if (spheres.empty()) throw std::runtime_error(path + ": no Atoms section with spheres");
+  return spheres;
+}
+
+void WriteBed(const std::string& path, const std::vector<Eigen::Vector4d>& spheres) {
+  std::ofstream out(path);
+  out << "LIGGGHTS data file: pebbledem bench random bed\n\n"
+      << spheres.size() << " atoms\n1 atom types\n\n";
+  out.precision(9);
+  out << -kLength / 2 << " " << kLength / 2 << " xlo xhi\n"
+      << -kWidth / 2 << " " << kWidth / 2 << " ylo yhi\n0 0.3 zlo zhi\n\nAtoms\n\n";
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    const Eigen::Vector4d& s = spheres[i];
+    out << i + 1 << " 1 " << 2.0 * s[3] << " 2777 " << s[0] << " " << s[1] << " " << s[2] << "\n";
+  }
+  if (!out) throw std::runtime_error(path + ": could not be written");
+}
+
+const std::vector<Eigen::Vector4d>& RandomBed() {
+  static const std::vector<Eigen::Vector4d> bed = [] {
+    const char* path = std::getenv("PEBBLEDEM_BENCH_BED");
+    if (path != nullptr && std::ifstream(path).good()) return ReadBed(path);
+    // On every core, whatever the benchmark's threads (the bed is the same bits for any count).
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(omp_get_num_procs());
+    std::fprintf(stderr, "solver_bench: raining the random bed (%d spheres)\n", kRandomSpheres);
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<Eigen::Vector4d> spheres = RainRandomBed();
+    std::fprintf(stderr,
+                 "solver_bench: the random bed rained and settled in %.0f s: mean unbalanced-force "
+                 "ratio %.3g, %.2f contacts a sphere\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                 RandomBedRatio(),
+                 RandomBedContacts());
+    omp_set_num_threads(threads);
+    if (path != nullptr) WriteBed(path, spheres);
+    return spheres;
+  }();
+  return bed;
+}
+
+// The plate's bottom above the random bed: 0.2 mm over its highest sphere (as the lattice's).
+double RandomBedTop(const std::vector<Eigen::Vector4d>& spheres) {
+  double top = 0.0;
+  for (const Eigen::Vector4d& s : spheres) top = std::max(top, s[2] + s[3]);
+  return top;
+}
+
+// The random bed with the paper's springs and the lattice's plate, step and warm-up.
+Scene MakeRandomBed(double local_damping) {
+  const std::vector<Eigen::Vector4d>& spheres = RandomBed();
+  Scene scene = RandomBedScene(9.81, local_damping, 1.0);
+  AddSpheres(scene, spheres);
+  scene.SetTimeStep(kTimeStep);
+  const double top = RandomBedTop(spheres);
+  const int plate = scene.AddBox(Vector3d(0, 0, top + 0.005 + 0.0002), Vector3d(0.05, 0.05, 0.005));
+  scene.SetWallVelocity(plate, Vector3d(0, 0, -kPlateSpeed));
+  scene.Step(kWarmupSteps);
+  return scene;
+}
+
+enum class Bed { kLattice, kDumbbells, kRandom };
+
+void RunBed(benchmark::State& state, Bed bed, double local_damping) {
   const int threads = static_cast<int>(state.range(0));
   omp_set_num_threads(threads);
-  Scene scene = MakeBed(clumps, local_damping);
+  Scene scene = bed == Bed::kRandom ? MakeRandomBed(local_damping)
+                                    : MakeBed(bed == Bed::kDumbbells, local_damping);
   const pebbledem::solver::StepStatistics before = scene.statistics();
   for (auto _ : state) scene.Step(kStepsPerIteration);
   const pebbledem::solver::StepStatistics after = scene.statistics();
@@ -99,20 +294,31 @@ void RunBed(benchmark::State& state, bool clumps, double local_damping) {
   state.counters["peak_rss_bytes_per_sphere"] =
       1024.0 * static_cast<double>(usage.ru_maxrss) / spheres;
   state.counters["contacts_per_sphere"] = scene.statistics().active_contacts / spheres;
+  state.counters["candidate_pairs_per_sphere"] =
+      static_cast<double>(scene.statistics().candidate_pairs) / spheres;
   state.counters["rebuilds"] = static_cast<double>(scene.statistics().neighbor_rebuilds);
+  if (bed == Bed::kRandom && !std::isnan(RandomBedRatio())) {
+    state.counters["bed_unbalanced_ratio"] = RandomBedRatio();
+  }
 }
 
 void BM_SphereBed(benchmark::State& state) {
-  RunBed(state, false, 0.0);
+  RunBed(state, Bed::kLattice, 0.0);
 }
 void BM_SphereBedLocalDamping(benchmark::State& state) {
-  RunBed(state, false, 0.7);
+  RunBed(state, Bed::kLattice, 0.7);
 }
 void BM_ClumpBed(benchmark::State& state) {
-  RunBed(state, true, 0.0);
+  RunBed(state, Bed::kDumbbells, 0.0);
 }
 void BM_ClumpBedLocalDamping(benchmark::State& state) {
-  RunBed(state, true, 0.7);
+  RunBed(state, Bed::kDumbbells, 0.7);
+}
+void BM_RandomSphereBed(benchmark::State& state) {
+  RunBed(state, Bed::kRandom, 0.0);
+}
+void BM_RandomSphereBedLocalDamping(benchmark::State& state) {
+  RunBed(state, Bed::kRandom, 0.7);
 }
 
 BENCHMARK(BM_SphereBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
@@ -124,6 +330,18 @@ BENCHMARK(BM_SphereBedLocalDamping)
     ->MinTime(3.0);
 BENCHMARK(BM_ClumpBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 BENCHMARK(BM_ClumpBedLocalDamping)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(3.0);
+BENCHMARK(BM_RandomSphereBed)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(3.0);
+BENCHMARK(BM_RandomSphereBedLocalDamping)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
