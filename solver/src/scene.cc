@@ -389,13 +389,12 @@ std::size_t Scene::MemoryBytes() const {
            bytes(m.c_inertia) + bytes(m.c_pos) + bytes(m.c_vel) + bytes(m.c_ang_mom) +
            bytes(m.c_q) + bytes(m.c_omega) + bytes(m.c_sphere_begin) + bytes(m.c_isotropic) +
            bytes(m.c_inv_inertia0) + bytes(m.c_point);
-  total += bytes(m.s_pos) + bytes(m.p_force_norm) + bytes(m.c_force) + bytes(m.c_torque) +
+  total += bytes(m.s_pos) + bytes(m.p_out) + bytes(m.c_force) + bytes(m.c_torque) +
            bytes(m.c_force_norm_sum) + bytes(m.c_pos_at_build) + bytes(m.c_q_at_build) +
            bytes(m.clump_listed_begin) + bytes(m.listed_spheres) + bytes(m.s_radius) +
            bytes(m.s_clump);
-  total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_force) + bytes(m.p_point) +
-           bytes(m.p_overlap_fraction) + bytes(m.clump_contact_begin) + bytes(m.clump_contacts) +
-           bytes(m.wall_pairs);
+  total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_overlap_fraction) +
+           bytes(m.clump_contact_begin) + bytes(m.clump_contacts) + bytes(m.wall_pairs);
   total += bytes(m.snapshot.pos) + bytes(m.snapshot.vel) + bytes(m.snapshot.ang_mom) +
            bytes(m.snapshot.q);
   total += m.grid.MemoryBytes();

@@ -193,9 +193,9 @@ void Scene::WriteCheckpoint(const std::filesystem::path& file) const {
       w.Put(static_cast<std::int32_t>(m.p_b[k]));
       w.Put(m.p_shear[k]);
       w.Put(m.p_overlap_fraction[k]);
-      const bool forces = m.p_force.size() == m.p_a.size();
-      w.Put(forces ? m.p_force[k] : Vector3d::Zero());
-      w.Put(forces ? m.p_point[k] : Vector3d::Zero());
+      const bool forces = m.p_out.size() == m.p_a.size();
+      w.Put(forces ? m.p_out[k].force : Vector3d::Zero());
+      w.Put(forces ? m.p_out[k].point : Vector3d::Zero());
     }
     w.Put(static_cast<std::int32_t>(m.stats.active_contacts));
     w.Put(m.stats.max_overlap_fraction);
@@ -331,9 +331,11 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     m.p_b.push_back(b);
     m.p_shear.push_back(r.GetFiniteVector("contact shear"));
     m.p_overlap_fraction.push_back(r.GetFinite("contact overlap"));
-    m.p_force.push_back(r.GetFiniteVector("contact force"));
-    m.p_force_norm.push_back(m.p_force.back().norm());
-    m.p_point.push_back(r.GetFiniteVector("contact point"));
+    internal::PairResult out;
+    out.force = r.GetFiniteVector("contact force");
+    out.norm = out.force.norm();
+    out.point = r.GetFiniteVector("contact point");
+    m.p_out.push_back(out);
   }
   m.stats.active_contacts = r.Get<std::int32_t>();
   m.stats.max_overlap_fraction = r.Get<double>();

@@ -19,8 +19,8 @@ using internal::WallGap;
 // A pair that left contact: no force, and its shear spring forgotten.
 void Scene::Impl::Separate(int k) {
   p_shear[k].setZero();
-  p_force[k].setZero();
-  p_force_norm[k] = 0.0;
+  p_out[k].force.setZero();
+  p_out[k].norm = 0.0;
   p_overlap_fraction[k] = 0.0;
 }
 
@@ -77,13 +77,13 @@ void Scene::Impl::ContactPair(int k, ContactSums& sums) {
   contact.v_rel = v_a_at_point - v_b_at_point;
   const internal::ContactForce f = internal::EvaluateContact(*contact_law, contact, dt, p_shear[k]);
   p_shear[k] = f.shear;
-  p_force[k] = f.force_on_a;
-  p_force_norm[k] = f.force_on_a.norm();
-  p_point[k] = point;
+  p_out[k].force = f.force_on_a;
+  p_out[k].norm = f.force_on_a.norm();
+  p_out[k].point = point;
   if (scatter) {
     c_force[ca] += f.force_on_a;
     c_torque[ca] += (point - c_pos[ca]).cross(f.force_on_a);
-    c_force_norm_sum[ca] += p_force_norm[k];
+    c_force_norm_sum[ca] += p_out[k].norm;
     if (cb >= 0) {
       const Vector3d on_b = -f.force_on_a;
       c_force[cb] += on_b;
@@ -142,11 +142,11 @@ std::vector<ContactRecord> Scene::Contacts() const {
     ContactRecord r;
     r.clump_a = m.s_clump[m.p_a[k]];
     r.clump_b = m.p_b[k] >= 0 ? m.s_clump[m.p_b[k]] : m.p_b[k];
-    r.point = m.p_point[k];
+    r.point = m.p_out[k].point;
     r.normal = (r.point - m.s_pos[m.p_a[k]]).normalized();
-    r.force_on_a = m.p_force[k];
-    r.normal_force = -m.p_force[k].dot(r.normal);
-    r.tangential_force = (m.p_force[k] + r.normal_force * r.normal).norm();
+    r.force_on_a = m.p_out[k].force;
+    r.normal_force = -m.p_out[k].force.dot(r.normal);
+    r.tangential_force = (m.p_out[k].force + r.normal_force * r.normal).norm();
     r.overlap_fraction = m.p_overlap_fraction[k];
     out.push_back(r);
   }

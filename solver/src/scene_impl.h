@@ -146,6 +146,15 @@ void ForEachChunk(int n, int chunk, bool parallel, std::vector<Sums>& partial, I
   }
 }
 
+// One candidate pair's result of this step in one place. The motion's gather reads all three
+// for each pair in contact, and the pairs of a clump's spheres as b lie anywhere in the list: as
+// three arrays each was a cache miss of its own.
+struct PairResult {
+  Vector3d force = Vector3d::Zero();  // on sphere a
+  Vector3d point = Vector3d::Zero();  // the contact point
+  double norm = 0.0;                  // |force|, 0 if not in contact
+};
+
 }  // namespace pebbledem::solver::internal
 
 namespace pebbledem::solver {
@@ -192,8 +201,7 @@ struct Scene::Impl {
   // Verlet list of candidate contacts: a is a sphere, b a sphere (>= 0) or a wall (-1 - index).
   std::vector<int> p_a, p_b;
   std::vector<Vector3d> p_shear;                         // history: shear spring force on a
-  std::vector<Vector3d> p_force, p_point;                // this step: force on a, contact point
-  std::vector<double> p_force_norm;                      // this step: |force|, 0 if not in contact
+  std::vector<internal::PairResult> p_out;               // this step's force, point, magnitude
   std::vector<double> p_overlap_fraction;                // this step, 0 if not in contact
   std::vector<int> clump_contact_begin, clump_contacts;  // CSR: 2 * pair + (clump is b)
   std::vector<int> wall_pairs;                           // pairs whose b is a wall

@@ -41,13 +41,13 @@ void Scene::Impl::MoveClump(
       const std::size_t k = static_cast<std::size_t>(entry >> 1);
       // Most listed pairs are not in contact (85 % on a settled bed): their force is zero and
       // adds nothing, so the one load of its magnitude skips them (a well-predicted branch).
-      const double magnitude = p_force_norm[k];
+      const double magnitude = p_out[k].norm;
       if (magnitude == 0.0) continue;
       // +1 for the pair's sphere a, -1 for its sphere b (no branch: that pattern is random).
-      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_force[k];
+      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_out[k].force;
       contact_force += static_cast<double>(1 - (entry & 1)) * magnitude;
       force += f;
-      torque += (p_point[k] - c_pos[c]).cross(f);
+      torque += (p_out[k].point - c_pos[c]).cross(f);
     }
   }
   sums.contact_force += contact_force;

@@ -135,9 +135,7 @@ void Scene::Impl::RebuildNeighbors() {
   p_b = std::move(b);
   p_shear = std::move(shear);
   p_overlap_fraction = std::move(overlap);
-  p_force.assign(p_a.size(), Vector3d::Zero());
-  p_force_norm.assign(p_a.size(), 0.0);
-  p_point.assign(p_a.size(), Vector3d::Zero());
+  p_out.assign(p_a.size(), internal::PairResult{});
 
   // Per-clump contact lists (CSR), in pair order, so each clump sums in a fixed order.
   clump_contact_begin.assign(static_cast<std::size_t>(nc) + 1, 0);

@@ -30,9 +30,9 @@ void Scene::Impl::AccumulateWallLoads() {
   for (int k : wall_pairs) {
     if (p_overlap_fraction[static_cast<std::size_t>(k)] <= 0.0) continue;
     Wall& w = walls[static_cast<std::size_t>(-1 - p_b[static_cast<std::size_t>(k)])];
-    const Vector3d on_wall = -p_force[static_cast<std::size_t>(k)];
+    const Vector3d on_wall = -p_out[static_cast<std::size_t>(k)].force;
     w.load.force += on_wall;
-    w.load.moment += (p_point[static_cast<std::size_t>(k)] - w.point).cross(on_wall);
+    w.load.moment += (p_out[static_cast<std::size_t>(k)].point - w.point).cross(on_wall);
     ++w.load.contacts;
   }
 }
@@ -56,10 +56,8 @@ void Scene::RemoveWall(int wall) {
   EraseMarked(m.p_a, pair_gone);
   EraseMarked(m.p_b, pair_gone);
   EraseMarked(m.p_shear, pair_gone);
-  if (m.p_force.size() == pair_gone.size()) {  // this step's forces, for Contacts() until then
-    EraseMarked(m.p_force, pair_gone);
-    EraseMarked(m.p_force_norm, pair_gone);
-    EraseMarked(m.p_point, pair_gone);
+  if (m.p_out.size() == pair_gone.size()) {  // this step's forces, for Contacts() until then
+    EraseMarked(m.p_out, pair_gone);
   }
   EraseMarked(m.p_overlap_fraction, pair_gone);
   m.needs_rebuild = true;
