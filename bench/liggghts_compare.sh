@@ -3,7 +3,7 @@
 # 0.01 m plate coming down at 0.1 m/s, run in LIGGGHTS-PUBLIC and in pebbledem, in one run, and
 # the ratio of throughputs. Two beds:
 #   lattice: 70,560 spheres of 4.9 mm in a simple cubic lattice, touching (the default);
-#   random:  70,000 spheres of 4-7 mm rained and settled by solver_bench (about a minute on
+#   random:  70,000 spheres of 4-7 mm rained and settled by solver_bench (about 14 minutes on
 #            two threads), written as a LIGGGHTS data file that both engines then read.
 #
 #   bench/liggghts_compare.sh [BUILD_DIR] [NP] [BED]  (defaults: build/release, 2, lattice)
@@ -40,7 +40,7 @@ ensure_liggghts
 make_work
 
 if [ "$bed" = random ]; then
-  # solver_bench rains the bed and writes it (about six minutes on two cores), or a bed it wrote
+  # solver_bench rains the bed and writes it (about 14 minutes on two cores), or a bed it wrote
   # before is reused: PEBBLEDEM_BENCH_BED=FILE keeps it for the next run. Then the plate's
   # height: 0.2 mm above the highest sphere, as solver_bench places it.
   if [ -n "${PEBBLEDEM_BENCH_BED:-}" ]; then

@@ -4,10 +4,11 @@
 // on, at 1 and 2 threads. Reports sphere-steps per second and memory per sphere.
 // bench/liggghts_compare.sh runs the same sphere beds in LIGGGHTS-PUBLIC for the ratio.
 //
-//   build/release/bench/solver_bench --benchmark_filter=SphereBed --benchmark_repetitions=3
+//   build/release/bench/solver_bench --benchmark_filter=^BM_SphereBed --benchmark_repetitions=3
 //
-// The random bed takes about a minute to rain and settle; it is made once per process, or read
-// from (and, the first time, written to) the LIGGGHTS data file PEBBLEDEM_BENCH_BED names.
+// The random bed takes about 14 minutes to rain and settle on two cores; it is made once per
+// process, or read from (and, the first time, written to) the LIGGGHTS data file that
+// PEBBLEDEM_BENCH_BED names.
 
 #include <omp.h>
 #include <sys/resource.h>
