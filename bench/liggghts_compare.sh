@@ -9,8 +9,12 @@
 #   bench/liggghts_compare.sh [BUILD_DIR] [NP] [BED]  (defaults: build/release, 2, lattice)
 #
 # Both sides: linear (Hooke) springs kn = 4.8e6, kt = 2.4e7 N/m, friction 0.37, no viscous
-# damping, dt = 5e-7 s, skin 0.4 of the smallest radius (0.98 mm lattice, 0.8 mm random),
-# gravity; 2000 warm-up steps, then timing.
+# damping, dt = 5e-7 s, gravity; 2000 warm-up steps, then timing. The skin: LIGGGHTS a fixed
+# 0.4 of the smallest radius (0.98 mm lattice, 0.8 mm random); pebbledem's first list is built
+# with the same and later ones adapt below it (one build in these runs). The timed steps differ:
+# LIGGGHTS times its 5000 steps after the warm-up (LIGGGHTS_WARMUP, LIGGGHTS_STEPS), in which the
+# plate reaches the bed at step 4000; pebbledem times Google Benchmark's blocks of 100 steps
+# after its warm-up for 3 s (200-700 steps), before the plate arrives.
 # (dt = 1.5e-6 s blows up on both engines here: with kt = 2.4e7 N/m and six contacts a
 # sphere the rotational critical step is 2 / sqrt(15 kt / m) = 1.4e-6 s.)
 # Two comparisons, each said by name in the output:
@@ -29,13 +33,14 @@ case "$bed" in
   *) echo "liggghts_compare.sh: BED = '$bed': expected lattice or random" >&2; exit 2 ;;
 esac
 case "$np" in
-  '' | *[!0-9]* | 0) echo "liggghts_compare.sh: NP = '$np': expected a whole number >= 1" >&2; exit 2 ;;
+  1 | 2) ;;
+  *) echo "liggghts_compare.sh: NP = '$np': expected 1 or 2 (solver_bench's thread counts)" >&2; exit 2 ;;
 esac
 
 # shellcheck source=bench/liggghts_lib.sh
 source bench/liggghts_lib.sh
 ensure_liggghts
-[ -x "$build/bench/solver_bench" ] || cmake --build "$build" --target solver_bench
+cmake --build "$build" --target solver_bench > /dev/null  # never a stale solver_bench
 
 make_work
 
@@ -43,22 +48,26 @@ if [ "$bed" = random ]; then
   # solver_bench rains the bed and writes it (about 14 minutes on two cores), or a bed it wrote
   # before is reused: PEBBLEDEM_BENCH_BED=FILE keeps it for the next run. Then the plate's
   # height: 0.2 mm above the highest sphere, as solver_bench places it.
-  if [ -n "${PEBBLEDEM_BENCH_BED:-}" ]; then
-    if [ -s "$PEBBLEDEM_BENCH_BED" ]; then
-      echo "the random bed from $PEBBLEDEM_BENCH_BED"
-    else
-      echo "raining the random bed into $PEBBLEDEM_BENCH_BED"
-    fi
-    [ -s "$PEBBLEDEM_BENCH_BED" ] || PEBBLEDEM_BENCH_BED="$PEBBLEDEM_BENCH_BED" \
-      "$build/bench/solver_bench" --benchmark_filter="^BM_RandomSphereBed/1/" \
-      --benchmark_min_time=0.01 > /dev/null
+  # (The rain's call also runs the 1-thread benchmark once: its own MinTime is not shortened.)
+  if [ -n "${PEBBLEDEM_BENCH_BED:-}" ] && [ -s "$PEBBLEDEM_BENCH_BED" ]; then
+    echo "the random bed from $PEBBLEDEM_BENCH_BED"
     cp "$PEBBLEDEM_BENCH_BED" "$work/bed.data"
   else
-    echo "raining the random bed (solver_bench)"
-    PEBBLEDEM_BENCH_BED="$work/bed.data" "$build/bench/solver_bench" \
-      --benchmark_filter="^BM_RandomSphereBed/1/" --benchmark_min_time=0.01 > /dev/null
+    target=${PEBBLEDEM_BENCH_BED:-$work/bed.data}
+    echo "raining the random bed into $target (solver_bench, about 14 minutes on two cores)"
+    if ! PEBBLEDEM_BENCH_BED="$target" "$build/bench/solver_bench" \
+      --benchmark_filter="^BM_RandomSphereBed/1/" > "$work/rain.out" 2>&1; then
+      echo "liggghts_compare.sh: solver_bench failed raining the bed; the end of its output:" >&2
+      tail -n 20 "$work/rain.out" >&2
+      exit 1
+    fi
+    [ "$target" = "$work/bed.data" ] || cp "$target" "$work/bed.data"
   fi
-  [ -s "$work/bed.data" ] || { echo "liggghts_compare.sh: solver_bench wrote no random bed" >&2; exit 1; }
+  n=$(awk '/^Atoms/ { on = 1; next } on && NF == 7 { n++ } END { print n + 0 }' "$work/bed.data")
+  [ "$n" = 70000 ] || {
+    echo "liggghts_compare.sh: $work/bed.data: $n spheres on 'id type diameter density x y z' lines, expected solver_bench's 70000 (remove the file to rain it again)" >&2
+    exit 1
+  }
   awk '/^Atoms/ { on = 1; next } on && NF == 7 { t = $7 + $3 / 2; if (t > top) top = t }
        END { printf "%.9g\n", top + 0.0002 }' "$work/bed.data" > "$work/top.txt"
 else
@@ -152,9 +161,13 @@ liggghts_rate() {  # liggghts_rate DAMPING -> sphere-steps per second of the tim
 }
 
 pebbledem_rate() {  # pebbledem_rate BENCHMARK -> sphere-steps per second at NP threads
-  PEBBLEDEM_BENCH_BED="$work/bed.data" "$build/bench/solver_bench" --benchmark_filter="^$1/$np/" \
-    --benchmark_format=json 2>/dev/null |
-    awk -F: '/"sphere_steps_per_s"/ { gsub(/[ ,]/, "", $2); print $2; exit }'
+  if ! PEBBLEDEM_BENCH_BED="$work/bed.data" "$build/bench/solver_bench" --benchmark_filter="^$1/$np/" \
+    --benchmark_format=json > "$work/bench.json" 2> "$work/bench.err"; then
+    echo "liggghts_compare.sh: solver_bench failed on $1/$np; the end of its output:" >&2
+    tail -n 20 "$work/bench.err" >&2
+    return 1
+  fi
+  awk -F: '/"sphere_steps_per_s"/ { gsub(/[ ,]/, "", $2); print $2; exit }' "$work/bench.json"
 }
 
 echo "bed: $bed, $(grep -c '^[0-9]* 1 ' "$work/bed.data") spheres; $np MPI processes (LIGGGHTS) and $np threads (pebbledem)"
@@ -162,7 +175,7 @@ for damping in 0 1; do
   name=$([ "$damping" = 1 ] && echo "damping on (pebbledem local damping; LIGGGHTS fix addforce emulation)" || echo "damping off")
   bench=$([ "$damping" = 1 ] && echo "${bench_prefix}LocalDamping" || echo "$bench_prefix")
   l=$(liggghts_rate "$damping") || exit 1
-  p=$(pebbledem_rate "$bench")
+  p=$(pebbledem_rate "$bench") || exit 1
   [ -n "$p" ] || { echo "liggghts_compare.sh: solver_bench gave no rate for $bench/$np" >&2; exit 1; }
   awk -v n="$name" -v l="$l" -v p="$p" 'BEGIN {
     printf "%s: LIGGGHTS %.3g sphere-steps/s, pebbledem %.3g sphere-steps/s, ratio %.2f\n", n, l, p, p / l }'

@@ -8,6 +8,7 @@ ensure_liggghts() {
   for p in liggghts openmpi-bin; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
       [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+      "${sudo[@]}" apt-get update -q
       "${sudo[@]}" apt-get install -y -q --no-install-recommends liggghts openmpi-bin
       return
     fi

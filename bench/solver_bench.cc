@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -40,7 +41,7 @@ constexpr double kRadius = 0.00245;  // 70 x 48 spheres of 4.9 mm per layer
 constexpr double kLength = 0.343, kWidth = 0.236;
 constexpr int kLayers = 21;          // 70 * 48 * 21 = 70,560 spheres
 constexpr double kTimeStep = 5e-7;   // stable with ks = 2.4e7 and six contacts a sphere
-constexpr double kPlateSpeed = 0.1;  // m/s, fast enough to load the bed in the run
+constexpr double kPlateSpeed = 0.1;  // m/s (it reaches the bed after about 4,000 steps)
 constexpr int kStepsPerIteration = 100;
 constexpr int kWarmupSteps = 2000;
 
@@ -54,8 +55,8 @@ ClumpTemplate Dumbbell(double r) {
 }
 
 // A simple cubic lattice of spheres (or of dumbbells along x) filling the container floor,
-// each touching its six neighbours by a hair (overlap 1e-5 of the diameter: about three
-// contacts per sphere, as in a settled random bed), with the plate just above.
+// each touching its six neighbours by a hair (overlap 1e-5 of the diameter; after the warm-up
+// about 0.7 contacts and 3 candidate pairs a sphere), with the plate just above.
 Scene MakeBed(bool clumps, double local_damping) {
   SceneOptions o;
   o.local_damping = local_damping;
@@ -211,18 +212,25 @@ std::vector<Eigen::Vector4d> ReadBed(const std::string& path) {
   return spheres;
 }
 
+// Written beside the path and renamed into it, so that a run stopped half-way leaves no
+// truncated bed to be read as whole by the next.
 void WriteBed(const std::string& path, const std::vector<Eigen::Vector4d>& spheres) {
-  std::ofstream out(path);
-  out << "LIGGGHTS data file: pebbledem bench random bed\n\n"
-      << spheres.size() << " atoms\n1 atom types\n\n";
-  out.precision(9);
-  out << -kLength / 2 << " " << kLength / 2 << " xlo xhi\n"
-      << -kWidth / 2 << " " << kWidth / 2 << " ylo yhi\n0 0.3 zlo zhi\n\nAtoms\n\n";
-  for (std::size_t i = 0; i < spheres.size(); ++i) {
-    const Eigen::Vector4d& s = spheres[i];
-    out << i + 1 << " 1 " << 2.0 * s[3] << " 2777 " << s[0] << " " << s[1] << " " << s[2] << "\n";
+  const std::string part = path + ".part";
+  {
+    std::ofstream out(part);
+    out << "LIGGGHTS data file: pebbledem bench random bed\n\n"
+        << spheres.size() << " atoms\n1 atom types\n\n";
+    out.precision(9);
+    out << -kLength / 2 << " " << kLength / 2 << " xlo xhi\n"
+        << -kWidth / 2 << " " << kWidth / 2 << " ylo yhi\n0 0.3 zlo zhi\n\nAtoms\n\n";
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const Eigen::Vector4d& s = spheres[i];
+      out << i + 1 << " 1 " << 2.0 * s[3] << " 2777 " << s[0] << " " << s[1] << " " << s[2] << "\n";
+    }
+    out.close();
+    if (!out) throw std::runtime_error(part + ": could not be written");
   }
-  if (!out) throw std::runtime_error(path + ": could not be written");
+  std::filesystem::rename(part, path);
 }
 
 const std::vector<Eigen::Vector4d>& RandomBed() {
