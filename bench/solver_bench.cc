@@ -54,6 +54,15 @@ ClumpTemplate Dumbbell(double r) {
   return t;
 }
 
+// The container's floor and four walls.
+void AddContainer(Scene& scene) {
+  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
+  scene.AddPlane(Vector3d(-kLength / 2, 0, 0), Vector3d::UnitX());
+  scene.AddPlane(Vector3d(kLength / 2, 0, 0), -Vector3d::UnitX());
+  scene.AddPlane(Vector3d(0, -kWidth / 2, 0), Vector3d::UnitY());
+  scene.AddPlane(Vector3d(0, kWidth / 2, 0), -Vector3d::UnitY());
+}
+
 // A simple cubic lattice of spheres (or of dumbbells along x) filling the container floor,
 // each touching its six neighbours by a hair (overlap 1e-5 of the diameter; after the warm-up
 // about 0.7 contacts and 3 candidate pairs a sphere), with the plate just above.
@@ -62,11 +71,7 @@ Scene MakeBed(bool clumps, double local_damping) {
   o.local_damping = local_damping;
   o.time_step_s = kTimeStep;
   Scene scene(o);
-  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
-  scene.AddPlane(Vector3d(-kLength / 2, 0, 0), Vector3d::UnitX());
-  scene.AddPlane(Vector3d(kLength / 2, 0, 0), -Vector3d::UnitX());
-  scene.AddPlane(Vector3d(0, -kWidth / 2, 0), Vector3d::UnitY());
-  scene.AddPlane(Vector3d(0, kWidth / 2, 0), -Vector3d::UnitY());
+  AddContainer(scene);
   const double pitch = 2.0 * kRadius * (1.0 - 1e-5);
   const int t = scene.AddTemplate(clumps ? Dumbbell(kRadius)
                                          : pebbledem::clump::MakeSingleSphere("s", kRadius));
@@ -106,11 +111,7 @@ Scene RandomBedScene(double gravity, double local_damping, double stiffness_fact
   o.contact.kn_N_per_m *= stiffness_factor;
   o.contact.ks_N_per_m *= stiffness_factor;
   Scene scene(o);
-  scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
-  scene.AddPlane(Vector3d(-kLength / 2, 0, 0), Vector3d::UnitX());
-  scene.AddPlane(Vector3d(kLength / 2, 0, 0), -Vector3d::UnitX());
-  scene.AddPlane(Vector3d(0, -kWidth / 2, 0), Vector3d::UnitY());
-  scene.AddPlane(Vector3d(0, kWidth / 2, 0), -Vector3d::UnitY());
+  AddContainer(scene);
   scene.AddTemplate(pebbledem::clump::MakeSingleSphere("s", 1.0));
   return scene;
 }
