@@ -54,6 +54,13 @@ ClumpTemplate Dumbbell(double r) {
   return t;
 }
 
+// The plate 0.2 mm above `top`, moving down, and the warm-up steps.
+void AddPlateAndWarmUp(Scene& scene, double top) {
+  const int plate = scene.AddBox(Vector3d(0, 0, top + 0.005 + 0.0002), Vector3d(0.05, 0.05, 0.005));
+  scene.SetWallVelocity(plate, Vector3d(0, 0, -kPlateSpeed));
+  scene.Step(kWarmupSteps);
+}
+
 // The container's floor and four walls.
 void AddContainer(Scene& scene) {
   scene.AddPlane(Vector3d::Zero(), Vector3d::UnitZ());
@@ -89,9 +96,7 @@ Scene MakeBed(bool clumps, double local_damping) {
     }
   }
   const double top = pitch * kLayers;
-  const int plate = scene.AddBox(Vector3d(0, 0, top + 0.005 + 0.0002), Vector3d(0.05, 0.05, 0.005));
-  scene.SetWallVelocity(plate, Vector3d(0, 0, -kPlateSpeed));
-  scene.Step(kWarmupSteps);
+  AddPlateAndWarmUp(scene, top);
   return scene;
 }
 
@@ -122,19 +127,15 @@ void AddSpheres(Scene& scene, const std::vector<Eigen::Vector4d>& spheres) {
   }
 }
 
-// The mean unbalanced-force ratio of the rained bed at its last step (NaN for a bed read from a
-// file).
-double& RandomBedRatio() {
-  static double ratio = std::nan("");
-  return ratio;
-}
+// The random bed's spheres, and as it was left by the rain (NaN for a bed read from a file): the
+// mean unbalanced-force ratio and the contacts a sphere at its last step.
+struct RandomBedData {
+  std::vector<Eigen::Vector4d> spheres;
+  double unbalanced_ratio = std::nan("");
+  double contacts_per_sphere = std::nan("");
+};
 
-double& RandomBedContacts() {
-  static double contacts = std::nan("");
-  return contacts;
-}
-
-std::vector<Eigen::Vector4d> RainRandomBed() {
+RandomBedData RainRandomBed() {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> radius(kRandomMinRadius, kRandomMaxRadius);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -181,9 +182,9 @@ std::vector<Eigen::Vector4d> RainRandomBed() {
     settle.SetTimeStep(std::min(0.5 * settle.CriticalTimeStep(), settle.time_step()));
     settle.Step(2000);
   }
-  RandomBedRatio() = settle.statistics().UnbalancedForceRatio();
-  RandomBedContacts() = settle.statistics().active_contacts / static_cast<double>(kRandomSpheres);
-  return settle.SpherePositions();
+  return {settle.SpherePositions(),
+          settle.statistics().UnbalancedForceRatio(),
+          settle.statistics().active_contacts / static_cast<double>(kRandomSpheres)};
 }
 
 // The random bed from PEBBLEDEM_BENCH_BED (a LIGGGHTS data file: the Atoms lines "id type
@@ -234,25 +235,25 @@ void WriteBed(const std::string& path, const std::vector<Eigen::Vector4d>& spher
   std::filesystem::rename(part, path);
 }
 
-const std::vector<Eigen::Vector4d>& RandomBed() {
-  static const std::vector<Eigen::Vector4d> bed = [] {
+const RandomBedData& RandomBed() {
+  static const RandomBedData bed = [] {
     const char* path = std::getenv("PEBBLEDEM_BENCH_BED");
-    if (path != nullptr && std::ifstream(path).good()) return ReadBed(path);
+    if (path != nullptr && std::ifstream(path).good()) return RandomBedData{ReadBed(path)};
     // On every core, whatever the benchmark's threads (the bed is the same bits for any count).
     const int threads = omp_get_max_threads();
     omp_set_num_threads(omp_get_num_procs());
     std::fprintf(stderr, "solver_bench: raining the random bed (%d spheres)\n", kRandomSpheres);
     const auto start = std::chrono::steady_clock::now();
-    std::vector<Eigen::Vector4d> spheres = RainRandomBed();
+    RandomBedData rained = RainRandomBed();
     std::fprintf(stderr,
                  "solver_bench: the random bed rained and settled in %.0f s: mean unbalanced-force "
                  "ratio %.3g, %.2f contacts a sphere\n",
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                 RandomBedRatio(),
-                 RandomBedContacts());
+                 rained.unbalanced_ratio,
+                 rained.contacts_per_sphere);
     omp_set_num_threads(threads);
-    if (path != nullptr) WriteBed(path, spheres);
-    return spheres;
+    if (path != nullptr) WriteBed(path, rained.spheres);
+    return rained;
   }();
   return bed;
 }
@@ -266,14 +267,12 @@ double RandomBedTop(const std::vector<Eigen::Vector4d>& spheres) {
 
 // The random bed with the paper's springs and the lattice's plate, step and warm-up.
 Scene MakeRandomBed(double local_damping) {
-  const std::vector<Eigen::Vector4d>& spheres = RandomBed();
+  const std::vector<Eigen::Vector4d>& spheres = RandomBed().spheres;
   Scene scene = RandomBedScene(9.81, local_damping, 1.0);
   AddSpheres(scene, spheres);
   scene.SetTimeStep(kTimeStep);
   const double top = RandomBedTop(spheres);
-  const int plate = scene.AddBox(Vector3d(0, 0, top + 0.005 + 0.0002), Vector3d(0.05, 0.05, 0.005));
-  scene.SetWallVelocity(plate, Vector3d(0, 0, -kPlateSpeed));
-  scene.Step(kWarmupSteps);
+  AddPlateAndWarmUp(scene, top);
   return scene;
 }
 
@@ -307,8 +306,8 @@ void RunBed(benchmark::State& state, Bed bed, double local_damping) {
   state.counters["candidate_pairs_per_sphere"] =
       static_cast<double>(scene.statistics().candidate_pairs) / spheres;
   state.counters["rebuilds"] = static_cast<double>(scene.statistics().neighbor_rebuilds);
-  if (bed == Bed::kRandom && !std::isnan(RandomBedRatio())) {
-    state.counters["bed_unbalanced_ratio"] = RandomBedRatio();
+  if (bed == Bed::kRandom && !std::isnan(RandomBed().unbalanced_ratio)) {
+    state.counters["bed_unbalanced_ratio"] = RandomBed().unbalanced_ratio;
   }
 }
 
