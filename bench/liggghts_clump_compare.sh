@@ -101,21 +101,9 @@ for np in $np_list; do
   fi
   # Each timed run's "Loop time of T on P procs [(...)] for S steps with A atoms": A S / T,
   # read by the words around the numbers; no timed run, or no rate, is an error.
-  read -r "lraw[$np]" "lemu[$np]" "lspheres[$np]" < <(awk '
-    /^bench: raw/ { phase = "raw" } /^bench: emulated/ { phase = "emu" }
-    /^Loop time of/ && phase != "" {
-      t = $4; steps = 0; atoms = 0
-      for (i = 5; i < NF; i++) {
-        if ($i == "for" && $(i + 2) == "steps") steps = $(i + 1)
-        if ($i == "with" && $(i + 2) ~ /^atoms/) atoms = $(i + 1)
-      }
-      if (t > 0 && steps > 0 && atoms > 0) { r[phase] = atoms * steps / t; a[phase] = atoms }
-      phase = ""
-    }
-    END {
-      if (!(r["raw"] > 0 && r["emu"] > 0)) exit 1
-      printf "%.6g %.6g %d\n", r["raw"], r["emu"], a["raw"]
-    }' "$work/lig/liggghts/log.$np" || echo "fail")
+  read -r "lraw[$np]" "lemu[$np]" "lspheres[$np]" < <(liggghts_loop_rates "$work/lig/liggghts/log.$np" |
+    awk '$1 == "raw" && $2 > 0 { raw = $2; atoms = $3 } $1 == "emulated" && $2 > 0 { emu = $2 }
+      END { if (!(raw > 0 && emu > 0)) exit 1; printf "%s %s %d\n", raw, emu, atoms }' || echo "fail")
   if [ "${lraw[$np]}" = fail ] || [ -z "${lemu[$np]:-}" ]; then
     echo "liggghts_clump_compare: no timed plate runs in $work/lig/liggghts/log.$np" >&2
     exit 1

@@ -25,17 +25,25 @@ make_work() {
   fi
 }
 
-# The sphere-steps per second of the last timed run in a LIGGGHTS log: its last "Loop time of T
-# on P procs [(...)] for S steps with A atoms" line, A S / T, read by the words around the
-# numbers (an OpenMP build words the line differently). No such line, or no rate: exit 1.
-liggghts_last_rate() {
-  awk '/^Loop time of/ {
+# Each timed run of a LIGGGHTS log, a line each: "PHASE RATE ATOMS". RATE is sphere-steps per
+# second, A S / T from its "Loop time of T on P procs [(...)] for S steps with A atoms" line, read
+# by the words around the numbers (an OpenMP build words the line differently), 0 where they are
+# not there; PHASE is X of the last "bench: X" line before it since the previous run, else "-".
+liggghts_loop_rates() {
+  awk '/^bench: / { phase = $2 }
+    /^Loop time of/ {
       t = $4; steps = 0; atoms = 0
       for (i = 5; i < NF; i++) {
         if ($i == "for" && $(i + 2) == "steps") steps = $(i + 1)
         if ($i == "with" && $(i + 2) ~ /^atoms/) atoms = $(i + 1)
       }
       rate = (t > 0 && steps > 0 && atoms > 0) ? atoms * steps / t : 0
-    }
-    END { if (!(rate > 0)) exit 1; printf "%.6g\n", rate }' "$1"
+      printf "%s %.6g %d\n", phase == "" ? "-" : phase, rate, atoms
+      phase = ""
+    }' "$1"
+}
+
+# The sphere-steps per second of the last timed run in a LIGGGHTS log; none, or no rate: exit 1.
+liggghts_last_rate() {
+  liggghts_loop_rates "$1" | awk 'END { if (!($2 > 0)) exit 1; print $2 }'
 }
