@@ -46,14 +46,14 @@ void CheckLibraryOutput(const std::filesystem::path& output, bool replace, bool 
 struct ExportOptions {
   std::filesystem::path library;
   std::filesystem::path output;  // empty: LIBRARY/meshes (templates: LIBRARY/templates/FORMAT)
-  std::string format = "stl";    // stl, obj, ply, glb; csv, liggghts, yade: clump templates
+  std::string format = "stl";    // stl, obj, ply, glb; csv, liggghts, yade, pfc: clump templates
   // m or mm; empty: the format's (mm for STL, OBJ and PLY, as scans and CAD come; m for glTF,
   // whose lengths are metres by its specification)
   std::string unit;
   int subdivisions = 2;           // union-of-balls mesh refinements
   std::filesystem::path bed;      // a run folder (its specimen_clumps.csv) or such a CSV
   std::vector<std::string> only;  // these clump ids alone; empty: every clump
-  double density_kg_m3 = 2777.0;  // clump templates (csv, liggghts, yade): their masses at it
+  double density_kg_m3 = 2777.0;  // clump templates (csv, liggghts, yade, pfc): masses at it
 };
 int RunExport(const Context& ctx, const ExportOptions& options);
 

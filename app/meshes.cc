@@ -198,7 +198,17 @@ clump::Library SelectClumps(clump::Library library, std::vector<std::string> onl
   return library;
 }
 
-// `export --format csv|liggghts|yade`: the clump templates for other DEM codes, in SI units.
+bool IsTemplateFormat(const std::string& format) {
+  return format == "csv" || format == "liggghts" || format == "yade" || format == "pfc";
+}
+
+clump::PeerFormat PeerFormatOf(const std::string& format) {
+  if (format == "csv") return clump::PeerFormat::kCsv;
+  if (format == "pfc") return clump::PeerFormat::kPfc;
+  return clump::PeerFormat::kYade;
+}
+
+// `export --format csv|liggghts|yade|pfc`: the clump templates for other DEM codes, in SI units.
 int ExportTemplates(const ExportOptions& options, const clump::Library& library) {
   if (!options.unit.empty() && options.unit != "m") {
     throw Error(fmt::format(
@@ -220,10 +230,7 @@ int ExportTemplates(const ExportOptions& options, const clump::Library& library)
       options.format == "liggghts"
           ? liggghts::WriteTemplates(library.clumps, options.density_kg_m3, staged.path())
           : clump::WritePeerTemplates(
-                library.clumps,
-                options.format == "csv" ? clump::PeerFormat::kCsv : clump::PeerFormat::kYade,
-                options.density_kg_m3,
-                staged.path());
+                library.clumps, PeerFormatOf(options.format), options.density_kg_m3, staged.path());
   staged.Commit(StagedFolder::Mode::kMerge);
   fmt::print("{} clump templates for {} (density {} kg/m3, SI units): {} files in {}\n",
              library.clumps.size(),
@@ -245,7 +252,7 @@ int RunExport(const Context& ctx, const ExportOptions& options) {
   }
   const clump::Library library = SelectClumps(clump::ReadLibrary(options.library), options.only);
   for (const auto& f : library.failures) spdlog::error("{}: {}", f.file.string(), f.message);
-  if (options.format == "csv" || options.format == "liggghts" || options.format == "yade") {
+  if (IsTemplateFormat(options.format)) {
     return ExportTemplates(options, library);
   }
   const geometry::MeshFormat format = geometry::MeshFormatFromString(options.format);
@@ -445,13 +452,13 @@ Subcommand AddExportCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export",
       "Clump library to meshes (STL, OBJ, PLY, glTF: each clump, all on a grid, a bed) or to "
-      "clump templates for other DEM codes (CSV, LIGGGHTS, Yade)");
+      "clump templates for other DEM codes (CSV, LIGGGHTS, Yade, PFC)");
   cmd->add_option("LIBRARY", o->library, "Clump library folder")->required();
   cmd->add_option("--format",
                   o->format,
                   "Mesh format (stl, obj, ply, glb), or clump templates for other DEM codes "
-                  "(csv, liggghts, yade)")
-      ->check(CLI::IsMember({"stl", "obj", "ply", "glb", "csv", "liggghts", "yade"}))
+                  "(csv, liggghts, yade, pfc)")
+      ->check(CLI::IsMember({"stl", "obj", "ply", "glb", "csv", "liggghts", "yade", "pfc"}))
       ->capture_default_str();
   cmd->add_option("--only", o->only, "These clump ids alone (comma-separated)")->delimiter(',');
   cmd->add_option("--density",

@@ -124,6 +124,48 @@ std::vector<fs::path> WriteYade(const std::vector<ClumpTemplate>& clumps,
   return {folder / "templates.py"};
 }
 
+// PFC3D's data file (PFC 5 to 9): one `clump template create` a clump, its pebbles as radius then
+// centre in the body frame, its volume and its inertia tensor at unit density (PFC's templates
+// are at unit density: the inertia over density, m^5), `...` continuing a command on the next
+// line, `;` starting a comment. The ids are safe (CheckSafeId), so single quotes hold them.
+std::vector<fs::path> WritePfc(const std::vector<ClumpTemplate>& clumps,
+                               double density,
+                               const fs::path& folder) {
+  std::ostringstream dat;
+  const std::string example = clumps.empty() ? std::string("ID") : clumps.front().id;
+  dat << "; pebbledem clump templates for PFC3D (pebbledem export --format pfc).\n"
+         "; Lengths in metres, each clump in its body frame: the union of its pebbles' centroid\n"
+         "; and principal axes. volume and inertia are the union's (not a sum over overlapping\n"
+         "; pebbles), at unit density as PFC's templates are; give the density when a clump is\n"
+         "; made from a template:\n"
+         ";\n"
+         ";   program call 'templates.p3dat'     ; PFC 5: call 'templates.p3dat'\n"
+         ";   clump replicate name '"
+      << example << "' density " << Number(density)
+      << " position-z 0.1\n"
+         "\n";
+  for (const ClumpTemplate& c : clumps) {
+    const Eigen::Vector3d& j = c.inertia_over_density_m5;
+    dat << fmt::format(
+        "clump template create name '{}' ...\n    pebbles {} ...\n", c.id, c.spheres.size());
+    for (const Sphere& s : c.spheres) {
+      dat << fmt::format("        {} {} {} {} ...\n",
+                         Number(s.radius),
+                         Number(s.center.x()),
+                         Number(s.center.y()),
+                         Number(s.center.z()));
+    }
+    // inertia: I11 I22 I33 I12 I13 I23; the body frame is the principal one.
+    dat << fmt::format("    volume {} ...\n    inertia {} {} {} 0 0 0\n\n",
+                       Number(c.volume_m3),
+                       Number(j.x()),
+                       Number(j.y()),
+                       Number(j.z()));
+  }
+  WriteTextAtomically(folder / "templates.p3dat", dat.str());
+  return {folder / "templates.p3dat"};
+}
+
 }  // namespace
 
 std::vector<fs::path> WritePeerTemplates(const std::vector<ClumpTemplate>& clumps,
@@ -140,6 +182,8 @@ std::vector<fs::path> WritePeerTemplates(const std::vector<ClumpTemplate>& clump
       return WriteCsv(clumps, density_kg_m3, folder);
     case PeerFormat::kYade:
       return WriteYade(clumps, density_kg_m3, folder);
+    case PeerFormat::kPfc:
+      return WritePfc(clumps, density_kg_m3, folder);
   }
   return {};
 }

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# `pebbledem export --format csv|liggghts|yade` as a user of another DEM code runs it: the shipped
-# library's clump templates, each format loaded by its peer where Debian packages it (LIGGGHTS-
-# PUBLIC's `liggghts`, Yade's `yade`), whose masses and inertia must be the library's exact ones
-# (the CSV's, which are the clump JSONs' volume and inertia over density times the density)
-# within 1 %; --only picks clumps; bad requests are refused naming what to give.
+# `pebbledem export --format csv|liggghts|yade|pfc` as a user of another DEM code runs it: the
+# shipped library's clump templates, each format loaded by its peer where Debian packages it
+# (LIGGGHTS-PUBLIC's `liggghts`, Yade's `yade`), whose masses and inertia must be the library's
+# exact ones (the CSV's, which are the clump JSONs' volume and inertia over density times the
+# density) within 1 %; PFC's data file (no PFC here) read by PFC's documented syntax and its
+# pebbles' union integrated on a grid; --only picks clumps; bad requests are refused naming what
+# to give.
 # Usage: templates_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
 source "$(dirname "$0")/lib.sh"
 lib=$(cd "$(dirname "$0")/../../samples/library-photos" && pwd)
 
-for f in csv liggghts yade; do
+for f in csv liggghts yade pfc; do
   "$bin" --quiet export "$lib" --format "$f" --density 2600 -o "$work/$f" 2>"$work/err_$f"
   check "export --format $f exits 0" test "$?" -eq 0
 done
@@ -114,6 +116,92 @@ PY
 check "Yade runs templates.py" test "$?" -eq 0
 check "Yade: every clump's mass and inertia the library's within 1 %" \
   python3 "$work/peer_check.py" "$work/csv" yade "$work/yade/bodies.txt"
+
+# PFC3D: no PFC here (it is not open), so templates.p3dat is read as PFC reads a data file (`;`
+# starts a comment, `...` continues a command on the next line) and each `clump template create`
+# is taken apart by its documented keywords: name, pebbles N then N of (radius x y z), volume,
+# inertia I11 I22 I33 I12 I13 I23 at unit density. Its volume and inertia must be the library's
+# (the CSV's over the density), and, as a second method, the union of its pebbles integrated on a
+# grid must give the same volume, a centroid at the origin and the same inertia: a file whose
+# pebbles were written centre first, in millimetres or off the body frame fails here.
+cat >"$work/pfc_check.py" <<'PY'
+import csv, sys
+folder, csv_folder = sys.argv[1], sys.argv[2]
+commands, line_so_far = [], ""
+for raw in open(folder + "/templates.p3dat"):
+    text = raw.split(";")[0].rstrip()
+    if text.endswith("..."):
+        line_so_far += text[:-3] + " "
+        continue
+    line_so_far += text
+    if line_so_far.strip():
+        commands.append(line_so_far.split())
+    line_so_far = ""
+assert not line_so_far.strip(), "a command continued past the end of the file"
+exact = {r["clump_id"]: r for r in csv.DictReader(open(csv_folder + "/template_properties.csv"))}
+seen, worst_csv, worst_grid = set(), 0.0, 0.0
+for words in commands:
+    assert words[:3] == ["clump", "template", "create"], words[:6]
+    k, name, pebbles, volume, inertia = 3, None, [], None, None
+    while k < len(words):
+        key = words[k]
+        if key == "name":
+            name = words[k + 1].strip("'"); k += 2
+        elif key == "pebbles":
+            n = int(words[k + 1])
+            values = [float(v) for v in words[k + 2:k + 2 + 4 * n]]
+            pebbles = [values[4 * i:4 * i + 4] for i in range(n)]; k += 2 + 4 * n
+        elif key == "volume":
+            volume = float(words[k + 1]); k += 2
+        elif key == "inertia":
+            inertia = [float(v) for v in words[k + 1:k + 7]]; k += 7
+        else:
+            raise AssertionError(f"unknown keyword {key!r} in {name}")
+    assert name in exact and name not in seen, name
+    seen.add(name)
+    row, density = exact[name], float(exact[name]["density_kg_m3"])
+    assert len(pebbles) == int(row["spheres"]), (name, len(pebbles))
+    assert inertia[3:] == [0, 0, 0], (name, inertia)
+    want = [float(row["volume_m3"])] + [float(row[f"i{a}{a}_over_density_m5"]) for a in "xyz"]
+    worst_csv = max([worst_csv] + [abs(g / w - 1) for g, w in zip([volume] + inertia[:3], want)])
+    # The union on a grid of cells 1/48 of the clump's largest extent, each cell in or out by its
+    # centre.
+    lo = [min(p[1 + a] - p[0] for p in pebbles) for a in range(3)]
+    hi = [max(p[1 + a] + p[0] for p in pebbles) for a in range(3)]
+    h = max(b - a for a, b in zip(lo, hi)) / 48
+    n = [int((b - a) / h) + 1 for a, b in zip(lo, hi)]
+    vol, first, second = 0.0, [0.0] * 3, [0.0] * 3
+    for i in range(n[0]):
+        x = lo[0] + (i + 0.5) * h
+        near_x = [p for p in pebbles if abs(x - p[1]) < p[0]]
+        for j in range(n[1]):
+            y = lo[1] + (j + 0.5) * h
+            near = [(p[0] * p[0] - (x - p[1]) ** 2 - (y - p[2]) ** 2, p[3]) for p in near_x]
+            near = [(r2, z0) for r2, z0 in near if r2 > 0]
+            if not near:
+                continue
+            for kz in range(n[2]):
+                z = lo[2] + (kz + 0.5) * h
+                if any((z - z0) ** 2 < r2 for r2, z0 in near):
+                    vol += 1
+                    for a, c in enumerate((x, y, z)):
+                        first[a] += c
+                        second[a] += c * c
+    cell = h ** 3
+    grid_volume = vol * cell
+    centroid = [f / vol for f in first]
+    assert max(abs(c) for c in centroid) < 0.01 * 48 * h, (name, centroid)
+    s = [q * cell for q in second]
+    grid_inertia = [s[1] + s[2], s[0] + s[2], s[0] + s[1]]
+    worst_grid = max([worst_grid, abs(grid_volume / volume - 1)] +
+                     [abs(g / w - 1) for g, w in zip(grid_inertia, inertia[:3])])
+assert seen == set(exact), set(exact) - seen
+print(f"pfc: {len(seen)} templates; against the CSV {worst_csv:.1e}, against the grid {worst_grid:.2e}")
+assert worst_csv < 1e-12, worst_csv
+assert worst_grid < 0.02, worst_grid
+PY
+check "PFC: templates.p3dat by PFC's syntax, the library's volume and inertia, the union's on a grid" \
+  python3 "$work/pfc_check.py" "$work/pfc" "$work/csv"
 
 # --only, and what is refused.
 "$bin" --quiet export "$lib" --format csv --only pebble-01,ellipsoid-02 -o "$work/only" 2>/dev/null

@@ -9,9 +9,12 @@
 //   yade     templates.py: TEMPLATES (each clump's spheres, volume and inertia over density) and
 //            add_clump(id, position, density), which appends the clump with
 //            O.bodies.appendClumped and sets its mass and inertia to the exact ones
+//   pfc      templates.p3dat: a PFC3D data file of `clump template create` commands (pebbles,
+//            volume, and inertia at unit density, as PFC's templates are), for `program call`
 //
-// (LIGGGHTS-PUBLIC's templates: pebbledem/liggghts/liggghts.h, WriteTemplates.) PFC and EDEM are
-// left out: neither is open, so no file for them could be checked by loading it.
+// (LIGGGHTS-PUBLIC's templates: pebbledem/liggghts/liggghts.h, WriteTemplates.) PFC is not open,
+// so its file is checked by its documented syntax and by the union of its pebbles, not by PFC;
+// EDEM is left out (not open, and it takes templates through its own interface).
 
 #include <filesystem>
 #include <string>
@@ -21,7 +24,7 @@
 
 namespace pebbledem::clump {
 
-enum class PeerFormat { kCsv, kYade };
+enum class PeerFormat { kCsv, kYade, kPfc };
 
 // Writes the library's templates in `format` into `folder` (created), each file atomically;
 // returns the files written. Throws pebbledem::Error for a density that is not positive.
