@@ -260,6 +260,7 @@ struct Scene::Impl {
   void UpdateSpherePositions();
   bool RebuildDue() const;
   double NextSkin() const;
+  void ReleaseSpareCapacity();
   void RebuildNeighbors();
 
   // scene_contacts.cc

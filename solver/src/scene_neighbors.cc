@@ -55,7 +55,35 @@ double Scene::Impl::NextSkin() const {
   return std::clamp(2.0 * kSkinSteps * rate, 0.1 * largest, largest);
 }
 
+// The clump and sphere arrays grow by doubling as clumps are added one by one (AddClump), so a
+// bed of 70,000 spheres held room for 131,072: 200 bytes a sphere of its 1,054. Once the scene
+// is built (clumps come in batches, a rain's or a bed's, and a rebuild follows each) the room
+// beyond a quarter more is given back; a later batch grows them again.
+void Scene::Impl::ReleaseSpareCapacity() {
+  const auto trim = [](auto& v) {
+    if (v.capacity() > v.size() + v.size() / 4 + 64) v.shrink_to_fit();
+  };
+  trim(c_template);
+  trim(c_scale);
+  trim(c_mass);
+  trim(c_inv_mass);
+  trim(c_inertia);
+  trim(c_pos);
+  trim(c_vel);
+  trim(c_ang_mom);
+  trim(c_q);
+  trim(c_omega);
+  trim(c_sphere_begin);
+  trim(c_isotropic);
+  trim(c_inv_inertia0);
+  trim(c_point);
+  trim(s_pos);
+  trim(s_radius);
+  trim(s_clump);
+}
+
 void Scene::Impl::RebuildNeighbors() {
+  ReleaseSpareCapacity();
   const int n = static_cast<int>(s_pos.size());
   const int nc = static_cast<int>(c_pos.size());
   skin = NextSkin();
@@ -169,6 +197,8 @@ void Scene::Impl::RebuildNeighbors() {
   }
   clump_listed_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
   listed_spheres.clear();
+  // Sized once, not grown by doubling (the list's spheres are most of a settled bed's).
+  listed_spheres.reserve(static_cast<std::size_t>(std::count(listed.begin(), listed.end(), 1)));
   for (int c = 0; c < nc; ++c) {
     for (int sp = sphere_begin[c]; sp < sphere_begin[c + 1]; ++sp) {
       if (listed[static_cast<std::size_t>(sp)]) listed_spheres.push_back(sp);
