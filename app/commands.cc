@@ -523,8 +523,8 @@ int RunSimulate(const Context& ctx, const SimulateOptions& sim) {
       sp.porosity,
       sp.porosity_interior
           ? fmt::format("interior; whole layer {:.3f}", sp.porosity_layer)
-          : std::string("the whole layer's: no interior a mean diameter from the walls, the "
-                        "floor and the top"),
+          : std::string("the whole layer's: no interior a mean diameter thick a mean diameter "
+                        "from the walls, the floor and the top"),
       sp.porosity_bulk,
       options.target_porosity > 0.0 ? fmt::format(", target {}", options.target_porosity)
                                     : std::string(),

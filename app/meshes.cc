@@ -232,11 +232,12 @@ int ExportTemplates(const ExportOptions& options, const clump::Library& library)
           : clump::WritePeerTemplates(
                 library.clumps, PeerFormatOf(options.format), options.density_kg_m3, staged.path());
   staged.Commit(StagedFolder::Mode::kMerge);
-  fmt::print("{} clump templates for {} (density {} kg/m3, SI units): {} files in {}\n",
+  fmt::print("{} clump templates for {} (density {} kg/m3, SI units): {} file{} in {}\n",
              library.clumps.size(),
              options.format,
              options.density_kg_m3,
              files.size(),
+             files.size() == 1 ? "" : "s",
              out.string());
   return library.failures.empty() ? 0 : 1;
 }

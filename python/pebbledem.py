@@ -66,7 +66,7 @@ def read_run(folder):
     numbers), validity (dict), specimen (dict), curve (pressure_strain.csv), contact_forces
     (Table 2, one row a checkpoint), porosity_profile, bed (specimen_clumps.csv), checkpoints
     (their strain labels, sorted by strain) and checkpoint(label): its contacts, force_pdf and
-    directions."""
+    directions (label the text "3.39" or the number 3.39)."""
     if not os.path.isfile(os.path.join(folder, "pressure_strain.csv")):
         raise FileNotFoundError(f"{folder}: no pressure_strain.csv: not a run folder")
     metadata = _json(folder, "metadata.json") or {}
@@ -80,6 +80,10 @@ def read_run(folder):
     )
 
     def checkpoint(label):
+        # A strain as a number (3.39) names the checkpoint written "3.39".
+        if not isinstance(label, str):
+            near = [k for k in labels if abs(float(k) - float(label)) < 5e-3]
+            label = near[0] if len(near) == 1 else f"{float(label):.2f}"
         if label not in labels:
             raise KeyError(f"{folder}: no checkpoint {label!r}; it has {', '.join(labels)}")
         return SimpleNamespace(

@@ -136,13 +136,17 @@ std::vector<fs::path> WritePfc(const std::vector<ClumpTemplate>& clumps,
   dat << "; pebbledem clump templates for PFC3D (pebbledem export --format pfc).\n"
          "; Lengths in metres, each clump in its body frame: the union of its pebbles' centroid\n"
          "; and principal axes. volume and inertia are the union's (not a sum over overlapping\n"
-         "; pebbles), at unit density as PFC's templates are; give the density when a clump is\n"
-         "; made from a template:\n"
+         "; pebbles), at unit density as PFC's templates are (export's --density is only in\n"
+         "; the example below): give the density when a clump is made from a template, in\n"
+         "; PFC 6 or later:\n"
          ";\n"
-         ";   program call 'templates.p3dat'     ; PFC 5: call 'templates.p3dat'\n"
+         ";   program call 'templates.p3dat'\n"
          ";   clump replicate name '"
       << example << "' density " << Number(density)
       << " position-z 0.1\n"
+         ";\n"
+         "; Each template: name, then pebbles N and N pebbles, each as its radius and its centre\n"
+         "; x y z; volume; inertia I11 I22 I33 I12 I13 I23 over density (m^5).\n"
          "\n";
   for (const ClumpTemplate& c : clumps) {
     const Eigen::Vector3d& j = c.inertia_over_density_m5;

@@ -176,7 +176,10 @@ SpecimenReport MeasureSpecimen(const Scene& scene,
   const BedVoxels voxels(spheres, L, W, top);
   r.porosity_layer = voxels.Porosity({0.0, 0.0, 0.0}, {L, W, top});
   const double d = mean_diameter_m;
-  r.porosity_interior = top > 2.0 * d && L > 2.0 * d && W > 2.0 * d;
+  // An interior at least a diameter thick each way: a thinner slice (a 2 mm one, between a
+  // diameter above the floor and a diameter below the top, on a layer of 2.1 diameters) holds a
+  // part of one pebble layer and gave 0.33 where the layer's was 0.49.
+  r.porosity_interior = top >= 3.0 * d && L >= 3.0 * d && W >= 3.0 * d;
   r.porosity =
       r.porosity_interior ? voxels.Porosity({d, d, d}, {L - d, W - d, top - d}) : r.porosity_layer;
   // The surface under the plate: the cells whose centre lies under the footprint.

@@ -1,6 +1,8 @@
 // Settling to equilibrium, raining again while the surface is low, refilling after the lid,
 // and the stiffening to the test's springs.
 
+#include <cmath>
+
 #include "compression_driver.h"
 
 namespace pebbledem::solver {
@@ -144,11 +146,12 @@ void CompressionTest::Impl::RunSettle(Stage next) {
             gain < 0.1 * d
                 ? fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
                               "pebble below the layer of {:.1f} mm; the last round of rain and "
-                              "levelling raised it by {:.2f} mm (under a tenth of a pebble, {:.1f} "
-                              "mm), so no more are rained: the lid's surface is this rough",
+                              "levelling {} it by {:.2f} mm (a rise under a tenth of a pebble, "
+                              "{:.1f} mm), so no more are rained: the lid's surface is this rough",
                               1e3 * s.mean_m,
                               1e3 * options.layer_thickness_m,
-                              1e3 * gain,
+                              gain >= 0.0 ? "raised" : "lowered",
+                              1e3 * std::abs(gain),
                               1e2 * d)
                 : fmt::format("after levelling the surface is at {:.1f} mm, more than a quarter "
                               "pebble below the layer of {:.1f} mm, and deposition.max_rounds = {} "

@@ -28,9 +28,16 @@ between_clumps = last.contacts[last.contacts.kind == "clump"]
 assert len(between_clumps) == int(run.contact_forces.contacts.iloc[-1]), (
     len(between_clumps), run.contact_forces.contacts.iloc[-1])
 assert abs(last.force_pdf.probability.sum() - 1.0) < 1e-6, last.force_pdf.probability.sum()
+# The strain as a number names the same checkpoint.
+assert run.checkpoint(5.65).contacts.equals(last.contacts)
 assert isinstance(run.validity["valid"], bool)
 try:
     run.checkpoint("9.99")
+    raise AssertionError("a checkpoint the run does not have was read")
+except KeyError as e:
+    assert "no checkpoint '9.99'" in str(e), e
+try:
+    run.checkpoint(9.99)
     raise AssertionError("a checkpoint the run does not have was read")
 except KeyError as e:
     assert "no checkpoint '9.99'" in str(e), e
