@@ -377,7 +377,7 @@ cv::Mat RenderPhoto(const GBuffer& g,
   }
   cv::GaussianBlur(cast, cast, cv::Size(), conditions.shadow_blur_px);
   cv::Mat1d contact;
-  cv::GaussianBlur(silhouette, contact, cv::Size(), 2.5);
+  cv::GaussianBlur(silhouette, contact, cv::Size(), conditions.contact_shadow_px);
 
   const Eigen::Vector2d tilt_dir(look.light.x(), -look.light.y());
   const double diag = std::hypot(width, height);
@@ -417,8 +417,8 @@ cv::Mat RenderPhoto(const GBuffer& g,
         } else {
           texture = 1.0 + 0.025 * slow(y, x) + 0.012 * fibre(y, x) + 0.01 * blotch(y, x);
         }
-        const double shadow =
-            (1.0 - conditions.shadow_strength * cast(y, x)) * (1.0 - 0.25 * contact(y, x));
+        const double shadow = (1.0 - conditions.shadow_strength * cast(y, x)) *
+                              (1.0 - conditions.contact_shadow_strength * contact(y, x));
         for (int c = 0; c < 3; ++c) {
           value[c] =
               static_cast<float>(exposure * illumination * look.backdrop[c] * texture * shadow);
@@ -516,7 +516,8 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
   const bool dark = conditions.backdrop == Backdrop::kDarkCloth;
   const double drawn = dark ? random.Uniform(0.62, 0.72) : random.Uniform(0.36, 0.52);
   const double stone = conditions.stone_albedo.value_or(drawn);
-  const double warmth = random.Uniform(-0.06, 0.08);
+  const double drawn_warmth = random.Uniform(-0.06, 0.08);  // drawn always: the same draws follow
+  const double warmth = conditions.stone_warmth.value_or(drawn_warmth);
   look.stone = {stone * (1.0 - warmth), stone, stone * (1.0 + warmth)};
   switch (conditions.backdrop) {
     case Backdrop::kPaper:

@@ -54,6 +54,14 @@ struct PhotoConditions {
   std::optional<double> lamp_elevation_deg;
   // The stone's albedo (0.1 dark basalt to 0.8 pale limestone); unset: drawn for the backdrop.
   std::optional<double> stone_albedo;
+  // Its warmth: red down and blue up by this fraction (0: a neutral grey stone, of the
+  // backdrop's own chromaticity on grey card); unset: drawn in [-0.06, 0.08].
+  std::optional<double> stone_warmth;
+  // The contact shadow where the pebble meets the sheet: the silhouette blurred by this sigma
+  // (px), darkening the sheet by up to this fraction (half of it at the outline). A broad, deep
+  // one (6 px, 0.5) is the dark band a pebble's underside leaves round it under a soft light.
+  double contact_shadow_px = 2.5;
+  double contact_shadow_strength = 0.25;
   double noise_sigma = 2.5;  // sensor noise, grey levels (of 255)
   bool color = true;         // false: an 8-bit grey image
   bool jpeg = true;          // false: PNG
