@@ -11,10 +11,12 @@
 # Both sides: linear (Hooke) springs kn = 4.8e6, kt = 2.4e7 N/m, friction 0.37, no viscous
 # damping, dt = 5e-7 s, gravity; 2000 warm-up steps, then timing. The skin: LIGGGHTS a fixed
 # 0.4 of the smallest radius (0.98 mm lattice, 0.8 mm random); pebbledem's first list is built
-# with the same and later ones adapt below it (one build in these runs). The timed steps differ:
-# LIGGGHTS times its 5000 steps after the warm-up (LIGGGHTS_WARMUP, LIGGGHTS_STEPS), in which the
-# plate reaches the bed at step 4000; pebbledem times Google Benchmark's blocks of 100 steps
-# after its warm-up for 3 s (200-700 steps), before the plate arrives.
+# with the same and later ones adapt below it (one build in these runs). The timed steps are of
+# one state: the plate coming down above the bed, which it reaches at step 4000. LIGGGHTS times
+# its 1500 steps after the warm-up (LIGGGHTS_WARMUP, LIGGGHTS_STEPS: steps 2000-3500);
+# pebbledem Google Benchmark's blocks of 100 steps after its warm-up for 3 s (200-700 steps,
+# from step 2000). (Until 2026-12-24 LIGGGHTS timed 5000, 3000 of them with the plate on the
+# bed.)
 # (dt = 1.5e-6 s blows up on both engines here: with kt = 2.4e7 N/m and six contacts a
 # sphere the rotational critical step is 2 / sqrt(15 kt / m) = 1.4e-6 s.)
 # Two comparisons, each said by name in the output:
@@ -145,7 +147,7 @@ EOF
   cat <<EOF
 thermo 1000
 run ${LIGGGHTS_WARMUP:-2000}
-run ${LIGGGHTS_STEPS:-5000}
+run ${LIGGGHTS_STEPS:-1500}
 EOF
 }
 

@@ -2,8 +2,11 @@
 // arrays of its VTK files (page.h).
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -55,6 +58,45 @@ std::vector<Checkpoint> RunCheckpoints(const fs::path& dir) {
   std::vector<Checkpoint> out;
   for (const auto& [strain, label] : found) out.push_back({strain, label});
   return out;
+}
+
+fs::path CheckpointVtkFile(const fs::path& dir, const std::string& series, const Checkpoint& c) {
+  const fs::path vtk = dir / "vtk";
+  const fs::path pvd = vtk / (series + ".pvd");
+  std::error_code ec;
+  if (fs::is_regular_file(pvd, ec)) {
+    const std::string text = ReadTextFile(pvd);
+    const std::string open = "<DataSet ";
+    for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+      const std::size_t end = text.find("/>", at);
+      if (end == std::string::npos) break;
+      const std::string tag = text.substr(at, end - at);
+      // `k` is the attribute's name with its space and '="' (' file="').
+      const auto attribute = [&](std::string_view k) -> std::optional<std::string> {
+        const std::size_t from = tag.find(k);
+        if (from == std::string::npos) return std::nullopt;
+        const std::size_t to = tag.find('"', from + k.size());
+        if (to == std::string::npos) return std::nullopt;
+        return tag.substr(from + k.size(), to - from - k.size());
+      };
+      const auto timestep = attribute(" timestep=\"");
+      const auto file = attribute(" file=\"");
+      if (!timestep || !file) continue;
+      char* stop = nullptr;
+      const double strain = std::strtod(timestep->c_str(), &stop);
+      if (stop == timestep->c_str() || std::abs(strain - c.strain_percent) > 0.005) continue;
+      const bool plain = !file->empty() && file->find_first_of("/\\") == std::string::npos &&
+                         *file != "." && *file != "..";
+      if (!plain) {
+        throw Error::BadField(
+            pvd.string(),
+            "file",
+            fmt::format("\"{}\": expected a file name in its folder", file->substr(0, 80)));
+      }
+      return vtk / *file;
+    }
+  }
+  return vtk / fmt::format("{}_{}.vtp", series, c.label);
 }
 
 std::map<std::string, std::vector<double>> ReadVtkArrays(const fs::path& file) {

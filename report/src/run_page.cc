@@ -337,7 +337,8 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
                                     "Contact forces at the checkpoints (the paper's Table 2)"));
   for (const Checkpoint& c : checkpoints) {
     const std::string& s = c.label;
-    if (auto f = ForceChainFigure(dir / "vtk" / fmt::format("force_chains_{}.vtp", s), s)) {
+    const fs::path chains = CheckpointVtkFile(dir, "force_chains", c);
+    if (auto f = ForceChainFigure(chains, s)) {
       AddFigure(page,
                 *f,
                 out,
@@ -345,11 +346,11 @@ void RunFigures(const fs::path& dir, const fs::path& out, Page& page) {
                             "by force: one chain per pair of touching pebbles (their sphere "
                             "contacts summed) and one per pebble-wall contact, not Table 2's "
                             "count of sphere contacts between pebbles (Figure 10; "
-                            "vtk/force_chains_{}.vtp in ParaView for 3D).",
+                            "vtk/{} in ParaView for 3D, or vtk/force_chains.pvd for the series).",
                             s,
-                            s));
+                            chains.filename().string()));
     }
-    if (auto f = VelocityFigure(dir / "vtk" / fmt::format("velocity_{}.vtp", s), s)) {
+    if (auto f = VelocityFigure(CheckpointVtkFile(dir, "velocity", c), s)) {
       AddFigure(page,
                 *f,
                 out,

@@ -180,15 +180,19 @@ void CompressionTest::Impl::MicroAnalysis(double strain, double plate_force_N) {
   if (options.write_vtk) {
     const fs::path vtk = run / "vtk";
     const VtkStamp stamp{strain, scene.time_s()};
-    WriteSpheresVtu(vtk / fmt::format("spheres_{}.vtu", label), scene, stamp);
-    WriteClumpVelocityVtp(vtk / fmt::format("velocity_{}.vtp", label), scene, stamp);
-    WriteForceChainsVtp(vtk / fmt::format("force_chains_{}.vtp", label), scene, contacts, stamp);
+    // Files numbered by checkpoint (spheres_000.vtu, spheres_001.vtu, ...), as ParaView groups
+    // a series; each collection (.pvd) gives each file its strain as time, and each file holds
+    // its strain and time as field data.
+    const std::size_t index = table.size() - 1;
+    WriteSpheresVtu(vtk / VtkFileName("spheres", index, "vtu"), scene, stamp);
+    WriteClumpVelocityVtp(vtk / VtkFileName("velocity", index, "vtp"), scene, stamp);
+    WriteForceChainsVtp(vtk / VtkFileName("force_chains", index, "vtp"), scene, contacts, stamp);
     const Apparatus apparatus{
         {options.container_length_m, options.container_width_m, options.container_height_m},
         scene.wall_position(plate),
         0.5 * Eigen::Vector3d(
                   options.plate_length_m, options.plate_width_m, options.plate_thickness_m)};
-    WriteApparatusVtp(vtk / fmt::format("apparatus_{}.vtp", label), apparatus, stamp);
+    WriteApparatusVtp(vtk / VtkFileName("apparatus", index, "vtp"), apparatus, stamp);
     // One ParaView collection per series, strain as its time, over the checkpoints so far (the
     // table holds them, restored on a resume).
     for (const auto& [series, extension] : {std::pair{"spheres", "vtu"},
@@ -196,10 +200,8 @@ void CompressionTest::Impl::MicroAnalysis(double strain, double plate_force_N) {
                                             {"force_chains", "vtp"},
                                             {"apparatus", "vtp"}}) {
       std::vector<std::pair<double, std::string>> files;
-      for (const ContactForceSummary& row : table) {
-        files.emplace_back(
-            row.strain_percent,
-            fmt::format("{}_{}.{}", series, StrainLabel(row.strain_percent), extension));
+      for (std::size_t k = 0; k < table.size(); ++k) {
+        files.emplace_back(table[k].strain_percent, VtkFileName(series, k, extension));
       }
       WriteVtkCollection(vtk / fmt::format("{}.pvd", series), files);
     }

@@ -264,6 +264,10 @@ void WriteApparatusVtp(const std::filesystem::path& file,
   pd.Write(file);
 }
 
+std::string VtkFileName(std::string_view series, std::size_t index, std::string_view extension) {
+  return fmt::format("{}_{:03d}.{}", series, index, extension);
+}
+
 void WriteVtkCollection(const std::filesystem::path& pvd,
                         const std::vector<std::pair<double, std::string>>& series) {
   WriteFileAtomically(pvd, [&](std::ostream& out) {

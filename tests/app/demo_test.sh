@@ -21,9 +21,11 @@ check "demo config as used, every default filled in" grep -q "^kn_N_per_m = 4.8e
 check "run config as used" grep -q "kn_N_per_m = 4.8e+06" "$d/run/config.toml"
 check "curve reaches 5.65 %" awk -F, 'END { exit !($1 > 5.649 && $1 < 5.651) }' "$d/run/pressure_strain.csv"
 check "Table 2 at six checkpoints" test "$(wc -l <"$d/run/contact_forces.csv")" -eq 7
+i=0
 for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
   check "contacts at $s %" test -s "$d/run/contacts_$s.csv"
-  check "force chains at $s %" grep -q "</VTKFile>" "$d/run/vtk/force_chains_$s.vtp"
+  check "force chains at $s %" grep -q "</VTKFile>" "$d/run/vtk/force_chains_00$i.vtp"
+  i=$((i + 1))
 done
 check "demo printed the peak" grep -q "peak pressure" "$work/out"
 # The demo's bed is at the apparatus's scale, so its run measures the bed: the verdict valid

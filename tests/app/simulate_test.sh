@@ -18,12 +18,15 @@ check "summary printed" grep -q "peak pressure" "$work/out"
 for f in config.toml metadata.json pressure_strain.csv contact_forces.csv specimen.json; do
   check "wrote $f" test -s "$work/whole/$f"
 done
+i=0
 for s in 0.00 1.13 2.26 3.39 4.52 5.65; do
   for f in contacts force_pdf directions; do check "wrote ${f}_$s.csv" test -s "$work/whole/${f}_$s.csv"; done
-  for f in spheres_$s.vtu velocity_$s.vtp force_chains_$s.vtp apparatus_$s.vtp; do
+  # The VTK files numbered by checkpoint, as ParaView groups a series.
+  for f in spheres_00$i.vtu velocity_00$i.vtp force_chains_00$i.vtp apparatus_00$i.vtp; do
     check "wrote vtk/$f" grep -q "</VTKFile>" "$work/whole/vtk/$f"
     check "vtk/$f: its strain as field data" grep -A1 -q "Name=\"strain_percent\"" "$work/whole/vtk/$f"
   done
+  i=$((i + 1))
 done
 # ParaView's time series: each collection lists the six checkpoints in order, strain as time,
 # and every file it names is there, carrying that strain.

@@ -452,6 +452,43 @@ TEST(Report, ARunWithOtherCheckpointsGetsItsFigures) {
   EXPECT_EQ(html.find("<b>"), std::string::npos);
 }
 
+// A run's VTK files as the solver now writes them, numbered by checkpoint with a ParaView
+// collection giving each its strain: the page finds the 3.39 % force chains and velocities
+// through the collections (the fake run's three checkpoints are files 0, 1 and 2); a collection
+// naming a file outside vtk/ is refused, naming the collection.
+TEST(Report, ARunsVtkFilesAreFoundThroughItsCollections) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  FakeRun(run);
+  fs::rename(run / "vtk" / "force_chains_3.39.vtp", run / "vtk" / "force_chains_001.vtp");
+  fs::rename(run / "vtk" / "velocity_3.39.vtp", run / "vtk" / "velocity_001.vtp");
+  for (const char* series : {"force_chains", "velocity"}) {
+    WriteFile(run / "vtk" / fmt::format("{}.pvd", series),
+              fmt::format("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\">\n<Collection>\n"
+                          "<DataSet timestep=\"0\" part=\"0\" file=\"{0}_000.vtp\"/>\n"
+                          "<DataSet timestep=\"3.39\" part=\"0\" file=\"{0}_001.vtp\"/>\n"
+                          "<DataSet timestep=\"5.65\" part=\"0\" file=\"{0}_002.vtp\"/>\n"
+                          "</Collection>\n</VTKFile>\n",
+                          series));
+  }
+  const ReportSummary summary = WriteReport(run);
+  EXPECT_EQ(summary.figures.size(), 7u);  // curve, PDF, three roses, chains, velocities
+  EXPECT_TRUE(fs::exists(run / "figures" / "report" / "force_chains_3.39.svg"));
+  EXPECT_TRUE(fs::exists(run / "figures" / "report" / "velocity_3.39.svg"));
+  EXPECT_NE(ReadFile(summary.html).find("vtk/force_chains_001.vtp in ParaView"), std::string::npos);
+  WriteFile(run / "vtk" / "velocity.pvd",
+            "<Collection><DataSet timestep=\"3.39\" part=\"0\" file=\"../../x.vtp\"/>"
+            "</Collection>");
+  try {
+    WriteReport(run);
+    ADD_FAILURE() << "a collection's path out of vtk/ was followed";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("velocity.pvd"), std::string::npos) << what;
+    EXPECT_NE(what.find("expected a file name in its folder"), std::string::npos) << what;
+  }
+}
+
 TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
   TempDir dir;
   WriteFile(dir / "cal" / "calibration.csv",

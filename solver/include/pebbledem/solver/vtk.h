@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -49,6 +50,11 @@ struct Apparatus {
 void WriteApparatusVtp(const std::filesystem::path& file,
                        const Apparatus& apparatus,
                        const VtkStamp& stamp);
+
+// A series' file at checkpoint `index` (0, 1, ... in strain order): "<series>_<index, at least
+// 3 digits>.<extension>" (spheres_000.vtu), the integer numbering ParaView groups as one series.
+// The strain of each is in its collection and in its field data.
+std::string VtkFileName(std::string_view series, std::size_t index, std::string_view extension);
 
 // A ParaView collection (.pvd) of one series: each (strain in percent, file relative to the
 // collection's folder) a DataSet whose timestep is the strain, so ParaView's time is the strain.
