@@ -379,11 +379,13 @@ void ConfigReader::RejectUnknownKeys() const {
     // The known key nearest in spelling, where one is near: a typo, a key in the wrong table.
     const std::string& key = unread.front();
     std::string nearest;
-    std::size_t best = std::max<std::size_t>(2, key.size() / 4) + 1;
+    // In half-edits: the same name in another table (friction under [plate]) counts one and a
+    // half, so a one-letter typo of the whole key (materal.friction) is nearer still.
+    std::size_t best = 2 * (std::max<std::size_t>(2, key.size() / 4) + 1);
     const auto leaf = [](std::string_view k) { return k.substr(k.rfind('.') + 1); };
     for (const std::string& known : impl_->read_keys) {
-      // The same name in another table (friction under [plate]) is as near as a typo.
-      const std::size_t d = leaf(key) == leaf(known) ? 1 : EditDistance(key, known);
+      const std::size_t typo = 2 * EditDistance(key, known);
+      const std::size_t d = leaf(key) == leaf(known) ? std::min<std::size_t>(typo, 3) : typo;
       if (d < best) {
         best = d;
         nearest = known;

@@ -86,6 +86,14 @@ TEST(ConfigReader, UnknownKeyIsRejected) {
   EXPECT_EQ(ErrorOf([&] { wrong_table.RejectUnknownKeys(); }),
             "t.toml: plate.friction: unknown key: did you mean material.friction? (the README "
             "lists every key)");
+  // A misspelt table: the one-letter typo of the whole key is nearer than the same name in
+  // another table (deposition.friction is read first).
+  auto typo_table = ConfigReader::FromString("[materal]\nfriction = 0.3\n", "m.toml");
+  typo_table.Number("deposition.friction", 0.37);
+  typo_table.Number("material.friction", 0.37);
+  EXPECT_EQ(ErrorOf([&] { typo_table.RejectUnknownKeys(); }),
+            "m.toml: materal.friction: unknown key: did you mean material.friction? (the README "
+            "lists every key)");
   auto far = ConfigReader::FromString("colour = 1\n", "c.toml");
   far.Number("material.friction", 0.37);
   EXPECT_EQ(ErrorOf([&] { far.RejectUnknownKeys(); }),
