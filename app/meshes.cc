@@ -435,8 +435,10 @@ int RunImport(const Context& ctx, const ImportOptions& options) {
     meta.notes = {{"clumps", built.size()}, {"failures", failures}};
     WriteRunMetadata(out / "metadata.json", meta);
     staged.Commit(StagedFolder::Mode::kReplace);
-    fmt::print(
-        "{} clumps from meshes: {}\n", built.size(), (options.output / "library.json").string());
+    fmt::print("{} clump{} from meshes: {}\n",
+               built.size(),
+               built.size() == 1 ? "" : "s",
+               (options.output / "library.json").string());
   }
   if (failures > 0) {
     spdlog::error("{} of {} meshes failed:", failures, options.meshes.size());
