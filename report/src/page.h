@@ -69,8 +69,8 @@ std::vector<Checkpoint> RunCheckpoints(const fs::path& dir);
 // The VTK file of `series` (force_chains, velocity) at checkpoint `c` of a run folder: the file
 // its collection vtk/<series>.pvd gives that strain (within 0.005 %; runs number their files by
 // checkpoint, force_chains_003.vtp), else the name runs before the collections used
-// (vtk/force_chains_3.39.vtp). A name in the collection is untrusted: one that is not a plain
-// file name in vtk/ throws pebbledem::Error naming the .pvd.
+// (vtk/force_chains_3.39.vtp). A name in the collection is untrusted: one that leaves vtk/
+// (absolute, or with '..') throws pebbledem::Error naming the .pvd.
 fs::path CheckpointVtkFile(const fs::path& dir, const std::string& series, const Checkpoint& c);
 
 // The arrays of one of the solver's ASCII VTK XML files (vtk/*.vtp), each flattened and keyed by

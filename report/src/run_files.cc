@@ -12,6 +12,7 @@
 
 #include "page.h"
 #include "pebbledem/core/error.h"
+#include "pebbledem/core/names.h"
 
 namespace pebbledem::report {
 
@@ -85,14 +86,7 @@ fs::path CheckpointVtkFile(const fs::path& dir, const std::string& series, const
       char* stop = nullptr;
       const double strain = std::strtod(timestep->c_str(), &stop);
       if (stop == timestep->c_str() || std::abs(strain - c.strain_percent) > 0.005) continue;
-      const bool plain = !file->empty() && file->find_first_of("/\\") == std::string::npos &&
-                         *file != "." && *file != "..";
-      if (!plain) {
-        throw Error::BadField(
-            pvd.string(),
-            "file",
-            fmt::format("\"{}\": expected a file name in its folder", file->substr(0, 80)));
-      }
+      CheckInsidePath(pvd.string(), "file", *file);
       return vtk / *file;
     }
   }

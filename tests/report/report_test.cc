@@ -485,7 +485,7 @@ TEST(Report, ARunsVtkFilesAreFoundThroughItsCollections) {
   } catch (const Error& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("velocity.pvd"), std::string::npos) << what;
-    EXPECT_NE(what.find("expected a file name in its folder"), std::string::npos) << what;
+    EXPECT_NE(what.find("a relative path inside its folder"), std::string::npos) << what;
   }
 }
 
