@@ -479,14 +479,9 @@ TEST(Report, ARunsVtkFilesAreFoundThroughItsCollections) {
   WriteFile(run / "vtk" / "velocity.pvd",
             "<Collection><DataSet timestep=\"3.39\" part=\"0\" file=\"../../x.vtp\"/>"
             "</Collection>");
-  try {
-    WriteReport(run);
-    ADD_FAILURE() << "a collection's path out of vtk/ was followed";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("velocity.pvd"), std::string::npos) << what;
-    EXPECT_NE(what.find("a relative path inside its folder"), std::string::npos) << what;
-  }
+  const std::string what = pebbledem::testing::ErrorOf([&] { WriteReport(run); });
+  EXPECT_NE(what.find("velocity.pvd"), std::string::npos) << what;
+  EXPECT_NE(what.find("a relative path inside its folder"), std::string::npos) << what;
 }
 
 TEST(Report, AStudyGetsItsRmseAgainstFrictionAndALibraryItsCountCurves) {
