@@ -1,5 +1,7 @@
 #include "pebbledem/core/config.h"
 
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "../test_support.h"
@@ -74,29 +76,29 @@ TEST(ConfigReader, SyntaxErrorGivesLine) {
 }
 
 TEST(ConfigReader, UnknownKeyIsRejected) {
-  auto c = ConfigReader::FromString("[material]\nfriction = 0.3\nfricton = 0.4\n", "f.toml");
-  c.Number("material.friction", 0.37);
-  EXPECT_EQ(ErrorOf([&] { c.RejectUnknownKeys(); }),
+  // The message for `toml` after the program has read the keys `read`, in that order.
+  const auto message = [](const char* toml, const char* file, std::vector<const char*> read) {
+    auto c = ConfigReader::FromString(toml, file);
+    for (const char* key : read) c.Number(key, 0.37);
+    return ErrorOf([&] { c.RejectUnknownKeys(); });
+  };
+  EXPECT_EQ(message("[material]\nfriction = 0.3\nfricton = 0.4\n", "f.toml", {"material.friction"}),
             "f.toml: material.fricton: unknown key: did you mean material.friction? (the README "
             "lists every key)");
   // A known name in the wrong table is pointed to its table; a key near none gets no guess.
-  auto wrong_table = ConfigReader::FromString("[plate]\nfriction = 0.3\n", "t.toml");
-  wrong_table.Number("material.friction", 0.37);
-  wrong_table.Number("plate.speed_mm_per_min", 200);
-  EXPECT_EQ(ErrorOf([&] { wrong_table.RejectUnknownKeys(); }),
-            "t.toml: plate.friction: unknown key: did you mean material.friction? (the README "
-            "lists every key)");
+  EXPECT_EQ(
+      message(
+          "[plate]\nfriction = 0.3\n", "t.toml", {"material.friction", "plate.speed_mm_per_min"}),
+      "t.toml: plate.friction: unknown key: did you mean material.friction? (the README "
+      "lists every key)");
   // A misspelt table: the one-letter typo of the whole key is nearer than the same name in
   // another table (deposition.friction is read first).
-  auto typo_table = ConfigReader::FromString("[materal]\nfriction = 0.3\n", "m.toml");
-  typo_table.Number("deposition.friction", 0.37);
-  typo_table.Number("material.friction", 0.37);
-  EXPECT_EQ(ErrorOf([&] { typo_table.RejectUnknownKeys(); }),
-            "m.toml: materal.friction: unknown key: did you mean material.friction? (the README "
-            "lists every key)");
-  auto far = ConfigReader::FromString("colour = 1\n", "c.toml");
-  far.Number("material.friction", 0.37);
-  EXPECT_EQ(ErrorOf([&] { far.RejectUnknownKeys(); }),
+  EXPECT_EQ(
+      message(
+          "[materal]\nfriction = 0.3\n", "m.toml", {"deposition.friction", "material.friction"}),
+      "m.toml: materal.friction: unknown key: did you mean material.friction? (the README "
+      "lists every key)");
+  EXPECT_EQ(message("colour = 1\n", "c.toml", {"material.friction"}),
             "c.toml: colour: unknown key: check the spelling against the README");
 }
 
