@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "page.h"
+#include "pebbledem/core/csv.h"
 #include "pebbledem/core/error.h"
 #include "pebbledem/core/names.h"
 
@@ -83,9 +84,8 @@ fs::path CheckpointVtkFile(const fs::path& dir, const std::string& series, const
       const auto timestep = attribute(" timestep=\"");
       const auto file = attribute(" file=\"");
       if (!timestep || !file) continue;
-      char* stop = nullptr;
-      const double strain = std::strtod(timestep->c_str(), &stop);
-      if (stop == timestep->c_str() || std::abs(strain - c.strain_percent) > 0.005) continue;
+      const std::optional<double> strain = ParseFiniteNumber(*timestep);
+      if (!strain || std::abs(*strain - c.strain_percent) > 0.005) continue;
       CheckInsidePath(pvd.string(), "file", *file);
       return vtk / *file;
     }
