@@ -47,6 +47,11 @@ speed_mm_per_min = 3000
 [material]
 kn_N_per_m = 4.8e5
 ks_N_per_m = 2.4e6
+[settle]
+# The last settle to 1e-3 (the default 1e-4 is a measurement's) and every settle at most half a
+# second: a bed at friction 0.1 creeps on for the default 3 s.
+max_time_s = 0.5
+test_max_unbalanced_ratio = 1e-3
 [compression]
 record_every_percent = 0.05
 # Below the apparatus's scale (a pebble is half the layer) and pressed fast: the verdict's
