@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# A small compression test on LIGGGHTS (2 MPI processes) against the embedded solver over
-# three seeds, from the same configuration and the shipped twelve-clump library, with the plate
-# 20 times faster than the laboratory's (4000 mm/min) so that each run takes a minute or two.
+# A small compression test on LIGGGHTS against the embedded solver over three seeds, from the
+# same configuration and the shipped twelve-clump library, with the plate 20 times faster than
+# the laboratory's (4000 mm/min). One MPI process and one thread each: ctest runs two tests at
+# once on CI's two cores, and with two processes and two threads this test took 385 s beside
+# the others where it takes 150 s alone (LIGGGHTS: 123 s on two processes, 195 s on one).
 # Needs the Debian packages liggghts and openmpi-bin (`./setup.sh test` installs them).
 #
 # Compared, with the band each is held to (the two specimens differ at random):
@@ -52,7 +54,7 @@ EOF
 clump_counts=() masses=() surfaces=() pressures=()
 for seed in 1 2 3; do
   sed "s/^seed = .*/seed = $seed/" "$work/base.toml" >"$work/embedded_$seed.toml"
-  "$bin" --quiet --threads 2 simulate "$work/embedded_$seed.toml" -o "$work/embedded_$seed" \
+  "$bin" --quiet --threads 1 simulate "$work/embedded_$seed.toml" -o "$work/embedded_$seed" \
     >"$work/embedded_$seed.out" 2>&1
   check "embedded seed $seed exits 0" test "$?" -eq 0
   clump_counts+=("$(json_number "$work/embedded_$seed/specimen.json" clumps)")
@@ -66,7 +68,7 @@ echo "embedded: clumps ${clump_counts[*]}, mass ${masses[*]} kg, surface ${surfa
 
 # LIGGGHTS on the same configuration.
 cp "$work/base.toml" "$work/liggghts.toml"
-"$bin" --quiet simulate "$work/liggghts.toml" --engine liggghts --np 2 -o "$work/lig" >"$work/lig.out" 2>&1
+"$bin" --quiet simulate "$work/liggghts.toml" --engine liggghts --np 1 -o "$work/lig" >"$work/lig.out" 2>&1
 rc=$?
 check "LIGGGHTS run exits 0" test "$rc" -eq 0
 cat "$work/lig.out"
