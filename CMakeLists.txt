@@ -11,6 +11,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PEBBLEDEM_WERROR "Treat compiler warnings as errors" ON)
 option(PEBBLEDEM_BUILD_TESTS "Build the test suite" ON)
+option(PEBBLEDEM_BUILD_SLOW_TESTS
+       "Build the slow GoogleTest executables (*_slow_test; the asan preset, which runs the fast tests, leaves them out)"
+       ON)
 option(PEBBLEDEM_BUILD_BENCH "Build the Google Benchmark executables (never run as tests)" ON)
 option(PEBBLEDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PEBBLEDEM_FUZZ "Build the libFuzzer targets (clang; everything with ASan+UBSan)" OFF)

@@ -12,12 +12,19 @@ function(pebbledem_add_test name)
     set(speed slow)
     set(timeout 1800)
   endif()
+  if(ARG_SLOW AND NOT PEBBLEDEM_BUILD_SLOW_TESTS)
+    return()
+  endif()
   if(ARG_TIMEOUT)
     set(timeout ${ARG_TIMEOUT})
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   pebbledem_own_warnings(${name})
+  # The tests' own code (set-up, assertions, GoogleTest's templates) at -O1 in a release build:
+  # what they test is in the libraries, at the release's -O3; -O1 compiles the test files in
+  # two thirds of the time (report_test.cc: 6.5 s at -O3, 4.4 s at -O1).
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_compile_definitions(${name} PRIVATE
     PEBBLEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PEBBLEDEM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
@@ -176,19 +183,21 @@ set_tests_properties(install.package PROPERTIES LABELS "slow;app" TIMEOUT 600)
 # release`, 2026-12-21). CTest starts the costliest first when it has no timings of its own (a
 # clean clone in CI), so the short tests fill the gaps beside them; without this, two of the
 # longest started last and ran alone for six minutes at the end (20.4 min against 19 of work).
-set_tests_properties(app.liggghts PROPERTIES COST 410)
+set_tests_properties(app.liggghts PROPERTIES COST 260)
 set_tests_properties(app.calibrate PROPERTIES COST 360)
-set_tests_properties(CompressionTest.SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness PROPERTIES COST 254)
-set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePacking PROPERTIES COST 197)
-set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 149)
-set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 140)
-set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 140)
 set_tests_properties(app.demo PROPERTIES COST 300)
-set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 111)
 set_tests_properties(app.simulate PROPERTIES COST 91)
 set_tests_properties(app.meshes PROPERTIES COST 80)
-set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 38)
-set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 36)
+if(PEBBLEDEM_BUILD_SLOW_TESTS)
+  set_tests_properties(CompressionTest.SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness PROPERTIES COST 254)
+  set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePacking PROPERTIES COST 197)
+  set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 149)
+  set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 140)
+  set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 140)
+  set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 111)
+  set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 38)
+  set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 36)
+endif()
 
 # The sanitizers' build runs the same tests several times slower (ASan's shadow memory, UBSan's
 # checks, -O1): its preset scales every timeout by PEBBLEDEM_TEST_TIMEOUT_SCALE, so a hung test
