@@ -30,4 +30,7 @@ if(PEBBLEDEM_BUILD_TESTS)
       ENVIRONMENT "PEBBLEDEM_FUZZ_BUILD=${CMAKE_BINARY_DIR};PEBBLEDEM_FUZZ_INPUT_TIMEOUT=30"
       TIMEOUT 600)
   endforeach()
+  # Its seed corpus (every stage's restart files) takes a minute under ASan before the run: it
+  # starts early, not alone at the suite's end (81 s on a clean clone, 2026-12-25).
+  set_tests_properties(fuzz.short.fuzz_checkpoint PROPERTIES COST 80)
 endif()

@@ -179,24 +179,27 @@ set_tests_properties(app.meshes PROPERTIES LABELS "slow;app" TIMEOUT 600)
 add_test(NAME install.package COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh" "${CMAKE_BINARY_DIR}")
 set_tests_properties(install.package PROPERTIES LABELS "slow;app" TIMEOUT 600)
 
-# The longest tests' seconds as measured on a 2-core machine running 2 at once (`ctest --preset
-# release`, 2026-12-21). CTest starts the costliest first when it has no timings of its own (a
-# clean clone in CI), so the short tests fill the gaps beside them; without this, two of the
-# longest started last and ran alone for six minutes at the end (20.4 min against 19 of work).
-set_tests_properties(app.liggghts PROPERTIES COST 260)
-set_tests_properties(app.calibrate PROPERTIES COST 360)
-set_tests_properties(app.demo PROPERTIES COST 300)
-set_tests_properties(app.simulate PROPERTIES COST 91)
-set_tests_properties(app.meshes PROPERTIES COST 80)
+# The longest tests' seconds as measured on a 2-core machine running 2 at once (`.ci/run` on a
+# clean clone, 2026-12-25). CTest starts the costliest first when it has no timings of its own
+# (a clean clone in CI), so the short tests fill the gaps beside them; without this, two of the
+# longest started last and ran alone for six minutes at the end (20.4 min against 19 of work),
+# and in the asan suite app.partial_output ran alone for a minute at its end.
+set_tests_properties(app.demo PROPERTIES COST 400)
+set_tests_properties(app.liggghts PROPERTIES COST 220)
+set_tests_properties(app.calibrate PROPERTIES COST 120)
+set_tests_properties(app.meshes PROPERTIES COST 62)
+set_tests_properties(app.simulate PROPERTIES COST 36)
+set_tests_properties(app.partial_output PROPERTIES COST 160)  # the asan suite's longest
+set_tests_properties(app.cli PROPERTIES COST 60)  # under ASan
 if(PEBBLEDEM_BUILD_SLOW_TESTS)
-  set_tests_properties(CompressionTest.SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness PROPERTIES COST 254)
-  set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePacking PROPERTIES COST 197)
-  set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 149)
-  set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 140)
-  set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 140)
-  set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 111)
-  set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 38)
-  set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 36)
+  set_tests_properties(CompressionTest.FrictionlessEqualSpheresRainToRandomClosePacking PROPERTIES COST 114)
+  set_tests_properties(CompressionTest.SoftDepositionGivesTheSameSpecimenAsTheTestsStiffness PROPERTIES COST 95)
+  set_tests_properties(LampCatalogue.TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesOrWidens PROPERTIES COST 90)
+  set_tests_properties(CompressionTest.APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheSameCurve PROPERTIES COST 85)
+  set_tests_properties(CompressionTest.AResumeAfterAKillAtARandomStepGivesTheSameBits PROPERTIES COST 63)
+  set_tests_properties(CompressionTest.AtRestTheFloorCarriesTheWeightAndPressureRisesWithStrain PROPERTIES COST 45)
+  set_tests_properties(ClumpSamples.EverySampleMatchesItsSilhouettes PROPERTIES COST 23)
+  set_tests_properties(CompressionTest.ASizeTableDrawsEachClassByMass PROPERTIES COST 16)
 endif()
 
 # The sanitizers' build runs the same tests several times slower (ASan's shadow memory, UBSan's
