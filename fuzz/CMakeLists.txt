@@ -18,7 +18,8 @@ endforeach()
 # samples (fuzz/run.sh with PEBBLEDEM_FUZZ_BUILD). A finding fails the test; its input is kept
 # in the build tree's findings/TARGET/ (build/asan/findings/TARGET/), its log as TARGET.log.
 if(PEBBLEDEM_BUILD_TESTS)
-  # 10 s each: the eight runs are a fifth of the asan suite's time; the long runs are fuzz/run.sh's.
+  # 10 s each (at 15 s the eight runs were a fifth of the asan suite's time); the long runs are
+  # fuzz/run.sh's.
   set(PEBBLEDEM_FUZZ_SHORT_SECONDS 10 CACHE STRING "Seconds each fuzz target runs as a ctest test")
   foreach(target IN LISTS fuzz_targets)
     add_test(NAME fuzz.short.${target}

@@ -15,8 +15,9 @@
 #   - layer height: LIGGGHTS's surface within one mean pebble diameter of the embedded solver's
 #     mean surface and of the configured layer;
 #   - the curve: LIGGGHTS's peak pressure within the embedded solver's range over the seeds,
-#     widened by a factor 2 each way (on this small bed at this speed the embedded peaks alone
-#     span a factor of about 5 from seed to seed).
+#     widened by a factor 2 each way: a weak check, since on this bed (2.4 pebbles deep, its top
+#     levelled by removing whole clumps) one pebble jammed under the plate decides the peak, and
+#     the embedded peaks at seeds 1-3 were 9.4, 27.0 and 1,524 kPa (2026-12-25).
 # Usage: liggghts_test.sh PATH/TO/pebbledem
 set -uo pipefail
 bin=$1
