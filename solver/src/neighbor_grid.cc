@@ -63,7 +63,6 @@ void NeighborGrid::Build(const std::vector<Eigen::Vector3d>& positions, double c
 }
 
 void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
-                                  double skin,
                                   std::vector<int>& out_a,
                                   std::vector<int>& out_b) {
   const auto& centre = in.clump_position;
@@ -73,8 +72,10 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
   const int nc = static_cast<int>(centre.size());
 
   const auto& reach = in.clump_reach;
+  const auto& half_skin = in.clump_half_skin;
   const double reach_max = nc > 0 ? *std::max_element(reach.begin(), reach.end()) : 0.0;
-  Build(centre, 2.0 * reach_max + skin);
+  const double half_max = nc > 0 ? *std::max_element(half_skin.begin(), half_skin.end()) : 0.0;
+  Build(centre, 2.0 * (reach_max + half_max));
 
   const int chunks = (nc + kClumpsPerChunk - 1) / kClumpsPerChunk;
   chunk_pairs_.resize(static_cast<std::size_t>(chunks));
@@ -88,6 +89,7 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
       const std::size_t first_pair = pairs.size();
       const Eigen::Vector3d& xa = centre[static_cast<std::size_t>(ca)];
       const double ra_clump = reach[static_cast<std::size_t>(ca)];
+      const double ha = half_skin[static_cast<std::size_t>(ca)];
       const int cell = cell_of_[static_cast<std::size_t>(ca)];
       const int ix = cell % nx_;
       const int iy = (cell / nx_) % ny_;
@@ -103,6 +105,7 @@ void NeighborGrid::CandidatePairs(const BroadPhaseInput& in,
               if (cb <= ca) continue;
               const Eigen::Vector3d& xb = centre[static_cast<std::size_t>(cb)];
               const double rb_clump = reach[static_cast<std::size_t>(cb)];
+              const double skin = ha + half_skin[static_cast<std::size_t>(cb)];
               const double clump_reach = ra_clump + rb_clump + skin + kSlack;
               if ((xb - xa).squaredNorm() >= clump_reach * clump_reach) continue;
               near_a.clear();

@@ -24,16 +24,17 @@ struct BroadPhaseInput {
   // surface): the template's, scaled, with room for round-off; the pairs are those of the exact
   // bounding radius, since every test on it only prunes.
   const std::vector<double>& clump_reach;
+  // Per clump, its half of the Verlet skin: two clumps' spheres are candidates where their
+  // surfaces are closer than the sum of the two clumps' halves.
+  const std::vector<double>& clump_half_skin;
 };
 
 class NeighborGrid {
  public:
   // Every pair (a, b), a < b, of spheres of different clumps whose surfaces are closer than
-  // `skin`, sorted by a then b, into `out_a`, `out_b`: the same list for any thread count.
-  void CandidatePairs(const BroadPhaseInput& in,
-                      double skin,
-                      std::vector<int>& out_a,
-                      std::vector<int>& out_b);
+  // their clumps' half skins together, sorted by a then b, into `out_a`, `out_b`: the same list
+  // for any thread count.
+  void CandidatePairs(const BroadPhaseInput& in, std::vector<int>& out_a, std::vector<int>& out_b);
 
   std::size_t MemoryBytes() const;
 

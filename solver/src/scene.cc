@@ -183,6 +183,12 @@ void Scene::RemoveClumps(const std::vector<int>& clump_indices) {
   EraseMarked(m.c_ang_mom, clump_gone);
   EraseMarked(m.c_q, clump_gone);
   EraseMarked(m.c_omega, clump_gone);
+  // What the next build's skins are chosen from, for the clumps it saw (ChooseSkins).
+  if (m.c_pos_at_build.size() == clump_gone.size() && m.c_half_skin.size() == clump_gone.size()) {
+    EraseMarked(m.c_pos_at_build, clump_gone);
+    EraseMarked(m.c_q_at_build, clump_gone);
+    EraseMarked(m.c_half_skin, clump_gone);
+  }
   EraseMarked(m.s_pos, sphere_gone);
   EraseMarked(m.s_radius, sphere_gone);
   m.c_sphere_begin.clear();
@@ -391,8 +397,8 @@ std::size_t Scene::MemoryBytes() const {
            bytes(m.c_inv_inertia0) + bytes(m.c_point);
   total += bytes(m.s_pos) + bytes(m.p_out) + bytes(m.c_force) + bytes(m.c_torque) +
            bytes(m.c_force_norm_sum) + bytes(m.c_pos_at_build) + bytes(m.c_q_at_build) +
-           bytes(m.clump_listed_begin) + bytes(m.listed_spheres) + bytes(m.s_radius) +
-           bytes(m.s_clump);
+           bytes(m.c_half_skin) + bytes(m.clump_listed_begin) + bytes(m.listed_spheres) +
+           bytes(m.s_radius) + bytes(m.s_clump);
   total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_overlap_fraction) +
            bytes(m.clump_contact_begin) + bytes(m.clump_contacts) + bytes(m.wall_pairs);
   total += bytes(m.snapshot.pos) + bytes(m.snapshot.vel) + bytes(m.snapshot.ang_mom) +

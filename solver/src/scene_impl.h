@@ -59,6 +59,7 @@ struct Wall {
   Vector3d half = Vector3d::Zero();     // box only
   Vector3d velocity = Vector3d::Zero();
   Vector3d moved_since_build = Vector3d::Zero();
+  double half_skin = 0.0;  // its share of its pairs' skin at the last build (ChooseSkins)
   internal::ContactLaw law;
   WallLoad load;
 };
@@ -127,8 +128,10 @@ constexpr int kPairChunk = 128;
 constexpr int kClumpChunk = 16;
 // The most pairs the contact loop scatters on one thread when there are threads to share them.
 constexpr int kScatterMaxShared = 512;
-// Steps the Verlet skin is chosen to last (NextSkin).
+// Steps each clump's and wall's share of the Verlet skin is chosen to last (ChooseSkins).
 constexpr double kSkinSteps = 50.0;
+// The largest share of the skin a fast clump may take, of its own bounding radius (ChooseSkins).
+constexpr double kFastSkinOfReach = 0.25;
 
 // Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` items shared among the
 // threads where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums
@@ -214,12 +217,16 @@ struct Scene::Impl {
   std::vector<int> clump_listed_begin, listed_spheres;  // CSR: each clump's spheres in the list
   std::vector<Vector3d> c_pos_at_build;                 // each clump at the last build
   std::vector<Quaterniond> c_q_at_build;
+  // Each clump's share of the skin at the last build: a pair of spheres is listed where their
+  // surfaces are closer than their clumps' shares together (a wall's: Wall::half_skin), so the
+  // list holds while no clump or wall has moved farther than its share.
+  std::vector<double> c_half_skin;
   bool needs_rebuild = true;
   bool positions_current = false;  // s_pos (every sphere) and c_omega match the clump state
-  double max_displacement = 0.0;   // a bound on any sphere's since the last build, m
-  double max_speed_sq = 0.0;       // of any clump after the last step
-  bool non_finite = false;         // a clump's state became NaN or infinite
-  double skin = 0.0;
+  // The largest share of its half skin any clump has moved since the last build (> 1: rebuild).
+  double max_skin_used = 0.0;
+  double max_speed_sq = 0.0;         // of any clump after the last step
+  bool non_finite = false;           // a clump's state became NaN or infinite
   std::int64_t steps_at_build = -1;  // the step count at the last build (-1: none yet)
   internal::NeighborGrid grid;
 
@@ -244,7 +251,7 @@ struct Scene::Impl {
   std::vector<ContactSums> contact_sums;
   struct MotionSums {
     double kin_t = 0.0, kin_r = 0.0, potential = 0.0, damping = 0.0;
-    double max_disp = 0.0, max_speed = 0.0, unbalanced = 0.0, contact_force = 0.0;
+    double max_skin_used = 0.0, max_speed = 0.0, unbalanced = 0.0, contact_force = 0.0;
     int bad = 0;
   };
   std::vector<MotionSums> motion_sums;
@@ -259,7 +266,7 @@ struct Scene::Impl {
   // change to it that did not come from Integrate, and before a build).
   void UpdateSpherePositions();
   bool RebuildDue() const;
-  double NextSkin() const;
+  void ChooseSkins();
   void ReleaseSpareCapacity();
   void RebuildNeighbors();
 

@@ -84,7 +84,7 @@ void Scene::Impl::MoveClump(
     c_omega[c] = Omega(c, l_new);
   }
   PlaceSpheres(c, true);
-  sums.max_disp = std::max(sums.max_disp, DisplacementBound(c));
+  sums.max_skin_used = std::max(sums.max_skin_used, DisplacementBound(c) / c_half_skin[c]);
   sums.max_speed = std::max(sums.max_speed, v_new.squaredNorm());
   if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
 }
@@ -108,7 +108,7 @@ void Scene::Impl::Integrate() {
     total.kin_r += part.kin_r;
     total.potential += part.potential;
     total.damping += part.damping;
-    total.max_disp = std::max(total.max_disp, part.max_disp);
+    total.max_skin_used = std::max(total.max_skin_used, part.max_skin_used);
     total.max_speed = std::max(total.max_speed, part.max_speed);
     total.bad += part.bad;
     total.unbalanced += part.unbalanced;
@@ -121,7 +121,7 @@ void Scene::Impl::Integrate() {
   energy.kinetic_rotational = total.kin_r;
   energy.gravitational = total.potential;
   energy.dissipated_local_damping += total.damping;
-  max_displacement = total.max_disp;
+  max_skin_used = total.max_skin_used;
   max_speed_sq = total.max_speed;
   non_finite = total.bad > 0;
   for (Wall& w : walls) {

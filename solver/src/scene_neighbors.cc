@@ -12,6 +12,7 @@
 namespace pebbledem::solver {
 
 using Eigen::Vector3d;
+using internal::kFastSkinOfReach;
 using internal::kParallelMin;
 using internal::kSkinSteps;
 
@@ -19,40 +20,62 @@ using internal::kSkinSteps;
 // change to it that did not come from Integrate, and before a build).
 void Scene::Impl::UpdateSpherePositions() {
   const int n = static_cast<int>(c_pos.size());
-  const bool built = c_pos_at_build.size() == c_pos.size();
+  const bool built = c_pos_at_build.size() == c_pos.size() && c_half_skin.size() == c_pos.size();
   const bool parallel = static_cast<int>(s_pos.size()) > kParallelMin;
-  double max_d = 0.0;
-#pragma omp parallel for schedule(static) if (parallel) reduction(max : max_d)
+  double used = 0.0;
+#pragma omp parallel for schedule(static) if (parallel) reduction(max : used)
   for (int c = 0; c < n; ++c) {
     PlaceSpheres(c, false);
     c_omega[c] = Omega(c, c_ang_mom[c]);
-    if (built) max_d = std::max(max_d, DisplacementBound(c));
+    if (built) used = std::max(used, DisplacementBound(c) / c_half_skin[c]);
   }
-  max_displacement = max_d;
+  max_skin_used = used;
   if (!built) needs_rebuild = true;
   positions_current = true;
 }
 
 bool Scene::Impl::RebuildDue() const {
-  if (needs_rebuild) return true;
-  double max_wall = 0.0;
-  for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
-  return max_displacement + max_wall > 0.5 * skin;
+  if (needs_rebuild || max_skin_used > 1.0) return true;
+  for (const Wall& w : walls) {
+    if (w.moved_since_build.norm() > w.half_skin) return true;
+  }
+  return false;
 }
 
-// The skin for the next list: wide enough for about kSkinSteps steps at the rate the spheres
-// and walls moved since the last build, between a tenth of the largest skin
-// (`skin_fraction` of the smallest radius) and the largest. The pairs in contact, their
-// forces and their order do not depend on it, only the cost: a settled bed under a slow
-// plate rebuilt every 1,900 steps with the largest skin and carried six candidate pairs for
-// each contact; a falling batch needs the largest.
-double Scene::Impl::NextSkin() const {
+// Each clump's and wall's share of the skin for the next list: what about kSkinSteps steps need
+// at the rate it moved since the last build, from a twentieth of the largest pair skin
+// (`skin_fraction` of the smallest radius) to half of it, and a fast clump up to
+// kFastSkinOfReach of its own bounding radius. A clump or wall not seen at the last build
+// takes half the largest. The pairs in contact, their forces and their order do not depend on
+// the shares, only the cost. With one skin for all, chosen by the fastest clump, a rain rebuilt
+// the whole bed every 20 steps for the few clumps still falling through it, and gave the bed
+// at rest their skin; a settled bed under a slow plate rebuilt every 1,900 steps with the
+// largest skin and carried six candidate pairs for each contact.
+void Scene::Impl::ChooseSkins() {
   const double largest = options.skin_fraction * MinSphereRadius();
-  if (steps_at_build < 0 || steps <= steps_at_build) return skin > 0.0 ? skin : largest;
-  double max_wall = 0.0;
-  for (const Wall& w : walls) max_wall = std::max(max_wall, w.moved_since_build.norm());
-  const double rate = (max_displacement + max_wall) / static_cast<double>(steps - steps_at_build);
-  return std::clamp(2.0 * kSkinSteps * rate, 0.1 * largest, largest);
+  const double lo = 0.05 * largest, hi = 0.5 * largest;
+  const int nc = static_cast<int>(c_pos.size());
+  const bool measured = steps_at_build >= 0 && steps > steps_at_build;
+  const double interval = measured ? static_cast<double>(steps - steps_at_build) : 1.0;
+  const int known =
+      measured
+          ? static_cast<int>(std::min({c_pos_at_build.size(), c_q_at_build.size(), c_pos.size()}))
+          : 0;
+  c_half_skin.resize(static_cast<std::size_t>(nc));
+  for (int c = 0; c < nc; ++c) {
+    if (c >= known) {
+      c_half_skin[c] = hi;
+      continue;
+    }
+    const double reach =
+        c_scale[c] * templates[static_cast<std::size_t>(c_template[c])].bounding_radius;
+    const double wanted = kSkinSteps * DisplacementBound(c) / interval;
+    c_half_skin[c] = std::clamp(wanted, lo, std::max(hi, kFastSkinOfReach * reach));
+  }
+  for (Wall& w : walls) {
+    w.half_skin =
+        measured ? std::clamp(kSkinSteps * w.moved_since_build.norm() / interval, lo, hi) : hi;
+  }
 }
 
 // The clump and sphere arrays grow by doubling as clumps are added one by one (AddClump), so a
@@ -86,7 +109,7 @@ void Scene::Impl::RebuildNeighbors() {
   ReleaseSpareCapacity();
   const int n = static_cast<int>(s_pos.size());
   const int nc = static_cast<int>(c_pos.size());
-  skin = NextSkin();
+  ChooseSkins();
   // Every sphere, listed or not.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int c = 0; c < nc; ++c) PlaceSpheres(c, false);
@@ -103,7 +126,7 @@ void Scene::Impl::RebuildNeighbors() {
         (1.0 + 1e-9) * c_scale[c] *
         templates[static_cast<std::size_t>(c_template[c])].bounding_radius;
   }
-  grid.CandidatePairs({c_pos, sphere_begin, s_pos, s_radius, reach}, skin, new_a, new_b);
+  grid.CandidatePairs({c_pos, sphere_begin, s_pos, s_radius, reach, c_half_skin}, new_a, new_b);
   // Wall candidates, before the sphere pairs of the same sphere in (a, b) order: walls have
   // negative b = -1 - wall, so each sphere's walls go from the last wall to the first (b
   // ascending), the order the shear-history merge below relies on.
@@ -112,9 +135,10 @@ void Scene::Impl::RebuildNeighbors() {
   std::vector<char> near_wall(static_cast<std::size_t>(n) * nw);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
+    const double near = s_radius[i] + c_half_skin[static_cast<std::size_t>(s_clump[i])];
     for (std::size_t w = 0; w < nw; ++w) {
       near_wall[static_cast<std::size_t>(i) * nw + w] =
-          GapToWall(walls[w], s_pos[i]).distance < s_radius[i] + skin;
+          GapToWall(walls[w], s_pos[i]).distance < near + walls[w].half_skin;
     }
   }
   std::vector<std::pair<int, int>> wall_candidates;
@@ -208,7 +232,7 @@ void Scene::Impl::RebuildNeighbors() {
   c_pos_at_build = c_pos;
   c_q_at_build = c_q;
   steps_at_build = steps;
-  max_displacement = 0.0;
+  max_skin_used = 0.0;
   for (Wall& w : walls) w.moved_since_build.setZero();
   needs_rebuild = false;
   ++stats.neighbor_rebuilds;

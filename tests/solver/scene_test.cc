@@ -501,6 +501,48 @@ TEST(NeighborList, FindsExactlyTheOverlappingPairsOfClumpsWithLargeAndSmallSpher
   ExpectGasContactsMatchBruteForce(t, 0.04, 0.0065, 3e5, 0.2, 300.0);
 }
 
+// Each clump takes its own share of the skin, from its own speed: a clump flying fast past a
+// bed at rest rebuilds the list for its own share (a quarter of its bounding radius), not for
+// the bed's, and the bed keeps the smallest share (a twentieth of the largest skin each). With
+// one skin for all, chosen by the fastest clump, the fast one rebuilt the list every time it
+// crossed half the largest skin, and the bed at rest listed every neighbour within it.
+TEST(NeighborList, AFastClumpRebuildsForItsOwnShareOfTheSkinNotTheBeds) {
+  SceneOptions o;
+  o.gravity_m_s2 = Vector3d::Zero();
+  o.local_damping = 0.0;
+  o.skin_fraction = 0.4;  // the largest pair skin: 0.8 mm for the bed's 2 mm spheres
+  o.contact.kn_N_per_m = 1e3;  // soft: a long step, so the boulder's speed stays modest
+  o.contact.ks_N_per_m = 1e3;
+  Scene scene(o);
+  const double r = 0.002, gap = 1e-4;  // the bed's spheres 0.1 mm apart, none touching
+  const int small = scene.AddTemplate(clump::MakeSingleSphere("grain", r));
+  const int large = scene.AddTemplate(clump::MakeSingleSphere("boulder", 0.008));
+  for (int i = 0; i < 10; ++i) {
+    for (int j = 0; j < 10; ++j) {
+      scene.AddClump({.template_index = small, .position = Vector3d(i, j, 0) * (2 * r + gap)});
+    }
+  }
+  scene.Step(0);  // the step, from the bed's spheres
+  const double dt = scene.time_step();
+  // Fast enough that 50 steps' travel (what a share is sized for) is twice the boulder's cap.
+  const double fast_share = 0.25 * 0.008;  // kFastSkinOfReach of the boulder's radius
+  const double speed = 2.0 * fast_share / (50.0 * dt);
+  scene.AddClump({.template_index = large,
+                  .position = Vector3d(0, 0, 0.05),
+                  .velocity = Vector3d(speed, 0, 0)});
+  const int steps = 1000;
+  scene.Step(steps);
+  const double travelled = speed * dt * steps;
+  const double one_skin_share = 0.5 * 0.4 * r;  // half the largest skin, 0.4 mm
+  // One skin for all would rebuild every time the boulder crossed 0.4 mm: 200 times.
+  ASSERT_GT(travelled / one_skin_share, 150.0);
+  // The first build, the second that measures the boulder's speed, one for each share after.
+  EXPECT_LE(scene.statistics().neighbor_rebuilds, travelled / fast_share + 3);
+  // The bed's 0.1 mm gaps lie outside its spheres' shares together (0.04 mm each).
+  EXPECT_EQ(scene.statistics().candidate_pairs, 0);
+  EXPECT_EQ(scene.statistics().active_contacts, 0);
+}
+
 TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
   // 2000 dumbbells, 4000 spheres: above the size where the loops run in parallel.
   auto run = [](int threads) {
@@ -529,7 +571,7 @@ TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
 }
 
 // The skin decides which pairs are listed, never which touch nor the order their forces are
-// added in: each build picks its own skin (NextSkin), so the results must not depend on it. Two
+// added in: each build picks its own skins (ChooseSkins), so the results must not depend on it. Two
 // skins 40 times apart give other lists and rebuild counts and the same positions to the bit.
 TEST(Determinism, TheSkinChangesTheListNotTheResult) {
   auto run = [](double skin_fraction) {
