@@ -510,7 +510,7 @@ TEST(NeighborList, AFastClumpRebuildsForItsOwnShareOfTheSkinNotTheBeds) {
   SceneOptions o;
   o.gravity_m_s2 = Vector3d::Zero();
   o.local_damping = 0.0;
-  o.skin_fraction = 0.4;  // the largest pair skin: 0.8 mm for the bed's 2 mm spheres
+  o.skin_fraction = 0.4;       // the largest pair skin: 0.8 mm for the bed's 2 mm spheres
   o.contact.kn_N_per_m = 1e3;  // soft: a long step, so the boulder's speed stays modest
   o.contact.ks_N_per_m = 1e3;
   Scene scene(o);
