@@ -107,8 +107,11 @@ void Scene::Impl::ComputeContacts() {
   const int np = static_cast<int>(p_a.size());
   // The scatter saves the gather, but runs on one thread: with threads to share the pairs it
   // pays only for a small list (a settled 442-clump bed's 1,970 pairs took 65 % of its step
-  // on one thread where the shared loop took 38 %).
-  scatter = np <= (omp_get_max_threads() > 1 ? kScatterMaxShared : kParallelMin);
+  // on one thread where the shared loop took 38 %). On one thread it is always the cheaper: the
+  // gather read each pair's result a second time, and a clump's pairs as sphere b lie anywhere
+  // in the list (the random bed of single spheres, 1 thread: 2.22e6 sphere-steps/s against
+  // 1.76e6, medians of five runs of each build, interleaved).
+  scatter = omp_get_max_threads() == 1 || np <= kScatterMaxShared;
   if (scatter) {
     const std::size_t nc = c_pos.size();
     c_force.resize(nc);
