@@ -18,6 +18,7 @@
 
 #include "../test_support.h"
 #include "pebbledem/solver/contact_law.h"
+#include "rigid_rotation.h"
 #include "scene_fixtures.h"
 
 namespace pebbledem::solver {
@@ -301,6 +302,42 @@ TEST(FreeRotation, AsymmetricClumpConservesEnergyAndAngularMomentum) {
   // Tolerance 1e-6 relative over 1e5 steps (the issue's).
   EXPECT_LT(worst_e, 1e-6);
   EXPECT_LT(worst_l, 1e-6);
+}
+
+TEST(FreeRotation, OneStepIsTheTextbookSplittingOfAngleAxisTurns) {
+  // The second method: the splitting written as the paper states it, each sub-step an
+  // Eigen::AngleAxisd turn (libm's sine and cosine) applied to q and, conjugated, to the
+  // body-frame momentum. Turns of 1e-9 to 0.3 rad a step, across the series' 1e-3 bound.
+  const auto reference =
+      [](Eigen::Quaterniond q, const Vector3d& l, const Vector3d& inertia, double h) {
+        Vector3d l_body = q.conjugate() * l;
+        for (const auto& [axis, tau] :
+             {std::pair{0, 0.5 * h}, {1, 0.5 * h}, {2, h}, {1, 0.5 * h}, {0, 0.5 * h}}) {
+          const Eigen::Quaterniond dq(
+              Eigen::AngleAxisd(tau * l_body[axis] / inertia[axis], Vector3d::Unit(axis)));
+          q = q * dq;
+          l_body = dq.conjugate() * l_body;
+        }
+        return q.normalized();
+      };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Vector3d inertia(1.0, 2.0, 3.0);
+  for (double turn : {1e-9, 1e-6, 9e-4, 1.1e-3, 1e-2, 0.3}) {
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Quaterniond q0 =
+          Eigen::Quaterniond(unit(rng), unit(rng), unit(rng), unit(rng)).normalized();
+      const Vector3d l = Vector3d(unit(rng), unit(rng), unit(rng)).normalized() * turn;
+      Eigen::Quaterniond q = q0;
+      internal::RotateFreeBody(q, l, inertia, 1.0);
+      const Eigen::Quaterniond expected = reference(q0, l, inertia, 1.0);
+      // The same rotation (q and -q are one) to rounding: 1e-15 of a unit quaternion.
+      EXPECT_LT(std::min((q.coeffs() - expected.coeffs()).norm(),
+                         (q.coeffs() + expected.coeffs()).norm()),
+                1e-15)
+          << "turn " << turn;
+    }
+  }
 }
 
 // Spins a clump about body axis `axis` with a small perturbation; returns the smallest ratio of
