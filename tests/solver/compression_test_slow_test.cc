@@ -250,16 +250,18 @@ TEST(CompressionTest, APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheS
   o.final_strain_percent = 3.0;
   o.checkpoints_percent = {0.0, 1.5, 3.0};
   o.record_every_percent = 0.05;
-  // Quasi-static on this soft bed: inertial number about 3e-4 (at 300 mm/min, 7.5e-4, the
-  // second half's mean pressure is 1.3 to 1.6 times higher: the curve depends on the speed).
+  // Quasi-static on this soft bed: inertial number 3e-4 to 7e-4 over the seeds, the lower
+  // where the specimen carries more (at 300 mm/min, 7.5e-4 on one specimen, the second half's
+  // mean pressure is 1.3 to 1.6 times higher: the curve depends on the speed).
   o.plate_speed_mm_per_min = 100.0;
-  std::vector<double> constant;
+  std::vector<double> constant, constant_inertial;
   std::vector<TempDir> runs(3);
   for (int k = 0; k < 3; ++k) {
     CompressionTestOptions seeded = o;
     seeded.seed = o.seed + static_cast<std::uint64_t>(k);
     const CompressionTestSummary s = CompressionTest(seeded, lib, runs[k].path()).Run();
     constant.push_back(SecondHalfPressure(runs[k].path(), o.final_strain_percent));
+    constant_inertial.push_back(s.inertial_number);
     std::cout << "[ seed " << seeded.seed << " ] constant: second-half pressure " << constant.back()
               << " kPa, inertial number " << s.inertial_number << ", " << s.steps << " steps\n";
   }
@@ -274,25 +276,35 @@ TEST(CompressionTest, APressedSpecimenGivesTheSameBitsAndTheQuasiStaticPlateTheS
   }
   {
     SCOPED_TRACE("the quasi-static plate");
+    // The specimen that carries the most (the lowest inertial number at the constant speed):
+    // which seed that is changes with the last bits of the engine's arithmetic (seed 11 gave
+    // 5.2 kPa until 2026-12-25 and 1.4 after the rotation's series), and the plate can go
+    // faster than the constant speed only where the bed is under its target.
+    const std::size_t k = static_cast<std::size_t>(
+        std::min_element(constant_inertial.begin(), constant_inertial.end()) -
+        constant_inertial.begin());
     CompressionTestOptions qs = o;
+    qs.seed = o.seed + k;
     qs.plate_control = PlateControl::kQuasiStatic;
     qs.plate_max_speed_mm_per_min = 20.0 * o.plate_speed_mm_per_min;
-    // Above the constant plate's 3.6e-4 (the default, 2.5e-4, is below it: the plate would keep
-    // the constant speed); on this small soft bed 5e-4 stays within the seeds' scatter.
-    qs.quasi_static_inertial_number = 5e-4;
+    // 1.5 times that specimen's own inertial number at the constant speed (the default,
+    // 2.5e-4, is below it: the plate would keep the constant speed), under the verdict's 1e-3.
+    qs.quasi_static_inertial_number = std::min(1.5 * constant_inertial[k], 8e-4);
     TempDir fast;
     const CompressionTestSummary s =
-        CompressionTest::FromSpecimen(qs, lib, specimen, fast.path()).Run();
+        CompressionTest::FromSpecimen(
+            qs, lib, CompressionTest::SpecimenFolder(runs[k].path()), fast.path())
+            .Run();
     const double p = SecondHalfPressure(fast.path(), o.final_strain_percent);
     const auto rows = ReadCsv(fast / "pressure_strain.csv");
     const double steps = rows.back()[11];
-    const double constant_steps = ReadCsv(runs[0] / "pressure_strain.csv").back()[11];
+    const double constant_steps = ReadCsv(runs[k] / "pressure_strain.csv").back()[11];
     std::cout << "[ quasi-static ] second-half pressure " << p << " kPa, inertial number "
               << s.inertial_number << ", " << steps << " compression steps against "
               << constant_steps << "\n";
     const double scatter = *std::max_element(constant.begin(), constant.end()) -
                            *std::min_element(constant.begin(), constant.end());
-    EXPECT_LE(std::abs(p - constant[0]), scatter);
+    EXPECT_LE(std::abs(p - constant[k]), scatter);
     // Faster: fewer steps for the same strain, never slower than asked nor above the cap.
     EXPECT_LT(steps, 0.95 * constant_steps);
     for (const auto& r : rows) {
