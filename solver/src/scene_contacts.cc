@@ -12,7 +12,6 @@ namespace pebbledem::solver {
 using Eigen::Vector3d;
 using internal::ForEachChunk;
 using internal::kPairChunk;
-using internal::kParallelMin;
 using internal::kScatterMaxShared;
 using internal::WallGap;
 
