@@ -333,7 +333,6 @@ Scene Scene::ReadCheckpoint(const std::filesystem::path& file, const SceneOption
     m.p_overlap_fraction.push_back(r.GetFinite("contact overlap"));
     internal::PairResult out;
     out.force = r.GetFiniteVector("contact force");
-    out.norm = out.force.norm();
     out.point = r.GetFiniteVector("contact point");
     m.p_out.push_back(out);
   }

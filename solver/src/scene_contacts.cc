@@ -2,29 +2,107 @@
 // law's slot (contact_model.h).
 
 #include <algorithm>
+#include <limits>
 
 #include <omp.h>
 
+#include "pebbledem/core/check.h"
 #include "scene_impl.h"
 
 namespace pebbledem::solver {
 
 using Eigen::Vector3d;
-using internal::ForEachChunk;
-using internal::kPairChunk;
-using internal::kScatterMaxShared;
+using internal::kClumpChunk;
+using internal::kParallelMin;
 using internal::WallGap;
 
-// A pair that left contact: no force, and its shear spring forgotten.
-void Scene::Impl::Separate(int k) {
-  p_shear[k].setZero();
-  p_out[k].force.setZero();
-  p_out[k].norm = 0.0;
-  p_overlap_fraction[k] = 0.0;
+// The threads' shares of the step's work, after each rebuild (and when the number of threads
+// changes): contiguous runs of clump chunks, cut where each share holds about as much work (its
+// clumps, their listed spheres and the pairs it computes), and each share's pairs in pair order.
+// How the work is cut does not change a bit of the results, only who does it.
+void Scene::Impl::PartitionWork() {
+  const int nc = static_cast<int>(c_pos.size());
+  const int np = static_cast<int>(p_a.size());
+  const int chunks = (nc + kClumpChunk - 1) / kClumpChunk;
+  const int work = static_cast<int>(listed_spheres.size()) + 2 * np + nc;
+  share_max_threads = omp_get_max_threads();
+  share_threads = std::max(1, work > kParallelMin ? std::min(share_max_threads, chunks) : 1);
+  share_chunk.assign(static_cast<std::size_t>(share_threads) + 1, chunks);
+  share_chunk[0] = 0;
+  share_pairs.assign(static_cast<std::size_t>(share_threads > 1 ? share_threads : 0), {});
+  share_shear.assign(share_pairs.size(), {});
+  if (share_threads == 1) return;
+  PEBBLEDEM_CHECK(np <= std::numeric_limits<int>::max() / 4, "PartitionWork: too many pairs");
+  // Each chunk's work: a clump's step costs about as much as 25 of its pairs' (its rotation and
+  // sums), a listed sphere's placing about one; a pair counts for each of its clumps' chunks.
+  std::vector<double> chunk_work(static_cast<std::size_t>(chunks), 0.0);
+  const auto chunk_of_sphere = [&](int sphere) {
+    return static_cast<std::size_t>(s_clump[static_cast<std::size_t>(sphere)] / kClumpChunk);
+  };
+  for (int c = 0; c < nc; ++c) {
+    chunk_work[static_cast<std::size_t>(c / kClumpChunk)] +=
+        25.0 + (clump_listed_begin[static_cast<std::size_t>(c) + 1] -
+                clump_listed_begin[static_cast<std::size_t>(c)]);
+  }
+  for (int k = 0; k < np; ++k) {
+    chunk_work[chunk_of_sphere(p_a[k])] += 1.0;
+    if (p_b[k] >= 0) chunk_work[chunk_of_sphere(p_b[k])] += 1.0;
+  }
+  double total = 0.0;
+  for (double w : chunk_work) total += w;
+  double done = 0.0;
+  int share = 1;
+  for (int chunk = 0; chunk + 1 < chunks && share < share_threads; ++chunk) {
+    done += chunk_work[static_cast<std::size_t>(chunk)];
+    // The chunk that crosses a share's end goes with it, and every share gets a chunk.
+    if (done >= total * share / share_threads || chunks - (chunk + 1) <= share_threads - share) {
+      share_chunk[static_cast<std::size_t>(share++)] = chunk + 1;
+    }
+  }
+  std::vector<int> share_of_chunk(static_cast<std::size_t>(chunks));
+  for (int t = 0; t < share_threads; ++t) {
+    for (int chunk = share_chunk[static_cast<std::size_t>(t)];
+         chunk < share_chunk[static_cast<std::size_t>(t) + 1];
+         ++chunk) {
+      share_of_chunk[static_cast<std::size_t>(chunk)] = t;
+    }
+  }
+  for (int k = 0; k < np; ++k) {
+    const int ta = share_of_chunk[chunk_of_sphere(p_a[k])];
+    const int tb = p_b[k] >= 0 ? share_of_chunk[chunk_of_sphere(p_b[k])] : ta;
+    if (ta == tb) {
+      share_pairs[static_cast<std::size_t>(ta)].push_back(4 * k + kPairOwn);
+    } else {
+      share_pairs[static_cast<std::size_t>(ta)].push_back(4 * k + kPairOwnA);
+      share_pairs[static_cast<std::size_t>(tb)].push_back(4 * k + kPairOwnB);
+    }
+  }
+  for (int t = 0; t < share_threads; ++t) {
+    for (const int entry : share_pairs[static_cast<std::size_t>(t)]) {
+      if ((entry & 3) == kPairOwnA) {
+        share_shear[static_cast<std::size_t>(t)].push_back({Vector3d::Zero(), entry >> 2});
+      }
+    }
+  }
 }
 
-// The contact force of candidate pair k at the current positions.
-void Scene::Impl::ContactPair(int k, ContactSums& sums) {
+// The contact force of candidate pair k at the current positions, added to the clumps of this
+// share: both (kPairOwn), sphere a's (kPairOwnA) or sphere b's (kPairOwnB). `shear` holds the
+// pair's shear spring and takes the new one; a kPairOwnB pair only reads the pair's state (the
+// share of sphere a's clump writes it), and adds nothing to `sums`.
+template <int kKind>
+void Scene::Impl::ContactPair(int k, Vector3d& shear, ContactSums& sums) {
+  constexpr bool kKeeps = kKind != kPairOwnB;
+  // A pair that left contact: no force, and its shear spring forgotten.
+  const auto separate = [&] {
+    if constexpr (kKeeps) {
+      if (p_overlap_fraction[k] != 0.0) {
+        shear.setZero();
+        p_out[k].force.setZero();
+        p_overlap_fraction[k] = 0.0;
+      }
+    }
+  };
   const int a = p_a[k];
   const int b = p_b[k];
   const int ca = s_clump[a];
@@ -42,13 +120,13 @@ void Scene::Impl::ContactPair(int k, ContactSums& sums) {
     // leaves the exact test below to decide the pairs at contact).
     const double touch = ra + s_radius[b];
     if (d.squaredNorm() > touch * touch * (1.0 + 1e-9)) {
-      if (p_overlap_fraction[k] != 0.0) Separate(k);
+      separate();
       return;
     }
     const double dist = d.norm();
     contact.overlap = ra + s_radius[b] - dist;
     if (contact.overlap <= 0.0) {
-      if (p_overlap_fraction[k] != 0.0) Separate(k);
+      separate();
       return;
     }
     contact.normal = d / dist;
@@ -57,11 +135,11 @@ void Scene::Impl::ContactPair(int k, ContactSums& sums) {
     contact.radius_b = s_radius[b];
     r_min = std::min(ra, s_radius[b]);
   } else {
-    const Wall& w = walls[static_cast<std::size_t>(-1 - b)];
+    const internal::Wall& w = walls[static_cast<std::size_t>(-1 - b)];
     const WallGap gap = GapToWall(w, pa);
     contact.overlap = ra - gap.distance;
     if (contact.overlap <= 0.0) {
-      if (p_overlap_fraction[k] != 0.0) Separate(k);
+      separate();
       return;
     }
     contact.normal = gap.normal;
@@ -74,53 +152,106 @@ void Scene::Impl::ContactPair(int k, ContactSums& sums) {
   const Vector3d v_a_at_point = c_vel[ca] + c_omega[ca].cross(point - c_pos[ca]);
   if (cb >= 0) v_b_at_point = c_vel[cb] + c_omega[cb].cross(point - c_pos[cb]);
   contact.v_rel = v_a_at_point - v_b_at_point;
-  const internal::ContactForce f = internal::EvaluateContact(*contact_law, contact, dt, p_shear[k]);
-  p_shear[k] = f.shear;
-  p_out[k].force = f.force_on_a;
-  p_out[k].norm = f.force_on_a.norm();
-  p_out[k].point = point;
-  if (scatter) {
-    c_force[ca] += f.force_on_a;
-    c_torque[ca] += (point - c_pos[ca]).cross(f.force_on_a);
-    c_force_norm_sum[ca] += p_out[k].norm;
+  const internal::ContactForce f = internal::EvaluateContact(*contact_law, contact, dt, shear);
+  if constexpr (kKind != kPairOwnA) {
     if (cb >= 0) {
       const Vector3d on_b = -f.force_on_a;
       c_force[cb] += on_b;
       c_torque[cb] += (point - c_pos[cb]).cross(on_b);
     }
   }
-  const double fraction = contact.overlap / r_min;
-  p_overlap_fraction[k] = fraction;
-  sums.max_overlap = std::max(sums.max_overlap, fraction);
-  sums.elastic += f.elastic_energy;
-  sums.friction += f.dissipated_friction;
-  sums.viscous += f.dissipated_viscous;
-  ++sums.active;
+  if constexpr (kKeeps) {
+    shear = f.shear;
+    p_out[k].force = f.force_on_a;
+    p_out[k].point = point;
+    c_force[ca] += f.force_on_a;
+    c_torque[ca] += (point - c_pos[ca]).cross(f.force_on_a);
+    c_force_norm_sum[ca] += f.force_on_a.norm();
+    const double fraction = contact.overlap / r_min;
+    p_overlap_fraction[k] = fraction;
+    sums.max_overlap = std::max(sums.max_overlap, fraction);
+    sums.elastic += f.elastic_energy;
+    sums.friction += f.dissipated_friction;
+    sums.viscous += f.dissipated_viscous;
+    ++sums.active;
+  }
 }
 
-// Contact forces at the current positions. Pairs go in fixed chunks and the chunks' sums are
-// added in chunk order, so the totals are the same bits for any thread count. (A dynamic
-// schedule of the chunks measured no faster: each thread loses the cache affinity between the
-// pairs it computes and the clumps it then moves.)
-void Scene::Impl::ComputeContacts() {
-  const int np = static_cast<int>(p_a.size());
-  // The scatter saves the gather, but runs on one thread: with threads to share the pairs it
-  // pays only for a small list (a settled 442-clump bed's 1,970 pairs took 65 % of its step
-  // on one thread where the shared loop took 38 %). On one thread it is always the cheaper: the
-  // gather read each pair's result a second time, and a clump's pairs as sphere b lie anywhere
-  // in the list (the random bed of single spheres, 1 thread: 2.22e6 sphere-steps/s against
-  // 1.76e6, medians of five runs of each build, interleaved).
-  scatter = omp_get_max_threads() == 1 || np <= kScatterMaxShared;
-  if (scatter) {
-    const std::size_t nc = c_pos.size();
-    c_force.resize(nc);
-    c_torque.assign(nc, Vector3d::Zero());
-    c_force_norm_sum.assign(nc, 0.0);
-    for (std::size_t c = 0; c < nc; ++c) c_force[c] = c_mass[c] * options.gravity_m_s2;
+// One share's pairs, in pair order. Its clumps' sums start from gravity; each pair's energies
+// go to the partial sums of its sphere a's chunk (the pairs are sorted by sphere a, and the
+// spheres by clump, so the chunks come in order), which only this share writes.
+void Scene::Impl::ComputeShare(int share) {
+  const std::size_t t = static_cast<std::size_t>(share);
+  const int c_begin = share_chunk[t] * kClumpChunk;
+  const int c_end = std::min(static_cast<int>(c_pos.size()), share_chunk[t + 1] * kClumpChunk);
+  for (int c = c_begin; c < c_end; ++c) {
+    c_force[c] = c_mass[c] * options.gravity_m_s2;
+    c_torque[c].setZero();
+    c_force_norm_sum[c] = 0.0;
   }
-  ForEachChunk(np, kPairChunk, !scatter, contact_sums, [this](int k, ContactSums& sums) {
-    ContactPair(k, sums);
-  });
+  ContactSums sums;
+  int chunk = -1;
+  const auto to_chunk = [&](int k) {
+    const int chunk_k = s_clump[p_a[k]] / kClumpChunk;
+    PEBBLEDEM_DCHECK(chunk_k >= chunk, "the candidate pairs are sorted by sphere a");
+    if (chunk_k != chunk) {
+      if (chunk >= 0) contact_sums[static_cast<std::size_t>(chunk)] = sums;
+      chunk = chunk_k;
+      sums = ContactSums{};
+    }
+  };
+  if (share_threads == 1) {
+    const int np = static_cast<int>(p_a.size());
+    for (int k = 0; k < np; ++k) {
+      to_chunk(k);
+      ContactPair<kPairOwn>(k, p_shear[k], sums);
+    }
+  } else {
+    std::vector<BoundaryShear>& new_shear = share_shear[t];
+    std::size_t next_shear = 0;
+    for (const int entry : share_pairs[t]) {
+      const int k = entry >> 2;
+      switch (entry & 3) {
+        case kPairOwn:
+          to_chunk(k);
+          ContactPair<kPairOwn>(k, p_shear[k], sums);
+          break;
+        case kPairOwnA: {
+          to_chunk(k);
+          Vector3d& shear = new_shear[next_shear++].shear;
+          shear = p_shear[k];
+          ContactPair<kPairOwnA>(k, shear, sums);
+          break;
+        }
+        default: {
+          Vector3d shear = p_shear[k];
+          ContactPair<kPairOwnB>(k, shear, sums);
+          break;
+        }
+      }
+    }
+  }
+  if (chunk >= 0) contact_sums[static_cast<std::size_t>(chunk)] = sums;
+}
+
+// Contact forces at the current positions, each share on a thread of its own (PartitionWork).
+// The sums' order does not depend on the shares, so the results are the same bits for any
+// number of threads. (The pairs as one list cut among the threads, each clump then gathering its
+// pairs' forces, took about half of a settled clump bed's step in that gather: a clump's pairs
+// as sphere b lie anywhere in the list.)
+void Scene::Impl::ComputeContacts() {
+  const std::size_t nc = c_pos.size();
+  c_force.resize(nc);
+  c_torque.resize(nc);
+  c_force_norm_sum.resize(nc);
+  contact_sums.assign((nc + kClumpChunk - 1) / kClumpChunk, ContactSums{});
+  if (share_max_threads != omp_get_max_threads()) PartitionWork();
+  const int shares = share_threads;
+#pragma omp parallel num_threads(shares) if (shares > 1)
+  {
+    // However many threads the runtime gives, every share is computed once.
+    for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) ComputeShare(t);
+  }
   ContactSums total;
   for (const ContactSums& part : contact_sums) {
     total.elastic += part.elastic;

@@ -4,8 +4,9 @@
 //   scene.cc             templates, clumps, the step's driver, accessors, state CSV
 //   scene_walls.cc       planes and boxes: adding, moving, removing, their loads
 //   scene_neighbors.cc   the Verlet list: sphere placement, skin, rebuilds, shear-history merge
-//   scene_contacts.cc    the contact forces (the law behind contact_model.h's slot)
-//   scene_motion.cc      sums per clump, local damping, leapfrog and free-body rotation, time step
+//   scene_contacts.cc    the threads' shares of a step; the contact forces and each clump's sums
+//                        (the law behind contact_model.h's slot)
+//   scene_motion.cc      local damping, leapfrog and free-body rotation, time step
 //   scene_safety.cc      the last good state, and the checks that go back to it
 //   scene_checkpoint.cc  restart files
 // Private to the solver library.
@@ -120,42 +121,21 @@ void EraseMarked(std::vector<T>& v, const std::vector<char>& gone) {
 // Below this many items of work (spheres, pairs, a clump's contacts) a loop runs on one thread:
 // starting a parallel region costs more than the work of a small scene.
 constexpr int kParallelMin = 2048;
-// Items per chunk of the parallel loops over pairs and over clumps. A chunk is the unit the
-// threads share, so a scene needs several per thread: with 1024 clumps a chunk, a bed of 474
+// Clumps per chunk: the unit of the threads' shares of a step (PartitionWork) and of the partial
+// sums added in chunk order. A share needs several: with 1024 clumps a chunk, a bed of 474
 // clumps moved on one thread while the other waited (a third of a two-thread run's time was
-// libgomp's spin, perf). A clump's step costs about 25 pairs' (its rotation, gather, spheres).
-constexpr int kPairChunk = 128;
+// libgomp's spin, perf).
 constexpr int kClumpChunk = 16;
-// The most pairs the contact loop scatters on one thread when there are threads to share them.
-constexpr int kScatterMaxShared = 512;
 // Steps each clump's and wall's share of the Verlet skin is chosen to last (ChooseSkins).
 constexpr double kSkinSteps = 50.0;
 // The largest share of the skin a fast clump may take, of its own bounding radius (ChooseSkins).
 constexpr double kFastSkinOfReach = 0.25;
 
-// Calls item(i, sums) for every i in [0, n), in fixed chunks of `chunk` items shared among the
-// threads where `parallel`, each chunk summing into its own Sums; `partial` gets the chunk sums
-// in chunk order, so a total added from it is the same bits for any thread count.
-template <typename Sums, typename Item>
-void ForEachChunk(int n, int chunk, bool parallel, std::vector<Sums>& partial, Item&& item) {
-  const int chunks = (n + chunk - 1) / chunk;
-  partial.assign(static_cast<std::size_t>(chunks), Sums{});
-#pragma omp parallel for schedule(static) if (parallel && chunks > 1)
-  for (int c = 0; c < chunks; ++c) {
-    Sums sums;  // summed locally and stored once: neighbouring chunks share cache lines
-    const int end = std::min(n, (c + 1) * chunk);
-    for (int i = c * chunk; i < end; ++i) item(i, sums);
-    partial[static_cast<std::size_t>(c)] = sums;
-  }
-}
-
-// One candidate pair's result of this step in one place. The motion's gather reads all three
-// for each pair in contact, and the pairs of a clump's spheres as b lie anywhere in the list: as
-// three arrays each was a cache miss of its own.
+// One candidate pair's result of this step in one place, as a clump's step and the wall loads
+// read it.
 struct PairResult {
   Vector3d force = Vector3d::Zero();  // on sphere a
   Vector3d point = Vector3d::Zero();  // the contact point
-  double norm = 0.0;                  // |force|, 0 if not in contact
 };
 
 }  // namespace pebbledem::solver::internal
@@ -203,17 +183,31 @@ struct Scene::Impl {
 
   // Verlet list of candidate contacts: a is a sphere, b a sphere (>= 0) or a wall (-1 - index).
   std::vector<int> p_a, p_b;
-  std::vector<Vector3d> p_shear;                         // history: shear spring force on a
-  std::vector<internal::PairResult> p_out;               // this step's force, point, magnitude
-  std::vector<double> p_overlap_fraction;                // this step, 0 if not in contact
-  std::vector<int> clump_contact_begin, clump_contacts;  // CSR: 2 * pair + (clump is b)
-  std::vector<int> wall_pairs;                           // pairs whose b is a wall
-  // A small scene's contact loop runs on one thread and adds each force to its clumps as it
-  // goes, in pair order: the same sums, in the same order, as the per-clump gather of a large
-  // scene's parallel loop, without visiting the candidates that are not in contact.
-  bool scatter = false;
-  std::vector<Vector3d> c_force, c_torque;  // this step's, on each clump (scatter only)
-  std::vector<double> c_force_norm_sum;     // of its contacts as sphere a (scatter only)
+  std::vector<Vector3d> p_shear;            // history: shear spring force on a
+  std::vector<internal::PairResult> p_out;  // this step's force and point
+  std::vector<double> p_overlap_fraction;   // this step, 0 if not in contact
+  std::vector<int> wall_pairs;              // pairs whose b is a wall
+  // This step's sums on each clump, added by the contact loop in pair order: gravity and the
+  // contact forces, their moments, and the magnitudes of its contacts as sphere a's clump.
+  std::vector<Vector3d> c_force, c_torque;
+  std::vector<double> c_force_norm_sum;
+  // The threads' shares of a step (PartitionWork). Share t moves the clumps of the chunks
+  // [share_chunk[t], share_chunk[t + 1]) and computes, in pair order, every pair one of whose
+  // clumps is its own, adding each force to its own clumps only: a clump's sums are in pair
+  // order on any number of threads, so the same bits, and no clump is written by two threads.
+  // A pair between two shares is computed by both (each half the work of the pair); the share
+  // of sphere a's clump keeps its results, its new shear spring in share_shear until the other
+  // has read the old one.
+  enum PairKind : int { kPairOwn = 0, kPairOwnA = 1, kPairOwnB = 2 };
+  struct BoundaryShear {
+    Vector3d shear;
+    int pair;
+  };
+  int share_threads = 1;
+  int share_max_threads = 0;                  // omp_get_max_threads() when cut
+  std::vector<int> share_chunk;               // share_threads + 1 chunk indices
+  std::vector<std::vector<int>> share_pairs;  // per share: 4 * pair + PairKind (> 1 share)
+  std::vector<std::vector<BoundaryShear>> share_shear;  // per share: its kPairOwnA pairs' new shear
   std::vector<int> clump_listed_begin, listed_spheres;  // CSR: each clump's spheres in the list
   std::vector<Vector3d> c_pos_at_build;                 // each clump at the last build
   std::vector<Quaterniond> c_q_at_build;
@@ -271,8 +265,10 @@ struct Scene::Impl {
   void RebuildNeighbors();
 
   // scene_contacts.cc
-  void Separate(int k);
-  void ContactPair(int k, ContactSums& sums);
+  void PartitionWork();
+  template <int kKind>
+  void ContactPair(int k, Vector3d& shear, ContactSums& sums);
+  void ComputeShare(int share);
   void ComputeContacts();
 
   // scene_motion.cc

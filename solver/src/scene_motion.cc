@@ -1,11 +1,12 @@
-// Motion: each clump's force and moment summed in a fixed order, PFC local damping, leapfrog
-// translation and free-body rotation; the critical time step.
+// Motion: from each clump's force and moment (summed by the contact loop in pair order), PFC
+// local damping, leapfrog translation and free-body rotation; the critical time step.
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "pebbledem/solver/contact_law.h"
 #include "rigid_rotation.h"
@@ -14,42 +15,19 @@
 namespace pebbledem::solver {
 
 using Eigen::Vector3d;
-using internal::ForEachChunk;
 using internal::kClumpChunk;
-using internal::kParallelMin;
 using internal::Sign;
 
-// Clump c over one step: sums its contacts, applies gravity and local damping, advances
+// Clump c over one step: takes its sums, applies local damping, advances
 // velocity and position (leapfrog) and orientation (free-body splitting), places its spheres.
 void Scene::Impl::MoveClump(
     int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums) {
-  Vector3d force, torque;
-  // Each contact's magnitude once, by the clump of its sphere a: summed in clump order, so
-  // the mean contact force does not depend on the neighbour list's history.
-  double contact_force = 0.0;
-  if (scatter) {
-    force = c_force[c];
-    torque = c_torque[c];
-    contact_force = c_force_norm_sum[c];
-  } else {
-    force = c_mass[c] * g;
-    torque = Vector3d::Zero();
-    for (int e = clump_contact_begin[static_cast<std::size_t>(c)];
-         e < clump_contact_begin[static_cast<std::size_t>(c) + 1];
-         ++e) {
-      const int entry = clump_contacts[static_cast<std::size_t>(e)];
-      const std::size_t k = static_cast<std::size_t>(entry >> 1);
-      // Most listed pairs are not in contact (85 % on a settled bed): their force is zero and
-      // adds nothing, so the one load of its magnitude skips them (a well-predicted branch).
-      const double magnitude = p_out[k].norm;
-      if (magnitude == 0.0) continue;
-      // +1 for the pair's sphere a, -1 for its sphere b (no branch: that pattern is random).
-      const Vector3d f = static_cast<double>(1 - 2 * (entry & 1)) * p_out[k].force;
-      contact_force += static_cast<double>(1 - (entry & 1)) * magnitude;
-      force += f;
-      torque += (p_out[k].point - c_pos[c]).cross(f);
-    }
-  }
+  // Its sums, added by the contact loop in pair order. Each contact's magnitude once, by the
+  // clump of its sphere a: summed in clump order, so the mean contact force does not depend on
+  // the neighbour list's history.
+  const Vector3d force = c_force[c];
+  const Vector3d torque = c_torque[c];
+  const double contact_force = c_force_norm_sum[c];
   sums.contact_force += contact_force;
   sums.unbalanced += force.norm();
   // PFC local damping, component by component, against the half-step velocity.
@@ -89,19 +67,36 @@ void Scene::Impl::MoveClump(
   if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
 }
 
-// Every clump over one step, in fixed chunks summed in order (as ComputeContacts), then the
-// walls.
+// Every clump over one step, each share of the contact loop moving its own clumps
+// (PartitionWork) in chunks summed in order (as ComputeContacts), then the walls.
 void Scene::Impl::Integrate() {
   const int nc = static_cast<int>(c_pos.size());
   const bool track_sphere_orientation = options.track_sphere_orientation;
   const double alpha = options.local_damping;
   const Vector3d g = options.gravity_m_s2;
-  // A step's work on the clumps: their listed spheres and their contact entries (shared
-  // among threads only from two chunks of clumps on).
-  const int work = static_cast<int>(listed_spheres.size() + clump_contacts.size()) + nc;
-  ForEachChunk(nc, kClumpChunk, work > kParallelMin, motion_sums, [&](int c, MotionSums& sums) {
-    MoveClump(c, alpha, g, track_sphere_orientation, sums);
-  });
+  motion_sums.assign(static_cast<std::size_t>((nc + kClumpChunk - 1) / kClumpChunk), MotionSums{});
+  const int shares = share_threads;
+#pragma omp parallel num_threads(shares) if (shares > 1)
+  {
+    for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) {
+      const std::size_t share = static_cast<std::size_t>(t);
+      // The new shear springs of the pairs this share kept; the other shares have read the
+      // old ones.
+      if (share < share_shear.size()) {
+        for (const BoundaryShear& s : share_shear[share]) {
+          p_shear[static_cast<std::size_t>(s.pair)] = s.shear;
+        }
+      }
+      for (int chunk = share_chunk[share]; chunk < share_chunk[share + 1]; ++chunk) {
+        MotionSums sums;  // summed locally and stored once: neighbouring chunks share cache lines
+        const int end = std::min(nc, (chunk + 1) * kClumpChunk);
+        for (int c = chunk * kClumpChunk; c < end; ++c) {
+          MoveClump(c, alpha, g, track_sphere_orientation, sums);
+        }
+        motion_sums[static_cast<std::size_t>(chunk)] = sums;
+      }
+    }
+  }
   MotionSums total;
   for (const MotionSums& part : motion_sums) {
     total.kin_t += part.kin_t;

@@ -2,7 +2,6 @@
 // neighbour grid, and the shear history carried from one list to the next.
 
 #include <algorithm>
-#include <numeric>
 #include <utility>
 
 #include <omp.h>
@@ -189,28 +188,9 @@ void Scene::Impl::RebuildNeighbors() {
   p_overlap_fraction = std::move(overlap);
   p_out.assign(p_a.size(), internal::PairResult{});
 
-  // Per-clump contact lists (CSR), in pair order, so each clump sums in a fixed order.
-  clump_contact_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
   wall_pairs.clear();
   for (std::size_t k = 0; k < p_a.size(); ++k) {
-    ++clump_contact_begin[static_cast<std::size_t>(s_clump[p_a[k]]) + 1];
-    if (p_b[k] >= 0) {
-      ++clump_contact_begin[static_cast<std::size_t>(s_clump[p_b[k]]) + 1];
-    } else {
-      wall_pairs.push_back(static_cast<int>(k));
-    }
-  }
-  std::partial_sum(
-      clump_contact_begin.begin(), clump_contact_begin.end(), clump_contact_begin.begin());
-  clump_contacts.assign(static_cast<std::size_t>(clump_contact_begin.back()), 0);
-  std::vector<int> fill(clump_contact_begin.begin(), clump_contact_begin.end() - 1);
-  for (std::size_t k = 0; k < p_a.size(); ++k) {
-    clump_contacts[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_clump[p_a[k]])]++)] =
-        2 * static_cast<int>(k);
-    if (p_b[k] >= 0) {
-      clump_contacts[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_clump[p_b[k]])]++)] =
-          2 * static_cast<int>(k) + 1;
-    }
+    if (p_b[k] < 0) wall_pairs.push_back(static_cast<int>(k));
   }
 
   // Each clump's spheres in the list (in sphere order), and where each clump is now.
@@ -234,6 +214,7 @@ void Scene::Impl::RebuildNeighbors() {
   steps_at_build = steps;
   max_skin_used = 0.0;
   for (Wall& w : walls) w.moved_since_build.setZero();
+  PartitionWork();
   needs_rebuild = false;
   ++stats.neighbor_rebuilds;
   stats.candidate_pairs = static_cast<std::int64_t>(p_a.size());

@@ -580,8 +580,14 @@ TEST(NeighborList, AFastClumpRebuildsForItsOwnShareOfTheSkinNotTheBeds) {
   EXPECT_EQ(scene.statistics().active_contacts, 0);
 }
 
-TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
-  // 2000 dumbbells, 4000 spheres: above the size where the loops run in parallel.
+TEST(Determinism, SameInputGivesBitIdenticalResultsForOneTwoAndThreeThreads) {
+  // 2000 dumbbells, 4000 spheres: above the size where the loops run in parallel. Each thread
+  // moves its own run of clumps and computes the pairs that touch them, a pair between two runs
+  // by both (PartitionWork): three threads cut the bed where two do not.
+  struct Result {
+    std::vector<Eigen::Vector4d> positions;  // centre and radius
+    EnergyReport energy;
+  };
   auto run = [](int threads) {
     omp_set_num_threads(threads);
     SceneOptions o;
@@ -594,16 +600,25 @@ TEST(Determinism, SameInputGivesBitIdenticalResultsForOneAndTwoThreads) {
       most_contacts = std::max(most_contacts, scene.statistics().active_contacts);
     }
     EXPECT_GT(most_contacts, 10);  // the run exercised contacts, not free flight alone
-    return scene.SpherePositions();
+    return Result{scene.SpherePositions(), scene.Energy()};
   };
-  const auto one = run(1);
-  const auto two = run(2);
-  const auto again = run(2);
+  const Result one = run(1);
+  const Result two = run(2);
+  const Result three = run(3);
+  const Result again = run(2);
   omp_set_num_threads(omp_get_num_procs());
-  ASSERT_EQ(one.size(), two.size());
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    EXPECT_EQ(one[i], two[i]) << i;
-    EXPECT_EQ(two[i], again[i]) << i;
+  ASSERT_EQ(one.positions.size(), two.positions.size());
+  for (std::size_t i = 0; i < one.positions.size(); ++i) {
+    EXPECT_EQ(one.positions[i], two.positions[i]) << i;
+    EXPECT_EQ(one.positions[i], three.positions[i]) << i;
+    EXPECT_EQ(two.positions[i], again.positions[i]) << i;
+  }
+  for (const Result* r : {&two, &three}) {
+    EXPECT_EQ(r->energy.elastic, one.energy.elastic);
+    EXPECT_EQ(r->energy.dissipated_friction, one.energy.dissipated_friction);
+    EXPECT_EQ(r->energy.dissipated_viscous, one.energy.dissipated_viscous);
+    EXPECT_EQ(r->energy.dissipated_local_damping, one.energy.dissipated_local_damping);
+    EXPECT_EQ(r->energy.kinetic_translational, one.energy.kinetic_translational);
   }
 }
 
