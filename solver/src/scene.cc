@@ -400,9 +400,7 @@ std::size_t Scene::MemoryBytes() const {
            bytes(m.c_half_skin) + bytes(m.clump_listed_begin) + bytes(m.listed_spheres) +
            bytes(m.s_radius) + bytes(m.s_clump);
   total += bytes(m.p_a) + bytes(m.p_b) + bytes(m.p_shear) + bytes(m.p_overlap_fraction) +
-           bytes(m.wall_pairs);
-  for (const auto& v : m.share_pairs) total += bytes(v);
-  for (const auto& v : m.share_shear) total += bytes(v);
+           bytes(m.wall_pairs) + bytes(m.c_gathers) + bytes(m.gather_begin) + bytes(m.gather_pairs);
   total += bytes(m.snapshot.pos) + bytes(m.snapshot.vel) + bytes(m.snapshot.ang_mom) +
            bytes(m.snapshot.q);
   total += m.grid.MemoryBytes();

@@ -18,8 +18,9 @@ using internal::WallGap;
 
 // The threads' shares of the step's work, after each rebuild (and when the number of threads
 // changes): contiguous runs of clump chunks, cut where each share holds about as much work (its
-// clumps, their listed spheres and the pairs it computes), and each share's pairs in pair order.
-// How the work is cut does not change a bit of the results, only who does it.
+// clumps, their listed spheres and the pairs it computes), and the clumps with a pair in another
+// share, whose sums their motion gathers. How the work is cut does not change a bit of the
+// results, only who does it.
 void Scene::Impl::PartitionWork() {
   const int nc = static_cast<int>(c_pos.size());
   const int np = static_cast<int>(p_a.size());
@@ -29,25 +30,26 @@ void Scene::Impl::PartitionWork() {
   share_threads = std::max(1, work > kParallelMin ? std::min(share_max_threads, chunks) : 1);
   share_chunk.assign(static_cast<std::size_t>(share_threads) + 1, chunks);
   share_chunk[0] = 0;
-  share_pairs.assign(static_cast<std::size_t>(share_threads > 1 ? share_threads : 0), {});
-  share_shear.assign(share_pairs.size(), {});
+  share_pair.assign(static_cast<std::size_t>(share_threads) + 1, np);
+  share_pair[0] = 0;
+  c_gathers.clear();  // on one thread, no clump gathers
+  gather_begin.clear();
+  gather_pairs.clear();
   if (share_threads == 1) return;
-  PEBBLEDEM_CHECK(np <= std::numeric_limits<int>::max() / 4, "PartitionWork: too many pairs");
-  // Each chunk's work: a clump's step costs about as much as 25 of its pairs' (its rotation and
-  // sums), a listed sphere's placing about one; a pair counts for each of its clumps' chunks.
-  std::vector<double> chunk_work(static_cast<std::size_t>(chunks), 0.0);
-  const auto chunk_of_sphere = [&](int sphere) {
+  c_gathers.assign(static_cast<std::size_t>(nc), 0);
+  PEBBLEDEM_CHECK(np <= std::numeric_limits<int>::max() / 2, "PartitionWork: too many pairs");
+  const auto clump_chunk = [&](int sphere) {
     return static_cast<std::size_t>(s_clump[static_cast<std::size_t>(sphere)] / kClumpChunk);
   };
+  // Each chunk's work: a clump's step costs about as much as 25 of its pairs' (its rotation and
+  // sums), a listed sphere's placing about one.
+  std::vector<double> chunk_work(static_cast<std::size_t>(chunks), 0.0);
   for (int c = 0; c < nc; ++c) {
     chunk_work[static_cast<std::size_t>(c / kClumpChunk)] +=
         25.0 + (clump_listed_begin[static_cast<std::size_t>(c) + 1] -
                 clump_listed_begin[static_cast<std::size_t>(c)]);
   }
-  for (int k = 0; k < np; ++k) {
-    chunk_work[chunk_of_sphere(p_a[k])] += 1.0;
-    if (p_b[k] >= 0) chunk_work[chunk_of_sphere(p_b[k])] += 1.0;
-  }
+  for (int k = 0; k < np; ++k) chunk_work[clump_chunk(p_a[k])] += 1.0;
   double total = 0.0;
   for (double w : chunk_work) total += w;
   double done = 0.0;
@@ -67,42 +69,62 @@ void Scene::Impl::PartitionWork() {
       share_of_chunk[static_cast<std::size_t>(chunk)] = t;
     }
   }
+  // Each share's pairs: those of its clumps as sphere a's, a run of the list sorted by sphere a.
+  for (int k = np; k-- > 0;) {
+    share_pair[static_cast<std::size_t>(share_of_chunk[clump_chunk(p_a[k])])] = k;
+  }
+  for (int t = share_threads; t-- > 1;) {
+    share_pair[static_cast<std::size_t>(t) - 1] = std::min(
+        share_pair[static_cast<std::size_t>(t) - 1], share_pair[static_cast<std::size_t>(t)]);
+  }
+  share_pair[0] = 0;
+  // The clumps with a pair across two shares, and their pairs in pair order.
   for (int k = 0; k < np; ++k) {
-    const int ta = share_of_chunk[chunk_of_sphere(p_a[k])];
-    const int tb = p_b[k] >= 0 ? share_of_chunk[chunk_of_sphere(p_b[k])] : ta;
-    if (ta == tb) {
-      share_pairs[static_cast<std::size_t>(ta)].push_back(4 * k + kPairOwn);
-    } else {
-      share_pairs[static_cast<std::size_t>(ta)].push_back(4 * k + kPairOwnA);
-      share_pairs[static_cast<std::size_t>(tb)].push_back(4 * k + kPairOwnB);
+    if (p_b[k] < 0) continue;
+    if (share_of_chunk[clump_chunk(p_a[k])] != share_of_chunk[clump_chunk(p_b[k])]) {
+      c_gathers[static_cast<std::size_t>(s_clump[p_a[k]])] = 1;
+      c_gathers[static_cast<std::size_t>(s_clump[p_b[k]])] = 1;
     }
   }
-  for (int t = 0; t < share_threads; ++t) {
-    for (const int entry : share_pairs[static_cast<std::size_t>(t)]) {
-      if ((entry & 3) == kPairOwnA) {
-        share_shear[static_cast<std::size_t>(t)].push_back({Vector3d::Zero(), entry >> 2});
+  gather_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
+  for (int k = 0; k < np; ++k) {
+    const int ca = s_clump[p_a[k]];
+    if (c_gathers[static_cast<std::size_t>(ca)]) ++gather_begin[static_cast<std::size_t>(ca) + 1];
+    if (p_b[k] >= 0) {
+      const int cb = s_clump[p_b[k]];
+      if (c_gathers[static_cast<std::size_t>(cb)]) ++gather_begin[static_cast<std::size_t>(cb) + 1];
+    }
+  }
+  for (int c = 0; c < nc; ++c) {
+    gather_begin[static_cast<std::size_t>(c) + 1] += gather_begin[static_cast<std::size_t>(c)];
+  }
+  gather_pairs.assign(static_cast<std::size_t>(gather_begin.back()), 0);
+  std::vector<int> fill(gather_begin.begin(), gather_begin.end() - 1);
+  for (int k = 0; k < np; ++k) {
+    const int ca = s_clump[p_a[k]];
+    if (c_gathers[static_cast<std::size_t>(ca)]) {
+      gather_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(ca)]++)] = 2 * k;
+    }
+    if (p_b[k] >= 0) {
+      const int cb = s_clump[p_b[k]];
+      if (c_gathers[static_cast<std::size_t>(cb)]) {
+        gather_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(cb)]++)] = 2 * k + 1;
       }
     }
   }
 }
 
-// The contact force of candidate pair k at the current positions, added to the clumps of this
-// share: both (kPairOwn), sphere a's (kPairOwnA) or sphere b's (kPairOwnB). `shear` holds the
-// pair's shear spring and takes the new one; a kPairOwnB pair only reads the pair's state (the
-// share of sphere a's clump writes it), and adds nothing to `sums`.
-template <int kKind>
-void Scene::Impl::ContactPair(int k, Vector3d& shear, ContactSums& sums) {
-  constexpr bool kKeeps = kKind != kPairOwnB;
-  // A pair that left contact: no force, and its shear spring forgotten.
-  const auto separate = [&] {
-    if constexpr (kKeeps) {
-      if (p_overlap_fraction[k] != 0.0) {
-        shear.setZero();
-        p_out[k].force.setZero();
-        p_overlap_fraction[k] = 0.0;
-      }
-    }
-  };
+// A pair that left contact: no force, and its shear spring forgotten.
+void Scene::Impl::Separate(int k) {
+  p_shear[k].setZero();
+  p_out[k].force.setZero();
+  p_overlap_fraction[k] = 0.0;
+}
+
+// The contact force of candidate pair k at the current positions, added to its clumps but those
+// whose sums are gathered (kMayGather: there are some).
+template <bool kMayGather>
+void Scene::Impl::ContactPair(int k, ContactSums& sums) {
   const int a = p_a[k];
   const int b = p_b[k];
   const int ca = s_clump[a];
@@ -120,13 +142,13 @@ void Scene::Impl::ContactPair(int k, Vector3d& shear, ContactSums& sums) {
     // leaves the exact test below to decide the pairs at contact).
     const double touch = ra + s_radius[b];
     if (d.squaredNorm() > touch * touch * (1.0 + 1e-9)) {
-      separate();
+      if (p_overlap_fraction[k] != 0.0) Separate(k);
       return;
     }
     const double dist = d.norm();
     contact.overlap = ra + s_radius[b] - dist;
     if (contact.overlap <= 0.0) {
-      separate();
+      if (p_overlap_fraction[k] != 0.0) Separate(k);
       return;
     }
     contact.normal = d / dist;
@@ -139,7 +161,7 @@ void Scene::Impl::ContactPair(int k, Vector3d& shear, ContactSums& sums) {
     const WallGap gap = GapToWall(w, pa);
     contact.overlap = ra - gap.distance;
     if (contact.overlap <= 0.0) {
-      separate();
+      if (p_overlap_fraction[k] != 0.0) Separate(k);
       return;
     }
     contact.normal = gap.normal;
@@ -152,29 +174,27 @@ void Scene::Impl::ContactPair(int k, Vector3d& shear, ContactSums& sums) {
   const Vector3d v_a_at_point = c_vel[ca] + c_omega[ca].cross(point - c_pos[ca]);
   if (cb >= 0) v_b_at_point = c_vel[cb] + c_omega[cb].cross(point - c_pos[cb]);
   contact.v_rel = v_a_at_point - v_b_at_point;
-  const internal::ContactForce f = internal::EvaluateContact(*contact_law, contact, dt, shear);
-  if constexpr (kKind != kPairOwnA) {
-    if (cb >= 0) {
-      const Vector3d on_b = -f.force_on_a;
-      c_force[cb] += on_b;
-      c_torque[cb] += (point - c_pos[cb]).cross(on_b);
-    }
-  }
-  if constexpr (kKeeps) {
-    shear = f.shear;
-    p_out[k].force = f.force_on_a;
-    p_out[k].point = point;
+  const internal::ContactForce f = internal::EvaluateContact(*contact_law, contact, dt, p_shear[k]);
+  p_shear[k] = f.shear;
+  p_out[k].force = f.force_on_a;
+  p_out[k].point = point;
+  if (!kMayGather || !c_gathers[static_cast<std::size_t>(ca)]) {
     c_force[ca] += f.force_on_a;
     c_torque[ca] += (point - c_pos[ca]).cross(f.force_on_a);
     c_force_norm_sum[ca] += f.force_on_a.norm();
-    const double fraction = contact.overlap / r_min;
-    p_overlap_fraction[k] = fraction;
-    sums.max_overlap = std::max(sums.max_overlap, fraction);
-    sums.elastic += f.elastic_energy;
-    sums.friction += f.dissipated_friction;
-    sums.viscous += f.dissipated_viscous;
-    ++sums.active;
   }
+  if (cb >= 0 && (!kMayGather || !c_gathers[static_cast<std::size_t>(cb)])) {
+    const Vector3d on_b = -f.force_on_a;
+    c_force[cb] += on_b;
+    c_torque[cb] += (point - c_pos[cb]).cross(on_b);
+  }
+  const double fraction = contact.overlap / r_min;
+  p_overlap_fraction[k] = fraction;
+  sums.max_overlap = std::max(sums.max_overlap, fraction);
+  sums.elastic += f.elastic_energy;
+  sums.friction += f.dissipated_friction;
+  sums.viscous += f.dissipated_viscous;
+  ++sums.active;
 }
 
 // One share's pairs, in pair order. Its clumps' sums start from gravity; each pair's energies
@@ -191,7 +211,8 @@ void Scene::Impl::ComputeShare(int share) {
   }
   ContactSums sums;
   int chunk = -1;
-  const auto to_chunk = [&](int k) {
+  const bool may_gather = share_threads > 1;
+  for (int k = share_pair[t]; k < share_pair[t + 1]; ++k) {
     const int chunk_k = s_clump[p_a[k]] / kClumpChunk;
     PEBBLEDEM_DCHECK(chunk_k >= chunk, "the candidate pairs are sorted by sphere a");
     if (chunk_k != chunk) {
@@ -199,36 +220,10 @@ void Scene::Impl::ComputeShare(int share) {
       chunk = chunk_k;
       sums = ContactSums{};
     }
-  };
-  if (share_threads == 1) {
-    const int np = static_cast<int>(p_a.size());
-    for (int k = 0; k < np; ++k) {
-      to_chunk(k);
-      ContactPair<kPairOwn>(k, p_shear[k], sums);
-    }
-  } else {
-    std::vector<BoundaryShear>& new_shear = share_shear[t];
-    std::size_t next_shear = 0;
-    for (const int entry : share_pairs[t]) {
-      const int k = entry >> 2;
-      switch (entry & 3) {
-        case kPairOwn:
-          to_chunk(k);
-          ContactPair<kPairOwn>(k, p_shear[k], sums);
-          break;
-        case kPairOwnA: {
-          to_chunk(k);
-          Vector3d& shear = new_shear[next_shear++].shear;
-          shear = p_shear[k];
-          ContactPair<kPairOwnA>(k, shear, sums);
-          break;
-        }
-        default: {
-          Vector3d shear = p_shear[k];
-          ContactPair<kPairOwnB>(k, shear, sums);
-          break;
-        }
-      }
+    if (may_gather) {
+      ContactPair<true>(k, sums);
+    } else {
+      ContactPair<false>(k, sums);
     }
   }
   if (chunk >= 0) contact_sums[static_cast<std::size_t>(chunk)] = sums;
@@ -236,9 +231,9 @@ void Scene::Impl::ComputeShare(int share) {
 
 // Contact forces at the current positions, each share on a thread of its own (PartitionWork).
 // The sums' order does not depend on the shares, so the results are the same bits for any
-// number of threads. (The pairs as one list cut among the threads, each clump then gathering its
-// pairs' forces, took about half of a settled clump bed's step in that gather: a clump's pairs
-// as sphere b lie anywhere in the list.)
+// number of threads. (The pairs as one list cut among the threads, every clump then gathering
+// its pairs' forces, took about half of a settled clump bed's step in that gather: a clump's
+// pairs as sphere b lie anywhere in the list.)
 void Scene::Impl::ComputeContacts() {
   const std::size_t nc = c_pos.size();
   c_force.resize(nc);

@@ -192,22 +192,17 @@ struct Scene::Impl {
   std::vector<Vector3d> c_force, c_torque;
   std::vector<double> c_force_norm_sum;
   // The threads' shares of a step (PartitionWork). Share t moves the clumps of the chunks
-  // [share_chunk[t], share_chunk[t + 1]) and computes, in pair order, every pair one of whose
-  // clumps is its own, adding each force to its own clumps only: a clump's sums are in pair
-  // order on any number of threads, so the same bits, and no clump is written by two threads.
-  // A pair between two shares is computed by both (each half the work of the pair); the share
-  // of sphere a's clump keeps its results, its new shear spring in share_shear until the other
-  // has read the old one.
-  enum PairKind : int { kPairOwn = 0, kPairOwnA = 1, kPairOwnB = 2 };
-  struct BoundaryShear {
-    Vector3d shear;
-    int pair;
-  };
+  // [share_chunk[t], share_chunk[t + 1]) and computes the pairs [share_pair[t],
+  // share_pair[t + 1]), those whose sphere a's clump it moves (the list is sorted by sphere a).
+  // The contact loop adds each force to its clumps as it goes, in pair order, except for a clump
+  // with a pair in another share: that clump's sums are gathered by its own share's motion from
+  // the pairs' results, in the same pair order. The same sums in the same order on any number of
+  // threads, so the same bits, and no clump is written by two threads.
   int share_threads = 1;
-  int share_max_threads = 0;                  // omp_get_max_threads() when cut
-  std::vector<int> share_chunk;               // share_threads + 1 chunk indices
-  std::vector<std::vector<int>> share_pairs;  // per share: 4 * pair + PairKind (> 1 share)
-  std::vector<std::vector<BoundaryShear>> share_shear;  // per share: its kPairOwnA pairs' new shear
+  int share_max_threads = 0;                    // omp_get_max_threads() when cut
+  std::vector<int> share_chunk, share_pair;     // share_threads + 1 chunk and pair indices
+  std::vector<char> c_gathers;                  // the clump has a pair in another share
+  std::vector<int> gather_begin, gather_pairs;  // CSR of those clumps' pairs: 2 pair + (is b)
   std::vector<int> clump_listed_begin, listed_spheres;  // CSR: each clump's spheres in the list
   std::vector<Vector3d> c_pos_at_build;                 // each clump at the last build
   std::vector<Quaterniond> c_q_at_build;
@@ -266,14 +261,16 @@ struct Scene::Impl {
 
   // scene_contacts.cc
   void PartitionWork();
-  template <int kKind>
-  void ContactPair(int k, Vector3d& shear, ContactSums& sums);
+  void Separate(int k);
+  template <bool kMayGather>
+  void ContactPair(int k, ContactSums& sums);
   void ComputeShare(int share);
   void ComputeContacts();
 
   // scene_motion.cc
   void MoveClump(
       int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums);
+  void GatherSums(int c, Vector3d& force, Vector3d& torque, double& contact_force) const;
   void Integrate();
 
   // scene_safety.cc

@@ -22,12 +22,16 @@ using internal::Sign;
 // velocity and position (leapfrog) and orientation (free-body splitting), places its spheres.
 void Scene::Impl::MoveClump(
     int c, double alpha, const Vector3d& g, bool track_sphere_orientation, MotionSums& sums) {
-  // Its sums, added by the contact loop in pair order. Each contact's magnitude once, by the
-  // clump of its sphere a: summed in clump order, so the mean contact force does not depend on
-  // the neighbour list's history.
-  const Vector3d force = c_force[c];
-  const Vector3d torque = c_torque[c];
-  const double contact_force = c_force_norm_sum[c];
+  // Its sums, added by the contact loop in pair order, or gathered here in the same order (a
+  // clump with a pair in another thread's share). Each contact's magnitude once, by the clump of
+  // its sphere a: summed in clump order, so the mean contact force does not depend on the
+  // neighbour list's history.
+  Vector3d force = c_force[c];
+  Vector3d torque = c_torque[c];
+  double contact_force = c_force_norm_sum[c];
+  if (!c_gathers.empty() && c_gathers[static_cast<std::size_t>(c)]) {
+    GatherSums(c, force, torque, contact_force);
+  }
   sums.contact_force += contact_force;
   sums.unbalanced += force.norm();
   // PFC local damping, component by component, against the half-step velocity.
@@ -67,6 +71,33 @@ void Scene::Impl::MoveClump(
   if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
 }
 
+// Clump c's sums from its pairs' results, in pair order, as the contact loop adds them: gravity,
+// then each pair in contact (+ for its sphere a, - for its sphere b).
+void Scene::Impl::GatherSums(int c,
+                             Vector3d& force,
+                             Vector3d& torque,
+                             double& contact_force) const {
+  force = c_mass[c] * options.gravity_m_s2;
+  torque = Vector3d::Zero();
+  contact_force = 0.0;
+  for (int e = gather_begin[static_cast<std::size_t>(c)];
+       e < gather_begin[static_cast<std::size_t>(c) + 1];
+       ++e) {
+    const int entry = gather_pairs[static_cast<std::size_t>(e)];
+    const std::size_t k = static_cast<std::size_t>(entry >> 1);
+    if (p_overlap_fraction[k] == 0.0) continue;
+    if (entry & 1) {
+      const Vector3d on_b = -p_out[k].force;
+      force += on_b;
+      torque += (p_out[k].point - c_pos[c]).cross(on_b);
+    } else {
+      force += p_out[k].force;
+      torque += (p_out[k].point - c_pos[c]).cross(p_out[k].force);
+      contact_force += p_out[k].force.norm();
+    }
+  }
+}
+
 // Every clump over one step, each share of the contact loop moving its own clumps
 // (PartitionWork) in chunks summed in order (as ComputeContacts), then the walls.
 void Scene::Impl::Integrate() {
@@ -80,13 +111,6 @@ void Scene::Impl::Integrate() {
   {
     for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) {
       const std::size_t share = static_cast<std::size_t>(t);
-      // The new shear springs of the pairs this share kept; the other shares have read the
-      // old ones.
-      if (share < share_shear.size()) {
-        for (const BoundaryShear& s : share_shear[share]) {
-          p_shear[static_cast<std::size_t>(s.pair)] = s.shear;
-        }
-      }
       for (int chunk = share_chunk[share]; chunk < share_chunk[share + 1]; ++chunk) {
         MotionSums sums;  // summed locally and stored once: neighbouring chunks share cache lines
         const int end = std::min(nc, (chunk + 1) * kClumpChunk);
