@@ -70,15 +70,13 @@ void Scene::Impl::PartitionWork() {
     }
   }
   // Each share's pairs: those of its clumps as sphere a's, a run of the list sorted by sphere a.
-  for (int k = np; k-- > 0;) {
-    share_pair[static_cast<std::size_t>(share_of_chunk[clump_chunk(p_a[k])])] = k;
+  int first = 0;
+  for (int t = 1; t < share_threads; ++t) {
+    const int first_clump = share_chunk[static_cast<std::size_t>(t)] * kClumpChunk;
+    while (first < np && s_clump[p_a[first]] < first_clump) ++first;
+    share_pair[static_cast<std::size_t>(t)] = first;
   }
-  for (int t = share_threads; t-- > 1;) {
-    share_pair[static_cast<std::size_t>(t) - 1] = std::min(
-        share_pair[static_cast<std::size_t>(t) - 1], share_pair[static_cast<std::size_t>(t)]);
-  }
-  share_pair[0] = 0;
-  // The clumps with a pair across two shares, and their pairs in pair order.
+  // The clumps with a pair across two shares, and their pairs in pair order (CSR).
   for (int k = 0; k < np; ++k) {
     if (p_b[k] < 0) continue;
     if (share_of_chunk[clump_chunk(p_a[k])] != share_of_chunk[clump_chunk(p_b[k])]) {
@@ -86,32 +84,26 @@ void Scene::Impl::PartitionWork() {
       c_gathers[static_cast<std::size_t>(s_clump[p_b[k]])] = 1;
     }
   }
-  gather_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
-  for (int k = 0; k < np; ++k) {
-    const int ca = s_clump[p_a[k]];
-    if (c_gathers[static_cast<std::size_t>(ca)]) ++gather_begin[static_cast<std::size_t>(ca) + 1];
-    if (p_b[k] >= 0) {
+  // Calls visit(clump, 2 k + (clump is b's)) for each gathering clump of each pair, in order.
+  const auto for_each_gathered = [&](auto&& visit) {
+    for (int k = 0; k < np; ++k) {
+      const int ca = s_clump[p_a[k]];
+      if (c_gathers[static_cast<std::size_t>(ca)]) visit(ca, 2 * k);
+      if (p_b[k] < 0) continue;
       const int cb = s_clump[p_b[k]];
-      if (c_gathers[static_cast<std::size_t>(cb)]) ++gather_begin[static_cast<std::size_t>(cb) + 1];
+      if (c_gathers[static_cast<std::size_t>(cb)]) visit(cb, 2 * k + 1);
     }
-  }
+  };
+  gather_begin.assign(static_cast<std::size_t>(nc) + 1, 0);
+  for_each_gathered([&](int c, int) { ++gather_begin[static_cast<std::size_t>(c) + 1]; });
   for (int c = 0; c < nc; ++c) {
     gather_begin[static_cast<std::size_t>(c) + 1] += gather_begin[static_cast<std::size_t>(c)];
   }
   gather_pairs.assign(static_cast<std::size_t>(gather_begin.back()), 0);
   std::vector<int> fill(gather_begin.begin(), gather_begin.end() - 1);
-  for (int k = 0; k < np; ++k) {
-    const int ca = s_clump[p_a[k]];
-    if (c_gathers[static_cast<std::size_t>(ca)]) {
-      gather_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(ca)]++)] = 2 * k;
-    }
-    if (p_b[k] >= 0) {
-      const int cb = s_clump[p_b[k]];
-      if (c_gathers[static_cast<std::size_t>(cb)]) {
-        gather_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(cb)]++)] = 2 * k + 1;
-      }
-    }
-  }
+  for_each_gathered([&](int c, int entry) {
+    gather_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = entry;
+  });
 }
 
 // A pair that left contact: no force, and its shear spring forgotten.
@@ -157,7 +149,7 @@ void Scene::Impl::ContactPair(int k, ContactSums& sums) {
     contact.radius_b = s_radius[b];
     r_min = std::min(ra, s_radius[b]);
   } else {
-    const internal::Wall& w = walls[static_cast<std::size_t>(-1 - b)];
+    const Wall& w = walls[static_cast<std::size_t>(-1 - b)];
     const WallGap gap = GapToWall(w, pa);
     contact.overlap = ra - gap.distance;
     if (contact.overlap <= 0.0) {

@@ -71,15 +71,12 @@ void Scene::Impl::MoveClump(
   if (!c_pos[c].allFinite() || !v_new.allFinite() || !l_new.allFinite()) ++sums.bad;
 }
 
-// Clump c's sums from its pairs' results, in pair order, as the contact loop adds them: gravity,
-// then each pair in contact (+ for its sphere a, - for its sphere b).
+// Adds clump c's pairs' results to its sums (gravity alone: the contact loop added none), in pair
+// order, as the contact loop adds them: each pair in contact, + for its sphere a, - for its b.
 void Scene::Impl::GatherSums(int c,
                              Vector3d& force,
                              Vector3d& torque,
                              double& contact_force) const {
-  force = c_mass[c] * options.gravity_m_s2;
-  torque = Vector3d::Zero();
-  contact_force = 0.0;
   for (int e = gather_begin[static_cast<std::size_t>(c)];
        e < gather_begin[static_cast<std::size_t>(c) + 1];
        ++e) {
