@@ -9,6 +9,13 @@
 // The random bed takes about 14 minutes to rain and settle on two cores; it is made once per
 // process, or read from (and, the first time, written to) the LIGGGHTS data file that
 // PEBBLEDEM_BENCH_BED names.
+//
+// BM_Specimen steps a specimen of multi-sphere clumps made by `pebbledem simulate` (the
+// checkpoint RUN/specimen/scene.bin, named by PEBBLEDEM_BENCH_SPECIMEN) as it lies, at the
+// paper's local damping: the workload of the settle and compression stages of a paper-scale run.
+//
+//   PEBBLEDEM_BENCH_SPECIMEN=RUN/specimen/scene.bin build/release/bench/solver_bench
+//     --benchmark_filter=^BM_Specimen
 
 #include <omp.h>
 #include <sys/resource.h>
@@ -276,13 +283,25 @@ Scene MakeRandomBed(double local_damping) {
   return scene;
 }
 
-enum class Bed { kLattice, kDumbbells, kRandom };
+// The specimen PEBBLEDEM_BENCH_SPECIMEN names, its laws and walls as saved, the paper's density
+// and local damping, and a warm-up of kWarmupSteps.
+Scene MakeSpecimen() {
+  SceneOptions options;
+  options.density_kg_m3 = 2777.0;
+  options.local_damping = 0.7;
+  Scene scene = Scene::ReadCheckpoint(std::getenv("PEBBLEDEM_BENCH_SPECIMEN"), options);
+  scene.Step(kWarmupSteps);
+  return scene;
+}
+
+enum class Bed { kLattice, kDumbbells, kRandom, kSpecimen };
 
 void RunBed(benchmark::State& state, Bed bed, double local_damping) {
   const int threads = static_cast<int>(state.range(0));
   omp_set_num_threads(threads);
-  Scene scene = bed == Bed::kRandom ? MakeRandomBed(local_damping)
-                                    : MakeBed(bed == Bed::kDumbbells, local_damping);
+  Scene scene = bed == Bed::kSpecimen ? MakeSpecimen()
+                : bed == Bed::kRandom ? MakeRandomBed(local_damping)
+                                      : MakeBed(bed == Bed::kDumbbells, local_damping);
   const pebbledem::solver::StepStatistics before = scene.statistics();
   for (auto _ : state) scene.Step(kStepsPerIteration);
   const pebbledem::solver::StepStatistics after = scene.statistics();
@@ -293,6 +312,16 @@ void RunBed(benchmark::State& state, Bed bed, double local_damping) {
   state.counters["share_contacts"] = (after.seconds_contacts - before.seconds_contacts) / total;
   state.counters["share_integrate"] = (after.seconds_integrate - before.seconds_integrate) / total;
   state.counters["share_other"] = (after.seconds_other - before.seconds_other) / total;
+  // On more than one thread, the share of the parallel phases' thread time the threads worked
+  // (1: the work evenly cut; the rest waiting for the slowest share).
+  const double contacts_held = after.seconds_contacts_held - before.seconds_contacts_held;
+  const double motion_held = after.seconds_motion_held - before.seconds_motion_held;
+  if (contacts_held > 0.0 && motion_held > 0.0) {
+    state.counters["busy_contacts"] =
+        (after.seconds_contacts_busy - before.seconds_contacts_busy) / contacts_held;
+    state.counters["busy_motion"] =
+        (after.seconds_motion_busy - before.seconds_motion_busy) / motion_held;
+  }
   const double spheres = scene.num_spheres();
   state.counters["spheres"] = spheres;
   state.counters["sphere_steps_per_s"] = benchmark::Counter(
@@ -329,6 +358,13 @@ void BM_RandomSphereBed(benchmark::State& state) {
 void BM_RandomSphereBedLocalDamping(benchmark::State& state) {
   RunBed(state, Bed::kRandom, 0.7);
 }
+void BM_Specimen(benchmark::State& state) {
+  if (std::getenv("PEBBLEDEM_BENCH_SPECIMEN") == nullptr) {
+    state.SkipWithError("PEBBLEDEM_BENCH_SPECIMEN names no specimen (RUN/specimen/scene.bin)");
+    return;
+  }
+  RunBed(state, Bed::kSpecimen, 0.7);
+}
 
 BENCHMARK(BM_SphereBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 BENCHMARK(BM_SphereBedLocalDamping)
@@ -356,6 +392,8 @@ BENCHMARK(BM_RandomSphereBedLocalDamping)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(3.0);
+
+BENCHMARK(BM_Specimen)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 }  // namespace
 

@@ -233,12 +233,8 @@ void Scene::Impl::ComputeContacts() {
   c_force_norm_sum.resize(nc);
   contact_sums.assign((nc + kClumpChunk - 1) / kClumpChunk, ContactSums{});
   if (share_max_threads != omp_get_max_threads()) PartitionWork();
-  const int shares = share_threads;
-#pragma omp parallel num_threads(shares) if (shares > 1)
-  {
-    // However many threads the runtime gives, every share is computed once.
-    for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) ComputeShare(t);
-  }
+  RunShares(
+      [this](int t) { ComputeShare(t); }, stats.seconds_contacts_busy, stats.seconds_contacts_held);
   ContactSums total;
   for (const ContactSums& part : contact_sums) {
     total.elastic += part.elastic;

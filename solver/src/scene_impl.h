@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include <omp.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -265,6 +266,30 @@ struct Scene::Impl {
   template <bool kMayGather>
   void ContactPair(int k, ContactSums& sums);
   void ComputeShare(int share);
+  // Runs body(share) for every share, each on a thread of its own where there are several, and
+  // adds to busy the thread-seconds the shares took and to held the phase's wall time times the
+  // shares (busy / held: how evenly the work was cut, 1 where no thread waited for another).
+  template <class Body>
+  void RunShares(const Body& body, double& busy, double& held) {
+    const int shares = share_threads;
+    if (shares == 1) {
+      body(0);
+      return;
+    }
+    const double start = omp_get_wtime();
+    double busy_sum = 0.0;
+#pragma omp parallel num_threads(shares) reduction(+ : busy_sum)
+    {
+      // However many threads the runtime gives, every share is run once.
+      for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) {
+        const double t0 = omp_get_wtime();
+        body(t);
+        busy_sum += omp_get_wtime() - t0;
+      }
+    }
+    held += shares * (omp_get_wtime() - start);
+    busy += busy_sum;
+  }
   void ComputeContacts();
 
   // scene_motion.cc

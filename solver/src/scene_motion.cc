@@ -6,7 +6,6 @@
 #include <limits>
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include "pebbledem/solver/contact_law.h"
 #include "rigid_rotation.h"
@@ -103,21 +102,20 @@ void Scene::Impl::Integrate() {
   const double alpha = options.local_damping;
   const Vector3d g = options.gravity_m_s2;
   motion_sums.assign(static_cast<std::size_t>((nc + kClumpChunk - 1) / kClumpChunk), MotionSums{});
-  const int shares = share_threads;
-#pragma omp parallel num_threads(shares) if (shares > 1)
-  {
-    for (int t = omp_get_thread_num(); t < shares; t += omp_get_num_threads()) {
-      const std::size_t share = static_cast<std::size_t>(t);
-      for (int chunk = share_chunk[share]; chunk < share_chunk[share + 1]; ++chunk) {
-        MotionSums sums;  // summed locally and stored once: neighbouring chunks share cache lines
-        const int end = std::min(nc, (chunk + 1) * kClumpChunk);
-        for (int c = chunk * kClumpChunk; c < end; ++c) {
-          MoveClump(c, alpha, g, track_sphere_orientation, sums);
+  RunShares(
+      [&](int t) {
+        const std::size_t share = static_cast<std::size_t>(t);
+        for (int chunk = share_chunk[share]; chunk < share_chunk[share + 1]; ++chunk) {
+          MotionSums sums;  // summed locally and stored once: neighbouring chunks share a line
+          const int end = std::min(nc, (chunk + 1) * kClumpChunk);
+          for (int c = chunk * kClumpChunk; c < end; ++c) {
+            MoveClump(c, alpha, g, track_sphere_orientation, sums);
+          }
+          motion_sums[static_cast<std::size_t>(chunk)] = sums;
         }
-        motion_sums[static_cast<std::size_t>(chunk)] = sums;
-      }
-    }
-  }
+      },
+      stats.seconds_motion_busy,
+      stats.seconds_motion_held);
   MotionSums total;
   for (const MotionSums& part : motion_sums) {
     total.kin_t += part.kin_t;

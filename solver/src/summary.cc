@@ -39,6 +39,19 @@ std::string BearingCapacityText(const CompressionTestSummary& s) {
       angle);
 }
 
+namespace {
+
+// How evenly the threads' shares were cut, where the stage ran on more than one: the share of
+// the parallel phases' thread time the shares were busy (100 % even; the rest waiting).
+std::string ThreadBalance(const StepStatistics& st) {
+  if (!(st.seconds_contacts_held > 0.0) || !(st.seconds_motion_held > 0.0)) return "";
+  return fmt::format("; threads busy {:.0f} % of the contact phase, {:.0f} % of the motion phase",
+                     100.0 * st.seconds_contacts_busy / st.seconds_contacts_held,
+                     100.0 * st.seconds_motion_busy / st.seconds_motion_held);
+}
+
+}  // namespace
+
 void AddStageStatistics(StepStatistics& sum,
                         const StepStatistics& before,
                         const StepStatistics& after) {
@@ -50,6 +63,10 @@ void AddStageStatistics(StepStatistics& sum,
   sum.seconds_contacts += after.seconds_contacts - from.seconds_contacts;
   sum.seconds_integrate += after.seconds_integrate - from.seconds_integrate;
   sum.seconds_other += after.seconds_other - from.seconds_other;
+  sum.seconds_contacts_busy += after.seconds_contacts_busy - from.seconds_contacts_busy;
+  sum.seconds_contacts_held += after.seconds_contacts_held - from.seconds_contacts_held;
+  sum.seconds_motion_busy += after.seconds_motion_busy - from.seconds_motion_busy;
+  sum.seconds_motion_held += after.seconds_motion_held - from.seconds_motion_held;
   sum.candidate_pairs = after.candidate_pairs;
   sum.active_contacts = after.active_contacts;
 }
@@ -116,7 +133,8 @@ CompressionTestSummary CompressionTest::Impl::Summary() const {
                     share(st.seconds_neighbors),
                     share(st.seconds_contacts),
                     share(st.seconds_integrate),
-                    share(st.seconds_other)));
+                    share(st.seconds_other)) +
+            ThreadBalance(st));
   }
   s.plate_pebbles = plate_pebbles;
   s.floor_pebble_share_max = floor_share_max;

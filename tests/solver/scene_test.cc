@@ -582,8 +582,9 @@ TEST(NeighborList, AFastClumpRebuildsForItsOwnShareOfTheSkinNotTheBeds) {
 
 TEST(Determinism, SameInputGivesBitIdenticalResultsForOneTwoAndThreeThreads) {
   // 2000 dumbbells, 4000 spheres: above the size where the loops run in parallel. Each thread
-  // moves its own run of clumps and computes the pairs that touch them, a pair between two runs
-  // by both (PartitionWork): three threads cut the bed where two do not.
+  // moves its own run of clumps and computes the pairs whose sphere a is in it, a clump with a
+  // pair in another run gathering its pairs' results (PartitionWork): three threads cut the bed
+  // where two do not.
   struct Result {
     std::vector<Eigen::Vector4d> positions;  // centre and radius
     EnergyReport energy;
@@ -620,6 +621,34 @@ TEST(Determinism, SameInputGivesBitIdenticalResultsForOneTwoAndThreeThreads) {
     EXPECT_EQ(r->energy.dissipated_local_damping, one.energy.dissipated_local_damping);
     EXPECT_EQ(r->energy.kinetic_translational, one.energy.kinetic_translational);
   }
+}
+
+// How busy the threads were in the step's shared phases is timed only where the step is shared,
+// and a share's time inside a phase cannot exceed the phase's wall time: busy <= held.
+TEST(StepStatistics, TheThreadsBusyTimeIsKeptOnlyForASharedStepAndWithinItsWallTime) {
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    SceneOptions o;
+    o.contact.kn_N_per_m = 1e5;
+    o.contact.ks_N_per_m = 5e4;
+    Scene scene = DroppedBed(o, Dumbbell(0.0012), 20, 5, 2.0);
+    scene.Step(200);
+    return scene.statistics();
+  };
+  const StepStatistics one = run(1);
+  const StepStatistics two = run(2);
+  omp_set_num_threads(omp_get_num_procs());
+  EXPECT_EQ(one.seconds_contacts_held, 0.0);
+  EXPECT_EQ(one.seconds_contacts_busy, 0.0);
+  EXPECT_EQ(one.seconds_motion_held, 0.0);
+  EXPECT_EQ(one.seconds_motion_busy, 0.0);
+  EXPECT_GT(two.seconds_contacts_busy, 0.0);
+  EXPECT_GT(two.seconds_motion_busy, 0.0);
+  EXPECT_LE(two.seconds_contacts_busy, two.seconds_contacts_held);
+  EXPECT_LE(two.seconds_motion_busy, two.seconds_motion_held);
+  // Both phases' wall time is part of the step's own (the held time is two threads' worth).
+  EXPECT_LE(two.seconds_contacts_held, 2.0 * two.seconds_contacts);
+  EXPECT_LE(two.seconds_motion_held, 2.0 * two.seconds_integrate);
 }
 
 // The skin decides which pairs are listed, never which touch nor the order their forces are

@@ -171,6 +171,11 @@ struct StepStatistics {
   double seconds_contacts = 0.0;   // contact forces
   double seconds_integrate = 0.0;  // sums per clump, damping, motion, sphere placement
   double seconds_other = 0.0;      // wall loads, safety checks, snapshots
+  // On more than one thread: the thread-seconds the shares of the contact and motion phases took
+  // (busy), and those phases' wall time times the shares (held); busy / held is 1 where the work
+  // is cut evenly.
+  double seconds_contacts_busy = 0.0, seconds_contacts_held = 0.0;
+  double seconds_motion_busy = 0.0, seconds_motion_held = 0.0;
 };
 
 class Scene {
