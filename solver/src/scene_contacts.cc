@@ -204,13 +204,33 @@ void Scene::Impl::ComputeShare(int share) {
   ContactSums sums;
   int chunk = -1;
   const bool may_gather = share_threads > 1;
-  for (int k = share_pair[t]; k < share_pair[t + 1]; ++k) {
+  constexpr int kSphereAhead = 16, kClumpAhead = 8;
+  const int end = share_pair[t + 1];
+  for (int k = share_pair[t]; k < end; ++k) {
     const int chunk_k = s_clump[p_a[k]] / kClumpChunk;
     PEBBLEDEM_DCHECK(chunk_k >= chunk, "the candidate pairs are sorted by sphere a");
     if (chunk_k != chunk) {
       if (chunk >= 0) contact_sums[static_cast<std::size_t>(chunk)] = sums;
       chunk = chunk_k;
       sums = ContactSums{};
+    }
+    // Sphere b of a pair lies anywhere in the list's order: the pair kSphereAhead ahead has its
+    // sphere fetched towards the cache, the one kClumpAhead ahead (its sphere there by now) its
+    // clump. No result depends on it.
+    if (k + kSphereAhead < end && p_b[k + kSphereAhead] >= 0) {
+      const int b = p_b[k + kSphereAhead];
+      __builtin_prefetch(&s_pos[b]);
+      __builtin_prefetch(&s_radius[b]);
+      __builtin_prefetch(&s_clump[b]);
+    }
+    if (k + kClumpAhead < end && p_b[k + kClumpAhead] >= 0) {
+      const int cb = s_clump[p_b[k + kClumpAhead]];
+      __builtin_prefetch(&c_vel[cb]);
+      __builtin_prefetch(&c_omega[cb]);
+      __builtin_prefetch(&c_pos[cb]);
+      __builtin_prefetch(&c_mass[cb]);
+      __builtin_prefetch(&c_force[cb], 1);  // 1: to be written
+      __builtin_prefetch(&c_torque[cb], 1);
     }
     if (may_gather) {
       ContactPair<true>(k, sums);
