@@ -314,13 +314,14 @@ void RunBed(benchmark::State& state, Bed bed, double local_damping) {
   state.counters["share_other"] = (after.seconds_other - before.seconds_other) / total;
   // On more than one thread, the share of the parallel phases' thread time the threads worked
   // (1: the work evenly cut; the rest waiting for the slowest share).
-  const double contacts_held = after.seconds_contacts_held - before.seconds_contacts_held;
-  const double motion_held = after.seconds_motion_held - before.seconds_motion_held;
-  if (contacts_held > 0.0 && motion_held > 0.0) {
-    state.counters["busy_contacts"] =
-        (after.seconds_contacts_busy - before.seconds_contacts_busy) / contacts_held;
-    state.counters["busy_motion"] =
-        (after.seconds_motion_busy - before.seconds_motion_busy) / motion_held;
+  pebbledem::solver::StepStatistics timed;
+  timed.seconds_contacts_busy = after.seconds_contacts_busy - before.seconds_contacts_busy;
+  timed.seconds_contacts_held = after.seconds_contacts_held - before.seconds_contacts_held;
+  timed.seconds_motion_busy = after.seconds_motion_busy - before.seconds_motion_busy;
+  timed.seconds_motion_held = after.seconds_motion_held - before.seconds_motion_held;
+  if (!std::isnan(timed.ContactsBusyShare()) && !std::isnan(timed.MotionBusyShare())) {
+    state.counters["busy_contacts"] = timed.ContactsBusyShare();
+    state.counters["busy_motion"] = timed.MotionBusyShare();
   }
   const double spheres = scene.num_spheres();
   state.counters["spheres"] = spheres;

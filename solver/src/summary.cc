@@ -44,10 +44,11 @@ namespace {
 // How evenly the threads' shares were cut, where the stage ran on more than one: the share of
 // the parallel phases' thread time the shares were busy (100 % even; the rest waiting).
 std::string ThreadBalance(const StepStatistics& st) {
-  if (!(st.seconds_contacts_held > 0.0) || !(st.seconds_motion_held > 0.0)) return "";
+  const double contacts = st.ContactsBusyShare(), motion = st.MotionBusyShare();
+  if (std::isnan(contacts) || std::isnan(motion)) return "";
   return fmt::format("; threads busy {:.0f} % of the contact phase, {:.0f} % of the motion phase",
-                     100.0 * st.seconds_contacts_busy / st.seconds_contacts_held,
-                     100.0 * st.seconds_motion_busy / st.seconds_motion_held);
+                     100.0 * contacts,
+                     100.0 * motion);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -176,6 +177,15 @@ struct StepStatistics {
   // is cut evenly.
   double seconds_contacts_busy = 0.0, seconds_contacts_held = 0.0;
   double seconds_motion_busy = 0.0, seconds_motion_held = 0.0;
+  // busy / held of each phase; NaN where the step was not shared (nothing held).
+  double ContactsBusyShare() const {
+    return seconds_contacts_held > 0.0 ? seconds_contacts_busy / seconds_contacts_held
+                                       : std::numeric_limits<double>::quiet_NaN();
+  }
+  double MotionBusyShare() const {
+    return seconds_motion_held > 0.0 ? seconds_motion_busy / seconds_motion_held
+                                     : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 class Scene {
