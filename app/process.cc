@@ -174,12 +174,13 @@ std::vector<geometry::PebbleToBuild> RunVisionStage(const Context& ctx,
       fmt::format("Edge stage: LoG sigma {} px (0: min(width, height) / 450, at least 1.2), "
                   "hysteresis {} / {} x the gradient's robust spread, edges blurred more than {} "
                   "px (0: max(3, 1.5 sigma)) rejected as shadow; where the LoG outline does not "
-                  "close, the region step (colour) {}; where it closes on a colour photograph, "
-                  "the colour check {}.",
+                  "close, the rim's dark line {} and the region step (colour) {}; where it "
+                  "closes on a colour photograph, the colour check {}.",
                   options.contour.edge.sigma_px,
                   options.contour.edge.high_threshold,
                   options.contour.edge.low_threshold,
                   options.contour.edge.max_edge_blur_px,
+                  options.contour.edge.dark_line ? "is tried" : "is off",
                   options.contour.edge.region_fallback ? "is tried" : "is off",
                   options.contour.edge.colour_check
                       ? "keeps the outline where the region step agrees"
@@ -226,7 +227,7 @@ bool VisionOptionsGiven(const vision::ContourOptions& o) {
   return o.edge.sigma_px != d.edge.sigma_px || o.edge.high_threshold != d.edge.high_threshold ||
          o.edge.low_threshold != d.edge.low_threshold ||
          o.edge.max_edge_blur_px != d.edge.max_edge_blur_px ||
-         o.edge.region_fallback != d.edge.region_fallback ||
+         o.edge.region_fallback != d.edge.region_fallback || o.edge.dark_line != d.edge.dark_line ||
          o.edge.colour_check != d.edge.colour_check || o.samples != d.samples ||
          o.max_megapixels != d.max_megapixels;
 }
@@ -470,6 +471,11 @@ Subcommand AddProcessCommand(CLI::App& app) {
       edge.region_fallback,
       "Where the LoG outline does not close, fail the view (default: find the pebble by its "
       "colour, a chromaticity seed refined by GrabCut)");
+  cmd->add_flag("!--no-dark-line",
+                edge.dark_line,
+                "Where the LoG outline does not close, do not close it along the rim's dark line "
+                "(default: tried, and weighed against the region step: a neutral stone's shaded "
+                "side meeting its shadow)");
   cmd->add_flag("!--no-colour-check",
                 edge.colour_check,
                 "Keep a closed LoG outline as it is (default: on a colour photograph, keep it "

@@ -83,6 +83,25 @@ void BM_LampPhotoSetByTheRegionStep(benchmark::State& state) {
 }
 BENCHMARK(BM_LampPhotoSetByTheRegionStep)->Unit(benchmark::kMillisecond);
 
+// A hard photo set (HardCatalogue's hard-01-card, 960 x 720: a neutral grey stone on grey card):
+// no view's LoG outline closes, so each pays for the rim's dark line and for the region step
+// it is weighed against.
+void BM_HardPhotoSetByTheDarkLine(benchmark::State& state) {
+  UseSingleThreadedImageOps();
+  static const fs::path folder = [] {
+    const fs::path f = fs::temp_directory_path() / "pebbledem-vision-bench" / "hard";
+    const SyntheticSample s = HardCatalogue()[0];
+    WriteSyntheticPhotoSet(s.id, s.solid, s.photo, f);
+    return f;
+  }();
+  const PhotoSet set = LoadPhotoSet(folder);
+  for (auto _ : state) {
+    PebbleContours c = ExtractContours(set, ContourOptions{});
+    benchmark::DoNotOptimize(c.length_mm);
+  }
+}
+BENCHMARK(BM_HardPhotoSetByTheDarkLine)->Unit(benchmark::kMillisecond);
+
 // Decoding, edges, outline, split and the cross-check of a whole photo set (no files written).
 void BM_PhotoSet(benchmark::State& state) {
   UseSingleThreadedImageOps();

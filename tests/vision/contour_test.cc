@@ -559,6 +559,7 @@ TEST(RegionStep, FindsAPaleStoneWhoseShadedSideMeetsItsShadow) {
   const PhotoSet set = LoadPhotoSet(dir / s.id);
   ContourOptions log_only;
   log_only.edge.region_fallback = false;
+  log_only.edge.dark_line = false;
   const std::string message = ErrorOf([&] { ExtractContours(set, log_only); });
   EXPECT_NE(message.find("front.jpg: the pebble's outline does not close"), std::string::npos)
       << message;
@@ -577,7 +578,10 @@ TEST(RegionStep, AGreyPhotographOrAnEmptyOneIsStillAClearError) {
   SyntheticSample s = LampCatalogue()[3];
   s.photo.color = false;
   WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / "grey");
-  const std::string grey = ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "grey"), {}); });
+  ContourOptions no_dark_line;  // else the rim's dark line finds it (DarkLine.*)
+  no_dark_line.edge.dark_line = false;
+  const std::string grey =
+      ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "grey"), no_dark_line); });
   EXPECT_NE(grey.find("front.jpg: the pebble's outline does not close"), std::string::npos) << grey;
   EXPECT_NE(grey.find("the region step found no pebble by its colour either: the photograph "
                       "is grey"),
@@ -589,6 +593,24 @@ TEST(RegionStep, AGreyPhotographOrAnEmptyOneIsStillAClearError) {
   const std::string empty = ErrorOf([&] { ExtractContours(LoadPhotoSet(dir / "empty"), {}); });
   EXPECT_NE(empty.find("front.jpg: no object found"), std::string::npos) << empty;
   EXPECT_NE(empty.find("found no pebble by its colour either"), std::string::npos) << empty;
+}
+
+// The rim's dark line: lamp-04-paper photographed in grey (a monochrome camera), so neither the
+// LoG (the stone's shaded side has its shadow's grey) nor colour finds its front view's outline;
+// but the paper right at the rim is darker than both, and the LoG's outline is closed along that
+// line. Against the renderer's truth.
+TEST(DarkLine, ClosesTheOutlineOfAPaleStoneAgainstItsShadowInAGreyPhotograph) {
+  TempDir dir;
+  SyntheticSample s = LampCatalogue()[3];
+  ASSERT_EQ(s.id, "lamp-04-paper");
+  s.photo.color = false;
+  const SyntheticTruth truth = WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  const PebbleContours c = ExtractContours(LoadPhotoSet(dir / s.id), ContourOptions{});
+  EXPECT_EQ(c.view(View::kFront).segmentation, Segmentation::kLogAndDarkLine);
+  EXPECT_EQ(c.view(View::kLeft).segmentation, Segmentation::kLog);
+  // Measured: the front view at IoU 0.966 (the dark line's outline lies 1-2 px inside the rim),
+  // the others 0.976 and 0.983; the dimensions within 1.30 %.
+  ExpectMatchesTruth(c, truth, dir / s.id, 0.96);
 }
 
 // The same scene photographed at 2.5 times the resolution (each view resampled, its scale in
@@ -619,6 +641,7 @@ TEST(EdgeStage, ALargerPhotographOfTheSameSceneGivesTheSameOutline) {
   const PhotoSet large_set = LoadPhotoSet(dir / "large");
   ContourOptions log_only;  // the LoG edge stage alone: what the limit's scaling is about
   log_only.edge.region_fallback = false;
+  log_only.edge.dark_line = false;
   log_only.edge.colour_check = false;
   const PebbleContours a = ExtractContours(small_set, log_only);
   const PebbleContours b = ExtractContours(large_set, log_only);

@@ -34,6 +34,7 @@ struct Measured {
   int region_views = 0;                  // views found by the region step
   double min_region_iou = 1.0;           // the worst of those views
   int colour_views = 0;                  // LoG outlines trimmed by the colour check
+  int dark_line_views = 0;               // LoG outlines closed along the rim's dark line
   double min_log_iou = 1.0;              // the worst view not found by the region step
 };
 
@@ -42,9 +43,12 @@ std::string Tag(Segmentation s) {
   return s == Segmentation::kLog ? "" : fmt::format(" ({})", ToString(s));
 }
 
-Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, bool print) {
+Measured MeasureCatalogue(const fs::path& root,
+                          const ContourOptions& options,
+                          bool print,
+                          const std::vector<SyntheticSample>& catalogue = LampCatalogue()) {
   Measured m;
-  for (const SyntheticSample& s : LampCatalogue()) {
+  for (const SyntheticSample& s : catalogue) {
     const fs::path folder = root / s.id;
     const auto truth = nlohmann::json::parse(testing::ReadFile(folder / "truth.json"));
     try {
@@ -65,6 +69,7 @@ Measured MeasureCatalogue(const fs::path& root, const ContourOptions& options, b
           m.min_region_iou = std::min(m.min_region_iou, iou);
         } else {
           m.colour_views += v.segmentation == Segmentation::kLogAndColour ? 1 : 0;
+          m.dark_line_views += v.segmentation == Segmentation::kLogAndDarkLine ? 1 : 0;
           m.min_log_iou = std::min(m.min_log_iou, iou);
         }
         ious += fmt::format(" {} {:.4f}{}", ToString(view), iou, Tag(v.segmentation));
@@ -94,6 +99,7 @@ TEST(LampCatalogue, TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesO
   }
   ContourOptions log_only;
   log_only.edge.region_fallback = false;
+  log_only.edge.dark_line = false;
   log_only.edge.colour_check = false;
   std::printf("[ the LoG outline alone ]\n");
   const Measured before = MeasureCatalogue(dir.path(), log_only, true);
@@ -134,6 +140,48 @@ TEST(LampCatalogue, TheRegionStepAndColourCheckFindThePebblesTheLogOutlineLosesO
   EXPECT_LT(before.min_log_iou, 0.965);
   EXPECT_GE(after.min_log_iou, 0.97);
   EXPECT_GE(after.colour_views, 40);
+}
+
+// The hard catalogue (HardCatalogue): neutral stones, with no colour of their own, whose shaded
+// side meets their shadow. Colour cannot tell stone from shadow there (the region step took in
+// the shadow: views 8-11 % long, or refused), and the grey is the same on both sides of the rim,
+// so the LoG finds no step; but the sheet right at the rim is darker still, and the dark line
+// closes the LoG's outline there (DarkLineSilhouette). Against the renderer's truth.
+TEST(HardCatalogue, TheRimsDarkLineClosesTheOutlineOfANeutralStoneMeetingItsShadow) {
+  testing::TempDir dir;
+  const std::vector<SyntheticSample> catalogue = HardCatalogue();
+  for (const SyntheticSample& s : catalogue) {
+    WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  }
+  ContourOptions no_dark_line;
+  no_dark_line.edge.dark_line = false;
+  std::printf("[ without the dark line ]\n");
+  const Measured before = MeasureCatalogue(dir.path(), no_dark_line, true, catalogue);
+  std::printf("[ with it ]\n");
+  const Measured after = MeasureCatalogue(dir.path(), ContourOptions{}, true, catalogue);
+  std::printf(
+      "processed %d -> %d of 6; views closed along the dark line %d; dimensions median %.2f %% "
+      "worst %.2f %%; IoU min %.4f\n",
+      before.processed,
+      after.processed,
+      after.dark_line_views,
+      100 * Median(after.dimension_errors),
+      100 * *std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()),
+      *std::min_element(after.ious.begin(), after.ious.end()));
+  // Measured (2026-12-25): without the dark line 3 of 6 (hard-01-card and hard-03-card: the
+  // views contradict each other, the region step's outlines 8-32 % long; hard-04-paper: the
+  // region step found part of the stone), and hard-02-card 6.4-7.5 % large in every dimension
+  // (IoU 0.910-0.936: the region step took in the shadow in every view). With it all 6,
+  // 11 views closed along the dark line, the dimensions 0.46 % median and 2.21 % worst
+  // (hard-05-felt's height, by the region step), every view at IoU 0.9666 or more (hard-01-card's
+  // top: the dark line's outline lies 1-2 px inside the rim). Bounds: the for the
+  // dimensions; the views 0.96, under its 0.97 (the lamp catalogue's bound), as measured.
+  EXPECT_LE(before.processed, 4);
+  EXPECT_EQ(after.processed, 6);
+  EXPECT_GE(after.dark_line_views, 8);
+  EXPECT_LE(Median(after.dimension_errors), 0.015);
+  EXPECT_LE(*std::max_element(after.dimension_errors.begin(), after.dimension_errors.end()), 0.04);
+  EXPECT_GE(*std::min_element(after.ious.begin(), after.ious.end()), 0.96);
 }
 
 // The colour check on the desk-lamp catalogue's lamp-08-card: a grey stone (albedo 0.52) on grey

@@ -86,6 +86,18 @@ constexpr double kMaxBridgedShare = 0.15;
 constexpr float kSnapPx = 2.0f;
 constexpr double kSnapMinSpreads = 2.0;
 constexpr int kSnapMedianPoints = 7;
+// The dark-line step (DarkLineSilhouette): its scale in LoG sigmas, and its hysteresis in robust
+// spreads of the Hessian's larger eigenvalue.
+constexpr double kDarkLineSigmas = 2.0;
+constexpr double kDarkLineLowSpreads = 3.0;
+constexpr double kDarkLineHighSpreads = 10.0;
+// A wider closing that shrinks the pebble's cell by more than this share closed a leak.
+constexpr double kDarkLineLeakShare = 0.2;
+// The cell is widened back by the closing radius and this: onto the line's own pixels (more put
+// the top views' outlines on the rim but the front and left views' outside it).
+constexpr int kDarkLineGrowPx = 1;
+// The region step's outline reaching this many LoG sigmas beyond the dark line's took in a shadow.
+constexpr double kDarkLineShadowSigmas = 10.0;
 // The region step (RegionSilhouette): smoothing before the chromaticity (noise in dark pixels),
 // the frame that shows the backdrop, the band GrabCut may move the seed's outline by, its
 // iterations, the least chromatic contrast against the backdrop's own spread, and the fixed
@@ -280,6 +292,31 @@ void CheckBorder(const cv::Mat1b& mask, const fs::path& image, int margin) {
   }
 }
 
+// The edge chains of the largest group (chains joined across gaps of up to `widest` px: where
+// the pebble is) into `chains`, and their convex hull into `hull`; false where there are fewer
+// than 3 such pixels.
+bool LargestChainGroup(const cv::Mat1b& edges,
+                       int widest,
+                       cv::Mat1b& chains,
+                       std::vector<cv::Point>& hull) {
+  cv::Mat grown;
+  cv::dilate(edges, grown, Disk(widest));
+  const std::vector<Region> groups = OuterRegions(grown);
+  if (groups.empty()) return false;
+  cv::Mat1b group(edges.size(), std::uint8_t{0});
+  cv::drawContours(group,
+                   std::vector<std::vector<cv::Point>>{groups.front().outline},
+                   0,
+                   cv::Scalar(255),
+                   cv::FILLED);
+  cv::bitwise_and(edges, group, chains);
+  std::vector<cv::Point> points;
+  cv::findNonZero(chains, points);
+  if (points.size() < 3) return false;
+  cv::convexHull(points, hull);
+  return true;
+}
+
 // One gap in an outline that does not close, bridged: where a stone's rim has the backdrop's
 // grey (a grey stone's shaded top on grey felt, lamp-03-felt's left view: 76 px with no edge),
 // no closing bridges it. The largest group of edge chains (joined at `widest` px, the widest
@@ -291,23 +328,9 @@ void CheckBorder(const cv::Mat1b& mask, const fs::path& image, int margin) {
 // not a stretch of rim the LoG missed but a side it never saw (a pale stone's whole shaded side
 // against its shadow, 180-370 px on the lamp catalogue), the region step's to find.
 double BridgeOneGap(cv::Mat1b& edges, int widest) {
-  cv::Mat grown;
-  cv::dilate(edges, grown, Disk(widest));
-  const std::vector<Region> groups = OuterRegions(grown);
-  if (groups.empty()) return 0.0;
-  cv::Mat1b group(edges.size(), std::uint8_t{0});
-  cv::drawContours(group,
-                   std::vector<std::vector<cv::Point>>{groups.front().outline},
-                   0,
-                   cv::Scalar(255),
-                   cv::FILLED);
-  std::vector<cv::Point> points;
   cv::Mat1b chains;
-  cv::bitwise_and(edges, group, chains);
-  cv::findNonZero(chains, points);
-  if (points.size() < 3) return 0.0;
   std::vector<cv::Point> hull;
-  cv::convexHull(points, hull);
+  if (!LargestChainGroup(edges, widest, chains, hull)) return 0.0;
   cv::Mat1f distance;
   cv::distanceTransform(chains == 0, distance, cv::DIST_L2, 3);
   int gaps = 0;
@@ -418,6 +441,137 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
                      "the stone has the backdrop's shade; photograph it on a backdrop of another "
                      "shade or colour, lit so that its whole outline shows)")
           .what());
+}
+
+// The dark-line step, for a view whose LoG outline does not close. Where a stone's shaded side
+// meets its own shadow the two have about the same grey (the same room light falls on both), so
+// the LoG finds no step there; but the sheet right next to the stone is darker still (the stone
+// hides part of the room from it), and the rim is a dark line: the grey falls towards the rim
+// from the stone's side and rises away from it on the shadow's, or rises from a stone's flat
+// shading (the hard catalogue: a valley 13 grey levels deep on grey card, a knee on paper). A dark
+// line is where the smoothed image's larger Hessian eigenvalue is a maximum across the line
+// (Steger's ridges, at twice the LoG's sigma, where the line is a few pixels wide); its strength is
+// that eigenvalue in its robust spreads, kept by the same hysteresis as the LoG's crossings. The
+// LoG's chains and the dark lines together cut the photograph into cells; the pebble is the cell
+// holding most of the LoG chains' hull (the shadow's own outline is a dark line too, on its far
+// side, and it bounds another cell: the shadow). Throws OutlineNotFound where no such cell holds
+// the LoG's chains.
+cv::Mat1b DarkLineSilhouette(const cv::Mat1f& grey,
+                             const cv::Mat1b& edges,
+                             double sigma_px,
+                             double close_px,
+                             const fs::path& image,
+                             const EdgeOptions& options) {
+  const auto refuse = [&](const std::string& why) {
+    throw OutlineNotFound(Error::BadFile(image.string(), why).what());
+  };
+  cv::Mat1f smooth, xx, yy, xy;
+  cv::GaussianBlur(grey, smooth, cv::Size(), kDarkLineSigmas * sigma_px);
+  cv::Sobel(smooth, xx, CV_32F, 2, 0, 3, 0.25);  // grey levels per pixel squared
+  cv::Sobel(smooth, yy, CV_32F, 0, 2, 3, 0.25);
+  cv::Sobel(smooth, xy, CV_32F, 1, 1, 3, 0.25);
+  cv::Mat1f larger(grey.size()), nx(grey.size()), ny(grey.size());
+  for (int y = 0; y < grey.rows; ++y) {
+    for (int x = 0; x < grey.cols; ++x) {
+      const float a = xx(y, x), b = xy(y, x), c = yy(y, x);
+      const float mean = 0.5f * (a + c), radius = std::sqrt(0.25f * (a - c) * (a - c) + b * b);
+      larger(y, x) = mean + radius;
+      // The eigenvector of the larger eigenvalue: across the line.
+      float vx = b, vy = mean + radius - a;
+      if (std::abs(vx) + std::abs(vy) < 1e-12f)
+        vx = a >= c ? 1.0f : 0.0f, vy = a >= c ? 0.0f : 1.0f;
+      const float length = std::hypot(vx, vy);
+      nx(y, x) = vx / length;
+      ny(y, x) = vy / length;
+    }
+  }
+  const double spread = RobustSpread(larger);
+  cv::Mat1f strength(grey.size(), 0.0f);
+  for (int y = 1; y + 1 < grey.rows; ++y) {
+    for (int x = 1; x + 1 < grey.cols; ++x) {
+      const float here = larger(y, x);
+      if (here <= 0.0f) continue;
+      const int dx = static_cast<int>(std::lround(nx(y, x))),
+                dy = static_cast<int>(std::lround(ny(y, x)));
+      if (here >= larger(y + dy, x + dx) && here >= larger(y - dy, x - dx)) {
+        strength(y, x) = static_cast<float>(static_cast<double>(here) / spread);
+      }
+    }
+  }
+  const cv::Mat1b lines = Hysteresis(strength,
+                                     kDarkLineLowSpreads,
+                                     kDarkLineHighSpreads,
+                                     static_cast<int>(std::lround(kLongChainSigmas * sigma_px)));
+  // The LoG chains' group and its hull: where the pebble is.
+  cv::Mat1b chains;
+  std::vector<cv::Point> hull;
+  if (!LargestChainGroup(edges, static_cast<int>(std::lround(close_px * 8)), chains, hull)) {
+    refuse("too few edge chains to start the dark-line step from");
+  }
+  cv::Mat1b hull_mask(edges.size(), std::uint8_t{0});
+  cv::fillConvexPoly(hull_mask, hull, cv::Scalar(255));
+  // The cells between the chains and the lines, each line widened by `radius` to close its
+  // small gaps; the pebble's cell, widened back. A gap wider than the widening lets the pebble's
+  // cell run into the shadow's: a wider closing then gives a much smaller cell. So the closing
+  // widens (1, 2, 4 times close_px) while that happens, and the cell that no wider closing
+  // shrinks by more than kDarkLineLeakShare is the pebble's.
+  cv::Mat1b boundary, near_chains;
+  cv::dilate(edges, near_chains, Disk(static_cast<int>(std::lround(close_px)) + kDarkLineGrowPx));
+  cv::bitwise_or(edges, lines & (near_chains == 0), boundary);
+  const auto cell_at = [&](int radius) {
+    cv::Mat1b walls;
+    cv::dilate(boundary, walls, Disk(radius));
+    cv::Mat labels;
+    const int n = cv::connectedComponents(walls == 0, labels, 4, CV_32S);
+    std::vector<long> in_hull(static_cast<std::size_t>(n), 0);
+    for (int y = 0; y < labels.rows; ++y) {
+      for (int x = 0; x < labels.cols; ++x) {
+        const int label = labels.at<int>(y, x);
+        if (label > 0 && hull_mask(y, x)) ++in_hull[static_cast<std::size_t>(label)];
+      }
+    }
+    cv::Mat1b back(edges.size(), std::uint8_t{0});
+    if (n < 2) return back;
+    const auto best = std::max_element(in_hull.begin() + 1, in_hull.end());
+    if (*best == 0) return back;
+    const cv::Mat inside = labels == static_cast<int>(best - in_hull.begin());
+    cv::dilate(inside, back, Disk(radius + kDarkLineGrowPx));
+    return back;
+  };
+  const int radius = static_cast<int>(std::lround(close_px));
+  cv::Mat1b cell = cell_at(radius);
+  for (int widen = 2; widen <= 4; widen *= 2) {
+    cv::Mat1b wider = cell_at(widen * radius);
+    if (cv::countNonZero(wider) >= (1.0 - kDarkLineLeakShare) * cv::countNonZero(cell)) break;
+    cell = wider;
+  }
+  const std::vector<Region> regions = OuterRegions(cell);
+  const double min_area = options.min_object_fraction * static_cast<double>(edges.total());
+  if (regions.empty() || regions.front().area < min_area || Solidity(regions.front()) < 0.6) {
+    refuse("the dark lines close no pebble-sized cell");
+  }
+  cv::Mat1b mask(edges.size(), std::uint8_t{0});
+  cv::drawContours(mask,
+                   std::vector<std::vector<cv::Point>>{regions.front().outline},
+                   0,
+                   cv::Scalar(1),
+                   cv::FILLED);
+  // The cell touches the frame: the lines did not close round the pebble.
+  try {
+    CheckBorder(mask, image, 0);
+  } catch (const Error& e) {
+    throw OutlineNotFound(e.what());
+  }
+  return mask;
+}
+
+// How far `a` reaches beyond `b`: the largest distance from `b` of a pixel of `a`, pixels.
+double Beyond(const cv::Mat1b& a, const cv::Mat1b& b) {
+  cv::Mat1f distance;
+  cv::distanceTransform(b == 0, distance, cv::DIST_L2, 3);
+  double most = 0.0;
+  cv::minMaxLoc(distance, nullptr, &most, nullptr, nullptr, a);
+  return most;
 }
 
 // The region step's outline settled on the stone's own colour edge. GrabCut's outline of a dark
@@ -890,11 +1044,49 @@ ViewContour ExtractViewContour(const fs::path& image,
       v.segmentation = Segmentation::kLog;
       if (options.edge.colour_check) TrimByColour(mask, edges, image, options, v);
     } catch (const OutlineNotFound& e) {
-      if (!options.edge.region_fallback) throw;
-      mask = RegionSilhouette(
-          ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels), e.what(), options.edge, true);
-      v.segmentation = Segmentation::kRegion;
-      CheckRegionHoldsTheEdges(mask, edges, e.what());
+      if (!options.edge.region_fallback && !options.edge.dark_line) throw;
+      // Two steps find the pebble where the LoG outline does not close: the rim's dark line
+      // (where the stone's shaded side has its shadow's grey and colour: a neutral stone) and
+      // the region step (where it has the shadow's grey but its own colour). Each fails the same
+      // way, by taking in the shadow beside the stone where its own cue is missing: a dark
+      // line where none runs along the rim, colour where the stone has none. So where both find
+      // a pebble that holds the LoG's chains, the dark line's outline is kept where the region
+      // step's reaches far beyond it (kDarkLineShadowSigmas: 24-218 px on the hard catalogue's
+      // grey card, where the region step took in the shadow) and not it beyond the region
+      // step's; else the region step's (where both hold the stone, lamp-04-paper's and
+      // lamp-13-paper's, 6-12 px apart at most, it is a pixel nearer the truth).
+      cv::Mat1b dark;
+      if (options.edge.dark_line) {
+        try {
+          dark = DarkLineSilhouette(grey_f, edges, v.sigma_px, close_px, image, options.edge);
+          CheckRegionHoldsTheEdges(dark, edges, e.what());
+        } catch (const Error&) {
+          dark.release();
+        }
+      }
+      if (!options.edge.region_fallback) {
+        if (dark.empty()) throw;
+        mask = dark;
+        v.segmentation = Segmentation::kLogAndDarkLine;
+      } else {
+        try {
+          mask = RegionSilhouette(ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels),
+                                  e.what(),
+                                  options.edge,
+                                  true);
+          CheckRegionHoldsTheEdges(mask, edges, e.what());
+          v.segmentation = Segmentation::kRegion;
+          const double limit = kDarkLineShadowSigmas * v.sigma_px;
+          if (!dark.empty() && Beyond(mask, dark) > limit && Beyond(dark, mask) <= limit) {
+            mask = dark;
+            v.segmentation = Segmentation::kLogAndDarkLine;
+          }
+        } catch (const Error&) {
+          if (dark.empty()) throw;
+          mask = dark;
+          v.segmentation = Segmentation::kLogAndDarkLine;
+        }
+      }
     }
     CheckBorder(mask, image, 0);
   } catch (const Error& e) {

@@ -681,4 +681,37 @@ std::vector<SyntheticSample> LampCatalogue() {
   return c;
 }
 
+std::vector<SyntheticSample> HardCatalogue() {
+  std::vector<SyntheticSample> c;
+  for (int i = 0; i < 6; ++i) {
+    SyntheticSample s;
+    const bool felt = i >= 4;
+    s.id = fmt::format("hard-{:02d}-{}", i + 1, felt ? "felt" : (i == 3 ? "paper" : "card"));
+    s.solid.length_mm = 32.0 + 3.0 * i;
+    s.solid.width_mm = 24.0 + 1.5 * i;
+    s.solid.height_mm = 15.0 + i;
+    s.solid.exponent = 2.0 + 0.15 * i;
+    s.solid.roughness = 0.05;
+    s.solid.taper = 0.0;
+    s.solid.seed = static_cast<std::uint64_t>(400 + i);
+    s.photo.mm_per_pixel = 0.085;
+    s.photo.jpeg = true;
+    s.photo.color = true;
+    s.photo.scale_record = ScaleRecord::kPerView;
+    s.photo.seed = s.solid.seed;
+    s.photo.backdrop =
+        felt ? Backdrop::kDarkCloth : (i == 3 ? Backdrop::kPaper : Backdrop::kGreyCard);
+    s.photo.stone_albedo = felt ? 0.38 + 0.06 * (i - 4) : (i == 3 ? 0.7 : 0.45 + 0.03 * i);
+    s.photo.stone_warmth = felt ? 0.0 : 0.02;
+    s.photo.lamp_elevation_deg = felt ? 45.0 + 8.0 * (i - 4) : 62.0 + 2.0 * i;
+    s.photo.shadow_strength = 0.5;
+    s.photo.shadow_blur_px = 5.0;
+    s.photo.contact_shadow_px = felt ? 2.5 : 5.0 + 0.5 * i;
+    s.photo.contact_shadow_strength = felt ? 0.25 : 0.5;
+    s.photo.noise_sigma = 3.0;
+    c.push_back(s);
+  }
+  return c;
+}
+
 }  // namespace pebbledem::vision

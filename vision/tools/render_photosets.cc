@@ -91,32 +91,6 @@ std::vector<Sample> Catalogue() {
   return c;
 }
 
-// Photographs the lamp catalogue does not make: a broad, deep contact shadow round the pebble
-// (grey stones on grey card, a pale one on paper), and neutral grey stones on dark felt that
-// differ from it in brightness, not colour.
-std::vector<Sample> HardCatalogue() {
-  std::vector<Sample> c;
-  for (int i = 0; i < 6; ++i) {
-    Sample s;
-    const bool felt = i >= 4;
-    s.id = fmt::format("hard-{:02d}-{}", i + 1, felt ? "felt" : (i == 3 ? "paper" : "card"));
-    s.solid = Solid(32.0 + 3.0 * i, 24.0 + 1.5 * i, 15.0 + i, 2.0 + 0.15 * i, 0.05, 0, 400 + i);
-    s.photo = Photo(0.085, true, ScaleRecord::kPerView, 400 + i);
-    s.photo.backdrop =
-        felt ? Backdrop::kDarkCloth : (i == 3 ? Backdrop::kPaper : Backdrop::kGreyCard);
-    s.photo.stone_albedo = felt ? 0.38 + 0.06 * (i - 4) : (i == 3 ? 0.7 : 0.45 + 0.03 * i);
-    s.photo.stone_warmth = felt ? 0.0 : 0.02;
-    s.photo.lamp_elevation_deg = felt ? 45.0 + 8.0 * (i - 4) : 62.0 + 2.0 * i;
-    s.photo.shadow_strength = 0.5;
-    s.photo.shadow_blur_px = 5.0;
-    s.photo.contact_shadow_px = felt ? 2.5 : 5.0 + 0.5 * i;
-    s.photo.contact_shadow_strength = felt ? 0.25 : 0.5;
-    s.photo.noise_sigma = 3.0;
-    c.push_back(s);
-  }
-  return c;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,13 +102,14 @@ int main(int argc, char** argv) {
   std::string catalogue = "samples";
   app.add_option("--catalogue",
                  catalogue,
-                 "samples (the shipped sets) or lamp (24 desk-lamp photographs: touching "
-                 "shadows, stones light to dark, paper, grey card and felt)")
+                 "samples (the shipped sets), lamp (24 desk-lamp photographs: touching "
+                 "shadows, stones light to dark, paper, grey card and felt) or hard (6 neutral "
+                 "stones meeting their shadow, on grey card, paper and felt)")
       ->check(CLI::IsMember({"samples", "lamp", "hard"}));
   CLI11_PARSE(app, argc, argv);
   try {
     const std::vector<Sample> samples = catalogue == "lamp"   ? pebbledem::vision::LampCatalogue()
-                                        : catalogue == "hard" ? HardCatalogue()
+                                        : catalogue == "hard" ? pebbledem::vision::HardCatalogue()
                                                               : Catalogue();
     for (const Sample& s : samples) {
       if (!only.empty() && s.id != only) continue;

@@ -44,6 +44,12 @@ struct EdgeOptions {
   // Where the LoG outline does not close (or nothing is found), find the pebble by its colour:
   // a chromaticity seed refined by GrabCut (contour.cc, RegionSilhouette). Off: such a view fails.
   bool region_fallback = true;
+  // Where the LoG outline does not close, close it along the rim's dark line (contour.cc,
+  // DarkLineSilhouette): a neutral stone's shaded side has its shadow's grey and colour, but the
+  // sheet right at the rim is darker still. With the region step on too, the two are weighed
+  // (the region step's outline is kept unless it reaches far beyond the dark line's). Off: the
+  // region step alone.
+  bool dark_line = true;
   // Where the LoG outline closes on a colour photograph, trim it to where the region step agrees
   // (contour.cc, TrimByColour): a grey stone's outline on grey card takes in the faint halo
   // where it meets the sheet. Off: the LoG's outline as it is.

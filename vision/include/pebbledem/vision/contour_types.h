@@ -26,12 +26,13 @@ struct Mask {
 // How a view's silhouette was found: the LoG outline (the paper's method); the LoG outline where
 // the region step's agrees (the colour check, contour.cc, TrimByColour); or, where the LoG
 // outline did not close, the region step (chromaticity seed and GrabCut; RegionSilhouette).
-enum class Segmentation { kLog, kLogAndColour, kRegion };
-inline constexpr EnumNames<Segmentation, 3> kSegmentationNames{
+enum class Segmentation { kLog, kLogAndColour, kRegion, kLogAndDarkLine };
+inline constexpr EnumNames<Segmentation, 4> kSegmentationNames{
     "segmentation",
     {{{Segmentation::kLog, "log"},
       {Segmentation::kLogAndColour, "log+colour"},
-      {Segmentation::kRegion, "region"}}}};
+      {Segmentation::kRegion, "region"},
+      {Segmentation::kLogAndDarkLine, "log+dark-line"}}}};
 // The table's name, NUL-terminated (its entries are literals).
 const char* ToString(Segmentation s);
 

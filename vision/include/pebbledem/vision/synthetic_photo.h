@@ -107,6 +107,12 @@ struct SyntheticSample {
 // (`render_photosets OUT --catalogue lamp`; tests/vision/lamp_catalogue_slow_test.cc).
 std::vector<SyntheticSample> LampCatalogue();
 
+// Photographs the lamp catalogue does not make: 6 neutral stones (no colour of their own) whose
+// shaded side meets their shadow with a broad, deep contact shadow round them, on grey card and
+// paper, and neutral grey stones on dark felt that differ from it in brightness, not colour
+// (`render_photosets OUT --catalogue hard`; tests/vision/lamp_catalogue_slow_test.cc).
+std::vector<SyntheticSample> HardCatalogue();
+
 SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
                                       const SyntheticSolid& solid,
                                       const PhotoConditions& conditions,
