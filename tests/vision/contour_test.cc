@@ -727,5 +727,24 @@ TEST(EdgeStage, AGreyStoneOnGreyCardMadeOutsideTheProjectIsMeasuredWhole) {
   EXPECT_NEAR(c.height_mm, 20.0, 0.20);
 }
 
+// A photo set made outside the project (tests/vision/data/light-stone-grey-card: a neutral stone
+// a little lighter than grey card, mottled, its shadow touching it, true size 36 x 26 x 15 mm).
+// In its front view a small loop closed first, where the rim at the stone's lit end meets a
+// chain of its texture, while the stone's own outline was still open: the loop (7.0 x 4.5 mm)
+// was taken as the pebble and the views contradicted each other. A closed outline that leaves
+// more than a tenth of the long edge chains outside it is not yet the pebble's, and the closing
+// goes on widening (Silhouette).
+TEST(EdgeStage, ASmallLoopInsideTheStoneIsNotTakenForItsOutline) {
+  const fs::path set = fs::path(PEBBLEDEM_SOURCE_DIR) / "tests/vision/data/light-stone-grey-card";
+  const PebbleContours c = ExtractContours(LoadPhotoSet(set), {});
+  for (View view : kAllViews) EXPECT_EQ(c.view(view).segmentation, Segmentation::kLog);
+  // Within 3 % of the drawing's true size (measured 0.89, 1.18 and 2.61 %: the contact
+  // darkening carries a neutral stone's LoG outline a pixel or two outwards, and no colour can
+  // check it).
+  EXPECT_NEAR(c.length_mm, 36.0, 0.03 * 36.0);
+  EXPECT_NEAR(c.width_mm, 26.0, 0.03 * 26.0);
+  EXPECT_NEAR(c.height_mm, 15.0, 0.03 * 15.0);
+}
+
 }  // namespace
 }  // namespace pebbledem::vision

@@ -350,6 +350,26 @@ double BridgeOneGap(cv::Mat1b& edges, int widest) {
   return gap;
 }
 
+// The share of the LoG's edge chains of some length (kRegionChainMinPx pixels; specks and the
+// backdrop's texture are shorter) that lie farther than kRegionBandPx from `region`: 0 where it
+// holds the whole pebble whose outline they trace.
+double ChainsOutsideShare(const cv::Mat1b& region, const cv::Mat1b& edges) {
+  cv::Mat labels, stats, centroids;
+  cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8);
+  cv::Mat1b near_region;
+  cv::dilate(region, near_region, Disk(kRegionBandPx));
+  long chains = 0, outside = 0;
+  for (int y = 0; y < edges.rows; ++y) {
+    for (int x = 0; x < edges.cols; ++x) {
+      const int label = labels.at<int>(y, x);
+      if (label == 0 || stats.at<int>(label, cv::CC_STAT_AREA) < kRegionChainMinPx) continue;
+      ++chains;
+      outside += near_region(y, x) == 0;
+    }
+  }
+  return chains > 0 ? static_cast<double>(outside) / static_cast<double>(chains) : 0.0;
+}
+
 // The pebble's silhouette from the edge map: gaps closed, the largest outer outline filled (its
 // holes with it), spurs left by touching backdrop texture opened away. Retries with a wider
 // closing when the outline does not close (the filled region is then a thin ring).
@@ -391,7 +411,18 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
     if (regions.empty() || regions.front().area < min_area || Solidity(regions.front()) < 0.6) {
       continue;
     }
-    if (regions.size() > 1 && regions[1].area >= options.second_object_ratio * regions[0].area) {
+    cv::Mat1b mask(edges.size(), std::uint8_t{0});
+    cv::drawContours(mask,
+                     std::vector<std::vector<cv::Point>>{regions.front().outline},
+                     0,
+                     cv::Scalar(1),
+                     cv::FILLED);
+    const bool two_objects =
+        regions.size() > 1 && regions[1].area >= options.second_object_ratio * regions[0].area;
+    // A small loop closed first (the rim at a stone's lit end and a chain of its texture), the
+    // pebble's own outline still open round it: not the pebble.
+    if (!two_objects && ChainsOutsideShare(mask, edges) > kRegionMaxChainsOutside) continue;
+    if (two_objects) {
       throw Error::BadFile(
           image.string(),
           fmt::format("two separate objects of similar size ({:.0f} and {:.0f} pixels): expected "
@@ -399,12 +430,6 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
                       regions[0].area,
                       regions[1].area));
     }
-    cv::Mat1b mask(edges.size(), std::uint8_t{0});
-    cv::drawContours(mask,
-                     std::vector<std::vector<cv::Point>>{regions.front().outline},
-                     0,
-                     cv::Scalar(1),
-                     cv::FILLED);
     return mask;
   }
   if (large_chain && may_bridge) {
@@ -804,21 +829,7 @@ cv::Mat1b RegionSilhouette(const cv::Mat& bgr,
 void CheckRegionHoldsTheEdges(const cv::Mat1b& region,
                               const cv::Mat1b& edges,
                               const std::string& log_failure) {
-  cv::Mat labels, stats, centroids;
-  cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8);
-  cv::Mat1b near_region;
-  cv::dilate(region, near_region, Disk(kRegionBandPx));
-  long chains = 0, outside = 0;
-  for (int y = 0; y < edges.rows; ++y) {
-    for (int x = 0; x < edges.cols; ++x) {
-      const int label = labels.at<int>(y, x);
-      if (label == 0 || stats.at<int>(label, cv::CC_STAT_AREA) < kRegionChainMinPx) continue;
-      ++chains;
-      outside += near_region(y, x) == 0;
-    }
-  }
-  const double share =
-      chains > 0 ? static_cast<double>(outside) / static_cast<double>(chains) : 0.0;
+  const double share = ChainsOutsideShare(region, edges);
   if (share > kRegionMaxChainsOutside) {
     throw Error(fmt::format(
         "{}; the region step found part of a pebble by its colour, leaving {:.0f} % of the LoG's "
