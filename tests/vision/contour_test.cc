@@ -613,6 +613,42 @@ TEST(DarkLine, ClosesTheOutlineOfAPaleStoneAgainstItsShadowInAGreyPhotograph) {
   ExpectMatchesTruth(c, truth, dir / s.id, 0.96);
 }
 
+// Where the views disagree, a view the LoG outline alone found is trusted over those closed along
+// the rim's dark line, as over the region step's: either takes in the shadow where its own cue is
+// missing. hard-04-paper's left view is the LoG's alone, its front and top views are closed along
+// the dark line; with the left view's scale 15 % off, it disagrees with both, and the two dark-line
+// views are named as the suspects (with the scale, as ever, the other thing to check).
+TEST(DarkLine, ViewsClosedAlongTheDarkLineAreTheSuspectsAgainstALogOutline) {
+  TempDir dir;
+  const SyntheticSample s = HardCatalogue()[3];
+  ASSERT_EQ(s.id, "hard-04-paper");
+  WriteSyntheticPhotoSet(s.id, s.solid, s.photo, dir / s.id);
+  const PhotoSet set = LoadPhotoSet(dir / s.id);
+  const PebbleContours c = ExtractContours(set, ContourOptions{});
+  ASSERT_EQ(c.view(View::kFront).segmentation, Segmentation::kLogAndDarkLine);
+  ASSERT_EQ(c.view(View::kLeft).segmentation, Segmentation::kLog);
+  ASSERT_EQ(c.view(View::kTop).segmentation, Segmentation::kLogAndDarkLine);
+  ASSERT_TRUE(set.mm_per_pixel.has_value());
+  const std::array<double, 3> mm = *set.mm_per_pixel;
+  WriteFile(dir / s.id / "pebble.toml",
+            fmt::format("id = \"off\"\n[mm_per_pixel]\nfront = {}\nleft = {}\ntop = {}\n",
+                        mm[0],
+                        1.15 * mm[1],
+                        mm[2]));
+  try {
+    ExtractContours(LoadPhotoSet(dir / s.id), ContourOptions{});
+    ADD_FAILURE() << "the views agreed";
+  } catch (const ViewsDisagree& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(e.suspect, View::kTop) << m;
+    EXPECT_NE(m.find("the suspect is the top view's outline (and the front view's: both closed "
+                     "along the rim's dark line, against the left view's LoG outline)"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("else check the scale in pebble.toml"), std::string::npos) << m;
+  }
+}
+
 // The same scene photographed at 2.5 times the resolution (each view resampled, its scale in
 // pebble.toml divided by 2.5) gives the same outline: the lens blur and penumbrae grow with the
 // pixels, and so do sigma and the penumbra limit (max(3, 1.5 sigma)). With the limit fixed at

@@ -468,28 +468,10 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
           .what());
 }
 
-// The dark-line step, for a view whose LoG outline does not close. Where a stone's shaded side
-// meets its own shadow the two have about the same grey (the same room light falls on both), so
-// the LoG finds no step there; but the sheet right next to the stone is darker still (the stone
-// hides part of the room from it), and the rim is a dark line: the grey falls towards the rim
-// from the stone's side and rises away from it on the shadow's, or rises from a stone's flat
-// shading (the hard catalogue: a valley 13 grey levels deep on grey card, a knee on paper). A dark
-// line is where the smoothed image's larger Hessian eigenvalue is a maximum across the line
-// (Steger's ridges, at twice the LoG's sigma, where the line is a few pixels wide); its strength is
-// that eigenvalue in its robust spreads, kept by the same hysteresis as the LoG's crossings. The
-// LoG's chains and the dark lines together cut the photograph into cells; the pebble is the cell
-// holding most of the LoG chains' hull (the shadow's own outline is a dark line too, on its far
-// side, and it bounds another cell: the shadow). Throws OutlineNotFound where no such cell holds
-// the LoG's chains.
-cv::Mat1b DarkLineSilhouette(const cv::Mat1f& grey,
-                             const cv::Mat1b& edges,
-                             double sigma_px,
-                             double close_px,
-                             const fs::path& image,
-                             const EdgeOptions& options) {
-  const auto refuse = [&](const std::string& why) {
-    throw OutlineNotFound(Error::BadFile(image.string(), why).what());
-  };
+// Dark lines (DarkLineSilhouette): where the smoothed image's larger Hessian eigenvalue, at
+// kDarkLineSigmas times the LoG's sigma, is a maximum across the line, that eigenvalue in its
+// robust spreads; 0 elsewhere. With `eigenvalue`, the eigenvalue itself everywhere, in spreads.
+cv::Mat1f DarkLineStrength(const cv::Mat1f& grey, double sigma_px, cv::Mat1f* eigenvalue) {
   cv::Mat1f smooth, xx, yy, xy;
   cv::GaussianBlur(grey, smooth, cv::Size(), kDarkLineSigmas * sigma_px);
   cv::Sobel(smooth, xx, CV_32F, 2, 0, 3, 0.25);  // grey levels per pixel squared
@@ -523,6 +505,33 @@ cv::Mat1b DarkLineSilhouette(const cv::Mat1f& grey,
       }
     }
   }
+  if (eigenvalue != nullptr) *eigenvalue = larger / spread;
+  return strength;
+}
+
+// The dark-line step, for a view whose LoG outline does not close. Where a stone's shaded side
+// meets its own shadow the two have about the same grey (the same room light falls on both), so
+// the LoG finds no step there; but the sheet right next to the stone is darker still (the stone
+// hides part of the room from it), and the rim is a dark line: the grey falls towards the rim
+// from the stone's side and rises away from it on the shadow's, or rises from a stone's flat
+// shading (the hard catalogue: a valley 13 grey levels deep on grey card, a knee on paper). A dark
+// line is where the smoothed image's larger Hessian eigenvalue is a maximum across the line
+// (Steger's ridges, at twice the LoG's sigma, where the line is a few pixels wide); its strength is
+// that eigenvalue in its robust spreads, kept by the same hysteresis as the LoG's crossings. The
+// LoG's chains and the dark lines together cut the photograph into cells; the pebble is the cell
+// holding most of the LoG chains' hull (the shadow's own outline is a dark line too, on its far
+// side, and it bounds another cell: the shadow). Throws OutlineNotFound where no such cell holds
+// the LoG's chains.
+cv::Mat1b DarkLineSilhouette(const cv::Mat1f& grey,
+                             const cv::Mat1b& edges,
+                             double sigma_px,
+                             double close_px,
+                             const fs::path& image,
+                             const EdgeOptions& options) {
+  const auto refuse = [&](const std::string& why) {
+    throw OutlineNotFound(Error::BadFile(image.string(), why).what());
+  };
+  const cv::Mat1f strength = DarkLineStrength(grey, sigma_px, nullptr);
   const cv::Mat1b lines = Hysteresis(strength,
                                      kDarkLineLowSpreads,
                                      kDarkLineHighSpreads,
@@ -1196,9 +1205,17 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
     }
   }
   if (!failing.empty()) {
-    const auto by_region = [&](const std::string& v) {
-      return result.views[static_cast<std::size_t>(ViewFromString(v))].segmentation ==
-             Segmentation::kRegion;
+    // A view found by a step of its own where the LoG outline did not close (colour, or the
+    // rim's dark line) is the more suspect: either takes in the shadow where its cue is missing.
+    const auto step_of = [&](const std::string& v) {
+      return result.views[static_cast<std::size_t>(ViewFromString(v))].segmentation;
+    };
+    const auto by_own_step = [&](const std::string& v) {
+      return step_of(v) == Segmentation::kRegion || step_of(v) == Segmentation::kLogAndDarkLine;
+    };
+    const auto found_by = [&](const std::string& v) {
+      return step_of(v) == Segmentation::kRegion ? "found by its colour (the region step)"
+                                                 : "closed along the rim's dark line";
     };
     std::string suspect, why;
     if (failing.size() == 2) {
@@ -1212,12 +1229,16 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       // LoG's and the other two are the region step's, those two are the suspects.
       std::vector<std::string> others;
       for (const Pair* p : failing) others.push_back(p->view_a == suspect ? p->view_b : p->view_a);
-      if (!by_region(suspect) && by_region(others[0]) && by_region(others[1])) {
-        why = fmt::format(
-            "and the {} view's: both found by their colour (the region step), against the {} "
-            "view's LoG outline",
-            others[1],
-            suspect);
+      if (!by_own_step(suspect) && by_own_step(others[0]) && by_own_step(others[1])) {
+        const bool same = step_of(others[0]) == step_of(others[1]);
+        why = fmt::format("and the {} view's: {}, against the {} view's LoG outline",
+                          others[1],
+                          !same ? "one found by its colour (the region step), the other closed "
+                                  "along the rim's dark line"
+                          : step_of(others[0]) == Segmentation::kRegion
+                              ? "both found by their colour (the region step)"
+                              : "both closed along the rim's dark line",
+                          suspect);
         suspect = others[0];
       }
     } else {
@@ -1226,10 +1247,10 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       for (const Pair* p : failing) {
         if (Relative(p->a, p->b) > Relative(worst->a, worst->b)) worst = p;
       }
-      const bool region_a = by_region(worst->view_a), region_b = by_region(worst->view_b);
+      const bool region_a = by_own_step(worst->view_a), region_b = by_own_step(worst->view_b);
       if (region_a != region_b) {
         suspect = region_a ? worst->view_a : worst->view_b;
-        why = "found by its colour (the region step), the other by its LoG outline";
+        why = fmt::format("{}, the other by its LoG outline", found_by(suspect));
       } else {
         suspect = worst->a > worst->b ? worst->view_a : worst->view_b;
         why = "the larger: a shadow or the backdrop taken in?";
