@@ -127,9 +127,10 @@ cv::Mat QaImage(const ViewContour& v) {
                   v.segmentation == Segmentation::kRegion ? "; outline by colour (region step)"
                   : v.segmentation == Segmentation::kLogAndColour
                       ? "; LoG outline where colour agrees"
-                  : v.segmentation == Segmentation::kLogAndDarkLine
-                      ? "; LoG outline closed along the rim's dark line"
                       : "")};
+  if (v.segmentation == Segmentation::kLogAndDarkLine) {
+    lines.push_back("the LoG outline closed along the rim's dark line");
+  }
   if (v.bridged_gap_px > 0.0) {
     lines.push_back(fmt::format("a gap of {:.0f} px in the LoG outline bridged along its hull",
                                 v.bridged_gap_px));

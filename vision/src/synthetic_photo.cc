@@ -648,6 +648,22 @@ SyntheticTruth WriteSyntheticPhotoSet(const std::string& id,
   return truth;
 }
 
+namespace {
+
+// The desk-lamp catalogues' photographs: colour JPEGs at 0.085 mm a pixel, each view's scale
+// recorded, the photo seed the solid's.
+PhotoConditions DeskLampPhoto(std::uint64_t seed) {
+  PhotoConditions p;
+  p.mm_per_pixel = 0.085;
+  p.jpeg = true;
+  p.color = true;
+  p.scale_record = ScaleRecord::kPerView;
+  p.seed = seed;
+  return p;
+}
+
+}  // namespace
+
 std::vector<SyntheticSample> LampCatalogue() {
   std::vector<SyntheticSample> c;
   const Backdrop backdrops[] = {Backdrop::kPaper, Backdrop::kGreyCard, Backdrop::kDarkCloth};
@@ -665,11 +681,7 @@ std::vector<SyntheticSample> LampCatalogue() {
     s.solid.roughness = 0.04 + 0.01 * (i % 4);
     s.solid.taper = 0.0;
     s.solid.seed = static_cast<std::uint64_t>(300 + i);
-    s.photo.mm_per_pixel = 0.085;
-    s.photo.jpeg = true;
-    s.photo.color = true;
-    s.photo.scale_record = ScaleRecord::kPerView;
-    s.photo.seed = s.solid.seed;
+    s.photo = DeskLampPhoto(s.solid.seed);
     s.photo.backdrop = backdrops[b];
     s.photo.stone_albedo = albedos[i % 8];
     s.photo.lamp_elevation_deg = 30.0 + 40.0 * ((i * 7) % 24) / 23.0;
@@ -694,11 +706,7 @@ std::vector<SyntheticSample> HardCatalogue() {
     s.solid.roughness = 0.05;
     s.solid.taper = 0.0;
     s.solid.seed = static_cast<std::uint64_t>(400 + i);
-    s.photo.mm_per_pixel = 0.085;
-    s.photo.jpeg = true;
-    s.photo.color = true;
-    s.photo.scale_record = ScaleRecord::kPerView;
-    s.photo.seed = s.solid.seed;
+    s.photo = DeskLampPhoto(s.solid.seed);
     s.photo.backdrop =
         felt ? Backdrop::kDarkCloth : (i == 3 ? Backdrop::kPaper : Backdrop::kGreyCard);
     s.photo.stone_albedo = felt ? 0.38 + 0.06 * (i - 4) : (i == 3 ? 0.7 : 0.45 + 0.03 * i);
