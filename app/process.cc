@@ -469,8 +469,9 @@ Subcommand AddProcessCommand(CLI::App& app) {
   cmd->add_flag(
       "!--no-region-step",
       edge.region_fallback,
-      "Where the LoG outline does not close, fail the view (default: find the pebble by its "
-      "colour, a chromaticity seed refined by GrabCut)");
+      "Where the LoG outline does not close, do not look for the pebble by its colour (default: "
+      "a chromaticity seed refined by GrabCut); the view fails unless the rim's dark line "
+      "closes it");
   cmd->add_flag("!--no-dark-line",
                 edge.dark_line,
                 "Where the LoG outline does not close, do not close it along the rim's dark line "
