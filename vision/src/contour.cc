@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -470,26 +471,18 @@ cv::Mat1b Silhouette(const cv::Mat1b& edges,
 
 // Dark lines (DarkLineSilhouette): where the smoothed image's larger Hessian eigenvalue, at
 // kDarkLineSigmas times the LoG's sigma, is a maximum across the line, that eigenvalue in its
-// robust spreads; 0 elsewhere. With `eigenvalue`, the eigenvalue itself everywhere, in spreads.
-cv::Mat1f DarkLineStrength(const cv::Mat1f& grey, double sigma_px, cv::Mat1f* eigenvalue) {
+// robust spreads; 0 elsewhere.
+cv::Mat1f DarkLineStrength(const cv::Mat1f& grey, double sigma_px) {
   cv::Mat1f smooth, xx, yy, xy;
   cv::GaussianBlur(grey, smooth, cv::Size(), kDarkLineSigmas * sigma_px);
   cv::Sobel(smooth, xx, CV_32F, 2, 0, 3, 0.25);  // grey levels per pixel squared
   cv::Sobel(smooth, yy, CV_32F, 0, 2, 3, 0.25);
   cv::Sobel(smooth, xy, CV_32F, 1, 1, 3, 0.25);
-  cv::Mat1f larger(grey.size()), nx(grey.size()), ny(grey.size());
+  cv::Mat1f larger(grey.size());
   for (int y = 0; y < grey.rows; ++y) {
     for (int x = 0; x < grey.cols; ++x) {
       const float a = xx(y, x), b = xy(y, x), c = yy(y, x);
-      const float mean = 0.5f * (a + c), radius = std::sqrt(0.25f * (a - c) * (a - c) + b * b);
-      larger(y, x) = mean + radius;
-      // The eigenvector of the larger eigenvalue: across the line.
-      float vx = b, vy = mean + radius - a;
-      if (std::abs(vx) + std::abs(vy) < 1e-12f)
-        vx = a >= c ? 1.0f : 0.0f, vy = a >= c ? 0.0f : 1.0f;
-      const float length = std::hypot(vx, vy);
-      nx(y, x) = vx / length;
-      ny(y, x) = vy / length;
+      larger(y, x) = 0.5f * (a + c) + std::sqrt(0.25f * (a - c) * (a - c) + b * b);
     }
   }
   const double spread = RobustSpread(larger);
@@ -498,14 +491,19 @@ cv::Mat1f DarkLineStrength(const cv::Mat1f& grey, double sigma_px, cv::Mat1f* ei
     for (int x = 1; x + 1 < grey.cols; ++x) {
       const float here = larger(y, x);
       if (here <= 0.0f) continue;
-      const int dx = static_cast<int>(std::lround(nx(y, x))),
-                dy = static_cast<int>(std::lround(ny(y, x)));
+      // The eigenvector of the larger eigenvalue: across the line.
+      const float a = xx(y, x), b = xy(y, x), c = yy(y, x);
+      float vx = b, vy = here - a;
+      if (std::abs(vx) + std::abs(vy) < 1e-12f)
+        vx = a >= c ? 1.0f : 0.0f, vy = a >= c ? 0.0f : 1.0f;
+      const float length = std::hypot(vx, vy);
+      const int dx = static_cast<int>(std::lround(vx / length)),
+                dy = static_cast<int>(std::lround(vy / length));
       if (here >= larger(y + dy, x + dx) && here >= larger(y - dy, x - dx)) {
         strength(y, x) = static_cast<float>(static_cast<double>(here) / spread);
       }
     }
   }
-  if (eigenvalue != nullptr) *eigenvalue = larger / spread;
   return strength;
 }
 
@@ -531,7 +529,7 @@ cv::Mat1b DarkLineSilhouette(const cv::Mat1f& grey,
   const auto refuse = [&](const std::string& why) {
     throw OutlineNotFound(Error::BadFile(image.string(), why).what());
   };
-  const cv::Mat1f strength = DarkLineStrength(grey, sigma_px, nullptr);
+  const cv::Mat1f strength = DarkLineStrength(grey, sigma_px);
   const cv::Mat1b lines = Hysteresis(strength,
                                      kDarkLineLowSpreads,
                                      kDarkLineHighSpreads,
@@ -1075,7 +1073,7 @@ ViewContour ExtractViewContour(const fs::path& image,
       // grey card, where the region step took in the shadow) and not it beyond the region
       // step's; else the region step's (where both hold the stone, lamp-04-paper's and
       // lamp-13-paper's, 6-12 px apart at most, it is a pixel nearer the truth).
-      cv::Mat1b dark;
+      cv::Mat1b dark, region;
       if (options.edge.dark_line) {
         try {
           dark = DarkLineSilhouette(grey_f, edges, v.sigma_px, close_px, image, options.edge);
@@ -1084,28 +1082,31 @@ ViewContour ExtractViewContour(const fs::path& image,
           dark.release();
         }
       }
-      if (!options.edge.region_fallback) {
-        if (dark.empty()) throw;
+      std::exception_ptr region_refused;
+      if (options.edge.region_fallback) {
+        try {
+          region = RegionSilhouette(ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels),
+                                    e.what(),
+                                    options.edge,
+                                    true);
+          CheckRegionHoldsTheEdges(region, edges, e.what());
+        } catch (const Error&) {
+          region.release();
+          region_refused = std::current_exception();
+        }
+      }
+      const double limit = kDarkLineShadowSigmas * v.sigma_px;
+      if (!dark.empty() &&
+          (region.empty() || (Beyond(region, dark) > limit && Beyond(dark, region) <= limit))) {
         mask = dark;
         v.segmentation = Segmentation::kLogAndDarkLine;
+      } else if (!region.empty()) {
+        mask = region;
+        v.segmentation = Segmentation::kRegion;
+      } else if (region_refused) {
+        std::rethrow_exception(region_refused);
       } else {
-        try {
-          mask = RegionSilhouette(ReadImage(image, cv::IMREAD_COLOR, options.max_megapixels),
-                                  e.what(),
-                                  options.edge,
-                                  true);
-          CheckRegionHoldsTheEdges(mask, edges, e.what());
-          v.segmentation = Segmentation::kRegion;
-          const double limit = kDarkLineShadowSigmas * v.sigma_px;
-          if (!dark.empty() && Beyond(mask, dark) > limit && Beyond(dark, mask) <= limit) {
-            mask = dark;
-            v.segmentation = Segmentation::kLogAndDarkLine;
-          }
-        } catch (const Error&) {
-          if (dark.empty()) throw;
-          mask = dark;
-          v.segmentation = Segmentation::kLogAndDarkLine;
-        }
+        throw;
       }
     }
     CheckBorder(mask, image, 0);
@@ -1247,9 +1248,9 @@ PebbleContours ExtractContours(const PhotoSet& set, const ContourOptions& option
       for (const Pair* p : failing) {
         if (Relative(p->a, p->b) > Relative(worst->a, worst->b)) worst = p;
       }
-      const bool region_a = by_own_step(worst->view_a), region_b = by_own_step(worst->view_b);
-      if (region_a != region_b) {
-        suspect = region_a ? worst->view_a : worst->view_b;
+      const bool own_a = by_own_step(worst->view_a), own_b = by_own_step(worst->view_b);
+      if (own_a != own_b) {
+        suspect = own_a ? worst->view_a : worst->view_b;
         why = fmt::format("{}, the other by its LoG outline", found_by(suspect));
       } else {
         suspect = worst->a > worst->b ? worst->view_a : worst->view_b;
